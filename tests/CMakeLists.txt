@@ -24,3 +24,9 @@ foreach(module firmware_host baselines store sweep gate hardening)
     add_subdirectory(${module})
   endif()
 endforeach()
+
+# Every CI tier installs its own packages through scripts/setup.sh and is listed
+# in the README (tests/ci/check_tier_packages.sh; scripts/fresh-root-ci.sh is
+# the full check on a bare Debian 12 root).
+add_test(NAME CiScripts.TiersInstallTheirPackages
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ci/check_tier_packages.sh ${PROJECT_SOURCE_DIR})

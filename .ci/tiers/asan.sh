@@ -7,6 +7,7 @@
 # end-to-end cases, which run unsanitized in tier 1; set it to "" for all.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
+scripts/setup.sh   # self-contained: the main build's packages on a bare machine
 start=$(date +%s)
 jobs=${PEEPLOC_JOBS:-2}
 cmake --preset asan >/dev/null

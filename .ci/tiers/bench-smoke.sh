@@ -9,9 +9,7 @@ start=$(date +%s)
 # scripts/build.sh makes it) so CI compiles the tree once for these tiers.
 build=${PEEPLOC_BUILD_DIR:-build}
 jobs=${PEEPLOC_JOBS:-2}
-if [[ $(id -u) -eq 0 ]] && ! dpkg -s libbenchmark-dev >/dev/null 2>&1; then
-  apt-get install -y -qq libbenchmark-dev
-fi
+scripts/setup.sh
 [[ -f "$build/build.ninja" ]] || cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 # Every <unit>_benchmark target bench/CMakeLists.txt defines.
 mapfile -t targets < <(ninja -C "$build" -t targets all | sed -n 's/^\([a-z_0-9]*_benchmark\): .*/\1/p' | grep -v '^cmake_' | sort -u)

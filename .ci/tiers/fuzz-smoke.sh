@@ -10,9 +10,9 @@ cd "$(dirname "$0")/../.."
 start=$(date +%s)
 jobs=${PEEPLOC_JOBS:-2}
 seconds=${PEEPLOC_FUZZ_SECONDS:-20}
-if ! command -v clang++ >/dev/null && [[ $(id -u) -eq 0 ]]; then
-  apt-get install -y -qq clang >/dev/null
-fi
+# clang, LLVM's OpenMP (find_package(OpenMP) with clang needs libomp) and
+# compiler-rt (libFuzzer and the sanitizer runtimes), beside the main build's.
+scripts/setup.sh clang libomp-dev libclang-rt-14-dev
 cmake --preset fuzz >/dev/null
 targets=(scenario sweep record phone_inputs h5_schema interchange)
 ninja -C build-fuzz -j"$jobs" "${targets[@]/%/_fuzzer}"

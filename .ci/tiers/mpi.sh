@@ -11,13 +11,7 @@ cd "$(dirname "$0")/../.."
 start=$(date +%s)
 build=build-mpi
 jobs=${PEEPLOC_JOBS:-2}
-if ! command -v mpirun >/dev/null 2>&1 || ! dpkg -s libopenmpi-dev >/dev/null 2>&1; then
-  if [[ $(id -u) -ne 0 ]]; then
-    echo "mpi tier: needs openmpi-bin and libopenmpi-dev (apt-get install as root)" >&2
-    exit 1
-  fi
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq openmpi-bin libopenmpi-dev >/dev/null
-fi
+scripts/setup.sh openmpi-bin libopenmpi-dev
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPEEPLOC_WITH_MPI=ON >/dev/null
 ninja -C "$build" -j"$jobs" peeploc sweep_mpi_test
 peeploc="$PWD/$build/app/peeploc"
@@ -44,7 +38,7 @@ mpirun --oversubscribe --allow-run-as-root -np 2 \
 t2=$(date +%s.%N)
 cmp "$work/single.h5" "$work/ranks2.h5"
 cmp "$work/single.csv" "$work/ranks2.csv"
-python3 -c "print(f'mpi tier: 12 runs, 1 process {$t1 - $t0:.2f} s, 2 ranks {$t2 - $t1:.2f} s: identical bytes')"
+awk -v a="$t0" -v b="$t1" -v c="$t2" 'BEGIN { printf "mpi tier: 12 runs, 1 process %.2f s, 2 ranks %.2f s: identical bytes\n", b - a, c - b }' 
 
 ctest --test-dir "$build" -R '^SweepMpiTest\.' --output-on-failure --timeout 600
 echo "mpi tier finished in $(( $(date +%s) - start )) s"

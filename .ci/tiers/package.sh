@@ -5,6 +5,7 @@
 # peeploc::estimators through find_package(peeploc)) against that prefix only.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
+scripts/setup.sh   # self-contained: the main build's packages on a bare machine
 start=$(date +%s)
 # Reuses the main Release build (PEEPLOC_BUILD_DIR, default build/, as
 # scripts/build.sh makes it) so CI compiles the tree once for these tiers.

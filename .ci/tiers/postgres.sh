@@ -13,13 +13,7 @@ repo=$(cd "$(dirname "$0")/../.." && pwd)
 build="${PEEPLOC_BUILD_DIR:-$repo/build}"
 port=${PEEPLOC_PG_PORT:-54329}
 
-if ! ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1; then
-  if [ "$(id -u)" -ne 0 ]; then
-    echo "postgres tier: postgresql is not installed and we are not root" >&2
-    exit 1
-  fi
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql libpq-dev libsqlite3-dev >/dev/null
-fi
+"$repo/scripts/setup.sh" postgresql
 bindir=$(dirname "$(ls -d /usr/lib/postgresql/*/bin/initdb | sort -V | tail -1)")
 
 tmp=$(mktemp -d /tmp/peeploc-pg.XXXXXX)

@@ -17,11 +17,9 @@ cd "$(dirname "$0")/../.."
 start=$(date +%s)
 jobs=${PEEPLOC_JOBS:-2}
 build=${PEEPLOC_TSAN_BUILD_DIR:-build-tsan}
+# clang, LLVM's libomp with Archer (libomp-dev) and the TSan runtime.
+scripts/setup.sh clang libomp-dev libclang-rt-14-dev
 archer=$(ls /usr/lib/llvm-*/lib/libarcher.so 2>/dev/null | sort -V | tail -n 1 || true)
-if ! command -v clang++ >/dev/null || [[ -z "$archer" ]]; then
-  if [[ $(id -u) -eq 0 ]]; then apt-get install -y -qq clang libomp-dev >/dev/null; fi
-  archer=$(ls /usr/lib/llvm-*/lib/libarcher.so 2>/dev/null | sort -V | tail -n 1 || true)
-fi
 # shellcheck disable=SC2086
 cmake --preset tsan -B "$build" ${PEEPLOC_CMAKE_ARGS:-} >/dev/null
 targets=(estimators_ranging_estimators_test sim_simulate_test sim_simulate_stream_test
