@@ -11,6 +11,7 @@
 #include <string>
 
 #include "common/cli_runner.h"
+#include "common/temp_dir.h"
 
 namespace {
 
@@ -24,17 +25,7 @@ std::string Source(const std::string& relative) {
   return std::string(PEEPLOC_SOURCE_DIR) + "/" + relative;
 }
 
-class CliTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("peeploc_cli_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-};
+class CliTest : public peeploc::testing::TempDirTest {};
 
 TEST_F(CliTest, TopLevelHelpListsCommands) {
   const auto r = RunPeeploc("--help");

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/small_scenario.h"
 #include "peeploc/baselines/baselines.h"
 #include "peeploc/baselines/interchange.h"
 #include "peeploc/estimators/registry.h"
@@ -165,16 +166,8 @@ TEST(Interchange, PartialTruthFromApsAloneOrTestPointsAlone) {
 }
 
 TEST(Interchange, SimulatedDatasetRoundTripsWithIdenticalEstimatorResults) {
-  sim::Scenario s = sim::DefaultScenario();
-  s.name = "rt";
-  s.seed = 9;
-  s.building.length_m = 40.0;
-  s.building.width_m = 20.0;
+  sim::Scenario s = testing::SmallScenario("rt", 9);
   s.aps.counts = {{"netgear_r6300v2", 3}, {"asus_rt_ac86u", 2}};
-  s.aps.min_spacing_m = 6.0;
-  s.crowd.walks = 3;
-  s.crowd.pdr_limit_m = 30.0;
-  s.test_points.count = 4;
   s.test_points.duration_s = 2.0;
   s.fingerprints.survey_spacing_m = 4.0;
   auto sim = sim::Simulate(s);

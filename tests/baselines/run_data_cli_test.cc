@@ -16,6 +16,7 @@
 #include <string>
 
 #include "common/cli_runner.h"
+#include "common/temp_dir.h"
 
 namespace {
 
@@ -32,15 +33,8 @@ constexpr double kTestPoints[][2] = {{5, 5}, {15, 5}, {10, 10}, {5, 15}, {14, 16
 
 double Rssi(double d_m) { return -40.0 - 20.0 * std::log10(std::max(1.0, d_m)); }
 
-class RunDataTest : public ::testing::Test {
+class RunDataTest : public peeploc::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("peeploc_run_data_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
 
   // measurements.csv: a crowd walk over a 2 m grid and the test points, with
   // exact FTM ranges (turnaround removed: offset 0) when `ranging`, else
@@ -82,7 +76,6 @@ class RunDataTest : public ::testing::Test {
     EXPECT_EQ(r.status, 0) << r.out;
     return out.string();
   }
-  fs::path dir_;
 };
 
 // The number after "KEY": in the object of estimator NAME, block BLOCK

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/small_scenario.h"
 #include "peeploc/baselines/baselines.h"
 #include "peeploc/io/dataset_io.h"
 #include "peeploc/sim/simulate.h"
@@ -14,27 +15,17 @@
 namespace peeploc::baselines {
 namespace {
 
+// The shared small scenario (tests/common/small_scenario.h) with three APs of
+// each model and six test points of 2 s.
 sim::Scenario Small() {
-  sim::Scenario s = sim::DefaultScenario();
-  s.name = "small";
-  s.text = "name: small";
-  s.seed = 5;
-  s.building.length_m = 40.0;
-  s.building.width_m = 20.0;
+  sim::Scenario s = testing::SmallScenario("small", 5);
   s.aps.counts = {{"netgear_r6300v2", 3}, {"asus_rt_ac86u", 3}};
-  s.aps.min_spacing_m = 6.0;
-  s.crowd.walks = 3;
-  s.crowd.pdr_limit_m = 30.0;
   s.test_points.count = 6;
   s.test_points.duration_s = 2.0;
   return s;
 }
 
-Dataset Sim(const sim::Scenario& s) {
-  auto d = sim::Simulate(s);
-  EXPECT_TRUE(d.ok()) << (d.ok() ? "" : d.error().ToString());
-  return std::move(d).value();
-}
+Dataset Sim(const sim::Scenario& s) { return testing::MustSimulate(s); }
 
 TEST(BaselineData, SurveyGridHasEveryPointAtItsTruePosition) {
   sim::Scenario s = Small();

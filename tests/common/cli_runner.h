@@ -6,10 +6,9 @@
 
 #include <array>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
+
+#include "common/temp_dir.h"
 
 namespace peeploc::testing {
 
@@ -18,11 +17,10 @@ struct CommandResult {
   std::string out;  // stdout and stderr merged
 };
 
-// Runs `peeploc <arguments>` through the shell and collects its output.
-inline CommandResult RunPeeploc(const std::string& arguments) {
-  const std::string command = std::string(PEEPLOC_CLI) + " " + arguments + " 2>&1";
+// Runs `command` through the shell and collects its output.
+inline CommandResult RunCommand(const std::string& command) {
   CommandResult result;
-  FILE* pipe = popen(command.c_str(), "r");
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
   if (pipe == nullptr) return result;
   std::array<char, 4096> buffer{};
   size_t n = 0;
@@ -32,12 +30,9 @@ inline CommandResult RunPeeploc(const std::string& arguments) {
   return result;
 }
 
-// The whole file as bytes ("" if it cannot be read).
-inline std::string ReadBytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+// Runs `peeploc <arguments>` through the shell and collects its output.
+inline CommandResult RunPeeploc(const std::string& arguments) {
+  return RunCommand(std::string(PEEPLOC_CLI) + " " + arguments);
 }
 
 }  // namespace peeploc::testing

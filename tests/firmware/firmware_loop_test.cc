@@ -16,6 +16,8 @@
 #include <filesystem>
 #include <set>
 
+#include "common/dataset_compare.h"
+#include "common/in_process_cli.h"
 #include "peeploc/app/cli.h"
 #include "peeploc/estimators/registry.h"
 #include "peeploc/firmware_host/decoder.h"
@@ -29,6 +31,9 @@ namespace peeploc::sim {
 namespace {
 
 namespace fs = std::filesystem;
+using ::peeploc::testing::kCrowdColumnsButRssi;
+using ::peeploc::testing::kTestColumnsButRssi;
+using ::peeploc::testing::SameRow;
 
 // Small but complete: walls (NLOS, wall attenuation), 5 APs, 3 walks, 4 test
 // points; a low beacon cutoff lets the injector range weak links, so frames
@@ -109,13 +114,10 @@ class FirmwareLoopTest : public ::testing::Test {
     delete fil_;
   }
   static inline SimulateStats sim_stats_;
-  static Dataset* sim_;
-  static FirmwareRecording* rec_;
-  static Dataset* fil_;
+  static inline Dataset* sim_ = nullptr;
+  static inline FirmwareRecording* rec_ = nullptr;
+  static inline Dataset* fil_ = nullptr;
 };
-Dataset* FirmwareLoopTest::sim_ = nullptr;
-FirmwareRecording* FirmwareLoopTest::rec_ = nullptr;
-Dataset* FirmwareLoopTest::fil_ = nullptr;
 
 TEST_F(FirmwareLoopTest, TheFirmwareRanTheProtocol) {
   const FirmwareLoopStats& s = rec_->stats;
@@ -158,22 +160,13 @@ TEST_F(FirmwareLoopTest, IngestedRowsAreTheSimulatorsRows) {
   ASSERT_EQ(b.crowd.size(), a.crowd.size());
   ASSERT_GT(a.crowd.size(), 1000u);
   for (size_t i = 0; i < a.crowd.size(); ++i) {
-    ASSERT_EQ(b.crowd.time_ns[i], a.crowd.time_ns[i]) << i;
-    ASSERT_EQ(b.crowd.walk[i], a.crowd.walk[i]) << i;
-    ASSERT_EQ(b.crowd.ap[i], a.crowd.ap[i]) << i;
-    ASSERT_EQ(b.crowd.rtt_cycles[i], a.crowd.rtt_cycles[i]) << i;
-    ASSERT_EQ(b.crowd.rtt_ns[i], a.crowd.rtt_ns[i]) << i;
-    ASSERT_EQ(b.crowd.est_x_m[i], a.crowd.est_x_m[i]) << i;
-    ASSERT_EQ(b.crowd.est_y_m[i], a.crowd.est_y_m[i]) << i;
+    ASSERT_TRUE(SameRow(b.crowd, i, a.crowd, i, kCrowdColumnsButRssi)) << i;
     ASSERT_EQ(b.crowd.rssi_dbm[i], FirmwareRssi(a.crowd.rssi_dbm[i])) << i;
   }
   ASSERT_EQ(b.test_points.size(), a.test_points.size());
   ASSERT_EQ(b.test.size(), a.test.size());
   for (size_t i = 0; i < a.test.size(); ++i) {
-    ASSERT_EQ(b.test.point[i], a.test.point[i]) << i;
-    ASSERT_EQ(b.test.time_ns[i], a.test.time_ns[i]) << i;
-    ASSERT_EQ(b.test.ap[i], a.test.ap[i]) << i;
-    ASSERT_EQ(b.test.rtt_cycles[i], a.test.rtt_cycles[i]) << i;
+    ASSERT_TRUE(SameRow(b.test, i, a.test, i, kTestColumnsButRssi)) << i;
     ASSERT_EQ(b.test.rssi_dbm[i], FirmwareRssi(a.test.rssi_dbm[i])) << i;
   }
   ASSERT_TRUE(fil_->truth.has_value());
@@ -236,12 +229,7 @@ TEST_F(FirmwareLoopTest, EstimatorsGiveTheSameResults) {
   EXPECT_GE(compared, 2);  // naive and peeploc at least
 }
 
-int Cli(std::vector<std::string> args) {
-  args.insert(args.begin(), "peeploc");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  return app::RunCli(static_cast<int>(argv.size()), argv.data());
-}
+int Cli(std::vector<std::string> args) { return ::peeploc::testing::RunCliInProcess(std::move(args)); }
 
 // The same path through the commands: `peeploc simulate --firmware-in-the-loop
 // DIR` writes the files, `peeploc ingest` reads them like a board's.

@@ -31,6 +31,8 @@
 #include <thread>
 #include <vector>
 
+#include "common/in_process_cli.h"
+#include "common/temp_dir.h"
 #include "peeploc/app/cli.h"
 #include "peeploc/firmware/record.h"
 #include "peeploc/io/dataset_io.h"
@@ -55,6 +57,13 @@ std::vector<uint8_t> Frame(uint32_t seq) {
   return f;
 }
 
+// Records 0 .. n-1, as Send(0, n) sent them.
+std::set<uint32_t> FirstRecords(uint32_t n) {
+  std::set<uint32_t> records;
+  for (uint32_t s = 0; s < n; ++s) records.insert(s);
+  return records;
+}
+
 std::set<uint32_t> RecordsIn(const std::string& h5) {
   std::set<uint32_t> got;
   auto ds = io::ReadDataset(h5);
@@ -64,27 +73,14 @@ std::set<uint32_t> RecordsIn(const std::string& h5) {
   return got;
 }
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using ::peeploc::testing::ReadBytes;
 
-int RunCli(std::vector<std::string> args) {
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  return app::RunCli(static_cast<int>(argv.size()), argv.data());
-}
+using ::peeploc::testing::RunCliInProcess;
 
-class IngestFaultsTest : public ::testing::Test {
+class IngestFaultsTest : public ::peeploc::testing::TempDirTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("peeploc_ingest_faults_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
     traj_ = (dir_ / "walk.csv").string();
     std::ofstream(traj_) << "time_s,x_m,y_m\n0,0,0\n100,100,0\n";
     termios raw_mode{};
@@ -94,7 +90,7 @@ class IngestFaultsTest : public ::testing::Test {
   void TearDown() override {
     if (master_ >= 0) close(master_);
     if (slave_ >= 0) close(slave_);
-    fs::remove_all(dir_);
+    TempDirTest::TearDown();
   }
 
   // Forks `peeploc ingest --serial <pty> ... extra`, stdout/stderr to files.
@@ -105,11 +101,11 @@ class IngestFaultsTest : public ::testing::Test {
       close(master_);  // else the child keeps the master open and never sees the hang-up
       std::freopen((dir_ / "stdout").c_str(), "w", stdout);
       std::freopen((dir_ / "stderr").c_str(), "w", stderr);
-      std::vector<std::string> args = {"peeploc", "ingest", "--serial", name_, "--raw-log",
+      std::vector<std::string> args = {"ingest", "--serial", name_, "--raw-log",
                                        raw_log.empty() ? raw() : raw_log, "--trajectory", traj_,
                                        "-o", out(), "-q"};
       args.insert(args.end(), extra.begin(), extra.end());
-      const int status = RunCli(args);
+      const int status = RunCliInProcess(args);
       std::fflush(nullptr);
       _exit(status);
     }
@@ -148,10 +144,18 @@ class IngestFaultsTest : public ::testing::Test {
     return status;
   }
 
+  // The device disappears, as a USB-UART unplugged: master closed (our slave
+  // fd too, so nothing holds the pty open but the reader).
+  void Unplug() {
+    close(master_);
+    master_ = -1;
+    close(slave_);
+    slave_ = -1;
+  }
+
   std::string raw() const { return (dir_ / "raw.bin").string(); }
   std::string out() const { return (dir_ / "data.h5").string(); }
 
-  fs::path dir_;
   std::string traj_;
   int master_ = -1, slave_ = -1;
   char name_[256] = {};
@@ -180,12 +184,8 @@ TEST_F(IngestFaultsTest, SigkillMidCaptureLosesNoRecordOfTheRawLog) {
   }
   // Re-ingesting the raw log recovers every record sent.
   const std::string again = (dir_ / "again.h5").string();
-  ASSERT_EQ(RunCli({"peeploc", "ingest", "--replay", raw(), "--trajectory", traj_, "-o", again,
-                    "-q"}),
-            0);
-  std::set<uint32_t> expected;
-  for (uint32_t s = 0; s < kRecords; ++s) expected.insert(s);
-  EXPECT_EQ(RecordsIn(again), expected);
+  ASSERT_EQ(RunCliInProcess({"ingest", "--replay", raw(), "--trajectory", traj_, "-o", again, "-q"}), 0);
+  EXPECT_EQ(RecordsIn(again), FirstRecords(kRecords));
 }
 
 TEST_F(IngestFaultsTest, DeviceLostMidCaptureKeepsEveryRecordAndNamesTheDevice) {
@@ -193,12 +193,7 @@ TEST_F(IngestFaultsTest, DeviceLostMidCaptureKeepsEveryRecordAndNamesTheDevice) 
   constexpr uint32_t kRecords = 200;
   Send(0, kRecords);
   ASSERT_TRUE(WaitForRawLog(sent_bytes_));
-  // The device disappears: master closed (our slave fd too, so nothing holds
-  // the pty open but the reader).
-  close(master_);
-  master_ = -1;
-  close(slave_);
-  slave_ = -1;
+  Unplug();
   const auto t0 = Clock::now();
   const int status = WaitExit(pid);
   const double end_s = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -208,14 +203,12 @@ TEST_F(IngestFaultsTest, DeviceLostMidCaptureKeepsEveryRecordAndNamesTheDevice) 
   // It ends at the hang-up, not at --duration-s (one poll period is 20 ms;
   // writing the dataset takes well under a second).
   EXPECT_LT(end_s, 5.0);
-  const std::string err = Slurp(dir_ / "stderr");
+  const std::string err = ReadBytes(dir_ / "stderr");
   EXPECT_NE(err.find(std::string("peeploc ingest: ") + name_ + ": serial device hung up after "),
             std::string::npos)
       << err;
   EXPECT_NE(err.find("bytes read); keeping the 200 records received"), std::string::npos) << err;
-  std::set<uint32_t> expected;
-  for (uint32_t s = 0; s < kRecords; ++s) expected.insert(s);
-  EXPECT_EQ(RecordsIn(out()), expected);
+  EXPECT_EQ(RecordsIn(out()), FirstRecords(kRecords));
   EXPECT_EQ(fs::file_size(raw()), sent_bytes_);
 }
 
@@ -224,14 +217,11 @@ TEST_F(IngestFaultsTest, HangUpWithoutDurationIsTheDocumentedEndAndExitsZero) {
   constexpr uint32_t kRecords = 60;
   Send(0, kRecords);
   ASSERT_TRUE(WaitForRawLog(sent_bytes_));
-  close(master_);
-  master_ = -1;
-  close(slave_);
-  slave_ = -1;
+  Unplug();
   const int status = WaitExit(pid);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0);
-  const std::string err = Slurp(dir_ / "stderr");
+  const std::string err = ReadBytes(dir_ / "stderr");
   EXPECT_NE(err.find(std::string(name_) + ": serial device hung up"), std::string::npos) << err;
   EXPECT_EQ(RecordsIn(out()).size(), kRecords);
 }
@@ -263,7 +253,7 @@ TEST_F(IngestFaultsTest, RawLogOnAFullDiskKeepsCapturingAndExitsOne) {
   const int status = WaitExit(pid);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 1);
-  const std::string err = Slurp(dir_ / "stderr");
+  const std::string err = ReadBytes(dir_ / "stderr");
   EXPECT_NE(err.find("peeploc ingest: /dev/full: cannot write the raw log: No space left on "
                      "device; the capture went on, the raw log is incomplete"),
             std::string::npos)

@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include "common/dataset_compare.h"
+#include "common/in_process_cli.h"
 #include "peeploc/app/cli.h"
 #include "peeploc/core/units.h"
 #include "peeploc/firmware_host/decoder.h"
@@ -155,12 +157,21 @@ void WriteFile(const std::string& path, const void* data, size_t n) {
   std::ofstream(path, std::ios::binary).write(static_cast<const char*>(data), static_cast<std::streamsize>(n));
 }
 
-int Cli(std::vector<std::string> args) {
-  args.insert(args.begin(), "peeploc");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  return app::RunCli(static_cast<int>(argv.size()), argv.data());
+// The files of an `ingest --replay` in a fresh `dir`: a sniffer stream of the
+// one `record` and the trajectory CSV `trajectory`; `out` is not written yet.
+struct ReplayFiles {
+  std::string stream, traj, out;
+};
+ReplayFiles WriteReplayFiles(const fs::path& dir, const fw::Record& record, const std::string& trajectory) {
+  fs::create_directories(dir);
+  const ReplayFiles files{(dir / "s.bin").string(), (dir / "t.csv").string(), (dir / "out.h5").string()};
+  uint8_t frame[fw::kRecordFrameLen];
+  WriteFile(files.stream, frame, fw::EncodeRecordFrame(record, frame, sizeof frame));
+  WriteFile(files.traj, trajectory.data(), trajectory.size());
+  return files;
 }
+
+int Cli(std::vector<std::string> args) { return ::peeploc::testing::RunCliInProcess(std::move(args)); }
 
 TEST(Ingest, RecordingRoundTripThroughTheCliReproducesTheRows) {
   const Dataset original = Synthetic();
@@ -197,22 +208,13 @@ TEST(Ingest, RecordingRoundTripThroughTheCliReproducesTheRows) {
     for (size_t i = 0; i < a.crowd.size(); ++i) {
       if (a.crowd.walk[i] != w) continue;
       EXPECT_EQ(b.crowd.walk[j], w);
-      EXPECT_EQ(b.crowd.time_ns[j], a.crowd.time_ns[i]) << i;
-      EXPECT_EQ(b.crowd.est_x_m[j], a.crowd.est_x_m[i]) << i;
-      EXPECT_EQ(b.crowd.est_y_m[j], a.crowd.est_y_m[i]) << i;
-      EXPECT_EQ(b.crowd.ap[j], a.crowd.ap[i]) << i;
-      EXPECT_EQ(b.crowd.rtt_cycles[j], a.crowd.rtt_cycles[i]) << i;
-      EXPECT_EQ(b.crowd.rtt_ns[j], a.crowd.rtt_ns[i]) << i;
+      EXPECT_TRUE(::peeploc::testing::SameRow(b.crowd, j, a.crowd, i, ::peeploc::testing::kCrowdColumnsButRssi))
+          << i;
       EXPECT_EQ(b.crowd.rssi_dbm[j], a.crowd.rssi_dbm[i]) << i;
       ++j;
     }
   }
-  EXPECT_EQ(b.test.point, a.test.point);
-  EXPECT_EQ(b.test.time_ns, a.test.time_ns);
-  EXPECT_EQ(b.test.ap, a.test.ap);
-  EXPECT_EQ(b.test.rtt_cycles, a.test.rtt_cycles);
-  EXPECT_EQ(b.test.rtt_ns, a.test.rtt_ns);
-  EXPECT_EQ(b.test.rssi_dbm, a.test.rssi_dbm);
+  ::peeploc::testing::ExpectSameTestRows(b, a);
   EXPECT_EQ(b.test_points.size(), a.test_points.size());
   ASSERT_TRUE(read->truth.has_value());
   EXPECT_EQ(read->truth->test_x_m, original.truth->test_x_m);
@@ -222,23 +224,15 @@ TEST(Ingest, RecordingRoundTripThroughTheCliReproducesTheRows) {
 
 TEST(Ingest, BadInputExitsTwoAndWritesNothing) {
   const fs::path dir = fs::temp_directory_path() / "peeploc_ingest_bad";
-  fs::create_directories(dir);
-  const auto stream = (dir / "s.bin").string();
-  const auto traj = (dir / "t.csv").string();
-  const auto out = (dir / "out.h5").string();
-  uint8_t frame[fw::kRecordFrameLen];
-  const size_t n = fw::EncodeRecordFrame(Rec(1, 5, 10, -40), frame, sizeof frame);
-  WriteFile(stream, frame, n);
-  const std::string bad = "time_s,x_m,y_m\n0,0,0\n1,zz,0\n";
-  WriteFile(traj, bad.data(), bad.size());
-  testing::internal::CaptureStderr();
+  const auto [stream, traj, out] = WriteReplayFiles(dir, Rec(1, 5, 10, -40), "time_s,x_m,y_m\n0,0,0\n1,zz,0\n");
+  ::testing::internal::CaptureStderr();
   EXPECT_EQ(Cli({"ingest", "--replay", stream, "--trajectory", traj, "-o", out}), 2);
-  const std::string err = testing::internal::GetCapturedStderr();
+  const std::string err = ::testing::internal::GetCapturedStderr();
   EXPECT_EQ(err, "peeploc ingest: " + traj + ":3:3: x_m: expected a finite number, got 'zz'\n");
   EXPECT_FALSE(fs::exists(out));
-  testing::internal::CaptureStderr();
+  ::testing::internal::CaptureStderr();
   EXPECT_EQ(Cli({"ingest", "--replay", stream + "," + stream, "--trajectory", traj, "-o", out}), 2);
-  EXPECT_NE(testing::internal::GetCapturedStderr().find("1 files for 2 sniffer streams"), std::string::npos);
+  EXPECT_NE(::testing::internal::GetCapturedStderr().find("1 files for 2 sniffer streams"), std::string::npos);
   EXPECT_FALSE(fs::exists(out));
   fs::remove_all(dir);
 }
@@ -247,15 +241,8 @@ TEST(Ingest, BadInputExitsTwoAndWritesNothing) {
 // it the world is the extent of the trajectory (docs/firmware.md).
 TEST(Ingest, BoundsOptionSetsTheWorldAndBadValuesNameTheOption) {
   const fs::path dir = fs::temp_directory_path() / "peeploc_ingest_bounds";
-  fs::create_directories(dir);
-  const auto stream = (dir / "s.bin").string();
-  const auto traj = (dir / "t.csv").string();
-  const auto out = (dir / "out.h5").string();
-  uint8_t frame[fw::kRecordFrameLen];
-  const size_t n = fw::EncodeRecordFrame(Rec(1, 500'000'000, 10, -40), frame, sizeof frame);
-  WriteFile(stream, frame, n);
-  const std::string csv = "time_s,x_m,y_m\n0,1,2\n1,3,5\n";
-  WriteFile(traj, csv.data(), csv.size());
+  const auto [stream, traj, out] =
+      WriteReplayFiles(dir, Rec(1, 500'000'000, 10, -40), "time_s,x_m,y_m\n0,1,2\n1,3,5\n");
 
   ASSERT_EQ(Cli({"ingest", "--replay", stream, "--trajectory", traj, "-o", out, "-q"}), 0);
   auto extent = io::ReadDataset(out);
@@ -288,12 +275,12 @@ TEST(Ingest, BoundsOptionSetsTheWorldAndBadValuesNameTheOption) {
            {"0,0,1x,10", "option --bounds: expected a number, got '1x'\n"},
            {"5,0,5,10", "option --bounds: xmin must be < xmax, got '5,0,5,10'" + help},
            {"0,10,5,-10", "option --bounds: ymin must be < ymax, got '0,10,5,-10'" + help}}) {
-    testing::internal::CaptureStderr();
+    ::testing::internal::CaptureStderr();
     EXPECT_EQ(Cli({"ingest", "--replay", stream, "--trajectory", traj, "--bounds", value, "-o",
                    out}),
               2)
         << value;
-    EXPECT_EQ(testing::internal::GetCapturedStderr(), "peeploc ingest: " + message) << value;
+    EXPECT_EQ(::testing::internal::GetCapturedStderr(), "peeploc ingest: " + message) << value;
     EXPECT_FALSE(fs::exists(out)) << value;
   }
   fs::remove_all(dir);

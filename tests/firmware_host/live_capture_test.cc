@@ -16,6 +16,7 @@
 #include <set>
 #include <thread>
 
+#include "common/in_process_cli.h"
 #include "peeploc/app/cli.h"
 #include "peeploc/firmware/record.h"
 #include "peeploc/firmware_host/decoder.h"
@@ -90,12 +91,9 @@ TEST(LiveCapture, IngestFromAPtyKeepsEveryIntactRecord) {
   });
 
   std::string device = name;
-  std::vector<std::string> args = {"peeploc", "ingest", "--serial", device, "--baud", "3000000",
-                                   "--raw-log", raw, "--idle-timeout-s", "0.5", "--trajectory",
-                                   traj, "-o", out, "-q"};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  const int status = app::RunCli(static_cast<int>(argv.size()), argv.data());
+  const int status = ::peeploc::testing::RunCliInProcess({"ingest", "--serial", device, "--baud", "3000000",
+                                                          "--raw-log", raw, "--idle-timeout-s", "0.5",
+                                                          "--trajectory", traj, "-o", out, "-q"});
   const int64_t returned_ns = std::chrono::steady_clock::now().time_since_epoch().count();
   writer.join();
   close(master);

@@ -82,27 +82,22 @@ std::vector<Case> MakeCases(const std::vector<char>& valid) {
   return cases;
 }
 
-class CorruptH5Test : public ::testing::Test {
+class CorruptH5Test : public testing::TempDirTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("peeploc_corrupt_h5_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
     const std::string valid = (dir_ / "valid.h5").string();
     ASSERT_TRUE(io::WriteDataset(::peeploc::testing::MakeSmallDataset(true), valid).ok());
     valid_bytes_ = ReadAll(valid);
     ASSERT_GT(valid_bytes_.size(), 1024u);
     cases_ = MakeCases(valid_bytes_);
   }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string Write(const Case& c) const {
     const std::string path = (dir_ / (c.name + ".h5")).string();
     std::ofstream(path, std::ios::binary).write(c.bytes.data(), static_cast<long>(c.bytes.size()));
     return path;
   }
 
-  fs::path dir_;
   std::vector<char> valid_bytes_;
   std::vector<Case> cases_;
 };

@@ -31,22 +31,9 @@ namespace fs = std::filesystem;
 using testing::ReadBytes;
 using testing::RunPeeploc;
 
-class FaultsTest : public ::testing::Test {
+class FaultsTest : public testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("peeploc_faults_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string P(const std::string& name) const { return (dir_ / name).string(); }
-  std::vector<std::string> Entries() const {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
-    return names;
-  }
-  fs::path dir_;
+  std::string P(const std::string& name) const { return Path(name); }
 };
 
 // Limits the size of any file this process writes (inherited across exec).

@@ -20,113 +20,34 @@
 #include <gtest/gtest.h>
 
 #include "peeploc/io/h5.h"
+#include "common/dataset_compare.h"
 #include "common/small_dataset.h"
+#include "common/temp_dir.h"
 
 namespace peeploc::io {
 namespace {
 
 namespace fs = std::filesystem;
 
-class DatasetIoTest : public ::testing::Test {
+class DatasetIoTest : public ::peeploc::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("peeploc_dataset_io_test_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
   bool DirectoryEmpty() const { return fs::is_empty(dir_); }
-
-  fs::path dir_;
+  // `dataset` written to `name` and read back; an error fails the test.
+  Dataset RoundTrip(const Dataset& dataset, const std::string& name) const {
+    const Status written = WriteDataset(dataset, Path(name));
+    EXPECT_TRUE(written.ok()) << written.error().ToString();
+    Result<Dataset> read = ReadDataset(Path(name));
+    EXPECT_TRUE(read.ok()) << read.error().ToString();
+    return read.ok() ? std::move(read).value() : Dataset{};
+  }
 };
 
 // The shared small dataset (tests/common/small_dataset.h).
 Dataset MakeDataset(bool with_truth) { return peeploc::testing::MakeSmallDataset(with_truth); }
 
 // Field-by-field equality, so a failure names the field.
-void ExpectEqual(const Dataset& a, const Dataset& b) {
-  const Observations& x = a.obs;
-  const Observations& y = b.obs;
-  EXPECT_EQ(x.meta.scenario_name, y.meta.scenario_name);
-  EXPECT_EQ(x.meta.scenario_text, y.meta.scenario_text);
-  EXPECT_EQ(x.meta.seed, y.meta.seed);
-  EXPECT_EQ(x.meta.software_version, y.meta.software_version);
-  EXPECT_EQ(x.meta.source, y.meta.source);
-  EXPECT_EQ(x.world.bounds.min, y.world.bounds.min);
-  EXPECT_EQ(x.world.bounds.max, y.world.bounds.max);
-  ASSERT_EQ(x.world.walls.size(), y.world.walls.size());
-  for (size_t i = 0; i < x.world.walls.size(); ++i) {
-    EXPECT_EQ(x.world.walls[i].segment.a, y.world.walls[i].segment.a) << "wall " << i;
-    EXPECT_EQ(x.world.walls[i].segment.b, y.world.walls[i].segment.b) << "wall " << i;
-    EXPECT_EQ(x.world.walls[i].material, y.world.walls[i].material) << "wall " << i;
-    EXPECT_EQ(x.world.walls[i].exterior, y.world.walls[i].exterior) << "wall " << i;
-  }
-  ASSERT_EQ(x.world.materials.size(), y.world.materials.size());
-  for (size_t i = 0; i < x.world.materials.size(); ++i) {
-    EXPECT_EQ(x.world.materials[i].name, y.world.materials[i].name);
-    EXPECT_EQ(x.world.materials[i].attenuation_db, y.world.materials[i].attenuation_db);
-    EXPECT_EQ(x.world.materials[i].excess_delay_ns, y.world.materials[i].excess_delay_ns);
-    EXPECT_EQ(x.world.materials[i].multipath_excess, y.world.materials[i].multipath_excess);
-  }
-  EXPECT_EQ(x.world.entrances, y.world.entrances);
-  EXPECT_EQ(x.aps.bssid, y.aps.bssid);
-  EXPECT_EQ(x.device_names, y.device_names);
-  EXPECT_EQ(x.crowd.time_ns, y.crowd.time_ns);
-  EXPECT_EQ(x.crowd.walk, y.crowd.walk);
-  EXPECT_EQ(x.crowd.est_x_m, y.crowd.est_x_m);
-  EXPECT_EQ(x.crowd.est_y_m, y.crowd.est_y_m);
-  EXPECT_EQ(x.crowd.ap, y.crowd.ap);
-  EXPECT_EQ(x.crowd.rtt_cycles, y.crowd.rtt_cycles);
-  EXPECT_EQ(x.crowd.rtt_ns, y.crowd.rtt_ns);
-  EXPECT_EQ(x.crowd.rssi_dbm, y.crowd.rssi_dbm);
-  EXPECT_EQ(x.walks.device, y.walks.device);
-  EXPECT_EQ(x.walks.start_ns, y.walks.start_ns);
-  EXPECT_EQ(x.walks.switch_ns, y.walks.switch_ns);
-  EXPECT_EQ(x.walks.end_ns, y.walks.end_ns);
-  EXPECT_EQ(x.trajectory.walk, y.trajectory.walk);
-  EXPECT_EQ(x.trajectory.time_ns, y.trajectory.time_ns);
-  EXPECT_EQ(x.trajectory.est_x_m, y.trajectory.est_x_m);
-  EXPECT_EQ(x.trajectory.est_y_m, y.trajectory.est_y_m);
-  EXPECT_EQ(x.trajectory.source, y.trajectory.source);
-  EXPECT_EQ(x.test_points.device, y.test_points.device);
-  EXPECT_EQ(x.test_points.discarded, y.test_points.discarded);
-  EXPECT_EQ(x.test.point, y.test.point);
-  EXPECT_EQ(x.test.time_ns, y.test.time_ns);
-  EXPECT_EQ(x.test.ap, y.test.ap);
-  EXPECT_EQ(x.test.rtt_cycles, y.test.rtt_cycles);
-  EXPECT_EQ(x.test.rtt_ns, y.test.rtt_ns);
-  EXPECT_EQ(x.test.rssi_dbm, y.test.rssi_dbm);
-  ASSERT_EQ(a.truth.has_value(), b.truth.has_value());
-  if (!a.truth.has_value()) return;
-  const Truth& s = *a.truth;
-  const Truth& t = *b.truth;
-  EXPECT_EQ(s.ap_model_names, t.ap_model_names);
-  EXPECT_EQ(s.aps.x_m, t.aps.x_m);
-  EXPECT_EQ(s.aps.y_m, t.aps.y_m);
-  EXPECT_EQ(s.aps.z_m, t.aps.z_m);
-  EXPECT_EQ(s.aps.processing_ns, t.aps.processing_ns);
-  EXPECT_EQ(s.aps.model, t.aps.model);
-  EXPECT_EQ(s.aps.tx_power_dbm, t.aps.tx_power_dbm);
-  EXPECT_EQ(s.device_offset_ns, t.device_offset_ns);
-  EXPECT_EQ(s.crowd_x_m, t.crowd_x_m);
-  EXPECT_EQ(s.crowd_y_m, t.crowd_y_m);
-  EXPECT_EQ(s.crowd_walls, t.crowd_walls);
-  EXPECT_EQ(s.crowd_los, t.crowd_los);
-  EXPECT_EQ(s.trajectory_x_m, t.trajectory_x_m);
-  EXPECT_EQ(s.trajectory_y_m, t.trajectory_y_m);
-  EXPECT_EQ(s.test_x_m, t.test_x_m);
-  EXPECT_EQ(s.test_y_m, t.test_y_m);
-  EXPECT_EQ(s.test_walls, t.test_walls);
-  EXPECT_EQ(s.test_los, t.test_los);
-}
-
-std::string ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+using ::peeploc::testing::ExpectSameDataset;
+using ::peeploc::testing::ReadBytes;
 
 // Every dataset path under `group`, depth first.
 void ListDatasets(const H5Reader& reader, const std::string& group, std::set<std::string>* out) {
@@ -144,23 +65,15 @@ void ListDatasets(const H5Reader& reader, const std::string& group, std::set<std
 
 TEST_F(DatasetIoTest, RoundTripWithTruthIsExact) {
   const Dataset dataset = MakeDataset(true);
-  const std::string path = Path("data.h5");
-  Status written = WriteDataset(dataset, path);
-  ASSERT_TRUE(written.ok()) << written.error().ToString();
-  Result<Dataset> read = ReadDataset(path);
-  ASSERT_TRUE(read.ok()) << read.error().ToString();
-  ExpectEqual(dataset, read.value());
+  ExpectSameDataset(dataset, RoundTrip(dataset, "data.h5"));
 }
 
 TEST_F(DatasetIoTest, RoundTripWithoutTruthHasNoTruthGroup) {
   const Dataset dataset = MakeDataset(false);
-  const std::string path = Path("data.h5");
-  ASSERT_TRUE(WriteDataset(dataset, path).ok());
-  Result<Dataset> read = ReadDataset(path);
-  ASSERT_TRUE(read.ok()) << read.error().ToString();
-  EXPECT_FALSE(read->truth.has_value());
-  ExpectEqual(dataset, read.value());
-  Result<H5Reader> reader = H5Reader::Open(path);
+  const Dataset read = RoundTrip(dataset, "data.h5");
+  EXPECT_FALSE(read.truth.has_value());
+  ExpectSameDataset(dataset, read);
+  Result<H5Reader> reader = H5Reader::Open(Path("data.h5"));
   ASSERT_TRUE(reader.ok());
   EXPECT_FALSE(reader->HasGroup("/truth"));
 }
@@ -168,13 +81,9 @@ TEST_F(DatasetIoTest, RoundTripWithoutTruthHasNoTruthGroup) {
 TEST_F(DatasetIoTest, ZeroRowTablesRoundTrip) {
   Dataset dataset;
   dataset.truth = Truth{};
-  const std::string path = Path("empty.h5");
-  Status written = WriteDataset(dataset, path);
-  ASSERT_TRUE(written.ok()) << written.error().ToString();
-  Result<Dataset> read = ReadDataset(path);
-  ASSERT_TRUE(read.ok()) << read.error().ToString();
-  ExpectEqual(dataset, read.value());
-  EXPECT_EQ(read->obs.meta.source, "simulated");
+  const Dataset read = RoundTrip(dataset, "empty.h5");
+  ExpectSameDataset(dataset, read);
+  EXPECT_EQ(read.obs.meta.source, "simulated");
 }
 
 // The documented layout (docs/hdf5-schema.md), and nothing outside /truth that
@@ -387,7 +296,7 @@ TEST_F(DatasetIoTest, DamagedColumnsGiveTheDocumentedMessages) {
   const std::string good = WriteWithHandMadeCrowd(Path("good.h5"), CrowdDamage::kNone);
   Result<Dataset> read = ReadDataset(good);
   ASSERT_TRUE(read.ok()) << read.error().ToString();
-  ExpectEqual(MakeDataset(false), read.value());
+  ExpectSameDataset(MakeDataset(false), read.value());
 
   const std::string path = Path("data.h5");
   WriteWithHandMadeCrowd(path, CrowdDamage::kMissingRssi);
@@ -499,7 +408,7 @@ TEST_F(DatasetIoTest, OmittedRowsReadAsEmptyTablesOnRequest) {
   expected.truth->crowd_los.clear();
   expected.truth->test_walls.clear();
   expected.truth->test_los.clear();
-  ExpectEqual(expected, read.value());
+  ExpectSameDataset(expected, read.value());
 }
 
 // h5py, without any of our code, reads the columns, their units and /meta.

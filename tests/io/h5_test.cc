@@ -20,6 +20,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/temp_dir.h"
+
 #if defined(__SANITIZE_ADDRESS__)
 #include <sanitizer/lsan_interface.h>
 #endif
@@ -30,28 +32,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // A fresh directory per test, removed afterwards.
-class H5Test : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("peeploc_h5_test_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  std::vector<std::string> DirectoryEntries() const {
-    std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(dir_)) {
-      names.push_back(entry.path().filename().string());
-    }
-    std::sort(names.begin(), names.end());
-    return names;
-  }
-
-  fs::path dir_;
-};
+class H5Test : public ::peeploc::testing::TempDirTest {};
 
 std::string ReadBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -236,7 +217,7 @@ TEST_F(H5Test, CommitRenamesTheTemporaryFile) {
   EXPECT_FALSE(fs::exists(path));
   EXPECT_TRUE(fs::exists(writer->temp_path()));
   ASSERT_TRUE(writer->Commit().ok());
-  EXPECT_EQ(DirectoryEntries(), std::vector<std::string>{"out.h5"});
+  EXPECT_EQ(Entries(), std::vector<std::string>{"out.h5"});
   // Nothing can be written after Commit.
   Status late = writer->SetInt64Attribute("/", "m", 4);
   ASSERT_FALSE(late.ok());
@@ -254,7 +235,7 @@ TEST_F(H5Test, WriterWithoutCommitLeavesNoFile) {
     H5Writer moved = std::move(writer.value());
     EXPECT_TRUE(fs::exists(moved.temp_path()));
   }
-  EXPECT_TRUE(DirectoryEntries().empty());
+  EXPECT_TRUE(Entries().empty());
 }
 
 TEST_F(H5Test, CreateInMissingDirectoryFails) {
@@ -264,7 +245,7 @@ TEST_F(H5Test, CreateInMissingDirectoryFails) {
   EXPECT_EQ(writer.error().ToString(),
             path + ": cannot create " + path + ".tmp." + std::to_string(::getpid()) +
                 " (does the directory exist and is it writable?)");
-  EXPECT_TRUE(DirectoryEntries().empty());
+  EXPECT_TRUE(Entries().empty());
 }
 
 // When the rename fails (the final name is a directory), the temporary file is
@@ -279,7 +260,7 @@ TEST_F(H5Test, FailedCommitLeavesNoFile) {
   ASSERT_FALSE(committed.ok());
   EXPECT_NE(committed.error().ToString().find(path + ": cannot rename"), std::string::npos)
       << committed.error().ToString();
-  EXPECT_EQ(DirectoryEntries(), std::vector<std::string>{"taken"});
+  EXPECT_EQ(Entries(), std::vector<std::string>{"taken"});
   EXPECT_TRUE(fs::is_directory(path + "/inside"));
 }
 

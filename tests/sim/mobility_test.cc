@@ -27,12 +27,10 @@ Scenario ScenarioA() {
 
 // Everything that perturbs the estimate switched off.
 Scenario Noiseless(Scenario s) {
-  s.gps.sigma_m = 0.0;
-  s.gps.outage_bias_m = 0.0;
-  s.pdr.step_scale_sigma = 0.0;
-  s.pdr.heading_bias_sigma_deg = 0.0;
-  s.pdr.heading_walk_deg_per_sqrt_s = 0.0;
-  s.pdr.step_length_noise = 0.0;
+  for (double* noise : {&s.gps.sigma_m, &s.gps.outage_bias_m, &s.pdr.step_scale_sigma, &s.pdr.heading_bias_sigma_deg,
+                        &s.pdr.heading_walk_deg_per_sqrt_s, &s.pdr.step_length_noise}) {
+    *noise = 0.0;
+  }
   return s;
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/small_scenario.h"
 #include "peeploc/sim/scenario.h"
 #include "peeploc/sim/scenario_loader.h"
 #include "peeploc/sim/simulate.h"
@@ -15,32 +16,20 @@
 namespace peeploc::sim {
 namespace {
 
-// A small corridor-and-rooms building (40 x 20 m) with four APs and a dozen
-// short walks: each AP delivers a few hundred crowd rows, several times the
-// budgets used below, in well under a second of simulation.
+using ::peeploc::testing::ExpectSameCrowd;
+using ::peeploc::testing::ExpectSameNonCrowd;
+using ::peeploc::testing::MustSimulate;
+
+// The shared small building (tests/common/small_scenario.h) with a dozen short
+// walks: each AP delivers a few hundred crowd rows, several times the budgets
+// used below, in well under a second of simulation.
 Scenario StreamScenario() {
-  Scenario scenario = DefaultScenario();
-  scenario.name = "stream";
-  scenario.text = "name: stream";
-  scenario.seed = 11;
-  scenario.building.length_m = 40.0;
-  scenario.building.width_m = 20.0;
-  scenario.aps.counts = {{"netgear_r6300v2", 2}, {"asus_rt_ac86u", 2}};
-  scenario.aps.min_spacing_m = 6.0;
+  Scenario scenario = ::peeploc::testing::SmallScenario("stream", 11);
   scenario.crowd.walks = 12;
-  scenario.crowd.pdr_limit_m = 30.0;
   scenario.test_points.count = 3;
   scenario.test_points.duration_s = 2.0;
   scenario.fingerprints.training = "none";
   return scenario;
-}
-
-Dataset MustSimulate(const Scenario& scenario, const SimulateOptions& options,
-                     SimulateStats* stats = nullptr) {
-  Result<Dataset> result = Simulate(scenario, options, stats);
-  EXPECT_TRUE(result.ok()) << (result.ok() ? "" : result.error().ToString());
-  if (!result.ok()) return Dataset{};
-  return std::move(result).value();
 }
 
 SimulateOptions Options(int threads, int chunk_walks) {
@@ -48,48 +37,6 @@ SimulateOptions Options(int threads, int chunk_walks) {
   options.threads = threads;
   options.chunk_walks = chunk_walks;
   return options;
-}
-
-// Everything but the crowd rows, compared exactly.
-void ExpectSameNonCrowd(const Dataset& a, const Dataset& b) {
-  EXPECT_EQ(a.obs.aps.bssid, b.obs.aps.bssid);
-  EXPECT_EQ(a.obs.walks.device, b.obs.walks.device);
-  EXPECT_EQ(a.obs.walks.start_ns, b.obs.walks.start_ns);
-  EXPECT_EQ(a.obs.walks.switch_ns, b.obs.walks.switch_ns);
-  EXPECT_EQ(a.obs.walks.end_ns, b.obs.walks.end_ns);
-  EXPECT_EQ(a.obs.trajectory.walk, b.obs.trajectory.walk);
-  EXPECT_EQ(a.obs.trajectory.time_ns, b.obs.trajectory.time_ns);
-  EXPECT_EQ(a.obs.trajectory.est_x_m, b.obs.trajectory.est_x_m);
-  EXPECT_EQ(a.obs.trajectory.est_y_m, b.obs.trajectory.est_y_m);
-  EXPECT_EQ(a.obs.trajectory.source, b.obs.trajectory.source);
-  EXPECT_EQ(a.obs.test_points.device, b.obs.test_points.device);
-  EXPECT_EQ(a.obs.test.time_ns, b.obs.test.time_ns);
-  EXPECT_EQ(a.obs.test.ap, b.obs.test.ap);
-  EXPECT_EQ(a.obs.test.rtt_cycles, b.obs.test.rtt_cycles);
-  EXPECT_EQ(a.obs.test.rssi_dbm, b.obs.test.rssi_dbm);
-  ASSERT_TRUE(a.truth.has_value());
-  ASSERT_TRUE(b.truth.has_value());
-  EXPECT_EQ(a.truth->trajectory_x_m, b.truth->trajectory_x_m);
-  EXPECT_EQ(a.truth->trajectory_y_m, b.truth->trajectory_y_m);
-  EXPECT_EQ(a.truth->test_x_m, b.truth->test_x_m);
-  EXPECT_EQ(a.truth->test_y_m, b.truth->test_y_m);
-}
-
-void ExpectSameCrowd(const Dataset& a, const Dataset& b) {
-  EXPECT_EQ(a.obs.crowd.time_ns, b.obs.crowd.time_ns);
-  EXPECT_EQ(a.obs.crowd.walk, b.obs.crowd.walk);
-  EXPECT_EQ(a.obs.crowd.est_x_m, b.obs.crowd.est_x_m);
-  EXPECT_EQ(a.obs.crowd.est_y_m, b.obs.crowd.est_y_m);
-  EXPECT_EQ(a.obs.crowd.ap, b.obs.crowd.ap);
-  EXPECT_EQ(a.obs.crowd.rtt_cycles, b.obs.crowd.rtt_cycles);
-  EXPECT_EQ(a.obs.crowd.rtt_ns, b.obs.crowd.rtt_ns);
-  EXPECT_EQ(a.obs.crowd.rssi_dbm, b.obs.crowd.rssi_dbm);
-  ASSERT_TRUE(a.truth.has_value());
-  ASSERT_TRUE(b.truth.has_value());
-  EXPECT_EQ(a.truth->crowd_x_m, b.truth->crowd_x_m);
-  EXPECT_EQ(a.truth->crowd_y_m, b.truth->crowd_y_m);
-  EXPECT_EQ(a.truth->crowd_walls, b.truth->crowd_walls);
-  EXPECT_EQ(a.truth->crowd_los, b.truth->crowd_los);
 }
 
 void ExpectSameCounters(const SimulateStats& a, const SimulateStats& b) {
@@ -103,42 +50,27 @@ void ExpectSameCounters(const SimulateStats& a, const SimulateStats& b) {
   EXPECT_EQ(a.crowd_rows_per_ap, b.crowd_rows_per_ap);
 }
 
-// The unbudgeted run (K = 0, today's path), shared by the tests.
-class SimulateStream : public ::testing::Test {
+// The unbudgeted run (K = 0, today's path; the default options are 1 thread,
+// chunks of 64 walks), shared by the tests.
+class SimulateStream : public ::peeploc::testing::SimulatedOnceTest<StreamScenario> {
  protected:
-  static void SetUpTestSuite() {
-    scenario_ = new Scenario(StreamScenario());
-    full_stats_ = new SimulateStats;
-    full_ = new Dataset(MustSimulate(*scenario_, Options(1, 64), full_stats_));
-  }
-  static void TearDownTestSuite() {
-    delete full_;
-    delete full_stats_;
-    delete scenario_;
-  }
   static Scenario Budgeted(int budget) {
     Scenario s = *scenario_;
     s.crowd.max_samples_per_ap = budget;
     return s;
   }
-  static Scenario* scenario_;
-  static SimulateStats* full_stats_;
-  static Dataset* full_;
 };
-Scenario* SimulateStream::scenario_ = nullptr;
-SimulateStats* SimulateStream::full_stats_ = nullptr;
-Dataset* SimulateStream::full_ = nullptr;
 
 constexpr int kBudget = 40;
 
 TEST_F(SimulateStream, UnbudgetedRunCountsRowsPerAp) {
-  const std::vector<int64_t>& per_ap = full_stats_->crowd_rows_per_ap;
-  ASSERT_EQ(per_ap.size(), full_->obs.aps.size());
+  const std::vector<int64_t>& per_ap = stats_->crowd_rows_per_ap;
+  ASSERT_EQ(per_ap.size(), dataset_->obs.aps.size());
   std::vector<int64_t> counted(per_ap.size(), 0);
-  for (int32_t ap : full_->obs.crowd.ap) ++counted[static_cast<size_t>(ap)];
+  for (int32_t ap : dataset_->obs.crowd.ap) ++counted[static_cast<size_t>(ap)];
   EXPECT_EQ(per_ap, counted);
-  EXPECT_EQ(full_stats_->crowd_rows_kept, static_cast<int64_t>(full_->obs.crowd.size()));
-  EXPECT_EQ(full_stats_->crowd_measurements, static_cast<int64_t>(full_->obs.crowd.size()));
+  EXPECT_EQ(stats_->crowd_rows_kept, static_cast<int64_t>(dataset_->obs.crowd.size()));
+  EXPECT_EQ(stats_->crowd_measurements, static_cast<int64_t>(dataset_->obs.crowd.size()));
   // The scenario is meant to overflow the budget for most APs.
   int overflowing = 0;
   for (int64_t n : per_ap) overflowing += n > 4 * kBudget ? 1 : 0;
@@ -148,22 +80,22 @@ TEST_F(SimulateStream, UnbudgetedRunCountsRowsPerAp) {
 // Every delivered frame is one row: bench/scale_run.sh derives the crowd count
 // of a budgeted run from `peeploc simulate`'s frame counters this way.
 TEST_F(SimulateStream, DeliveredFramesAreCrowdPlusTestRows) {
-  EXPECT_EQ(full_stats_->frames_sent - full_stats_->frames_lost,
-            full_stats_->crowd_measurements + full_stats_->test_measurements);
+  EXPECT_EQ(stats_->frames_sent - stats_->frames_lost,
+            stats_->crowd_measurements + stats_->test_measurements);
 }
 
 // A budget above every AP's row count keeps everything: the chunked path offers
 // exactly the unbudgeted rows, in the unbudgeted order, with the same tables.
 TEST_F(SimulateStream, BudgetAboveEveryApCountReproducesTheUnbudgetedDataset) {
-  const int64_t most = *std::max_element(full_stats_->crowd_rows_per_ap.begin(),
-                                         full_stats_->crowd_rows_per_ap.end());
+  const int64_t most = *std::max_element(stats_->crowd_rows_per_ap.begin(),
+                                         stats_->crowd_rows_per_ap.end());
   for (const SimulateOptions& options : {Options(1, 64), Options(2, 5)}) {
     SimulateStats stats;
     const Dataset d = MustSimulate(Budgeted(static_cast<int>(most)), options, &stats);
-    ExpectSameNonCrowd(d, *full_);
-    ExpectSameCrowd(d, *full_);
-    ExpectSameCounters(stats, *full_stats_);
-    EXPECT_EQ(stats.crowd_rows_kept, full_stats_->crowd_rows_kept);
+    ExpectSameNonCrowd(d, *dataset_);
+    ExpectSameCrowd(d, *dataset_);
+    ExpectSameCounters(stats, *stats_);
+    EXPECT_EQ(stats.crowd_rows_kept, stats_->crowd_rows_kept);
   }
 }
 
@@ -183,9 +115,9 @@ TEST_F(SimulateStream, EachApKeepsMinOfBudgetAndItsRowsOutOfTheUnbudgetedOnes) {
   SimulateStats stats;
   const Dataset d = MustSimulate(Budgeted(kBudget), Options(2, 5), &stats);
   // Counters are those of the unbudgeted run: the budget only drops rows.
-  ExpectSameCounters(stats, *full_stats_);
-  ExpectSameNonCrowd(d, *full_);
-  const std::vector<int64_t>& n_ap = full_stats_->crowd_rows_per_ap;
+  ExpectSameCounters(stats, *stats_);
+  ExpectSameNonCrowd(d, *dataset_);
+  const std::vector<int64_t>& n_ap = stats_->crowd_rows_per_ap;
   std::vector<int64_t> kept(n_ap.size(), 0);
   for (int32_t ap : d.obs.crowd.ap) ++kept[static_cast<size_t>(ap)];
   int64_t total = 0;
@@ -199,9 +131,9 @@ TEST_F(SimulateStream, EachApKeepsMinOfBudgetAndItsRowsOutOfTheUnbudgetedOnes) {
   // The kept rows are unbudgeted rows, whole and in their original order: walk
   // the full table once, matching each kept row to the next identical one.
   const CrowdTable& c = d.obs.crowd;
-  const CrowdTable& f = full_->obs.crowd;
+  const CrowdTable& f = dataset_->obs.crowd;
   const Truth& tc = *d.truth;
-  const Truth& tf = *full_->truth;
+  const Truth& tf = *dataset_->truth;
   size_t next = 0;
   for (size_t i = 0; i < c.size(); ++i) {
     while (next < f.size() && !(f.time_ns[next] == c.time_ns[i] && f.ap[next] == c.ap[i])) ++next;
@@ -225,11 +157,11 @@ TEST_F(SimulateStream, EachApKeepsMinOfBudgetAndItsRowsOutOfTheUnbudgetedOnes) {
 // all N; a sample biased to the first (or last) rows misses by many of those.
 TEST_F(SimulateStream, KeptRowsAreAUniformSampleOfEachAp) {
   const Dataset d = MustSimulate(Budgeted(kBudget), Options(1, 3));
-  const size_t n_aps = full_->obs.aps.size();
+  const size_t n_aps = dataset_->obs.aps.size();
   std::vector<std::vector<double>> all(n_aps), sample(n_aps);
-  for (size_t i = 0; i < full_->obs.crowd.size(); ++i) {
-    all[static_cast<size_t>(full_->obs.crowd.ap[i])].push_back(
-        static_cast<double>(full_->obs.crowd.time_ns[i]));
+  for (size_t i = 0; i < dataset_->obs.crowd.size(); ++i) {
+    all[static_cast<size_t>(dataset_->obs.crowd.ap[i])].push_back(
+        static_cast<double>(dataset_->obs.crowd.time_ns[i]));
   }
   for (size_t i = 0; i < d.obs.crowd.size(); ++i) {
     sample[static_cast<size_t>(d.obs.crowd.ap[i])].push_back(
@@ -270,9 +202,9 @@ TEST_F(SimulateStream, WithoutKeptRowsTheBudgetedRunStillCounts) {
   EXPECT_EQ(d.obs.crowd.size(), 0u);
   EXPECT_EQ(stats.crowd_rows_kept, 0);
   EXPECT_TRUE(stats.crowd_rows_per_ap.empty());
-  EXPECT_EQ(stats.crowd_measurements, full_stats_->crowd_measurements);
-  EXPECT_EQ(stats.frames_sent, full_stats_->frames_sent);
-  ExpectSameNonCrowd(d, *full_);
+  EXPECT_EQ(stats.crowd_measurements, stats_->crowd_measurements);
+  EXPECT_EQ(stats.frames_sent, stats_->frames_sent);
+  ExpectSameNonCrowd(d, *dataset_);
 }
 
 TEST(ScenarioLoader, MaxSamplesPerApIsLoadedAndRangeChecked) {

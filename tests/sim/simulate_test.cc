@@ -10,106 +10,20 @@
 
 #include "peeploc/core/units.h"
 #include "peeploc/core/version.h"
+#include "common/small_scenario.h"
 #include "peeploc/sim/scenario.h"
 
 namespace peeploc::sim {
 namespace {
 
-// A small corridor-and-rooms building (40 x 20 m) with four generated APs,
-// three walks and four test points: a few seconds of simulated time per walk.
-Scenario SmallScenario() {
-  Scenario scenario = DefaultScenario();
-  scenario.name = "small";
-  scenario.text = "name: small";
-  scenario.seed = 5;
-  scenario.building.length_m = 40.0;
-  scenario.building.width_m = 20.0;
-  scenario.aps.counts = {{"netgear_r6300v2", 2}, {"asus_rt_ac86u", 2}};
-  scenario.aps.min_spacing_m = 6.0;
-  scenario.crowd.walks = 3;
-  scenario.crowd.pdr_limit_m = 30.0;
-  scenario.test_points.count = 4;
-  scenario.test_points.duration_s = 3.0;
-  return scenario;
-}
+using ::peeploc::testing::ExpectIdentical;
+using ::peeploc::testing::MustSimulate;
 
-Dataset MustSimulate(const Scenario& scenario, const SimulateOptions& options = {},
-                     SimulateStats* stats = nullptr) {
-  Result<Dataset> result = Simulate(scenario, options, stats);
-  EXPECT_TRUE(result.ok()) << (result.ok() ? "" : result.error().ToString());
-  if (!result.ok()) return Dataset{};
-  return std::move(result).value();
-}
+// The shared small scenario (tests/common/small_scenario.h): 40 x 20 m, four
+// APs, three walks and four test points.
+Scenario SmallScenario() { return ::peeploc::testing::SmallScenario("small", 5); }
 
-// Every column of the dataset, compared exactly.
-void ExpectIdentical(const Dataset& a, const Dataset& b) {
-  EXPECT_EQ(a.obs.meta.seed, b.obs.meta.seed);
-  EXPECT_EQ(a.obs.aps.bssid, b.obs.aps.bssid);
-  EXPECT_EQ(a.obs.device_names, b.obs.device_names);
-  EXPECT_EQ(a.obs.world.walls.size(), b.obs.world.walls.size());
-  EXPECT_EQ(a.obs.crowd.time_ns, b.obs.crowd.time_ns);
-  EXPECT_EQ(a.obs.crowd.walk, b.obs.crowd.walk);
-  EXPECT_EQ(a.obs.crowd.est_x_m, b.obs.crowd.est_x_m);
-  EXPECT_EQ(a.obs.crowd.est_y_m, b.obs.crowd.est_y_m);
-  EXPECT_EQ(a.obs.crowd.ap, b.obs.crowd.ap);
-  EXPECT_EQ(a.obs.crowd.rtt_cycles, b.obs.crowd.rtt_cycles);
-  EXPECT_EQ(a.obs.crowd.rtt_ns, b.obs.crowd.rtt_ns);
-  EXPECT_EQ(a.obs.crowd.rssi_dbm, b.obs.crowd.rssi_dbm);
-  EXPECT_EQ(a.obs.walks.device, b.obs.walks.device);
-  EXPECT_EQ(a.obs.walks.start_ns, b.obs.walks.start_ns);
-  EXPECT_EQ(a.obs.walks.switch_ns, b.obs.walks.switch_ns);
-  EXPECT_EQ(a.obs.walks.end_ns, b.obs.walks.end_ns);
-  EXPECT_EQ(a.obs.trajectory.walk, b.obs.trajectory.walk);
-  EXPECT_EQ(a.obs.trajectory.time_ns, b.obs.trajectory.time_ns);
-  EXPECT_EQ(a.obs.trajectory.est_x_m, b.obs.trajectory.est_x_m);
-  EXPECT_EQ(a.obs.trajectory.est_y_m, b.obs.trajectory.est_y_m);
-  EXPECT_EQ(a.obs.trajectory.source, b.obs.trajectory.source);
-  EXPECT_EQ(a.obs.test_points.device, b.obs.test_points.device);
-  EXPECT_EQ(a.obs.test_points.discarded, b.obs.test_points.discarded);
-  EXPECT_EQ(a.obs.test.point, b.obs.test.point);
-  EXPECT_EQ(a.obs.test.time_ns, b.obs.test.time_ns);
-  EXPECT_EQ(a.obs.test.ap, b.obs.test.ap);
-  EXPECT_EQ(a.obs.test.rtt_cycles, b.obs.test.rtt_cycles);
-  EXPECT_EQ(a.obs.test.rtt_ns, b.obs.test.rtt_ns);
-  EXPECT_EQ(a.obs.test.rssi_dbm, b.obs.test.rssi_dbm);
-  ASSERT_TRUE(a.truth.has_value());
-  ASSERT_TRUE(b.truth.has_value());
-  const Truth& ta = *a.truth;
-  const Truth& tb = *b.truth;
-  EXPECT_EQ(ta.aps.x_m, tb.aps.x_m);
-  EXPECT_EQ(ta.aps.y_m, tb.aps.y_m);
-  EXPECT_EQ(ta.aps.processing_ns, tb.aps.processing_ns);
-  EXPECT_EQ(ta.crowd_x_m, tb.crowd_x_m);
-  EXPECT_EQ(ta.crowd_y_m, tb.crowd_y_m);
-  EXPECT_EQ(ta.crowd_walls, tb.crowd_walls);
-  EXPECT_EQ(ta.crowd_los, tb.crowd_los);
-  EXPECT_EQ(ta.trajectory_x_m, tb.trajectory_x_m);
-  EXPECT_EQ(ta.trajectory_y_m, tb.trajectory_y_m);
-  EXPECT_EQ(ta.test_x_m, tb.test_x_m);
-  EXPECT_EQ(ta.test_y_m, tb.test_y_m);
-  EXPECT_EQ(ta.test_walls, tb.test_walls);
-  EXPECT_EQ(ta.test_los, tb.test_los);
-}
-
-class SimulateSmall : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    scenario_ = new Scenario(SmallScenario());
-    stats_ = new SimulateStats;
-    dataset_ = new Dataset(MustSimulate(*scenario_, {}, stats_));
-  }
-  static void TearDownTestSuite() {
-    delete dataset_;
-    delete stats_;
-    delete scenario_;
-  }
-  static Scenario* scenario_;
-  static SimulateStats* stats_;
-  static Dataset* dataset_;
-};
-Scenario* SimulateSmall::scenario_ = nullptr;
-SimulateStats* SimulateSmall::stats_ = nullptr;
-Dataset* SimulateSmall::dataset_ = nullptr;
+class SimulateSmall : public ::peeploc::testing::SimulatedOnceTest<SmallScenario> {};
 
 TEST_F(SimulateSmall, TablesAreAlignedAndMetaIsFilled) {
   const Observations& obs = dataset_->obs;
@@ -155,7 +69,9 @@ TEST_F(SimulateSmall, TablesAreAlignedAndMetaIsFilled) {
     const auto w = static_cast<size_t>(obs.crowd.walk[i]);
     EXPECT_GE(obs.crowd.time_ns[i], obs.walks.start_ns[w]);
     EXPECT_LT(obs.crowd.time_ns[i], obs.walks.end_ns[w]);
-    if (i > 0) EXPECT_GE(obs.crowd.time_ns[i], obs.crowd.time_ns[i - 1]);
+    if (i > 0) {
+      EXPECT_GE(obs.crowd.time_ns[i], obs.crowd.time_ns[i - 1]);
+    }
     EXPECT_EQ(obs.crowd.rtt_ns[i], CyclesToNs(obs.crowd.rtt_cycles[i]));
     EXPECT_EQ(truth.crowd_los[i], truth.crowd_walls[i] == 0 ? 1 : 0);
   }

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "common/cli_runner.h"
+#include "common/temp_dir.h"
 
 namespace {
 
@@ -26,24 +27,11 @@ using peeploc::testing::CommandResult;
 using peeploc::testing::ReadBytes;
 using peeploc::testing::RunPeeploc;
 
-size_t CountParts(const fs::path& dir) {
-  size_t n = 0;
-  std::error_code ec;
-  for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec))
-    if (it->path().extension() == ".part") ++n;
-  return n;
-}
+size_t CountParts(const fs::path& dir) { return peeploc::testing::CountFilesWithExtension(dir, ".part"); }
 
-class SweepCliTest : public ::testing::Test {
+class SweepCliTest : public peeploc::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("peeploc_sweep_cli_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string P(const std::string& name) const { return (dir_ / name).string(); }
+  std::string P(const std::string& name) const { return Path(name); }
   // A spec over the small example scenario with `runs` runs (one point per run).
   std::string WriteSpec(int points, int replicates, const std::string& extra = "") {
     std::string walks;
@@ -58,7 +46,6 @@ class SweepCliTest : public ::testing::Test {
     std::ofstream(P("spec.yaml")) << text;
     return P("spec.yaml");
   }
-  fs::path dir_;
 };
 
 TEST_F(SweepCliTest, HelpExplainsEveryOption) {

@@ -17,58 +17,28 @@
 #include <string>
 #include <thread>
 
+#include "common/cli_runner.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int status = -1;
-  std::string out;  // stdout and stderr merged
-};
+using peeploc::testing::CommandResult;
+using peeploc::testing::ReadBytes;
+using peeploc::testing::RunCommand;
 
-CommandResult Run(const std::string& command) {
-  CommandResult result;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buffer{};
-  size_t n = 0;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.out.append(buffer.data(), n);
-  const int raw = pclose(pipe);
-  result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return result;
-}
-
-CommandResult Peeploc(const std::string& arguments) { return Run(std::string(PEEPLOC_CLI) + " " + arguments); }
+CommandResult Peeploc(const std::string& arguments) { return peeploc::testing::RunPeeploc(arguments); }
 
 CommandResult MpiPeeploc(int ranks, const std::string& arguments) {
-  return Run(std::string(PEEPLOC_MPIEXEC) + " " + std::to_string(ranks) + " " + PEEPLOC_MPIEXEC_FLAGS + " " +
-             PEEPLOC_CLI + " " + arguments);
+  return RunCommand(std::string(PEEPLOC_MPIEXEC) + " " + std::to_string(ranks) + " " + PEEPLOC_MPIEXEC_FLAGS +
+                    " " + PEEPLOC_CLI + " " + arguments);
 }
 
-std::string ReadBytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+size_t CountParts(const fs::path& dir) { return peeploc::testing::CountFilesWithExtension(dir, ".part"); }
 
-size_t CountParts(const fs::path& dir) {
-  size_t n = 0;
-  std::error_code ec;
-  for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec))
-    if (it->path().extension() == ".part") ++n;
-  return n;
-}
-
-class SweepMpiTest : public ::testing::Test {
+class SweepMpiTest : public peeploc::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("peeploc_sweep_mpi_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string P(const std::string& name) const { return (dir_ / name).string(); }
+  std::string P(const std::string& name) const { return Path(name); }
   // `points` points of the small example scenario x `replicates`.
   std::string WriteSpec(int points, int replicates) {
     std::string text = "name: mpi\nbase: " + std::string(PEEPLOC_SOURCE_DIR) +
@@ -80,7 +50,6 @@ class SweepMpiTest : public ::testing::Test {
     std::ofstream(P("spec.yaml")) << text;
     return P("spec.yaml");
   }
-  fs::path dir_;
 };
 
 TEST_F(SweepMpiTest, OneAndTwoRanksGiveTheSingleProcessBytes) {

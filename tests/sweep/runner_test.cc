@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/temp_dir.h"
 #include "peeploc/app/pipeline.h"
 #include "peeploc/sweep/table.h"
 
@@ -30,23 +31,10 @@ SweepPlan TinyPlan() {
   return std::move(plan).value();
 }
 
-std::string ReadBytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using peeploc::testing::ReadBytes;
 
-class SweepRunnerTest : public ::testing::Test {
+class SweepRunnerTest : public peeploc::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("peeploc_sweep_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
 
   // Runs (a shard of) the plan into `name` and returns the file's bytes.
   std::string Sweep(const SweepPlan& plan, const std::string& name, int threads, int64_t shard = 0,
@@ -59,7 +47,6 @@ class SweepRunnerTest : public ::testing::Test {
     EXPECT_TRUE(WriteSweepH5(Path(name), plan, runs.value(), shard, shards).ok());
     return ReadBytes(Path(name));
   }
-  fs::path dir_;
 };
 
 TEST_F(SweepRunnerTest, OneAndTwoThreadsGiveIdenticalBytes) {
