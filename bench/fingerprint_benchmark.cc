@@ -15,6 +15,7 @@
 
 #include "peeploc/baselines/baselines.h"
 #include "peeploc/core/random.h"
+#include "source_dir.h"
 
 namespace {
 
@@ -65,16 +66,13 @@ BENCHMARK(BM_KnnPredict)->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark:
 void BM_XgbTrainPredict(benchmark::State& state) {
   const auto train = Synthetic(static_cast<size_t>(state.range(0)), 50, 1);
   const auto test = Synthetic(100, 50, 2);
-  peeploc::baselines::XgbParams p;
-  p.random_forest = state.range(1) == 1;
-  if (p.random_forest) {
-    p.rounds = 1;
-    p.parallel_trees = 100;
-    p.eta = 1.0;
-    p.max_depth = 8;
-    p.subsample = 0.8;
-    p.colsample_bynode = 0.8;
-  }
+  // Boosting with the defaults, or a forest of 100 bootstrap trees (one round,
+  // no shrinkage, 80 % of rows and of columns per node).
+  const peeploc::baselines::XgbParams p =
+      state.range(1) == 1 ? peeploc::baselines::XgbParams{.random_forest = true, .rounds = 1, .parallel_trees = 100,
+                                                          .max_depth = 8, .eta = 1.0, .subsample = 0.8,
+                                                          .colsample_bynode = 0.8}
+                          : peeploc::baselines::XgbParams{};
   std::vector<double> x, y;
   for (auto _ : state) {
     benchmark::DoNotOptimize(peeploc::baselines::XgbFitPredict(train, test, p, &x, &y).ok());
@@ -99,14 +97,7 @@ void BM_XgbPredictScaling(benchmark::State& state) {
 }
 BENCHMARK(BM_XgbPredictScaling)->Arg(100)->Arg(10000)->Unit(benchmark::kMillisecond);
 
-std::string SourceDir() {
-  std::string path = __FILE__;
-  for (int up = 0; up < 2; ++up) {
-    const size_t slash = path.find_last_of('/');
-    path = slash == std::string::npos ? std::string(".") : path.substr(0, slash);
-  }
-  return path;
-}
+using peeploc::bench::SourceDir;
 
 // Arg: sample_bin_m in metres (0 = the per-sample grid search of before).
 void BM_RssRanging(benchmark::State& state) {

@@ -20,20 +20,14 @@
 #include "peeploc/app/pipeline.h"
 #include "peeploc/sim/scenario_loader.h"
 #include "peeploc/sim/simulate.h"
+#include "source_dir.h"
 
 namespace {
 
 constexpr std::array<const char*, 5> kFloorplans = {"A", "B", "C", "D1", "D2"};
 constexpr uint64_t kSeeds = 10;
 
-std::string SourceDir() {
-  std::string path = __FILE__;
-  for (int up = 0; up < 2; ++up) {
-    const size_t slash = path.find_last_of('/');
-    path = slash == std::string::npos ? std::string(".") : path.substr(0, slash);
-  }
-  return path;
-}
+using peeploc::bench::SourceDir;
 
 // One run of the paper loop; false (and the state marked) on any error.
 bool RunOne(benchmark::State& state, const peeploc::sim::Scenario& scenario, uint64_t seed,

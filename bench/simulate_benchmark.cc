@@ -31,19 +31,11 @@
 #include "peeploc/sim/des.h"
 #include "peeploc/sim/scenario_loader.h"
 #include "peeploc/sim/simulate.h"
+#include "source_dir.h"
 
 namespace {
 
-// The source tree from this file's own path (bench/ is one level down), so the
-// benchmark needs no compile definition.
-std::string SourceDir() {
-  std::string path = __FILE__;
-  for (int up = 0; up < 2; ++up) {
-    const size_t slash = path.find_last_of('/');
-    path = slash == std::string::npos ? std::string(".") : path.substr(0, slash);
-  }
-  return path;
-}
+using peeploc::bench::SourceDir;
 
 void RunSimulation(benchmark::State& state, const peeploc::sim::Scenario& scenario,
                    bool keep_rows) {

@@ -88,12 +88,19 @@ std::unique_ptr<MapStore> MakeStore(benchmark::State& state, bool postgres, int6
   return std::move(store).value();
 }
 
+// The options naming this benchmark's building: `tag`, the process and the
+// argument, so runs side by side never share one.
+peeploc::store::UpdateOptions BuildingOptions(const std::string& tag, const benchmark::State& state) {
+  peeploc::store::UpdateOptions options;
+  options.building_id = "bench-" + tag + "-" + std::to_string(getpid()) + "-" + std::to_string(state.range(0));
+  return options;
+}
+
 void BM_StoreUpdate(benchmark::State& state, bool postgres) {
   const Dataset d = SimulateBuilding();
   auto store = MakeStore(state, postgres, state.range(0), "update");
   if (!store) return;
-  peeploc::store::UpdateOptions options;
-  options.building_id = "bench-update-" + std::to_string(getpid()) + "-" + std::to_string(state.range(0));
+  const peeploc::store::UpdateOptions options = BuildingOptions("update", state);
   peeploc::Observations batch = d.obs;
   int64_t k = 0;
   for (auto _ : state) {
@@ -112,8 +119,7 @@ void BM_StoreLocate(benchmark::State& state, bool postgres) {
   const Dataset d = SimulateBuilding();
   auto store = MakeStore(state, postgres, state.range(0), "locate");
   if (!store) return;
-  peeploc::store::UpdateOptions options;
-  options.building_id = "bench-locate-" + std::to_string(getpid()) + "-" + std::to_string(state.range(0));
+  const peeploc::store::UpdateOptions options = BuildingOptions("locate", state);
   if (auto r = store->Update(d.obs, options); !r.ok()) {
     state.SkipWithError(r.error().ToString().c_str());
     return;

@@ -67,15 +67,30 @@ std::vector<Segment> MakeRays(double side_m, int count) {
   return rays;
 }
 
-void BM_CrossGrid(benchmark::State& state) {
+// Times `cross(building, ray)` over 4096 random rays in a building of
+// state.range(0) walls, one ray per iteration.
+template <class Cross>
+void TimeRays(benchmark::State& state, Cross cross) {
   const RandomBuilding building = MakeBuilding(state.range(0));
   const std::vector<Segment> rays = MakeRays(building.side_m, 4096);
   size_t i = 0;
-  for (auto _ : state) {
-    const Segment& r = rays[i++ & 4095];
-    benchmark::DoNotOptimize(building.index.Cross(r.a, r.b));
-  }
+  for (auto _ : state) benchmark::DoNotOptimize(cross(building, rays[i++ & 4095]));
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+
+// The rays' lengths and directions moved to start at `origin`, clamped to the
+// building.
+std::vector<Vec2> EndsFrom(const Vec2& origin, const std::vector<Segment>& rays, double side_m) {
+  std::vector<Vec2> ends;
+  for (const Segment& r : rays) {
+    const Vec2 q = origin + (r.b - r.a);
+    ends.push_back({std::clamp(q.x, 0.0, side_m), std::clamp(q.y, 0.0, side_m)});
+  }
+  return ends;
+}
+
+void BM_CrossGrid(benchmark::State& state) {
+  TimeRays(state, [](const RandomBuilding& b, const Segment& r) { return b.index.Cross(r.a, r.b); });
 }
 BENCHMARK(BM_CrossGrid)->RangeMultiplier(4)->Range(64, 16384);
 
@@ -86,11 +101,7 @@ void BM_CrossFan(benchmark::State& state) {
   const std::vector<Segment> rays = MakeRays(building.side_m, 4096);
   const Vec2 origin{0.5 * building.side_m, 0.5 * building.side_m};
   const WallFan fan(building.index, origin);
-  std::vector<Vec2> ends;
-  for (const Segment& r : rays) {
-    const Vec2 q = origin + (r.b - r.a);
-    ends.push_back({std::clamp(q.x, 0.0, building.side_m), std::clamp(q.y, 0.0, building.side_m)});
-  }
+  const std::vector<Vec2> ends = EndsFrom(origin, rays, building.side_m);
   size_t i = 0;
   for (auto _ : state) benchmark::DoNotOptimize(fan.Cross(ends[i++ & 4095]));
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
@@ -103,11 +114,7 @@ void BM_CrossGridFromOrigin(benchmark::State& state) {
   const RandomBuilding building = MakeBuilding(state.range(0));
   const std::vector<Segment> rays = MakeRays(building.side_m, 4096);
   const Vec2 origin{0.5 * building.side_m, 0.5 * building.side_m};
-  std::vector<Vec2> ends;
-  for (const Segment& r : rays) {
-    const Vec2 q = origin + (r.b - r.a);
-    ends.push_back({std::clamp(q.x, 0.0, building.side_m), std::clamp(q.y, 0.0, building.side_m)});
-  }
+  const std::vector<Vec2> ends = EndsFrom(origin, rays, building.side_m);
   size_t i = 0;
   for (auto _ : state) benchmark::DoNotOptimize(building.index.Cross(origin, ends[i++ & 4095]));
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
@@ -115,14 +122,7 @@ void BM_CrossGridFromOrigin(benchmark::State& state) {
 BENCHMARK(BM_CrossGridFromOrigin)->RangeMultiplier(4)->Range(64, 16384);
 
 void BM_CrossBruteForce(benchmark::State& state) {
-  const RandomBuilding building = MakeBuilding(state.range(0));
-  const std::vector<Segment> rays = MakeRays(building.side_m, 4096);
-  size_t i = 0;
-  for (auto _ : state) {
-    const Segment& r = rays[i++ & 4095];
-    benchmark::DoNotOptimize(building.index.CrossBruteForce(r.a, r.b));
-  }
-  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+  TimeRays(state, [](const RandomBuilding& b, const Segment& r) { return b.index.CrossBruteForce(r.a, r.b); });
 }
 BENCHMARK(BM_CrossBruteForce)->RangeMultiplier(4)->Range(64, 16384);
 
