@@ -178,31 +178,26 @@ void VisitTruthTables(TruthT& t, bool crowd_rows, bool test_rows, Visitor& v) {
   }
 }
 
+// A FingerprintTable (the training fingerprints and the test scans share it).
+template <typename TableT, typename Visitor>
+void VisitFingerprintTable(const char* group, TableT& f, Visitor& v) {
+  v.Begin(group, false);
+  v.Col("scan", f.scan, "");
+  v.Col("x_m", f.x_m, "m");
+  v.Col("y_m", f.y_m, "m");
+  v.Col("floor", f.floor, "");
+  v.Col("ap", f.ap, "");
+  v.Col("rssi_dbm", f.rssi_dbm, "dBm");
+  v.End();
+}
+
 // Optional tables (docs/hdf5-schema.md, "Optional tables"): a group is written
 // only when its table has rows and read only when the group exists, so files
 // without them (and readers that predate them) are unaffected.
 template <typename ObsT, typename Visitor, typename Include>
 void VisitOptionalTables(ObsT& o, Visitor& v, Include include) {
-  if (include("/fingerprints", o.fingerprints.size())) {
-    v.Begin("/fingerprints", false);
-    v.Col("scan", o.fingerprints.scan, "");
-    v.Col("x_m", o.fingerprints.x_m, "m");
-    v.Col("y_m", o.fingerprints.y_m, "m");
-    v.Col("floor", o.fingerprints.floor, "");
-    v.Col("ap", o.fingerprints.ap, "");
-    v.Col("rssi_dbm", o.fingerprints.rssi_dbm, "dBm");
-    v.End();
-  }
-  if (include("/test_scans", o.test_scans.size())) {
-    v.Begin("/test_scans", false);
-    v.Col("scan", o.test_scans.scan, "");
-    v.Col("x_m", o.test_scans.x_m, "m");
-    v.Col("y_m", o.test_scans.y_m, "m");
-    v.Col("floor", o.test_scans.floor, "");
-    v.Col("ap", o.test_scans.ap, "");
-    v.Col("rssi_dbm", o.test_scans.rssi_dbm, "dBm");
-    v.End();
-  }
+  if (include("/fingerprints", o.fingerprints.size())) VisitFingerprintTable("/fingerprints", o.fingerprints, v);
+  if (include("/test_scans", o.test_scans.size())) VisitFingerprintTable("/test_scans", o.test_scans, v);
   if (include("/ftm", o.ftm.size())) {
     v.Begin("/ftm", false);
     v.Col("point", o.ftm.point, "");

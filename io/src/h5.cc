@@ -114,56 +114,40 @@ std::string DescribeType(hid_t type) {
   }
 }
 
-// What we store and read for each C++ column type.
+// What we store and read for each C++ column type: the memory and
+// little-endian file types (HDF5's type ids exist only once the library is
+// open, hence a function) and the name messages use. Class and signedness
+// follow from T.
+struct StoredType {
+  hid_t memory;
+  hid_t file;
+  const char* name;
+};
+// The position of T in Ts... (sizeof...(Ts) when it is not there).
+template <typename T, typename... Ts>
+constexpr size_t IndexOf() {
+  size_t i = 0;
+  (void)((!std::is_same_v<T, Ts> && (++i, true)) && ...);
+  return i;
+}
 template <typename T>
-struct TypeTraits;
-template <>
-struct TypeTraits<double> {
-  static hid_t Memory() { return H5T_NATIVE_DOUBLE; }
-  static hid_t File() { return H5T_IEEE_F64LE; }
-  static constexpr const char* kName = "float64";
-  static constexpr H5T_class_t kClass = H5T_FLOAT;
-  static constexpr bool kSigned = true;
-};
-template <>
-struct TypeTraits<float> {
-  static hid_t Memory() { return H5T_NATIVE_FLOAT; }
-  static hid_t File() { return H5T_IEEE_F32LE; }
-  static constexpr const char* kName = "float32";
-  static constexpr H5T_class_t kClass = H5T_FLOAT;
-  static constexpr bool kSigned = true;
-};
-template <>
-struct TypeTraits<int64_t> {
-  static hid_t Memory() { return H5T_NATIVE_INT64; }
-  static hid_t File() { return H5T_STD_I64LE; }
-  static constexpr const char* kName = "int64";
-  static constexpr H5T_class_t kClass = H5T_INTEGER;
-  static constexpr bool kSigned = true;
-};
-template <>
-struct TypeTraits<uint64_t> {
-  static hid_t Memory() { return H5T_NATIVE_UINT64; }
-  static hid_t File() { return H5T_STD_U64LE; }
-  static constexpr const char* kName = "uint64";
-  static constexpr H5T_class_t kClass = H5T_INTEGER;
-  static constexpr bool kSigned = false;
-};
-template <>
-struct TypeTraits<int32_t> {
-  static hid_t Memory() { return H5T_NATIVE_INT32; }
-  static hid_t File() { return H5T_STD_I32LE; }
-  static constexpr const char* kName = "int32";
-  static constexpr H5T_class_t kClass = H5T_INTEGER;
-  static constexpr bool kSigned = true;
-};
-template <>
-struct TypeTraits<uint8_t> {
-  static hid_t Memory() { return H5T_NATIVE_UINT8; }
-  static hid_t File() { return H5T_STD_U8LE; }
-  static constexpr const char* kName = "uint8";
-  static constexpr H5T_class_t kClass = H5T_INTEGER;
-  static constexpr bool kSigned = false;
+StoredType StoredTypeOf() {
+  constexpr size_t kIndex = IndexOf<T, double, float, int64_t, uint64_t, int32_t, uint8_t>();
+  static_assert(kIndex < 6, "not a stored column type");
+  const StoredType types[] = {  // in the order of the list above
+      {H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, "float64"}, {H5T_NATIVE_FLOAT, H5T_IEEE_F32LE, "float32"},
+      {H5T_NATIVE_INT64, H5T_STD_I64LE, "int64"},     {H5T_NATIVE_UINT64, H5T_STD_U64LE, "uint64"},
+      {H5T_NATIVE_INT32, H5T_STD_I32LE, "int32"},     {H5T_NATIVE_UINT8, H5T_STD_U8LE, "uint8"},
+  };
+  return types[kIndex];
+}
+template <typename T>
+struct TypeTraits {
+  static hid_t Memory() { return StoredTypeOf<T>().memory; }
+  static hid_t File() { return StoredTypeOf<T>().file; }
+  static const char* Name() { return StoredTypeOf<T>().name; }
+  static constexpr H5T_class_t kClass = std::is_floating_point_v<T> ? H5T_FLOAT : H5T_INTEGER;
+  static constexpr bool kSigned = std::is_signed_v<T>;
 };
 
 // True when the stored type is exactly T (class, size, signedness); byte order
@@ -632,7 +616,7 @@ struct OpenedColumn {
 
 template <typename T>
 struct ColumnName {
-  static std::string Get() { return TypeTraits<T>::kName; }
+  static std::string Get() { return TypeTraits<T>::Name(); }
 };
 template <>
 struct ColumnName<std::string> {
@@ -812,7 +796,7 @@ Result<std::vector<T>> ReadNumericAttribute(const H5Reader& reader, hid_t file,
                                             const std::string& object_path,
                                             const std::string& name, bool array) {
   Result<OpenedAttribute> opened = OpenAttribute(reader, file, object_path, name,
-                                                 TypeTraits<T>::kName, Matches<T>, array);
+                                                 TypeTraits<T>::Name(), Matches<T>, array);
   if (!opened) return opened.error();
   std::vector<T> values;
   try {
