@@ -243,6 +243,18 @@ def cdf_figure(path, title, curves, xlabel, vline=None):
     return True
 
 
+def draw_estimates(ax, xy, truth, marker, color, label):
+    """Scatters the estimates that converged (status 0) of `xy` = (x, y, index,
+    status) and, where there is `truth` = (x, y), joins each to the true
+    position of its AP or test point (the index)."""
+    x, y, index, status = xy
+    ok = status == 0
+    ax.scatter(x[ok], y[ok], marker=marker, s=60, color=color, label=label, zorder=4)
+    if truth is not None:
+        for xi, yi, i in zip(x[ok], y[ok], index[ok]):
+            ax.plot([xi, truth[0][i]], [yi, truth[1][i]], color=color, linewidth=0.8, alpha=0.6)
+
+
 def draw_world(ax, run):
     if run.bounds is not None:
         x0, y0, x1, y1 = run.bounds
@@ -299,14 +311,7 @@ def floorplan_figure(path, run):
         ax.scatter(run.true_aps[0], run.true_aps[1], marker="^", s=70, facecolors="none",
                    edgecolors="tab:green", linewidths=1.5, label="true AP", zorder=3)
     if est is not None and est["maps_aps"] and est["ap_xy"][0] is not None:
-        x, y, ap, status = est["ap_xy"]
-        ok = status == 0
-        ax.scatter(x[ok], y[ok], marker="x", s=60, color="tab:red",
-                   label="%s estimate" % who, zorder=4)
-        if run.true_aps is not None:
-            for xi, yi, j in zip(x[ok], y[ok], ap[ok]):
-                ax.plot([xi, run.true_aps[0][j]], [yi, run.true_aps[1][j]], color="tab:red",
-                        linewidth=0.8, alpha=0.6)
+        draw_estimates(ax, est["ap_xy"], run.true_aps, "x", "tab:red", "%s estimate" % who)
     ax.legend(fontsize=8, loc="upper right")
     ax.set_title("(b) APs: true vs estimated (%s)" % who)
     # (c) clients
@@ -316,14 +321,7 @@ def floorplan_figure(path, run):
         ax.scatter(run.true_points[0], run.true_points[1], marker="o", s=40, facecolors="none",
                    edgecolors="tab:blue", linewidths=1.5, label="true test point", zorder=3)
     if est is not None and est["fix_xy"][0] is not None:
-        x, y, point, status = est["fix_xy"]
-        ok = status == 0
-        ax.scatter(x[ok], y[ok], marker="+", s=60, color="tab:orange",
-                   label="%s fix" % who, zorder=4)
-        if run.true_points is not None:
-            for xi, yi, k in zip(x[ok], y[ok], point[ok]):
-                ax.plot([xi, run.true_points[0][k]], [yi, run.true_points[1][k]],
-                        color="tab:orange", linewidth=0.8, alpha=0.6)
+        draw_estimates(ax, est["fix_xy"], run.true_points, "+", "tab:orange", "%s fix" % who)
     ax.legend(fontsize=8, loc="upper right")
     ax.set_title("(c) clients: true vs estimated (%s)" % who)
     if not run.has_truth:

@@ -52,6 +52,19 @@ std::string JsonQuote(std::string_view text) {
   return out;
 }
 
+namespace {
+
+// An integer in decimal, as JSON writes it.
+template <typename Integer>
+void AppendDecimal(Integer value, std::string* out) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof(buf), value);
+  PEEPLOC_CHECK(ec == std::errc(), "to_chars failed");
+  out->append(buf, end);
+}
+
+}  // namespace
+
 std::string JsonNumber(double value) {
   if (!std::isfinite(value)) return "null";
   char buf[64];
@@ -143,19 +156,13 @@ JsonWriter& JsonWriter::Number(double value) {
 
 JsonWriter& JsonWriter::Int(int64_t value) {
   BeforeValue();
-  char buf[32];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof(buf), value);
-  PEEPLOC_CHECK(ec == std::errc(), "to_chars failed");
-  out_.append(buf, end);
+  AppendDecimal(value, &out_);
   return *this;
 }
 
 JsonWriter& JsonWriter::UInt(uint64_t value) {
   BeforeValue();
-  char buf[32];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof(buf), value);
-  PEEPLOC_CHECK(ec == std::errc(), "to_chars failed");
-  out_.append(buf, end);
+  AppendDecimal(value, &out_);
   return *this;
 }
 

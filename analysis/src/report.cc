@@ -86,23 +86,34 @@ void WriteAcrossSeeds(JsonWriter& w, const std::map<uint64_t, std::vector<double
   w.Key("ci95_high_m").Number(ci.high);
 }
 
+// The "client" or "ap" object (ap_block) of an estimator: the statistics,
+// then what `more` writes (the across-seeds members of the paper JSON).
+template <typename More>
+void WriteStatsBlock(JsonWriter& w, const ErrorStats& s, bool ap_block, More more) {
+  w.Key(ap_block ? "ap" : "client").BeginObject();
+  WriteStatsMembers(w, s, ap_block);
+  more();
+  w.EndObject();
+}
+
+// The finished document, with the newline that ends the file.
+std::string Document(const JsonWriter& w) {
+  std::string out = w.str();
+  out.push_back('\n');
+  return out;
+}
+
 void WriteGroupEstimators(JsonWriter& w, const Group& g) {
   w.Key("estimators").BeginObject();
   for (const Pool& p : g.pools) {
     w.Key(p.name).BeginObject();
-    w.Key("client").BeginObject();
     const ErrorStats client = g.has_truth ? ComputeErrorStats(p.client_errors_m, p.client_discarded)
                                           : CountsOnly(p.client_fixed, p.client_discarded);
-    WriteStatsMembers(w, client, /*ap_block=*/false);
-    WriteAcrossSeeds(w, p.client_by_seed);
-    w.EndObject();
+    WriteStatsBlock(w, client, /*ap_block=*/false, [&] { WriteAcrossSeeds(w, p.client_by_seed); });
     if (p.maps_aps) {
-      w.Key("ap").BeginObject();
       const ErrorStats ap = g.has_truth ? ComputeErrorStats(p.ap_errors_m, p.ap_unresolved)
                                         : CountsOnly(p.ap_resolved, p.ap_unresolved);
-      WriteStatsMembers(w, ap, /*ap_block=*/true);
-      WriteAcrossSeeds(w, p.ap_by_seed);
-      w.EndObject();
+      WriteStatsBlock(w, ap, /*ap_block=*/true, [&] { WriteAcrossSeeds(w, p.ap_by_seed); });
     }
     w.EndObject();
   }
@@ -184,21 +195,13 @@ std::string RunJson(const RunErrors& run) {
   w.Key("estimators").BeginObject();
   for (const EstimatorErrors& e : run.estimators) {
     w.Key(e.name).BeginObject();
-    w.Key("client").BeginObject();
-    WriteStatsMembers(w, ClientStats(e, run.has_truth), false);
-    w.EndObject();
-    if (e.maps_aps) {
-      w.Key("ap").BeginObject();
-      WriteStatsMembers(w, ApStats(e, run.has_truth), true);
-      w.EndObject();
-    }
+    WriteStatsBlock(w, ClientStats(e, run.has_truth), /*ap_block=*/false, [] {});
+    if (e.maps_aps) WriteStatsBlock(w, ApStats(e, run.has_truth), /*ap_block=*/true, [] {});
     w.EndObject();
   }
   w.EndObject();
   w.EndObject();
-  std::string out = w.str();
-  out.push_back('\n');
-  return out;
+  return Document(w);
 }
 
 std::span<const PaperClientFigure> PaperTable3() {
@@ -264,9 +267,7 @@ std::string PaperJson(std::span<const RunErrors> runs) {
   w.EndArray();
   w.EndObject();
   w.EndObject();
-  std::string out = w.str();
-  out.push_back('\n');
-  return out;
+  return Document(w);
 }
 
 std::string RunTable(const RunErrors& run) {
