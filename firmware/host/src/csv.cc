@@ -78,6 +78,16 @@ Status RequireColumns(const CsvTable& t, const std::vector<std::string>& names) 
   return Status::Ok();
 }
 
+Status CsvDoubles(const CsvTable& t, const CsvRow& row,
+                  std::initializer_list<std::pair<const char*, double*>> fields) {
+  for (const auto& [name, target] : fields) {
+    auto value = CsvDouble(t, row, name);
+    if (!value.ok()) return value.error();
+    *target = value.value();
+  }
+  return Status::Ok();
+}
+
 Status RequireTimeColumn(const CsvTable& t, const std::string& base) {
   if (t.Has(base + "_s") || t.Has(base + "_ns")) return Status::Ok();
   return CsvError(t, 0, 0, base + "_s", "missing column (give " + base + "_s or " + base + "_ns)");
@@ -143,13 +153,8 @@ Result<std::vector<TrajectorySample>> ParseTrajectoryCsv(const std::string& text
     TrajectorySample s;
     auto time = CsvTimeNs(t, row, "time");
     if (!time.ok()) return time.error();
-    auto x = CsvDouble(t, row, "x_m");
-    if (!x.ok()) return x.error();
-    auto y = CsvDouble(t, row, "y_m");
-    if (!y.ok()) return y.error();
     s.time_ns = time.value();
-    s.x_m = x.value();
-    s.y_m = y.value();
+    if (auto st = CsvDoubles(t, row, {{"x_m", &s.x_m}, {"y_m", &s.y_m}}); !st.ok()) return st.error();
     if (t.Has("source")) {
       const size_t i = t.index.at("source");
       const std::string& v = row.fields[i];
@@ -157,19 +162,14 @@ Result<std::vector<TrajectorySample>> ParseTrajectoryCsv(const std::string& text
       else if (v == "pdr" || v == "1") s.source = 1;
       else return CsvError(t, row.line, row.columns[i], "source", "expected gps or pdr, got '" + v + "'");
     }
-    if (!out.empty() && s.time_ns <= out.back().time_ns) {
-      return CsvError(t, row.line, 1, "time", "times must increase strictly");
-    }
-    out.push_back(s);
+    if (auto st = AppendInTimeOrder(t, row, s, &out); !st.ok()) return st.error();
   }
   if (out.empty()) return CsvError(t, 0, 0, "", "no trajectory samples");
   return out;
 }
 
 Result<std::vector<TrajectorySample>> LoadTrajectory(const std::string& path) {
-  auto text = ReadTextFile(path);
-  if (!text.ok()) return text.error();
-  return ParseTrajectoryCsv(text.value(), path);
+  return ParseFile(path, ParseTrajectoryCsv);
 }
 
 Result<std::vector<TestPointEntry>> ParseTestPoints(const std::string& text,
@@ -186,16 +186,11 @@ Result<std::vector<TestPointEntry>> ParseTestPoints(const std::string& text,
     TestPointEntry p;
     p.id = row.fields[t.index.at("id")];
     if (p.id.empty()) return CsvError(t, row.line, row.columns[t.index.at("id")], "id", "empty id");
-    auto x = CsvDouble(t, row, "x_m");
-    if (!x.ok()) return x.error();
-    auto y = CsvDouble(t, row, "y_m");
-    if (!y.ok()) return y.error();
+    if (auto st = CsvDoubles(t, row, {{"x_m", &p.x_m}, {"y_m", &p.y_m}}); !st.ok()) return st.error();
     auto start = CsvTimeNs(t, row, "start");
     if (!start.ok()) return start.error();
     auto end = CsvTimeNs(t, row, "end");
     if (!end.ok()) return end.error();
-    p.x_m = x.value();
-    p.y_m = y.value();
     p.start_ns = start.value();
     p.end_ns = end.value();
     if (p.end_ns < p.start_ns) return CsvError(t, row.line, 1, "end", "ends before it starts");
@@ -213,9 +208,7 @@ Result<std::vector<TestPointEntry>> ParseTestPoints(const std::string& text,
 }
 
 Result<std::vector<TestPointEntry>> LoadTestPoints(const std::string& path) {
-  auto text = ReadTextFile(path);
-  if (!text.ok()) return text.error();
-  return ParseTestPoints(text.value(), path);
+  return ParseFile(path, ParseTestPoints);
 }
 
 }  // namespace peeploc::fwhost

@@ -3,11 +3,14 @@
 // not quoted. Errors name file:line:column (column = the field's first byte).
 #pragma once
 
+#include <initializer_list>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "peeploc/core/status.h"
+#include "peeploc/firmware_host/inputs.h"
 
 namespace peeploc::fwhost {
 
@@ -34,7 +37,30 @@ Result<double> CsvDouble(const CsvTable& t, const CsvRow& row, const std::string
 Result<long long> CsvInt(const CsvTable& t, const CsvRow& row, const std::string& name);
 // time_ns, or time_s converted (rounded to the nearest ns) for base "time".
 Result<long long> CsvTimeNs(const CsvTable& t, const CsvRow& row, const std::string& base);
+// The named fields of `row` as finite doubles, read in order into their
+// targets; the first bad field's error.
+Status CsvDoubles(const CsvTable& t, const CsvRow& row,
+                  std::initializer_list<std::pair<const char*, double*>> fields);
 Status RequireColumns(const CsvTable& t, const std::vector<std::string>& names);
 Status RequireTimeColumn(const CsvTable& t, const std::string& base);
+
+// Appends `sample` (which has time_ns) to *out, read from `row`, unless its
+// time does not come strictly after the last one's.
+template <typename Sample>
+Status AppendInTimeOrder(const CsvTable& t, const CsvRow& row, const Sample& sample, std::vector<Sample>* out) {
+  if (!out->empty() && sample.time_ns <= out->back().time_ns) {
+    return CsvError(t, row.line, 1, "time", "times must increase strictly");
+  }
+  out->push_back(sample);
+  return Status::Ok();
+}
+
+// The file at `path` read and given to `parse(text, path)`.
+template <typename Parse>
+auto ParseFile(const std::string& path, Parse parse) -> decltype(parse(std::string(), path)) {
+  auto text = ReadTextFile(path);
+  if (!text.ok()) return text.error();
+  return parse(text.value(), path);
+}
 
 }  // namespace peeploc::fwhost

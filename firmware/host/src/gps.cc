@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "csv.h"
+#include "peeploc/core/split.h"
 #include "peeploc/firmware_host/inputs.h"
 
 namespace peeploc::fwhost {
@@ -72,17 +73,7 @@ bool ParseDate(const std::string& s, int64_t* days) {
   return true;
 }
 
-std::vector<std::string> Split(const std::string& s) {
-  std::vector<std::string> out;
-  size_t pos = 0;
-  while (true) {
-    const size_t c = s.find(',', pos);
-    out.push_back(s.substr(pos, c == std::string::npos ? std::string::npos : c - pos));
-    if (c == std::string::npos) break;
-    pos = c + 1;
-  }
-  return out;
-}
+std::vector<std::string> Split(const std::string& s) { return SplitOn(s, ','); }
 
 }  // namespace
 
@@ -165,38 +156,32 @@ Result<std::vector<GpsFix>> ParseGpsCsv(const std::string& text, const std::stri
     fix.line = row.line;
     auto time = CsvTimeNs(t, row, "time");
     if (!time.ok()) return time.error();
-    auto lat = CsvDouble(t, row, "lat_deg");
-    if (!lat.ok()) return lat.error();
-    auto lon = CsvDouble(t, row, "lon_deg");
-    if (!lon.ok()) return lon.error();
-    auto acc = CsvDouble(t, row, "accuracy_m");
-    if (!acc.ok()) return acc.error();
-    if (std::fabs(lat.value()) > 84 || std::fabs(lon.value()) > 180) {
+    fix.time_ns = time.value();
+    if (auto st = CsvDoubles(t, row, {{"lat_deg", &fix.lat_deg}, {"lon_deg", &fix.lon_deg},
+                                      {"accuracy_m", &fix.accuracy_m}});
+        !st.ok()) {
+      return st.error();
+    }
+    if (std::fabs(fix.lat_deg) > 84 || std::fabs(fix.lon_deg) > 180) {
       return CsvError(t, row.line, row.columns[t.index.at("lat_deg")], "lat_deg",
                       "outside the UTM domain (|lat| <= 84, |lon| <= 180)");
     }
-    if (acc.value() < 0) {
+    if (fix.accuracy_m < 0) {
       return CsvError(t, row.line, row.columns[t.index.at("accuracy_m")], "accuracy_m", "must be >= 0");
     }
-    fix.time_ns = time.value();
-    fix.lat_deg = lat.value();
-    fix.lon_deg = lon.value();
-    fix.accuracy_m = acc.value();
-    if (!out.empty() && fix.time_ns <= out.back().time_ns) {
-      return CsvError(t, row.line, 1, "time", "times must increase strictly");
-    }
-    out.push_back(fix);
+    if (auto st = AppendInTimeOrder(t, row, fix, &out); !st.ok()) return st.error();
   }
   if (out.empty()) return CsvError(t, 0, 0, "", "no GPS fixes");
   return out;
 }
 
 Result<std::vector<GpsFix>> LoadGps(const std::string& path) {
-  auto text = ReadTextFile(path);
-  if (!text.ok()) return text.error();
-  const size_t first = text->find_first_not_of(" \t\r\n");
-  if (first != std::string::npos && text.value()[first] == '$') return ParseNmea(text.value(), path);
-  return ParseGpsCsv(text.value(), path);
+  // NMEA sentences start with '$'; anything else is read as CSV.
+  return ParseFile(path, [](const std::string& text, const std::string& file) {
+    const size_t first = text.find_first_not_of(" \t\r\n");
+    if (first != std::string::npos && text[first] == '$') return ParseNmea(text, file);
+    return ParseGpsCsv(text, file);
+  });
 }
 
 Result<LocalFrame> MakeLocalFrame(double lat_deg, double lon_deg) {
