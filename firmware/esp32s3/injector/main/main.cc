@@ -3,6 +3,7 @@
 // over peeploc::fw::Injector; build with idf.py (docs/firmware.md).
 #include <cstdio>
 
+#include "app_shim.h"
 #include "board_mac.h"
 #include "esp_hal.h"
 #include "freertos/FreeRTOS.h"
@@ -15,18 +16,7 @@ namespace {
 
 constexpr uint8_t kChannel = 1;  // the deployment's channel (docs/firmware.md)
 
-struct App {
-  peeploc::esp::EspHal hal;
-  peeploc::fw::Injector* injector = nullptr;
-  SemaphoreHandle_t lock = nullptr;
-};
-
-void OnRx(void* context, const peeploc::fw::RxFrame& frame) {
-  auto* app = static_cast<App*>(context);
-  xSemaphoreTake(app->lock, portMAX_DELAY);
-  app->injector->OnFrame(frame);
-  xSemaphoreGive(app->lock);
-}
+using App = peeploc::esp::App<peeploc::fw::Injector>;
 
 }  // namespace
 
@@ -42,9 +32,9 @@ extern "C" void app_main(void) {
               m[2], m[3], m[4], m[5]);
   config.channel = kChannel;
   static peeploc::fw::Injector injector(config);
-  app.injector = &injector;
+  app.firmware = &injector;
   app.lock = xSemaphoreCreateMutex();
-  app.hal.SetRxCallback(&OnRx, &app);
+  app.hal.SetRxCallback(&peeploc::esp::OnRx<peeploc::fw::Injector>, &app);
   while (true) {
     xSemaphoreTake(app.lock, portMAX_DELAY);
     const int64_t now_ns = static_cast<int64_t>(app.hal.NowNs());

@@ -1,6 +1,7 @@
 // Sniffer app (paper Section 5, Firmware): timestamps the injector's dummy
 // frames and the APs' ACKs in CPU cycles and streams records to the host. A
 // thin shim over peeploc::fw::Sniffer; build with idf.py (docs/firmware.md).
+#include "app_shim.h"
 #include "board_mac.h"
 #include "esp_hal.h"
 #include "freertos/FreeRTOS.h"
@@ -18,18 +19,7 @@ constexpr uint8_t kChannel = 1;
 #error "build the sniffer with -DPEEPLOC_INJECTOR_MAC=<the injector's address> (docs/firmware.md)"
 #endif
 
-struct App {
-  peeploc::esp::EspHal hal;
-  peeploc::fw::Sniffer* sniffer = nullptr;
-  SemaphoreHandle_t lock = nullptr;
-};
-
-void OnRx(void* context, const peeploc::fw::RxFrame& frame) {
-  auto* app = static_cast<App*>(context);
-  xSemaphoreTake(app->lock, portMAX_DELAY);
-  app->sniffer->OnFrame(frame);
-  xSemaphoreGive(app->lock);
-}
+using App = peeploc::esp::App<peeploc::fw::Sniffer>;
 
 }  // namespace
 
@@ -47,9 +37,9 @@ extern "C" void app_main(void) {
   // trajectory is interpolated at (and what the simulator's rows carry).
   config.record_time = peeploc::fw::RecordTime::kDummy;
   static peeploc::fw::Sniffer sniffer(config);
-  app.sniffer = &sniffer;
+  app.firmware = &sniffer;
   app.lock = xSemaphoreCreateMutex();
-  app.hal.SetRxCallback(&OnRx, &app);
+  app.hal.SetRxCallback(&peeploc::esp::OnRx<peeploc::fw::Sniffer>, &app);
   while (true) {
     vTaskDelay(pdMS_TO_TICKS(10));  // flush every 10 ms: ~3 records at 300/s
     xSemaphoreTake(app.lock, portMAX_DELAY);
