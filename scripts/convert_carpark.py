@@ -12,12 +12,13 @@ are the dataset's gross outliers and are skipped too.
 usage: convert_carpark.py DATA_DIR OUT_DIR [--crowd-circle 5] [--test-circle 6]
                           [--window-s 2] [--max-range-m 100]
 """
-import argparse
 import csv
 import os
 import sys
 
 import numpy as np
+
+from converter_args import parse_converter_args
 
 
 def ground_truth(row, phone):
@@ -37,15 +38,10 @@ def read_phone(path):
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("data_dir")
-    p.add_argument("out_dir")
-    p.add_argument("--crowd-circle", default="5")
-    p.add_argument("--test-circle", default="6")
-    p.add_argument("--window-s", type=float, default=2.0)
-    p.add_argument("--max-range-m", type=float, default=100.0)
-    a = p.parse_args()
-    os.makedirs(a.out_dir, exist_ok=True)
+    a = parse_converter_args(__doc__, {"--crowd-circle": dict(default="5"),
+                                       "--test-circle": dict(default="6"),
+                                       "--window-s": dict(type=float, default=2.0),
+                                       "--max-range-m": dict(type=float, default=100.0)})
 
     aps = []
     with open(os.path.join(a.data_dir, "AP_idx_CarPark.csv"), newline="", encoding="utf-8-sig") as f:

@@ -9,22 +9,18 @@ RSS 100 means "not detected" and is left out.
 
 usage: convert_uji.py DATA_DIR OUT_DIR [--train trn01,trn02] [--test tst02,tst04]
 """
-import argparse
 import csv
 import os
 import sys
 
 import numpy as np
 
+from converter_args import parse_converter_args
+
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("data_dir")
-    p.add_argument("out_dir")
-    p.add_argument("--train", default="trn01,trn02")
-    p.add_argument("--test", default="tst02,tst04")
-    a = p.parse_args()
-    os.makedirs(a.out_dir, exist_ok=True)
+    a = parse_converter_args(__doc__, {"--train": dict(default="trn01,trn02"),
+                                       "--test": dict(default="tst02,tst04")})
     with open(os.path.join(a.out_dir, "measurements.csv"), "w", newline="") as f:
         f.write("# UJI long-term Wi-Fi fingerprinting dataset (CC BY 4.0), converted by scripts/convert_uji.py\n")
         w = csv.writer(f)

@@ -5,12 +5,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 start=$(date +%s)
-# Reuses the main Release build (PEEPLOC_BUILD_DIR, default build/, as
-# scripts/build.sh makes it) so CI compiles the tree once for these tiers.
-build=${PEEPLOC_BUILD_DIR:-build}
-jobs=${PEEPLOC_JOBS:-2}
 scripts/setup.sh
-[[ -f "$build/build.ninja" ]] || cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+source .ci/lib/main_build.sh   # $build, $jobs: the main Release build, reused
 # Every <unit>_benchmark target bench/CMakeLists.txt defines.
 mapfile -t targets < <(ninja -C "$build" -t targets all | sed -n 's/^\([a-z_0-9]*_benchmark\): .*/\1/p' | grep -v '^cmake_' | sort -u)
 if [[ ${#targets[@]} -eq 0 ]]; then

@@ -7,11 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 scripts/setup.sh   # self-contained: the main build's packages on a bare machine
 start=$(date +%s)
-# Reuses the main Release build (PEEPLOC_BUILD_DIR, default build/, as
-# scripts/build.sh makes it) so CI compiles the tree once for these tiers.
-build=${PEEPLOC_BUILD_DIR:-build}
-jobs=${PEEPLOC_JOBS:-2}
-[[ -f "$build/build.ninja" ]] || cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+source .ci/lib/main_build.sh   # $build, $jobs: the main Release build, reused
 ninja -C "$build" -j"$jobs" peeploc
 status=0
 "$build/app/peeploc" check --baseline bench/accuracy/baseline.csv || status=$?

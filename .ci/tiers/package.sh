@@ -7,15 +7,11 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 scripts/setup.sh   # self-contained: the main build's packages on a bare machine
 start=$(date +%s)
-# Reuses the main Release build (PEEPLOC_BUILD_DIR, default build/, as
-# scripts/build.sh makes it) so CI compiles the tree once for these tiers.
-build=${PEEPLOC_BUILD_DIR:-build}
-jobs=${PEEPLOC_JOBS:-2}
+source .ci/lib/main_build.sh   # $build, $jobs: the main Release build, reused
 prefix=$(mktemp -d /tmp/peeploc-prefix.XXXXXX)
 consumer_build=$(mktemp -d /tmp/peeploc-consumer.XXXXXX)
 trap 'rm -rf "$prefix" "$consumer_build"' EXIT
 
-[[ -f "$build/build.ninja" ]] || cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 ninja -C "$build" -j"$jobs"
 cmake --install "$build" --prefix "$prefix" >/dev/null
 
