@@ -62,6 +62,19 @@ bool ClipToRect(Vec2 p, Vec2 q, const Rect& r, double& t0, double& t1) {
   return true;
 }
 
+// Adds the material of wall `id` to the sums in *out (nothing for a wall whose
+// material index is out of range); the caller counts the crossing.
+inline void AddMaterial(const std::vector<Wall>& walls, const std::vector<Material>& materials, size_t id,
+                        Crossings* out) {
+  const int32_t material = walls[id].material;
+  if (material >= 0 && static_cast<size_t>(material) < materials.size()) {
+    const Material& m = materials[static_cast<size_t>(material)];
+    out->attenuation_db += m.attenuation_db;
+    out->excess_delay_ns += m.excess_delay_ns;
+    out->multipath_excess += m.multipath_excess;
+  }
+}
+
 // Collects distinct wall ids that were hit.
 class HitSet {
  public:
@@ -287,15 +300,7 @@ Crossings SumCrossings(const std::vector<Wall>& walls, const std::vector<Materia
   }
   Crossings out;
   out.count = static_cast<int32_t>(count);
-  for (size_t i = 0; i < count; ++i) {
-    const int32_t material = walls[static_cast<size_t>(ids[i])].material;
-    if (material >= 0 && static_cast<size_t>(material) < materials.size()) {
-      const Material& m = materials[static_cast<size_t>(material)];
-      out.attenuation_db += m.attenuation_db;
-      out.excess_delay_ns += m.excess_delay_ns;
-      out.multipath_excess += m.multipath_excess;
-    }
-  }
+  for (size_t i = 0; i < count; ++i) AddMaterial(walls, materials, static_cast<size_t>(ids[i]), &out);
   return out;
 }
 
@@ -389,13 +394,7 @@ class HitBuffer {
       for (uint64_t word = bits_[w]; word != 0; word &= word - 1) {
         const auto id = static_cast<size_t>(64 * w) + static_cast<size_t>(__builtin_ctzll(word));
         ++out.count;
-        const int32_t material = walls[id].material;
-        if (material >= 0 && static_cast<size_t>(material) < materials.size()) {
-          const Material& m = materials[static_cast<size_t>(material)];
-          out.attenuation_db += m.attenuation_db;
-          out.excess_delay_ns += m.excess_delay_ns;
-          out.multipath_excess += m.multipath_excess;
-        }
+        AddMaterial(walls, materials, id, &out);
       }
     }
     return out;
