@@ -811,6 +811,15 @@ Result<std::vector<T>> ReadNumericAttribute(const H5Reader& reader, hid_t file,
   return values;
 }
 
+// The one value of a scalar numeric attribute.
+template <typename T>
+Result<T> ReadScalarAttribute(const H5Reader& reader, hid_t file, const std::string& object_path,
+                              const std::string& name) {
+  Result<std::vector<T>> values = ReadNumericAttribute<T>(reader, file, object_path, name, false);
+  if (!values) return values.error();
+  return values->front();
+}
+
 }  // namespace
 
 Result<std::string> H5Reader::ReadStringAttribute(const std::string& object_path,
@@ -847,26 +856,17 @@ Result<std::string> H5Reader::ReadStringAttribute(const std::string& object_path
 
 Result<int64_t> H5Reader::ReadInt64Attribute(const std::string& object_path,
                                              const std::string& name) const {
-  Result<std::vector<int64_t>> values =
-      ReadNumericAttribute<int64_t>(*this, file_id_, object_path, name, false);
-  if (!values) return values.error();
-  return values->front();
+  return ReadScalarAttribute<int64_t>(*this, file_id_, object_path, name);
 }
 
 Result<uint64_t> H5Reader::ReadUint64Attribute(const std::string& object_path,
                                                const std::string& name) const {
-  Result<std::vector<uint64_t>> values =
-      ReadNumericAttribute<uint64_t>(*this, file_id_, object_path, name, false);
-  if (!values) return values.error();
-  return values->front();
+  return ReadScalarAttribute<uint64_t>(*this, file_id_, object_path, name);
 }
 
 Result<double> H5Reader::ReadDoubleAttribute(const std::string& object_path,
                                              const std::string& name) const {
-  Result<std::vector<double>> values =
-      ReadNumericAttribute<double>(*this, file_id_, object_path, name, false);
-  if (!values) return values.error();
-  return values->front();
+  return ReadScalarAttribute<double>(*this, file_id_, object_path, name);
 }
 
 Result<std::vector<double>> H5Reader::ReadDoubleArrayAttribute(const std::string& object_path,
