@@ -109,10 +109,14 @@ JsonWriter& JsonWriter::Key(std::string_view key) {
   return *this;
 }
 
-JsonWriter& JsonWriter::BeginObject() {
+void JsonWriter::Open(Frame frame, char bracket) {
   BeforeValue();
-  out_.push_back('{');
-  stack_.push_back({Frame::kObject});
+  out_.push_back(bracket);
+  stack_.push_back({frame});
+}
+
+JsonWriter& JsonWriter::BeginObject() {
+  Open(Frame::kObject, '{');
   return *this;
 }
 
@@ -128,9 +132,7 @@ JsonWriter& JsonWriter::EndObject() {
 }
 
 JsonWriter& JsonWriter::BeginArray() {
-  BeforeValue();
-  out_.push_back('[');
-  stack_.push_back({Frame::kArray});
+  Open(Frame::kArray, '[');
   return *this;
 }
 

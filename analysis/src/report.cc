@@ -155,6 +155,18 @@ std::string StatText(const ErrorStats& s, const StatField& f) {
                                     : Fixed2(s.*f.metres_member);
 }
 
+// A row of RunTable: `label` left-aligned in `label_width`, then a space and
+// cell(field) right-aligned in `width` for each statistic.
+template <typename Cell>
+std::string StatsRow(const std::string& label, size_t label_width, size_t width, Cell cell) {
+  std::string row = Pad(label, label_width, true);
+  for (const StatField& f : StatFields()) {
+    row += ' ';
+    row += Pad(cell(f), width);
+  }
+  return row + "\n";
+}
+
 size_t NameWidth(const std::vector<std::string>& names) {
   size_t w = 9;  // "estimator"
   for (const auto& n : names) w = std::max(w, n.size());
@@ -279,40 +291,20 @@ std::string RunTable(const RunErrors& run) {
       ", test points discarded (< 3 APs): " + std::to_string(run.test_points_discarded_lt3_aps) +
       (run.has_truth ? "" : "  [no ground truth: counts only]") + "\n";
   out += "client error (m)\n";
-  out += Pad("estimator", nw, true);
-  for (const StatField& f : StatFields()) {
-    out += ' ';
-    out += Pad(std::string(f.name), 9);
-  }
-  out += "\n";
+  out += StatsRow("estimator", nw, 9, [](const StatField& f) { return std::string(f.name); });
   for (const auto& e : run.estimators) {
     const ErrorStats s = ClientStats(e, run.has_truth);
-    out += Pad(e.name, nw, true);
-    for (const StatField& f : StatFields()) {
-      out += ' ';
-      out += Pad(StatText(s, f), 9);
-    }
-    out += "\n";
+    out += StatsRow(e.name, nw, 9, [&](const StatField& f) { return StatText(s, f); });
   }
   bool any_ap = false;
   for (const auto& e : run.estimators) any_ap = any_ap || e.maps_aps;
   if (any_ap) {
     out += "AP error (m)\n";
-    out += Pad("estimator", nw, true);
-    for (const StatField& f : StatFields()) {
-      out += ' ';
-      out += Pad(std::string(StatName(f, true)), 10);
-    }
-    out += "\n";
+    out += StatsRow("estimator", nw, 10, [](const StatField& f) { return std::string(StatName(f, true)); });
     for (const auto& e : run.estimators) {
       if (!e.maps_aps) continue;
       const ErrorStats s = ApStats(e, run.has_truth);
-      out += Pad(e.name, nw, true);
-      for (const StatField& f : StatFields()) {
-        out += ' ';
-        out += Pad(StatText(s, f), 10);
-      }
-      out += "\n";
+      out += StatsRow(e.name, nw, 10, [&](const StatField& f) { return StatText(s, f); });
     }
   }
   return out;

@@ -178,18 +178,14 @@ TEST(PaperTable3, PaperFigures) {
   const auto rows = PaperTable3();
   ASSERT_EQ(rows.size(), 4u);
   EXPECT_EQ(rows[3].system, "PeepLoc");
-  EXPECT_EQ(rows[3].mean_m, 3.41);
-  EXPECT_EQ(rows[3].median_m, 3.06);
-  EXPECT_EQ(rows[3].std_m, 1.63);
-  EXPECT_EQ(rows[2].mean_m, 7.71);
-  EXPECT_EQ(rows[2].median_m, 6.74);
-  EXPECT_EQ(rows[2].std_m, 3.98);
-  EXPECT_EQ(rows[1].mean_m, 11.01);
-  EXPECT_EQ(rows[1].median_m, 10.50);
-  EXPECT_EQ(rows[1].std_m, 6.70);
-  EXPECT_EQ(rows[0].mean_m, 13.33);
-  EXPECT_EQ(rows[0].median_m, 13.77);
-  EXPECT_EQ(rows[0].std_m, 5.03);
+  // Mean, median and std (m) of each row, in the paper's row order.
+  constexpr double kFigures[4][3] = {
+      {13.33, 13.77, 5.03}, {11.01, 10.50, 6.70}, {7.71, 6.74, 3.98}, {3.41, 3.06, 1.63}};
+  for (size_t r = 0; r < rows.size(); ++r) {
+    EXPECT_EQ(rows[r].mean_m, kFigures[r][0]) << rows[r].system;
+    EXPECT_EQ(rows[r].median_m, kFigures[r][1]) << rows[r].system;
+    EXPECT_EQ(rows[r].std_m, kFigures[r][2]) << rows[r].system;
+  }
   EXPECT_EQ(kPaperApMedianM, 1.43);
 }
 

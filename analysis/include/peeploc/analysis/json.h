@@ -62,6 +62,8 @@ class JsonWriter {
   };
   void BeforeValue();
   void Newline(size_t depth);
+  // Begin*: the value's opening bracket and a new level of `frame`.
+  void Open(Frame frame, char bracket);
 
   int indent_;
   std::string out_;
