@@ -3,10 +3,13 @@
 
 #include <cmath>
 
+#include "common/error_text.h"
 #include "peeploc/firmware_host/inputs.h"
 
 namespace peeploc::fwhost {
 namespace {
+
+using ::peeploc::testing::ErrorText;
 
 // Sentences with their checksums (XOR of the bytes between '$' and '*').
 std::string WithChecksum(const std::string& body) {
@@ -36,34 +39,33 @@ TEST(Nmea, GgaWithRmcDateGivesUnixTimeAndHdopAccuracy) {
 }
 
 TEST(Nmea, ErrorsNameTheLine) {
-  auto bad_sum = ParseNmea(WithChecksum("GPRMC,123519,A,4807.038,N,01131.000,E,0,0,230394,,") +
-                               "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*00\n",
-                           "g.nmea");
-  ASSERT_FALSE(bad_sum.ok());
-  EXPECT_EQ(bad_sum.error().ToString(), "g.nmea:2: checksum mismatch");
-  auto no_date = ParseNmea(WithChecksum("GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,"),
-                           "g.nmea");
-  ASSERT_FALSE(no_date.ok());
-  EXPECT_EQ(no_date.error().ToString(), "g.nmea:1: GGA before any RMC: the date is unknown");
-  auto south = ParseNmea(WithChecksum("GPRMC,000000,A,3352.000,S,15112.000,E,0,0,010120,,") +
-                             WithChecksum("GPGGA,000001,3352.000,S,15112.000,X,1,08,0.9,1,M,1,M,,"),
-                         "g.nmea");
-  ASSERT_FALSE(south.ok());
-  EXPECT_EQ(south.error().ToString(), "g.nmea:2: GGA: bad longitude");
+  EXPECT_EQ(
+      ErrorText(ParseNmea(WithChecksum("GPRMC,123519,A,4807.038,N,01131.000,E,0,0,230394,,") +
+                              "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*00\n",
+                          "g.nmea")),
+      "g.nmea:2: checksum mismatch");
+  EXPECT_EQ(
+      ErrorText(ParseNmea(
+          WithChecksum("GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,"), "g.nmea")),
+      "g.nmea:1: GGA before any RMC: the date is unknown");
+  EXPECT_EQ(ErrorText(ParseNmea(
+                WithChecksum("GPRMC,000000,A,3352.000,S,15112.000,E,0,0,010120,,") +
+                    WithChecksum("GPGGA,000001,3352.000,S,15112.000,X,1,08,0.9,1,M,1,M,,"),
+                "g.nmea")),
+            "g.nmea:2: GGA: bad longitude");
 }
 
 TEST(GpsCsv, ParsesAndRejectsWithFileLineColumn) {
-  auto ok = ParseGpsCsv("time_s,lat_deg,lon_deg,accuracy_m\n0.5,39.99,-0.07,4\n1.5,39.99,-0.07,25\n", "g.csv");
+  auto ok = ParseGpsCsv(
+      "time_s,lat_deg,lon_deg,accuracy_m\n0.5,39.99,-0.07,4\n1.5,39.99,-0.07,25\n", "g.csv");
   ASSERT_TRUE(ok.ok()) << ok.error().ToString();
   ASSERT_EQ(ok->size(), 2u);
   EXPECT_EQ(ok.value()[0].time_ns, 500'000'000);
   EXPECT_DOUBLE_EQ(ok.value()[1].accuracy_m, 25.0);
-  auto bad = ParseGpsCsv("time_s,lat_deg,lon_deg,accuracy_m\n0.5,39.99,abc,4\n", "g.csv");
-  ASSERT_FALSE(bad.ok());
-  EXPECT_EQ(bad.error().ToString(), "g.csv:2:11: lon_deg: expected a finite number, got 'abc'");
-  auto missing = ParseGpsCsv("time_s,lat_deg,lon_deg\n0,1,2\n", "g.csv");
-  ASSERT_FALSE(missing.ok());
-  EXPECT_EQ(missing.error().ToString(), "g.csv: accuracy_m: missing column (header must name it)");
+  EXPECT_EQ(ErrorText(ParseGpsCsv("time_s,lat_deg,lon_deg,accuracy_m\n0.5,39.99,abc,4\n", "g.csv")),
+            "g.csv:2:11: lon_deg: expected a finite number, got 'abc'");
+  EXPECT_EQ(ErrorText(ParseGpsCsv("time_s,lat_deg,lon_deg\n0,1,2\n", "g.csv")),
+            "g.csv: accuracy_m: missing column (header must name it)");
 }
 
 TEST(TrajectoryCsv, ParsesSourcesAndRequiresIncreasingTimes) {
@@ -71,15 +73,12 @@ TEST(TrajectoryCsv, ParsesSourcesAndRequiresIncreasingTimes) {
   ASSERT_TRUE(t.ok()) << t.error().ToString();
   EXPECT_EQ(t.value()[0].source, 0);
   EXPECT_EQ(t.value()[1].source, 1);
-  auto back = ParseTrajectoryCsv("time_s,x_m,y_m\n1,0,0\n# comment\n1,1,1\n", "t.csv");
-  ASSERT_FALSE(back.ok());
-  EXPECT_EQ(back.error().ToString(), "t.csv:4:1: time: times must increase strictly");
-  auto width = ParseTrajectoryCsv("time_s,x_m,y_m\n1,0\n", "t.csv");
-  ASSERT_FALSE(width.ok());
-  EXPECT_EQ(width.error().ToString(), "t.csv:2:1: expected 3 fields, got 2");
-  auto src = ParseTrajectoryCsv("time_s,x_m,y_m,source\n1,0,0,wifi\n", "t.csv");
-  ASSERT_FALSE(src.ok());
-  EXPECT_EQ(src.error().ToString(), "t.csv:2:7: source: expected gps or pdr, got 'wifi'");
+  EXPECT_EQ(ErrorText(ParseTrajectoryCsv("time_s,x_m,y_m\n1,0,0\n# comment\n1,1,1\n", "t.csv")),
+            "t.csv:4:1: time: times must increase strictly");
+  EXPECT_EQ(ErrorText(ParseTrajectoryCsv("time_s,x_m,y_m\n1,0\n", "t.csv")),
+            "t.csv:2:1: expected 3 fields, got 2");
+  EXPECT_EQ(ErrorText(ParseTrajectoryCsv("time_s,x_m,y_m,source\n1,0,0,wifi\n", "t.csv")),
+            "t.csv:2:7: source: expected gps or pdr, got 'wifi'");
 }
 
 TEST(TestPoints, ParsesAndRejectsOverlaps) {
@@ -87,12 +86,11 @@ TEST(TestPoints, ParsesAndRejectsOverlaps) {
   ASSERT_TRUE(p.ok()) << p.error().ToString();
   EXPECT_EQ(p.value()[1].id, "B");
   EXPECT_EQ(p.value()[1].start_ns, 21'000'000'000LL);
-  auto overlap = ParseTestPoints("id,x_m,y_m,start_s,end_s\nA,1,2,10,20\nB,3,4,20,30\n", "p.csv");
-  ASSERT_FALSE(overlap.ok());
-  EXPECT_EQ(overlap.error().ToString(), "p.csv:3:1: start: window overlaps test point 'A' (line 2)");
-  auto reversed = ParseTestPoints("id,x_m,y_m,start_s,end_s\nA,1,2,10,5\n", "p.csv");
-  ASSERT_FALSE(reversed.ok());
-  EXPECT_EQ(reversed.error().ToString(), "p.csv:2:1: end: ends before it starts");
+  EXPECT_EQ(
+      ErrorText(ParseTestPoints("id,x_m,y_m,start_s,end_s\nA,1,2,10,20\nB,3,4,20,30\n", "p.csv")),
+      "p.csv:3:1: start: window overlaps test point 'A' (line 2)");
+  EXPECT_EQ(ErrorText(ParseTestPoints("id,x_m,y_m,start_s,end_s\nA,1,2,10,5\n", "p.csv")),
+            "p.csv:2:1: end: ends before it starts");
 }
 
 TEST(Utm, LocalFrameMatchesKnownOffsets) {

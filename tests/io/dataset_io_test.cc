@@ -21,6 +21,7 @@
 
 #include "peeploc/io/h5.h"
 #include "common/dataset_compare.h"
+#include "common/error_text.h"
 #include "common/small_dataset.h"
 #include "common/temp_dir.h"
 
@@ -46,6 +47,7 @@ class DatasetIoTest : public ::peeploc::testing::TempDirTest {
 Dataset MakeDataset(bool with_truth) { return peeploc::testing::MakeSmallDataset(with_truth); }
 
 // Field-by-field equality, so a failure names the field.
+using ::peeploc::testing::ErrorText;
 using ::peeploc::testing::ExpectSameDataset;
 using ::peeploc::testing::ReadBytes;
 
@@ -216,10 +218,7 @@ TEST_F(DatasetIoTest, FailedWriteLeavesNoFile) {
 
 TEST_F(DatasetIoTest, ValidationMessagesNameTheColumn) {
   const std::string file = "data.h5";
-  auto message = [&](const Dataset& d) {
-    Status status = ValidateDataset(d, file);
-    return status.ok() ? std::string("ok") : status.error().ToString();
-  };
+  auto message = [&](const Dataset& d) { return ErrorText(ValidateDataset(d, file)); };
   EXPECT_EQ(message(MakeDataset(true)), "ok");
   Dataset d = MakeDataset(true);
   d.obs.crowd.ap[3] = 3;
@@ -286,10 +285,7 @@ std::string WriteWithHandMadeCrowd(const std::string& path, CrowdDamage damage) 
   return path;
 }
 
-std::string ReadError(const std::string& path) {
-  Result<Dataset> read = ReadDataset(path);
-  return read.ok() ? std::string("ok") : read.error().ToString();
-}
+std::string ReadError(const std::string& path) { return ErrorText(ReadDataset(path)); }
 
 TEST_F(DatasetIoTest, DamagedColumnsGiveTheDocumentedMessages) {
   // The undamaged hand-made file reads back: the damage is what fails below.

@@ -20,6 +20,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/error_text.h"
 #include "common/temp_dir.h"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -364,7 +365,7 @@ TEST_F(H5Test, ColumnTypeAndShapeErrorsNameFileAndPath) {
   ASSERT_TRUE(reader.ok());
   auto message = [&](const auto& result) {
     EXPECT_FALSE(result.ok());
-    return result.ok() ? std::string("ok") : result.error().ToString();
+    return ::peeploc::testing::ErrorText(result);
   };
   EXPECT_EQ(message(reader->ReadColumn<double>("/crowd/rtt_ns")),
             path + ": /crowd/rtt_ns: expected a 1-D float64 column, got int32");
