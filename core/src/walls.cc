@@ -257,6 +257,19 @@ void WallIndex::ForEachCandidate(Vec2 p, Vec2 q, Visit&& visit) const {
     t_max_y = (next - gy) / dy;
     t_delta_y = 1.0 / std::fabs(dy);
   }
+  // A step to the next cell along one axis; false, and that axis done, when it
+  // would leave the grid: the rest of the ray then runs within the margin of
+  // the bounds' edge, i.e. inside the clamped edge column/row, so the walk goes
+  // on along the other axis only.
+  const auto step = [](int32_t& cell, int32_t step_cell, int32_t cells, double& t_max, double t_delta) {
+    if (cell + step_cell < 0 || cell + step_cell >= cells) {
+      t_max = kInf;
+      return false;
+    }
+    cell += step_cell;
+    t_max += t_delta;
+    return true;
+  };
   const int32_t max_steps = nx_ + ny_ + 2;
   bool moved = true;
   for (int32_t steps = 0; steps <= 2 * max_steps; ++steps) {
@@ -265,27 +278,9 @@ void WallIndex::ForEachCandidate(Vec2 p, Vec2 q, Visit&& visit) const {
       for (int32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) visit(cell_walls_[k]);
     }
     if (t_max_x > 1.0 && t_max_y > 1.0) break;
-    moved = true;
-    // Stepping off the grid means the rest of the ray runs within the margin
-    // of the bounds' edge, i.e. inside the clamped edge column/row: keep
-    // walking along the other axis only.
-    if (t_max_x < t_max_y) {
-      if (i + step_i < 0 || i + step_i >= nx_) {
-        t_max_x = kInf;
-        moved = false;
-      } else {
-        i += step_i;
-        t_max_x += t_delta_x;
-      }
-    } else {
-      if (j + step_j < 0 || j + step_j >= ny_) {
-        t_max_y = kInf;
-        moved = false;
-      } else {
-        j += step_j;
-        t_max_y += t_delta_y;
-      }
-    }
+    // One step along the axis whose next cell boundary is nearer.
+    moved = t_max_x < t_max_y ? step(i, step_i, nx_, t_max_x, t_delta_x)
+                              : step(j, step_j, ny_, t_max_y, t_delta_y);
   }
 }
 
