@@ -88,17 +88,8 @@ TEST(StatFields, FixedNamesInFixedOrder) {
 }
 
 TEST(StatFields, AccessorsReadTheNamedMember) {
-  ErrorStats s;
-  s.count = 4;
-  s.discarded = 1;
-  s.mean_m = 1;
-  s.median_m = 2;
-  s.std_m = 3;
-  s.p75_m = 4;
-  s.p90_m = 5;
-  s.p95_m = 6;
-  s.rmse_m = 7;
-  s.max_m = 8;
+  const ErrorStats s{.count = 4, .discarded = 1, .mean_m = 1, .median_m = 2, .std_m = 3,
+                     .p75_m = 4, .p90_m = 5, .p95_m = 6, .rmse_m = 7, .max_m = 8};
   const std::vector<double> expected = {4, 1, 1, 2, 3, 4, 5, 6, 7, 8};
   for (size_t i = 0; i < expected.size(); ++i) {
     EXPECT_EQ(StatFields()[i].Value(s), expected[i]) << StatFields()[i].name;
