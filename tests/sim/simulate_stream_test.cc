@@ -39,15 +39,16 @@ SimulateOptions Options(int threads, int chunk_walks) {
   return options;
 }
 
+// The counters a crowd row budget must leave alone.
 void ExpectSameCounters(const SimulateStats& a, const SimulateStats& b) {
-  EXPECT_EQ(a.crowd_measurements, b.crowd_measurements);
-  EXPECT_EQ(a.test_measurements, b.test_measurements);
-  EXPECT_EQ(a.frames_sent, b.frames_sent);
-  EXPECT_EQ(a.frames_lost, b.frames_lost);
-  EXPECT_EQ(a.beacons, b.beacons);
-  EXPECT_EQ(a.beacons_below_cutoff, b.beacons_below_cutoff);
-  EXPECT_EQ(a.events, b.events);
-  EXPECT_EQ(a.crowd_rows_per_ap, b.crowd_rows_per_ap);
+  using ::peeploc::testing::Column;
+  using S = SimulateStats;
+  ::peeploc::testing::ExpectSameColumns(
+      "stats", a, b, Column{"crowd_measurements", &S::crowd_measurements},
+      Column{"test_measurements", &S::test_measurements}, Column{"frames_sent", &S::frames_sent},
+      Column{"frames_lost", &S::frames_lost}, Column{"beacons", &S::beacons},
+      Column{"beacons_below_cutoff", &S::beacons_below_cutoff}, Column{"events", &S::events},
+      Column{"crowd_rows_per_ap", &S::crowd_rows_per_ap});
 }
 
 // The unbudgeted run (K = 0, today's path; the default options are 1 thread,
