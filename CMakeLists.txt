@@ -30,6 +30,8 @@ add_subdirectory(io)
 add_subdirectory(sim)
 add_subdirectory(estimators)
 add_subdirectory(analysis)
+# eval: estimator configuration, the scenario x seed run loop, scoring, the gate.
+add_subdirectory(eval)
 # Optional modules that later issues add; each appends the libraries the app
 # must link to the global property PEEPLOC_APP_LIBS.
 foreach(module firmware/host baselines store sweep)

@@ -1,4 +1,4 @@
-# app_lib: the commands and the evaluation pipeline (simulate, run, paper),
+# app_lib: the commands (parsing and printing; the evaluation is peeploc::eval),
 # shared by the CLI, its tests and the benchmarks. Each group of commands lives
 # in its own file and registers itself through commands.h.
 peeploc_add_library(app_lib SOURCES
@@ -13,7 +13,7 @@ peeploc_add_library(app_lib SOURCES
   src/store_commands.cc)
 get_property(peeploc_app_extra_libs GLOBAL PROPERTY PEEPLOC_APP_LIBS)
 target_link_libraries(peeploc_app_lib
-  PUBLIC peeploc::core peeploc::sim peeploc::io peeploc::estimators peeploc::analysis
+  PUBLIC peeploc::core peeploc::sim peeploc::io peeploc::estimators peeploc::analysis peeploc::eval
          ${peeploc_app_extra_libs}
   PRIVATE OpenMP::OpenMP_CXX)
 # `peeploc report` runs the Python report from the source tree.

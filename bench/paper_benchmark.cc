@@ -1,6 +1,6 @@
 // The whole paper reproduction as `peeploc paper` runs it, without HDF5 output:
 // for floorplans A, B, C, D1, D2 (scenarios/paper, Table 2) and seeds 1..10,
-// ConfigureEstimators + sim::Simulate + EvaluateDataset (app/pipeline.h), all
+// ConfigureEstimators + sim::Simulate + EvaluateDataset (eval/configure.h, run.h), all
 // on one thread. Also one floorplan at a time, split into its simulation and
 // its estimation, to show where the time goes.
 //
@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "peeploc/app/pipeline.h"
+#include "peeploc/eval/run.h"
 #include "peeploc/sim/scenario_loader.h"
 #include "peeploc/sim/simulate.h"
 
@@ -53,12 +54,13 @@ bool RunOne(benchmark::State& state, const peeploc::sim::Scenario& scenario, uin
   // them); the fingerprint/FTM/RSS baselines have their own benchmarks.
   static const std::vector<std::string> kPaperEstimators = {"peeploc", "naive", "oracle_naive",
                                                             "oracle_slope"};
-  auto estimators = peeploc::app::ConfigureEstimators(&scenario, kPaperEstimators);
+  auto estimators = peeploc::eval::ConfigureEstimators(peeploc::app::BuiltinRegistry(), &scenario,
+                                                       kPaperEstimators);
   if (!estimators.ok()) {
     state.SkipWithError(estimators.error().ToString().c_str());
     return false;
   }
-  auto outcome = peeploc::app::EvaluateDataset(dataset.value(), estimators.value(), scenario.name);
+  auto outcome = peeploc::eval::EvaluateDataset(dataset.value(), estimators.value(), scenario.name);
   if (!outcome.ok()) {
     state.SkipWithError(outcome.error().ToString().c_str());
     return false;

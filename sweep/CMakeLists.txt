@@ -1,5 +1,5 @@
 # sweep: parameter sweeps over scenarios (issue 5, docs/sweeps.md): the sweep
-# YAML, the run-one-point evaluation, the OpenMP runner with durable per-run
+# YAML, the runner (over the eval library's run loop) with durable per-run
 # part files (resume), sharding, merging and the sweep.h5 / CSV table.
 # -DPEEPLOC_WITH_MPI=ON adds the MPI work queue (src/mpi.cc, peeploc/sweep/mpi.h;
 # Debian: openmpi-bin libopenmpi-dev): `mpirun -np K peeploc sweep ...`. MPI is
@@ -7,13 +7,13 @@
 # (the sweep command) because mpi.h exists only then.
 option(PEEPLOC_WITH_MPI "Distribute sweeps over MPI ranks (mpirun; needs an MPI library)" OFF)
 
-set(peeploc_sweep_sources src/evaluate.cc src/spec.cc src/table.cc src/runner.cc)
+set(peeploc_sweep_sources src/spec.cc src/table.cc src/runner.cc)
 if(PEEPLOC_WITH_MPI)
   list(APPEND peeploc_sweep_sources src/mpi.cc)
 endif()
 peeploc_add_library(sweep SOURCES ${peeploc_sweep_sources})
 target_link_libraries(peeploc_sweep
-  PUBLIC peeploc::core peeploc::sim peeploc::estimators peeploc::analysis peeploc::io
+  PUBLIC peeploc::core peeploc::sim peeploc::estimators peeploc::analysis peeploc::io peeploc::eval
   PRIVATE yaml-cpp OpenMP::OpenMP_CXX)
 if(PEEPLOC_WITH_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)

@@ -18,11 +18,10 @@
 #include "commands.h"
 #include "peeploc/analysis/results_h5.h"
 #include "peeploc/baselines/baselines.h"
-#include "peeploc/core/parallel.h"
+#include "peeploc/eval/run.h"
 #include "peeploc/io/dataset_io.h"
 #include "peeploc/sim/scenario_loader.h"
 #include "peeploc/sim/simulate.h"
-#include "peeploc/sweep/evaluate.h"
 
 #ifndef PEEPLOC_SOURCE_DIR
 #define PEEPLOC_SOURCE_DIR "."
@@ -56,53 +55,6 @@ Result<std::vector<std::string>> SplitList(const std::string& option, const std:
     start = comma + 1;
   }
   return out;
-}
-
-Result<std::vector<ConfiguredEstimator>> ConfigureEstimators(
-    const sim::Scenario* scenario, const std::vector<std::string>& names) {
-  // The logic lives in the sweep library (sweep/evaluate.h), which every run of
-  // a sweep shares with `run` and `paper`.
-  auto owned = sweep::ConfigureEstimatorList(BuiltinRegistry(), scenario, names);
-  if (!owned.ok()) return owned.error();
-  std::vector<ConfiguredEstimator> out;
-  for (auto& e : owned.value()) out.push_back({std::move(e.name), std::move(e.estimator)});
-  return out;
-}
-
-Result<std::vector<ConfiguredEstimator>> ConfigureEstimators(
-    const sim::Scenario* scenario, const std::vector<std::string>& names,
-    const EstimatorOverrides& overrides) {
-  if (!overrides.offset_bounds_ns) return ConfigureEstimators(scenario, names);
-  // The same order as without overrides, made explicit so that the overridden
-  // parameters can be added to (a copy of) the scenario's section.
-  std::vector<std::string> list = names;
-  if (list.empty() && scenario != nullptr) {
-    for (const auto& spec : scenario->estimators) list.push_back(spec.name);
-  }
-  if (list.empty()) list = BuiltinRegistry().names();
-  sim::Scenario config = scenario != nullptr ? *scenario : sim::Scenario{};
-  for (const auto& name : list) {
-    auto specs = BuiltinRegistry().specs(name);
-    if (!specs.ok()) continue;  // ConfigureEstimatorList names the unknown estimator
-    const bool has_bounds = std::any_of(specs->begin(), specs->end(), [](const est::ParamSpec& p) {
-      return p.name == "offset_min_ns";
-    });
-    if (!has_bounds) continue;
-    auto it = std::find_if(config.estimators.begin(), config.estimators.end(),
-                           [&](const sim::EstimatorSpec& s) { return s.name == name; });
-    if (it == config.estimators.end()) {
-      sim::EstimatorSpec spec;
-      spec.name = name;
-      config.estimators.push_back(spec);
-      it = config.estimators.end() - 1;
-    }
-    char lo[64], hi[64];
-    std::snprintf(lo, sizeof(lo), "%.17g", overrides.offset_bounds_ns->first);
-    std::snprintf(hi, sizeof(hi), "%.17g", overrides.offset_bounds_ns->second);
-    it->params["offset_min_ns"] = lo;
-    it->params["offset_max_ns"] = hi;
-  }
-  return ConfigureEstimators(&config, list);
 }
 
 Result<std::pair<double, double>> ParseOffsetBounds(const std::string& text) {
@@ -147,12 +99,12 @@ bool HasCrowdRssi(const CrowdTable& c) {
 
 }  // namespace
 
-std::optional<std::string> InapplicableReason(const ConfiguredEstimator& estimator,
+std::optional<std::string> InapplicableReason(const eval::ConfiguredEstimator& estimator,
                                               const Dataset& dataset) {
   const Observations& o = dataset.obs;
   const std::string& n = estimator.name;
   if (estimator.estimator->needs_ap_truth()) {
-    // The same condition as sweep::EvaluateEstimators, which skips them silently.
+    // The same condition as eval::EvaluateDataset, which skips them silently.
     const bool complete = dataset.truth && AllFinite(dataset.truth->aps.x_m) &&
                           AllFinite(dataset.truth->aps.y_m) &&
                           AllFinite(dataset.truth->aps.processing_ns);
@@ -176,19 +128,6 @@ std::optional<std::string> InapplicableReason(const ConfiguredEstimator& estimat
     if (!AnyFinite(o.test.rssi_dbm)) return "no RSSI readings at the test points (/test)";
   }
   return std::nullopt;
-}
-
-Result<RunOutcome> EvaluateDataset(const Dataset& dataset,
-                                   const std::vector<ConfiguredEstimator>& estimators,
-                                   const std::string& run_name) {
-  std::vector<sweep::NamedEstimator> named;
-  for (const auto& e : estimators) named.push_back({e.name, e.estimator.get()});
-  auto evaluation = sweep::EvaluateEstimators(dataset, named, run_name);
-  if (!evaluation.ok()) return evaluation.error();
-  RunOutcome outcome;
-  outcome.outputs = std::move(evaluation->outputs);
-  outcome.errors = std::move(evaluation->errors);
-  return outcome;
 }
 
 namespace {
@@ -263,7 +202,7 @@ int RunRun(const ParsedArgs& args) {
     if (!v.ok()) return Fail("run", v.error(), 2);
     names = v.value();
   }
-  EstimatorOverrides overrides;
+  eval::EstimatorOverrides overrides;
   if (auto bounds = args.Get("offset-bounds-ns")) {
     auto b = ParseOffsetBounds(*bounds);
     if (!b.ok()) return Fail("run", b.error(), 2);
@@ -276,7 +215,8 @@ int RunRun(const ParsedArgs& args) {
     if (!s.ok()) return Fail("run", s.error(), 2);
     scenario = std::move(s).value();
   }
-  auto configured = ConfigureEstimators(scenario ? &*scenario : nullptr, names, overrides);
+  auto configured =
+      eval::ConfigureEstimators(BuiltinRegistry(), scenario ? &*scenario : nullptr, names, overrides);
   if (!configured.ok()) return Fail("run", configured.error(), 2);
 
   Dataset dataset;
@@ -299,7 +239,7 @@ int RunRun(const ParsedArgs& args) {
   // Every applicable estimator runs; the others are skipped with a notice, or
   // fail the run when the user named them (asking for one that cannot run is
   // a mistake worth an error, not a silently missing row).
-  std::vector<ConfiguredEstimator> estimators;
+  std::vector<eval::ConfiguredEstimator> estimators;
   for (auto& e : configured.value()) {
     if (auto why = InapplicableReason(e, dataset)) {
       if (!names.empty()) {
@@ -318,7 +258,7 @@ int RunRun(const ParsedArgs& args) {
     return Fail("run", err, 2);
   }
   const std::string run_name = dataset.obs.meta.scenario_name;
-  auto outcome = EvaluateDataset(dataset, estimators, run_name);
+  auto outcome = eval::EvaluateDataset(dataset, estimators, run_name);
   if (!outcome.ok()) return Fail("run", outcome.error(), 1);
   if (auto out = args.Get("output")) {
     analysis::ResultsWriteOptions options;
@@ -427,16 +367,16 @@ int RunPaper(const ParsedArgs& args) {
     if (!s.ok()) return Fail("paper", s.error(), 2);
     scenarios.push_back(std::move(s).value());
   }
-  // One estimator set per run (estimators are const and stateless, but each run
-  // gets its own so nothing is shared across threads).
-  {
-    auto check = ConfigureEstimators(&scenarios[0], names);
-    if (!check.ok()) return Fail("paper", check.error(), 2);
-  }
+  // The estimators of every floorplan are configured before any work; each
+  // run then configures its own (eval/run.h).
+  eval::EstimatorSelection selection;
+  selection.names = names;
+  if (auto s = eval::CheckSelection(BuiltinRegistry(), scenarios, selection); !s.ok())
+    return Fail("paper", s.error(), 2);
 
-  const size_t n_runs = scenarios.size() * seeds.size();
+  const std::vector<eval::RunTask> tasks = eval::ScenarioSeedTasks(scenarios.size(), seeds);
+  const size_t n_runs = tasks.size();
   std::vector<analysis::RunErrors> runs(n_runs);
-  std::vector<std::optional<Error>> failures(n_runs);
   std::atomic<size_t> done{0};
   const bool quiet = args.Has("quiet");
   const bool tty = isatty(fileno(stderr)) != 0;
@@ -457,43 +397,27 @@ int RunPaper(const ParsedArgs& args) {
     }
   };
 
-#pragma omp parallel num_threads(threads)
-  {
-    KeepNestedRegionsSerial();
-#pragma omp for schedule(dynamic, 1)
-    for (size_t i = 0; i < n_runs; ++i) {
-      const auto& scenario = scenarios[i / seeds.size()];
-      const uint64_t seed = seeds[i % seeds.size()];
-      sim::SimulateOptions options;
-      options.seed = seed;
-      auto estimators = ConfigureEstimators(&scenario, names);
-      auto dataset = sim::Simulate(scenario, options);
-      if (!estimators.ok() || !dataset.ok()) {
-        failures[i] = !estimators.ok() ? estimators.error() : dataset.error();
-      } else {
-        auto outcome = EvaluateDataset(dataset.value(), estimators.value(), scenario.name);
-        if (!outcome.ok()) {
-          failures[i] = outcome.error();
-        } else {
-          runs[i] = outcome->errors;
-          runs[i].scenario = floorplans[i / seeds.size()];
-          if (output_dir) {
-            const std::string path = *output_dir + "/" + floorplans[i / seeds.size()] + "_seed" +
-                                     std::to_string(seed) + ".h5";
-            analysis::ResultsWriteOptions write_options;
-            write_options.include_measurements = false;
-            if (auto s = analysis::WriteResults(path, dataset.value(), outcome->outputs, write_options);
-                !s.ok())
-              failures[i] = s.error();
-          }
+  eval::RunLoopOptions loop;
+  loop.threads = threads;
+  loop.estimators = selection;
+  auto status = eval::RunScenarioSeeds(
+      BuiltinRegistry(), scenarios, tasks, loop, [&](size_t i, eval::ScenarioRun& run) -> Status {
+        const std::string& floorplan = floorplans[tasks[i].scenario];
+        runs[i] = std::move(run.evaluation.errors);
+        runs[i].scenario = floorplan;
+        Status written = Status::Ok();
+        if (output_dir) {
+          const std::string path =
+              *output_dir + "/" + floorplan + "_seed" + std::to_string(tasks[i].seed) + ".h5";
+          analysis::ResultsWriteOptions write_options;
+          write_options.include_measurements = false;
+          written = analysis::WriteResults(path, run.dataset, run.evaluation.outputs, write_options);
         }
-      }
-      ++done;
-      report_progress();
-    }
-  }
-  for (const auto& f : failures)
-    if (f) return Fail("paper", *f, 1);
+        ++done;
+        report_progress();
+        return written;
+      });
+  if (!status.ok()) return Fail("paper", status.error(), 1);
 
   if (args.Has("json")) {
     std::fputs(analysis::PaperJson(runs).c_str(), stdout);

@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -16,9 +15,7 @@
 #include <set>
 #include <sstream>
 
-#include "peeploc/core/parallel.h"
-#include "peeploc/sim/simulate.h"
-#include "peeploc/sweep/evaluate.h"
+#include "peeploc/eval/run.h"
 
 namespace peeploc::sweep {
 namespace {
@@ -32,25 +29,16 @@ Error SysError(const std::string& file, const std::string& what) {
 
 }  // namespace
 
-Result<RunResult> RunOne(const SweepPlan& plan, const est::Registry& registry, int64_t run) {
+namespace {
+
+// The statistics of one evaluated run, as a sweep keeps them.
+RunResult Reduce(const SweepPlan& plan, int64_t run, const eval::Evaluation& evaluation) {
   RunResult result;
   result.run = run;
   result.point = plan.PointOf(run);
   result.replicate = plan.ReplicateOf(run);
   result.seed = RunSeed(plan.base_seed, result.point, result.replicate);
-  const sim::Scenario& scenario = plan.scenarios[static_cast<size_t>(result.point)];
-  auto estimators = ConfigureEstimatorList(registry, &scenario, plan.estimators);
-  if (!estimators.ok()) return estimators.error();
-  sim::SimulateOptions options;
-  options.seed = result.seed;
-  options.threads = 1;  // parallelism is over runs
-  auto dataset = sim::Simulate(scenario, options);
-  if (!dataset.ok()) return dataset.error();
-  std::vector<NamedEstimator> named;
-  for (const auto& e : estimators.value()) named.push_back({e.name, e.estimator.get()});
-  auto evaluation = EvaluateEstimators(dataset.value(), named, scenario.name);
-  if (!evaluation.ok()) return evaluation.error();
-  const auto& errors = evaluation->errors;
+  const auto& errors = evaluation.errors;
   for (const auto& e : errors.estimators) {
     result.rows.push_back({e.name, analysis::ClientStats(e, errors.has_truth),
                            analysis::ApStats(e, errors.has_truth)});
@@ -58,16 +46,29 @@ Result<RunResult> RunOne(const SweepPlan& plan, const est::Registry& registry, i
   return result;
 }
 
+eval::EstimatorSelection Selection(const SweepPlan& plan) {
+  eval::EstimatorSelection selection;
+  selection.names = plan.estimators;
+  return selection;
+}
+
+eval::RunTask TaskOf(const SweepPlan& plan, int64_t run) {
+  const int64_t point = plan.PointOf(run);
+  return {static_cast<size_t>(point), RunSeed(plan.base_seed, point, plan.ReplicateOf(run))};
+}
+
+}  // namespace
+
+Result<RunResult> RunOne(const SweepPlan& plan, const est::Registry& registry, int64_t run) {
+  const eval::RunTask task = TaskOf(plan, run);
+  auto done = eval::RunScenario(registry, plan.scenarios[task.scenario], task.seed, Selection(plan));
+  if (!done.ok()) return done.error();
+  return Reduce(plan, run, done->evaluation);
+}
+
 Status CheckEstimators(const SweepPlan& plan, const est::Registry& registry) {
-  for (size_t p = 0; p < plan.scenarios.size(); ++p) {
-    auto e = ConfigureEstimatorList(registry, &plan.scenarios[p], plan.estimators);
-    if (!e.ok()) {
-      Error err = e.error();
-      err.message = "point " + std::to_string(p) + ": " + err.message;
-      return err;
-    }
-  }
-  return Status::Ok();
+  return eval::CheckSelection(registry, plan.scenarios, Selection(plan),
+                              [](size_t p) { return "point " + std::to_string(p); });
 }
 
 std::vector<int64_t> ShardRuns(const SweepPlan& plan, int64_t index, int64_t count) {
@@ -149,55 +150,36 @@ Result<std::vector<RunResult>> RunTasks(const SweepPlan& plan, const est::Regist
                                         const std::function<int64_t()>& next, int64_t already_done,
                                         int64_t total) {
   if (total < 0) total = already_done + static_cast<int64_t>(todo.size());
-  std::atomic<int64_t> counter{0};
-  std::atomic<bool> failed{false};
-  std::mutex mutex;  // guards results, first_error, progress, `next`
+  std::mutex mutex;  // guards results, progress and `next` (both may call MPI: one at a time)
   std::vector<RunResult> results;
-  std::optional<std::pair<int64_t, Error>> first_error;
   int64_t done = already_done;
-  const int64_t n = static_cast<int64_t>(todo.size());
-  const int threads = std::max(1, options.threads);
-
-#pragma omp parallel num_threads(threads)
-  {
-    KeepNestedRegionsSerial();
-    while (!failed.load()) {
-      int64_t k = 0;
-      if (next) {
-        std::lock_guard<std::mutex> lock(mutex);
-        k = next();
-      } else {
-        k = counter.fetch_add(1);
-      }
-      if (k < 0 || k >= n) break;
-      const int64_t run = todo[static_cast<size_t>(k)];
-      auto r = RunOne(plan, registry, run);
-      Status written = Status::Ok();
-      std::optional<RunResult> parsed;
-      if (r.ok()) {
-        written = WritePart(parts_dir, r.value(), plan.fingerprint);
+  std::vector<eval::RunTask> tasks;
+  for (int64_t run : todo) tasks.push_back(TaskOf(plan, run));
+  eval::RunLoopOptions loop;
+  loop.threads = options.threads;
+  loop.estimators = Selection(plan);
+  if (next) {
+    loop.next = [&] {
+      std::lock_guard<std::mutex> lock(mutex);
+      return next();
+    };
+  }
+  loop.task_label = [&](size_t k) { return "run " + std::to_string(todo[k]); };
+  auto status = eval::RunScenarioSeeds(
+      registry, plan.scenarios, tasks, loop, [&](size_t k, eval::ScenarioRun& finished) -> Status {
+        const RunResult r = Reduce(plan, todo[k], finished.evaluation);
+        if (auto written = WritePart(parts_dir, r, plan.fingerprint); !written.ok()) return written;
         // The returned result is the part's text read back, so a resumed sweep
         // (which reads parts) and an uninterrupted one agree bit for bit.
-        if (written.ok()) {
-          auto back = ParseRun(SerializeRun(r.value(), plan.fingerprint), "", plan.fingerprint);
-          if (back.ok()) parsed = std::move(back).value();
-          else written = back.error();
-        }
-      }
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!r.ok() || !written.ok()) {
-        Error e = !r.ok() ? r.error() : written.error();
-        if (!r.ok()) e.message = "run " + std::to_string(run) + ": " + e.message;
-        if (!first_error || run < first_error->first) first_error = std::make_pair(run, e);
-        failed = true;
-      } else {
-        results.push_back(std::move(*parsed));
+        auto back = ParseRun(SerializeRun(r, plan.fingerprint), "", plan.fingerprint);
+        if (!back.ok()) return back.error();
+        std::lock_guard<std::mutex> lock(mutex);
+        results.push_back(std::move(back).value());
         ++done;
         if (options.progress) options.progress(done, total);
-      }
-    }
-  }
-  if (first_error) return first_error->second;
+        return Status::Ok();
+      });
+  if (!status.ok()) return status.error();
   return results;
 }
 

@@ -1,5 +1,5 @@
-// The accuracy gate (app/src/check_command.h, docs/accuracy-gate.md).
-#include "check_command.h"
+// The accuracy gate (peeploc/eval/gate.h, docs/accuracy-gate.md).
+#include "peeploc/eval/gate.h"
 
 #include <cmath>
 #include <cstring>
@@ -14,7 +14,7 @@
 #include "peeploc/analysis/json.h"
 #include "peeploc/estimators/registry.h"
 
-namespace peeploc::app::gate {
+namespace peeploc::eval::gate {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -70,7 +70,7 @@ TEST(GateTolerance, UndefinedValues) {
   EXPECT_TRUE(std::isnan(Judge(Key("mean_m"), 1.0, kNaN).delta));
 }
 
-TEST(GateCompare, MissingAndNewStatisticsFail) {
+TEST(GateCompare, MissingFailsNewIsReportedNotGated) {
   Baseline old_b, new_b;
   old_b.values = {{Key("mean_m"), 1.0}, {Key("max_m"), 3.0}};
   new_b.values = {{Key("mean_m"), 1.0}, {Key("p95_m"), 2.0}};
@@ -83,13 +83,50 @@ TEST(GateCompare, MissingAndNewStatisticsFail) {
   EXPECT_EQ(r.rows[2].key.statistic, "p95_m");
   EXPECT_EQ(r.missing, 1);
   EXPECT_EQ(r.added, 1);
-  EXPECT_FALSE(r.passed());
+  EXPECT_FALSE(r.passed());  // for the missing one alone
   // Within-tolerance moves alone pass.
   new_b.values = {{Key("mean_m"), 1.005}, {Key("max_m"), 3.0}};
   const GateResult ok = Compare(old_b, new_b);
   EXPECT_TRUE(ok.passed());
   EXPECT_EQ(ok.within, 1);
   EXPECT_EQ(ok.unchanged, 1);
+}
+
+// A statistic the baseline has no row for (a block, estimator or floorplan
+// added since) is NEW: reported, not gated, and it neither fails nor hides
+// the verdicts of the others.
+TEST(GateCompare, NewStatisticIsReportedAndPassesAlone) {
+  Baseline old_b, new_b;
+  old_b.values = {{Key("mean_m"), 1.0}, {Key("count"), 33}};
+  new_b.values = {{Key("mean_m"), 1.0}, {Key("count"), 33}, {Key("fixes_per_s", "efficiency"), 120.0}};
+  const GateResult r = Compare(old_b, new_b);
+  EXPECT_TRUE(r.passed());
+  EXPECT_EQ(r.added, 1);
+  EXPECT_EQ(r.unchanged, 2);
+  ASSERT_EQ(r.rows.size(), 3u);
+  EXPECT_EQ(r.rows[2].verdict, Verdict::kNew);
+  EXPECT_EQ(GateTable(r, /*all_rows=*/false),
+            "statistic                                        old         new      delta       tol  verdict\n"
+            "A/peeploc/efficiency/fixes_per_s                   -    120.0000          -    0.0000  NEW\n"
+            "3 statistics: 2 unchanged, 0 within tolerance, 0 regressed, 0 improved, 0 missing, 1 new: PASS\n"
+            "1 new statistic(s) not in the baseline, not gated: record them on purpose with "
+            "`peeploc check --update-baseline`\n");
+}
+
+TEST(GateCompare, NewStatisticNeverFailsOrMasksTheOthers) {
+  Baseline old_b, new_b;
+  old_b.values = {{Key("mean_m"), 1.0}, {Key("median_m"), 1.0}};
+  new_b.values = {{Key("mean_m"), 1.5}, {Key("median_m"), 1.0}, {Key("p95_m", "efficiency"), 9.0}};
+  const GateResult r = Compare(old_b, new_b);
+  EXPECT_FALSE(r.passed());  // because mean_m regressed
+  EXPECT_EQ(r.regressed, 1);
+  EXPECT_EQ(r.unchanged, 1);
+  EXPECT_EQ(r.added, 1);
+  EXPECT_EQ(r.rows[0].verdict, Verdict::kRegressed);
+  EXPECT_EQ(r.rows[1].verdict, Verdict::kUnchanged);
+  // Without the regression the same NEW row passes.
+  new_b.values[0].value = 1.0;
+  EXPECT_TRUE(Compare(old_b, new_b).passed());
 }
 
 TEST(GateCompare, TableListsWhatMoved) {
@@ -306,4 +343,4 @@ TEST(GateRun, UnknownFloorplanIsAnError) {
 }
 
 }  // namespace
-}  // namespace peeploc::app::gate
+}  // namespace peeploc::eval::gate

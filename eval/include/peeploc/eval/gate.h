@@ -14,9 +14,12 @@
 //   better by more than allowed   -> improved   (fail: update the baseline on purpose)
 //
 // "Worse" is larger for every length and for discarded / unresolved counts,
-// smaller for `count` (fewer fixes / resolved APs). Statistics that are in the
-// baseline but no longer measured (`missing`) or measured but not in the
-// baseline (`new`) fail too: the baseline must describe the whole tree.
+// smaller for `count` (fewer fixes / resolved APs). A statistic that is in the
+// baseline but no longer measured (`missing`) fails: something the baseline
+// gates is gone. A statistic measured but not in the baseline (`new`: a block,
+// estimator or floorplan added since) is reported and not gated: it never
+// fails the gate of the others, and it enters the baseline only with
+// `--update-baseline` (never silently).
 //
 // The registry is a parameter so a test can swap an estimator (e.g. the naive
 // slope under the `peeploc` name) and watch the gate fail.
@@ -30,7 +33,7 @@
 #include "peeploc/core/status.h"
 #include "peeploc/estimators/registry.h"
 
-namespace peeploc::app::gate {
+namespace peeploc::eval::gate {
 
 inline constexpr std::string_view kBaselineSchema = "peeploc-accuracy-baseline/1";
 inline constexpr std::string_view kCheckSchema = "peeploc-check/1";
@@ -103,7 +106,8 @@ Row Judge(const StatKey& key, double old_value, double new_value);
 struct GateResult {
   std::vector<Row> rows;  // baseline order, then new statistics
   int unchanged = 0, within = 0, regressed = 0, improved = 0, missing = 0, added = 0;
-  bool passed() const { return regressed == 0 && improved == 0 && missing == 0 && added == 0; }
+  // `added` (NEW statistics) does not fail the gate; see the top of this file.
+  bool passed() const { return regressed == 0 && improved == 0 && missing == 0; }
 };
 GateResult Compare(const Baseline& baseline, const Baseline& current);
 
@@ -125,4 +129,4 @@ std::string GateTable(const GateResult& result, bool all_rows);
 // The "peeploc-check/1" JSON document: summary counts and every row.
 std::string GateJson(const GateResult& result, const Baseline& current, const std::string& baseline_file);
 
-}  // namespace peeploc::app::gate
+}  // namespace peeploc::eval::gate

@@ -1,0 +1,128 @@
+// Running and scoring estimators; the scenario x seed loop (run.h).
+#include "peeploc/eval/run.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <optional>
+#include <utility>
+
+#include "peeploc/core/parallel.h"
+#include "peeploc/sim/simulate.h"
+
+namespace peeploc::eval {
+
+Result<Evaluation> EvaluateDataset(const Dataset& dataset,
+                                   std::span<const ConfiguredEstimator> estimators,
+                                   const std::string& run_name) {
+  Evaluation outcome;
+  std::optional<est::ApTruthView> view;
+  // Oracles need every AP's true position and offset; recorded data may carry
+  // a partial truth (test points only, NaN elsewhere), and then they are skipped.
+  auto all_finite = [](const std::vector<double>& v) {
+    return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+  };
+  if (dataset.truth && all_finite(dataset.truth->aps.x_m) && all_finite(dataset.truth->aps.y_m) &&
+      all_finite(dataset.truth->aps.processing_ns)) {
+    auto v = est::MakeApTruthView(dataset.obs, *dataset.truth);
+    if (!v.ok()) return v.error();
+    view = std::move(v).value();
+  }
+  for (const auto& e : estimators) {
+    if (e.estimator->needs_ap_truth() && !view) continue;  // oracles need the truth
+    auto output = e.estimator->Run(dataset.obs, e.estimator->needs_ap_truth() ? &*view : nullptr);
+    if (!output.ok()) {
+      Error err = output.error();
+      err.message = "estimator " + e.name + ": " + err.message;
+      return err;
+    }
+    outcome.outputs.push_back({e.name, std::move(output).value()});
+  }
+  auto errors = analysis::ComputeRunErrors(dataset, outcome.outputs);
+  if (!errors.ok()) return errors.error();
+  outcome.errors = std::move(errors).value();
+  outcome.errors.scenario = run_name;
+  return outcome;
+}
+
+Result<ScenarioRun> RunScenario(const est::Registry& registry, const sim::Scenario& scenario,
+                                uint64_t seed, const EstimatorSelection& selection) {
+  // Configured for this run alone, so that no estimator is shared across runs
+  // (or threads).
+  auto estimators = ConfigureEstimators(registry, &scenario, selection.names, selection.overrides);
+  if (!estimators.ok()) return estimators.error();
+  sim::SimulateOptions options;
+  options.seed = seed;
+  options.threads = 1;  // parallelism is over runs
+  auto dataset = sim::Simulate(scenario, options);
+  if (!dataset.ok()) return dataset.error();
+  auto evaluation = EvaluateDataset(dataset.value(), estimators.value(), scenario.name);
+  if (!evaluation.ok()) return evaluation.error();
+  return ScenarioRun{std::move(dataset).value(), std::move(evaluation).value()};
+}
+
+Status CheckSelection(const est::Registry& registry, std::span<const sim::Scenario> scenarios,
+                      const EstimatorSelection& selection,
+                      const std::function<std::string(size_t scenario)>& label) {
+  for (size_t i = 0; i < scenarios.size(); ++i) {
+    auto e = ConfigureEstimators(registry, &scenarios[i], selection.names, selection.overrides);
+    if (!e.ok()) {
+      Error err = e.error();
+      if (label) err.message = label(i) + ": " + err.message;
+      return err;
+    }
+  }
+  return Status::Ok();
+}
+
+Status RunScenarioSeeds(const est::Registry& registry, std::span<const sim::Scenario> scenarios,
+                        std::span<const RunTask> tasks, const RunLoopOptions& options,
+                        const RunConsumer& consume) {
+  const auto n = static_cast<int64_t>(tasks.size());
+  std::atomic<int64_t> counter{0};
+  std::atomic<bool> failed{false};
+  std::mutex mutex;  // guards first_error and options.next
+  std::optional<std::pair<int64_t, Error>> first_error;
+
+#pragma omp parallel num_threads(std::max(1, options.threads))
+  {
+    KeepNestedRegionsSerial();
+    while (!failed.load()) {
+      int64_t k = 0;
+      if (options.next) {
+        std::lock_guard<std::mutex> lock(mutex);
+        k = options.next();
+      } else {
+        k = counter.fetch_add(1);
+      }
+      if (k < 0 || k >= n) break;
+      const RunTask& task = tasks[static_cast<size_t>(k)];
+      Status status = Status::Ok();
+      auto run = RunScenario(registry, scenarios[task.scenario], task.seed, options.estimators);
+      if (!run.ok()) {
+        Error e = run.error();
+        if (options.task_label) e.message = options.task_label(static_cast<size_t>(k)) + ": " + e.message;
+        status = e;
+      } else if (consume) {
+        status = consume(static_cast<size_t>(k), run.value());
+      }
+      if (!status.ok()) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!first_error || k < first_error->first) first_error = std::make_pair(k, status.error());
+        failed = true;
+      }
+    }
+  }
+  if (first_error) return first_error->second;
+  return Status::Ok();
+}
+
+std::vector<RunTask> ScenarioSeedTasks(size_t num_scenarios, std::span<const uint64_t> seeds) {
+  std::vector<RunTask> tasks;
+  for (size_t i = 0; i < num_scenarios * seeds.size(); ++i)
+    tasks.push_back({i / seeds.size(), seeds[i % seeds.size()]});
+  return tasks;
+}
+
+}  // namespace peeploc::eval
