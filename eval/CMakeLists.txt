@@ -3,6 +3,7 @@
 # accuracy baseline (docs/ARCHITECTURE.md, docs/accuracy-gate.md). `peeploc run`,
 # `paper`, `check` and `sweep` call it; the app only parses and prints.
 peeploc_add_library(eval SOURCES
+  src/blocks.cc
   src/configure.cc
   src/run.cc
   src/gate.cc)

@@ -14,6 +14,7 @@
 #include "peeploc/analysis/json.h"
 #include "peeploc/analysis/report.h"
 #include "peeploc/analysis/stats.h"
+#include "peeploc/eval/blocks.h"
 #include "peeploc/eval/configure.h"
 #include "peeploc/eval/run.h"
 #include "peeploc/sim/scenario_loader.h"
@@ -98,14 +99,13 @@ struct Group {
                     "test_points_discarded_lt3_aps"},
                    static_cast<double>(lt3)});
     for (const auto& e : estimators) {
-      const analysis::ErrorStats client = analysis::ClientStats(e, /*has_truth=*/true);
-      for (const auto& f : analysis::StatFields())
-        out.push_back({{key, e.name, "client", std::string(analysis::StatName(f, false))},
-                       f.Value(client)});
-      if (!e.maps_aps) continue;
-      const analysis::ErrorStats ap = analysis::ApStats(e, /*has_truth=*/true);
-      for (const auto& f : analysis::StatFields())
-        out.push_back({{key, e.name, "ap", std::string(analysis::StatName(f, true))}, f.Value(ap)});
+      for (const StatBlock& block : StatBlocks()) {
+        if (!block.present(e)) continue;
+        const analysis::ErrorStats stats = block.stats(e, /*has_truth=*/true);
+        for (const auto& f : analysis::StatFields())
+          out.push_back({{key, e.name, std::string(block.name), std::string(analysis::StatName(f, block.ap_names))},
+                         f.Value(stats)});
+      }
     }
   }
 };
@@ -141,11 +141,17 @@ std::string FormatBaseline(const Baseline& baseline) {
   out += "# Accuracy gate baseline (docs/accuracy-gate.md). Regenerate only on purpose:\n";
   out += "#   peeploc check --update-baseline\n";
   out += "# seeds: ";
-  for (size_t i = 0; i < baseline.seeds.size(); ++i)
-    out += (i ? "," : "") + std::to_string(baseline.seeds[i]);
+  // Appended piece by piece: `"," + std::string` trips GCC 12's -Wrestrict
+  // false positive (the one in core/src/status.cc).
+  for (size_t i = 0; i < baseline.seeds.size(); ++i) {
+    if (i > 0) out += ',';
+    out += std::to_string(baseline.seeds[i]);
+  }
   out += "\n# floorplans: ";
-  for (size_t i = 0; i < baseline.floorplans.size(); ++i)
-    out += (i ? "," : "") + baseline.floorplans[i];
+  for (size_t i = 0; i < baseline.floorplans.size(); ++i) {
+    if (i > 0) out += ',';
+    out += baseline.floorplans[i];
+  }
   out += "\nfloorplan,estimator,block,statistic,value\n";
   for (const auto& v : baseline.values) {
     out += v.key.floorplan + "," + v.key.estimator + "," + v.key.block + "," + v.key.statistic +

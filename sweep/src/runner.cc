@@ -39,10 +39,8 @@ RunResult Reduce(const SweepPlan& plan, int64_t run, const eval::Evaluation& eva
   result.replicate = plan.ReplicateOf(run);
   result.seed = RunSeed(plan.base_seed, result.point, result.replicate);
   const auto& errors = evaluation.errors;
-  for (const auto& e : errors.estimators) {
-    result.rows.push_back({e.name, analysis::ClientStats(e, errors.has_truth),
-                           analysis::ApStats(e, errors.has_truth)});
-  }
+  for (const auto& e : errors.estimators)
+    result.rows.push_back({e.name, eval::ComputeBlockStats(e, errors.has_truth)});
   return result;
 }
 

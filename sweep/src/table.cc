@@ -84,6 +84,11 @@ void StatsFromValues(const std::vector<double>& v, size_t offset, analysis::Erro
   s.has_errors = s.count > 0;
 }
 
+// "<block>_<statistic>": the /runs and CSV column of one statistic of a block.
+std::string ColumnName(const eval::StatBlock& block, const analysis::StatField& field) {
+  return std::string(block.name) + "_" + std::string(analysis::StatName(field, block.ap_names));
+}
+
 }  // namespace
 
 bool ParamIsNumeric(const SweepPlan& plan, size_t i) {
@@ -106,11 +111,11 @@ std::string SerializeRun(const RunResult& run, const std::string& fingerprint) {
   out += "rows " + std::to_string(run.rows.size()) + "\n";
   for (const auto& row : run.rows) {
     out += row.estimator;
-    for (const analysis::ErrorStats* s : {&row.client, &row.ap}) {
+    for (const analysis::ErrorStats& s : row.blocks) {
       for (const auto& f : analysis::StatFields()) {
         out += ' ';
-        out += f.kind == analysis::StatKind::kCount ? std::to_string(s->*f.count_member)
-                                                    : HexDouble(s->*f.metres_member);
+        out += f.kind == analysis::StatKind::kCount ? std::to_string(s.*f.count_member)
+                                                    : HexDouble(s.*f.metres_member);
       }
     }
     out += '\n';
@@ -144,7 +149,7 @@ Result<RunResult> ParseRun(const std::string& text, const std::string& file,
   int64_t n = 0;
   if (!std::getline(in, line) || line.rfind("rows ", 0) != 0 || !ParseInt(line.substr(5), n) || n < 0)
     return bad("bad rows line");
-  constexpr size_t kValues = 2 * analysis::kNumStatFields;
+  constexpr size_t kValues = eval::kNumStatBlocks * analysis::kNumStatFields;
   for (int64_t i = 0; i < n; ++i) {
     if (!std::getline(in, line)) return bad("truncated");
     std::istringstream ls(line);
@@ -158,8 +163,8 @@ Result<RunResult> ParseRun(const std::string& text, const std::string& file,
       v.push_back(x);
     }
     if (row.estimator.empty() || v.size() != kValues) return bad("bad estimator row");
-    StatsFromValues(v, 0, row.client);
-    StatsFromValues(v, analysis::kNumStatFields, row.ap);
+    for (size_t b = 0; b < eval::kNumStatBlocks; ++b)
+      StatsFromValues(v, b * analysis::kNumStatFields, row.blocks[b]);
     r.rows.push_back(std::move(row));
   }
   if (!std::getline(in, line) || line != "end") return bad("truncated (no end marker)");
@@ -237,8 +242,8 @@ Status WriteSweepH5(const std::string& path, const SweepPlan& plan, std::span<co
         if (numeric[i]) param_num[i].push_back(std::strtod(v.c_str(), nullptr));
         else param_text[i].push_back(v);
       }
-      for (size_t b = 0; b < 2; ++b) {
-        const analysis::ErrorStats& s = b == 0 ? row.client : row.ap;
+      for (size_t b = 0; b < eval::kNumStatBlocks; ++b) {
+        const analysis::ErrorStats& s = row.blocks[b];
         for (size_t f = 0; f < fields.size(); ++f) {
           if (fields[f].kind == analysis::StatKind::kCount)
             counts[b * fields.size() + f].push_back(s.*fields[f].count_member);
@@ -258,10 +263,9 @@ Status WriteSweepH5(const std::string& path, const SweepPlan& plan, std::span<co
     if (numeric[i]) PEEPLOC_TRY(w.WriteColumn("/runs", plan.params[i], std::span<const double>(param_num[i]), ""));
     else PEEPLOC_TRY(w.WriteColumn("/runs", plan.params[i], param_text[i], ""));
   }
-  for (size_t b = 0; b < 2; ++b) {
+  for (size_t b = 0; b < eval::kNumStatBlocks; ++b) {
     for (size_t f = 0; f < fields.size(); ++f) {
-      const std::string name = std::string(b == 0 ? "client_" : "ap_") +
-                               std::string(analysis::StatName(fields[f], b == 1));
+      const std::string name = ColumnName(eval::StatBlocks()[b], fields[f]);
       const size_t k = b * fields.size() + f;
       if (fields[f].kind == analysis::StatKind::kCount)
         PEEPLOC_TRY(w.WriteColumn("/runs", name, std::span<const int64_t>(counts[k]), "1"));
@@ -328,10 +332,9 @@ Result<SweepFile> ReadSweepH5(const std::string& path) {
   const auto& fields = analysis::StatFields();
   const size_t n = run.size();
   std::vector<std::vector<double>> cols;
-  for (size_t b = 0; b < 2; ++b) {
+  for (const eval::StatBlock& block : eval::StatBlocks()) {
     for (const auto& f : fields) {
-      const std::string col = std::string("/runs/") + (b == 0 ? "client_" : "ap_") +
-                              std::string(analysis::StatName(f, b == 1));
+      const std::string col = "/runs/" + ColumnName(block, f);
       if (f.kind == analysis::StatKind::kCount) {
         PEEPLOC_READ(v, r.ReadColumn<int64_t>(col));
         cols.emplace_back(v.begin(), v.end());
@@ -357,8 +360,8 @@ Result<SweepFile> ReadSweepH5(const std::string& path) {
     row.estimator = estimator[i];
     std::vector<double> v;
     for (const auto& c : cols) v.push_back(c[i]);
-    StatsFromValues(v, 0, row.client);
-    StatsFromValues(v, analysis::kNumStatFields, row.ap);
+    for (size_t b = 0; b < eval::kNumStatBlocks; ++b)
+      StatsFromValues(v, b * analysis::kNumStatFields, row.blocks[b]);
     out.runs.back().rows.push_back(std::move(row));
   }
 #undef PEEPLOC_READ
@@ -374,9 +377,11 @@ Status WriteSweepCsv(const std::string& path, const SweepPlan& plan, std::span<c
     text += CsvQuote(p);
   }
   const auto& fields = analysis::StatFields();
-  for (size_t b = 0; b < 2; ++b)
-    for (const auto& f : fields)
-      text += std::string(b == 0 ? ",client_" : ",ap_") + std::string(analysis::StatName(f, b == 1));
+  for (const eval::StatBlock& block : eval::StatBlocks())
+    for (const auto& f : fields) {
+      text += ',';
+      text += ColumnName(block, f);
+    }
   text += '\n';
   std::vector<bool> numeric;
   for (size_t i = 0; i < plan.params.size(); ++i) numeric.push_back(ParamIsNumeric(plan, i));
@@ -389,11 +394,11 @@ Status WriteSweepCsv(const std::string& path, const SweepPlan& plan, std::span<c
         text += ',';
         text += numeric[i] ? CsvNumber(std::strtod(v.c_str(), nullptr)) : CsvQuote(v);
       }
-      for (const analysis::ErrorStats* s : {&row.client, &row.ap})
+      for (const analysis::ErrorStats& s : row.blocks)
         for (const auto& f : fields) {
           text += ',';
-          text += f.kind == analysis::StatKind::kCount ? std::to_string(s->*f.count_member)
-                                                       : CsvNumber(s->*f.metres_member);
+          text += f.kind == analysis::StatKind::kCount ? std::to_string(s.*f.count_member)
+                                                       : CsvNumber(s.*f.metres_member);
         }
       text += '\n';
     }

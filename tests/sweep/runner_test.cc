@@ -116,7 +116,7 @@ TEST_F(SweepRunnerTest, TableHasOneRowPerRunAndEstimatorInOrder) {
     EXPECT_EQ(run.rows[0].estimator, "peeploc");
     EXPECT_EQ(run.rows[1].estimator, "naive");
     // minimal.yaml: 4 APs; count + unresolved = the directory size.
-    EXPECT_EQ(run.rows[0].ap.count + run.rows[0].ap.discarded, 4);
+    EXPECT_EQ(run.rows[0].blocks[1].count + run.rows[0].blocks[1].discarded, 4);
   }
   // A run is reproducible on its own: RunOne gives the same statistics.
   auto again = RunOne(plan, app::BuiltinRegistry(), 3);
@@ -132,19 +132,19 @@ TEST_F(SweepRunnerTest, PartFilesRoundTripExactly) {
   run.seed = 0x7fffffffffffffffULL;
   EstimatorRow row;
   row.estimator = "peeploc";
-  row.client.count = 10;
-  row.client.discarded = 1;
-  row.client.mean_m = 1.0 / 3.0;
-  row.client.std_m = std::nan("");
-  row.client.max_m = 1e-300;
-  row.client.has_errors = true;
+  row.blocks[0].count = 10;
+  row.blocks[0].discarded = 1;
+  row.blocks[0].mean_m = 1.0 / 3.0;
+  row.blocks[0].std_m = std::nan("");
+  row.blocks[0].max_m = 1e-300;
+  row.blocks[0].has_errors = true;
   run.rows.push_back(row);
   const std::string text = SerializeRun(run, "abc");
   auto back = ParseRun(text, "p", "abc");
   ASSERT_TRUE(back.ok()) << back.error().ToString();
   EXPECT_EQ(SerializeRun(back.value(), "abc"), text);
-  EXPECT_EQ(back->rows[0].client.mean_m, 1.0 / 3.0);
-  EXPECT_TRUE(std::isnan(back->rows[0].client.std_m));
+  EXPECT_EQ(back->rows[0].blocks[0].mean_m, 1.0 / 3.0);
+  EXPECT_TRUE(std::isnan(back->rows[0].blocks[0].std_m));
   EXPECT_EQ(back->seed, run.seed);
   // Another sweep's part and a truncated part are refused.
   EXPECT_NE(ParseRun(text, "p", "xyz").error().message.find("part file of another sweep"), std::string::npos);
@@ -164,7 +164,7 @@ TEST_F(SweepRunnerTest, ResumeSkipsFinishedPartsAndRefusesStaleOnes) {
   fake.point = 1;
   fake.replicate = 0;
   fake.seed = 99;
-  fake.rows.push_back({"peeploc", {}, {}});
+  fake.rows.push_back({"peeploc", {}});
   ASSERT_TRUE(WritePart(parts, fake, plan.fingerprint).ok());
   int64_t calls = 0;
   RunnerOptions options;

@@ -10,8 +10,9 @@
 //   /runs    the tidy table, one row per run and estimator, ordered by run then
 //            estimator: run, point, replicate, seed (int64), estimator (string),
 //            one column per key path (float64 when every value is a number,
-//            else string), client_<stat> and ap_<stat> for the ten statistics
-//            of analysis/stats.h (ap_unresolved for the AP discarded count)
+//            else string), <block>_<stat> for every block of eval/blocks.h
+//            (client_*, ap_*) and the ten statistics of analysis/stats.h
+//            (ap_unresolved for the AP discarded count)
 //
 // Everything is written in a fixed order with H5Writer (no time stamps, pinned
 // format), so equal results give equal bytes whatever the threads, ranks or
@@ -25,14 +26,14 @@
 
 #include "peeploc/analysis/stats.h"
 #include "peeploc/core/status.h"
+#include "peeploc/eval/blocks.h"
 #include "peeploc/sweep/spec.h"
 
 namespace peeploc::sweep {
 
 struct EstimatorRow {
   std::string estimator;
-  analysis::ErrorStats client;
-  analysis::ErrorStats ap;
+  eval::BlockStats blocks;  // in eval::StatBlocks() order (client, ap)
 };
 
 struct RunResult {
