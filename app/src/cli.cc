@@ -69,10 +69,7 @@ int RunCli(int argc, char** argv) {
   for (const auto& c : commands) {
     if (c.spec.name != name) continue;
     auto args = ParseArgs(c.spec, argc, argv, 2);
-    if (!args.ok()) {
-      std::fprintf(stderr, "peeploc %s: %s\n", name.c_str(), args.error().ToString().c_str());
-      return 2;
-    }
+    if (!args.ok()) return FailCommand(name.c_str(), args.error(), 2);
     if (args->help) {
       std::fputs(CommandHelp(c.spec).c_str(), stdout);
       return 0;
@@ -81,6 +78,11 @@ int RunCli(int argc, char** argv) {
   }
   std::fprintf(stderr, "peeploc: unknown command '%s'\n\n%s", name.c_str(), TopHelp(commands).c_str());
   return 2;
+}
+
+int FailCommand(const char* command, const Error& error, int status) {
+  std::fprintf(stderr, "peeploc %s: %s\n", command, error.ToString().c_str());
+  return status;
 }
 
 }  // namespace peeploc::app

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <functional>
+#include <string>
 
 #include "peeploc/app/options.h"
 
@@ -12,6 +13,10 @@ int RunValidate(const ParsedArgs& args);
 
 CommandSpec SimulateSpec();
 int RunSimulate(const ParsedArgs& args);
+
+// Prints "peeploc COMMAND: <error>" on stderr and returns `status` (the
+// command's exit status: 1 failure, 2 bad input).
+int FailCommand(const char* command, const Error& error, int status);
 
 using AddCommand = std::function<void(CommandSpec, std::function<int(const ParsedArgs&)>)>;
 

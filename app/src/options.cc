@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <sstream>
+#include <utility>
 
 namespace peeploc::app {
 
@@ -109,6 +110,28 @@ Result<unsigned long long> ParseUnsigned(const std::string& option, const std::s
     return e;
   }
   return v;
+}
+
+Error UsageError(std::string message) {
+  Error e;
+  e.message = std::move(message);
+  return e;
+}
+
+Result<unsigned long long> ParseUnsignedIn(const std::string& option, const std::string& text,
+                                           unsigned long long lo, unsigned long long hi) {
+  auto v = ParseUnsigned(option, text);
+  if (v.ok() && v.value() >= lo && v.value() <= hi) return v;
+  return UsageError("option --" + option + ": expected an integer in [" + std::to_string(lo) +
+                    ", " + std::to_string(hi) + "], got '" + text + "'");
+}
+
+Result<int> ParseThreadsOption(const ParsedArgs& args, int default_threads) {
+  const auto text = args.Get("threads");
+  if (!text) return default_threads;
+  auto v = ParseUnsignedIn("threads", *text, 1, 1024);
+  if (!v.ok()) return v.error();
+  return static_cast<int>(v.value());
 }
 
 }  // namespace peeploc::app

@@ -5,12 +5,11 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cmath>
-#include <cstdlib>
-
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <mutex>
 #include <set>
@@ -46,9 +45,7 @@ Result<std::vector<std::string>> SplitList(const std::string& option, const std:
     const size_t comma = text.find(',', start);
     const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     if (item.empty()) {
-      Error e;
-      e.message = "option --" + option + ": empty item in '" + text + "'";
-      return e;
+      return UsageError("option --" + option + ": empty item in '" + text + "'");
     }
     out.push_back(item);
     if (comma == std::string::npos) break;
@@ -71,10 +68,10 @@ Result<std::pair<double, double>> ParseOffsetBounds(const std::string& text) {
       return std::pair<double, double>{lo, hi};
     }
   }
-  Error e;
-  e.message = "option --offset-bounds-ns: expected LO,HI in ns with LO <= HI within "
-              "[-1e7, 1e7] (e.g. -50,50 for FTM ranges), got '" + text + "'";
-  return e;
+  return UsageError(
+      "option --offset-bounds-ns: expected LO,HI in ns with LO <= HI within "
+      "[-1e7, 1e7] (e.g. -50,50 for FTM ranges), got '" +
+      text + "'");
 }
 
 namespace {
@@ -132,23 +129,6 @@ std::optional<std::string> InapplicableReason(const eval::ConfiguredEstimator& e
 
 namespace {
 
-int Fail(const char* command, const Error& error, int status) {
-  std::fprintf(stderr, "peeploc %s: %s\n", command, error.ToString().c_str());
-  return status;
-}
-
-Result<int> ParseThreads(const ParsedArgs& args) {
-  auto text = args.Get("threads");
-  if (!text) return 1;
-  auto v = ParseUnsigned("threads", *text);
-  if (!v.ok() || v.value() < 1 || v.value() > 1024) {
-    Error e;
-    e.message = "option --threads: expected an integer in [1, 1024], got '" + *text + "'";
-    return e;
-  }
-  return static_cast<int>(v.value());
-}
-
 // ---- run --------------------------------------------------------------------
 
 CommandSpec RunSpec() {
@@ -185,39 +165,40 @@ CommandSpec RunSpec() {
 int RunRun(const ParsedArgs& args) {
   const auto data = args.Get("data");
   if (data.has_value() == !args.positionals.empty()) {
-    Error e;
-    e.message = "give exactly one of SCENARIO or --data FILE (see `peeploc run --help`)";
-    return Fail("run", e, 2);
+    return FailCommand(
+        "run", UsageError("give exactly one of SCENARIO or --data FILE (see `peeploc run --help`)"),
+        2);
   }
   if (args.Has("config") && !data) {
-    Error e;
-    e.message = "option --config: only with --data (a SCENARIO configures its own estimators)";
-    return Fail("run", e, 2);
+    return FailCommand(
+        "run",
+        UsageError("option --config: only with --data (a SCENARIO configures its own estimators)"),
+        2);
   }
-  auto threads = ParseThreads(args);
-  if (!threads.ok()) return Fail("run", threads.error(), 2);
+  auto threads = ParseThreadsOption(args, 1);
+  if (!threads.ok()) return FailCommand("run", threads.error(), 2);
   std::vector<std::string> names;
   if (auto list = args.Get("estimators")) {
     auto v = SplitList("estimators", *list);
-    if (!v.ok()) return Fail("run", v.error(), 2);
+    if (!v.ok()) return FailCommand("run", v.error(), 2);
     names = v.value();
   }
   eval::EstimatorOverrides overrides;
   if (auto bounds = args.Get("offset-bounds-ns")) {
     auto b = ParseOffsetBounds(*bounds);
-    if (!b.ok()) return Fail("run", b.error(), 2);
+    if (!b.ok()) return FailCommand("run", b.error(), 2);
     overrides.offset_bounds_ns = b.value();
   }
   std::optional<sim::Scenario> scenario;
   if (!args.positionals.empty() || args.Has("config")) {
     auto s = sim::LoadScenarioFile(args.positionals.empty() ? *args.Get("config")
                                                             : args.positionals[0]);
-    if (!s.ok()) return Fail("run", s.error(), 2);
+    if (!s.ok()) return FailCommand("run", s.error(), 2);
     scenario = std::move(s).value();
   }
-  auto configured =
-      eval::ConfigureEstimators(BuiltinRegistry(), scenario ? &*scenario : nullptr, names, overrides);
-  if (!configured.ok()) return Fail("run", configured.error(), 2);
+  auto configured = eval::ConfigureEstimators(BuiltinRegistry(), scenario ? &*scenario : nullptr,
+                                              names, overrides);
+  if (!configured.ok()) return FailCommand("run", configured.error(), 2);
 
   Dataset dataset;
   if (!data) {
@@ -225,15 +206,15 @@ int RunRun(const ParsedArgs& args) {
     options.threads = threads.value();
     if (auto seed = args.Get("seed")) {
       auto v = ParseUnsigned("seed", *seed);
-      if (!v.ok()) return Fail("run", v.error(), 2);
+      if (!v.ok()) return FailCommand("run", v.error(), 2);
       options.seed = v.value();
     }
     auto d = sim::Simulate(*scenario, options);
-    if (!d.ok()) return Fail("run", d.error(), 1);
+    if (!d.ok()) return FailCommand("run", d.error(), 1);
     dataset = std::move(d).value();
   } else {
     auto d = io::ReadDataset(*data);
-    if (!d.ok()) return Fail("run", d.error(), 2);
+    if (!d.ok()) return FailCommand("run", d.error(), 2);
     dataset = std::move(d).value();
   }
   // Every applicable estimator runs; the others are skipped with a notice, or
@@ -243,9 +224,8 @@ int RunRun(const ParsedArgs& args) {
   for (auto& e : configured.value()) {
     if (auto why = InapplicableReason(e, dataset)) {
       if (!names.empty()) {
-        Error err;
-        err.message = "estimator " + e.name + " cannot run on this dataset: " + *why;
-        return Fail("run", err, 2);
+        return FailCommand(
+            "run", UsageError("estimator " + e.name + " cannot run on this dataset: " + *why), 2);
       }
       std::fprintf(stderr, "peeploc run: skipping %s: %s\n", e.name.c_str(), why->c_str());
       continue;
@@ -253,18 +233,16 @@ int RunRun(const ParsedArgs& args) {
     estimators.push_back(std::move(e));
   }
   if (estimators.empty()) {
-    Error err;
-    err.message = "no estimator applies to this dataset";
-    return Fail("run", err, 2);
+    return FailCommand("run", UsageError("no estimator applies to this dataset"), 2);
   }
   const std::string run_name = dataset.obs.meta.scenario_name;
   auto outcome = eval::EvaluateDataset(dataset, estimators, run_name);
-  if (!outcome.ok()) return Fail("run", outcome.error(), 1);
+  if (!outcome.ok()) return FailCommand("run", outcome.error(), 1);
   if (auto out = args.Get("output")) {
     analysis::ResultsWriteOptions options;
     options.include_measurements = !args.Has("no-measurements");
     if (auto s = analysis::WriteResults(*out, dataset, outcome->outputs, options); !s.ok())
-      return Fail("run", s.error(), 1);
+      return FailCommand("run", s.error(), 1);
   }
   if (args.Has("json")) {
     std::fputs(analysis::RunJson(outcome->errors).c_str(), stdout);
@@ -310,21 +288,17 @@ int RunPaper(const ParsedArgs& args) {
   std::vector<uint64_t> seeds;
   if (auto list = args.Get("seed-list")) {
     auto items = SplitList("seed-list", *list);
-    if (!items.ok()) return Fail("paper", items.error(), 2);
+    if (!items.ok()) return FailCommand("paper", items.error(), 2);
     for (const auto& item : items.value()) {
       auto v = ParseUnsigned("seed-list", item);
-      if (!v.ok()) return Fail("paper", v.error(), 2);
+      if (!v.ok()) return FailCommand("paper", v.error(), 2);
       seeds.push_back(v.value());
     }
   } else {
     unsigned long long n = 10;
     if (auto text = args.Get("seeds")) {
-      auto v = ParseUnsigned("seeds", *text);
-      if (!v.ok() || v.value() < 1 || v.value() > 100000) {
-        Error e;
-        e.message = "option --seeds: expected an integer in [1, 100000], got '" + *text + "'";
-        return Fail("paper", e, 2);
-      }
+      auto v = ParseUnsignedIn("seeds", *text, 1, 100000);
+      if (!v.ok()) return FailCommand("paper", v.error(), 2);
       n = v.value();
     }
     for (unsigned long long s = 1; s <= n; ++s) seeds.push_back(s);
@@ -332,21 +306,19 @@ int RunPaper(const ParsedArgs& args) {
   std::vector<std::string> floorplans = {"A", "B", "C", "D1", "D2"};
   if (auto list = args.Get("floorplans")) {
     auto v = SplitList("floorplans", *list);
-    if (!v.ok()) return Fail("paper", v.error(), 2);
+    if (!v.ok()) return FailCommand("paper", v.error(), 2);
     floorplans = v.value();
   }
   std::vector<std::string> names;
   if (auto list = args.Get("estimators")) {
     auto v = SplitList("estimators", *list);
-    if (!v.ok()) return Fail("paper", v.error(), 2);
+    if (!v.ok()) return FailCommand("paper", v.error(), 2);
     names = v.value();
   }
-  int threads = static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN)));
-  if (args.Has("threads")) {
-    auto t = ParseThreads(args);
-    if (!t.ok()) return Fail("paper", t.error(), 2);
-    threads = t.value();
-  }
+  auto threads_option =
+      ParseThreadsOption(args, static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN))));
+  if (!threads_option.ok()) return FailCommand("paper", threads_option.error(), 2);
+  const int threads = threads_option.value();
   const std::string dir = args.Get("scenarios").value_or(DefaultScenarioDir());
   const auto output_dir = args.Get("output");
   if (output_dir) {
@@ -356,7 +328,7 @@ int RunPaper(const ParsedArgs& args) {
       Error e;
       e.file = *output_dir;
       e.message = "cannot create output directory: " + ec.message();
-      return Fail("paper", e, 1);
+      return FailCommand("paper", e, 1);
     }
   }
 
@@ -364,7 +336,7 @@ int RunPaper(const ParsedArgs& args) {
   std::vector<sim::Scenario> scenarios;
   for (const auto& f : floorplans) {
     auto s = sim::LoadScenarioFile(dir + "/" + f + ".yaml");
-    if (!s.ok()) return Fail("paper", s.error(), 2);
+    if (!s.ok()) return FailCommand("paper", s.error(), 2);
     scenarios.push_back(std::move(s).value());
   }
   // The estimators of every floorplan are configured before any work; each
@@ -372,7 +344,7 @@ int RunPaper(const ParsedArgs& args) {
   eval::EstimatorSelection selection;
   selection.names = names;
   if (auto s = eval::CheckSelection(BuiltinRegistry(), scenarios, selection); !s.ok())
-    return Fail("paper", s.error(), 2);
+    return FailCommand("paper", s.error(), 2);
 
   const std::vector<eval::RunTask> tasks = eval::ScenarioSeedTasks(scenarios.size(), seeds);
   const size_t n_runs = tasks.size();
@@ -411,13 +383,14 @@ int RunPaper(const ParsedArgs& args) {
               *output_dir + "/" + floorplan + "_seed" + std::to_string(tasks[i].seed) + ".h5";
           analysis::ResultsWriteOptions write_options;
           write_options.include_measurements = false;
-          written = analysis::WriteResults(path, run.dataset, run.evaluation.outputs, write_options);
+          written =
+              analysis::WriteResults(path, run.dataset, run.evaluation.outputs, write_options);
         }
         ++done;
         report_progress();
         return written;
       });
-  if (!status.ok()) return Fail("paper", status.error(), 1);
+  if (!status.ok()) return FailCommand("paper", status.error(), 1);
 
   if (args.Has("json")) {
     std::fputs(analysis::PaperJson(runs).c_str(), stdout);
@@ -489,9 +462,7 @@ std::string ShellQuote(const std::string& s) {
 int RunReport(const ParsedArgs& args) {
   const auto out = args.Get("output");
   if (!out) {
-    Error e;
-    e.message = "missing -o DIR (see `peeploc report --help`)";
-    return Fail("report", e, 2);
+    return FailCommand("report", UsageError("missing -o DIR (see `peeploc report --help`)"), 2);
   }
   const std::string script = std::string(PEEPLOC_SOURCE_DIR) + "/analysis/python/peeploc_report.py";
   const std::string command = "/usr/bin/python3 " + ShellQuote(script) + " " +

@@ -15,11 +15,6 @@
 namespace peeploc::app {
 namespace {
 
-int Fail(const char* command, const Error& error, int status) {
-  std::fprintf(stderr, "peeploc %s: %s\n", command, error.ToString().c_str());
-  return status;
-}
-
 int CountAps(const sim::Scenario& s) {
   if (s.aps.placement == "explicit") return static_cast<int>(s.aps.list.size());
   int n = 0;
@@ -42,7 +37,7 @@ CommandSpec ValidateSpec() {
 
 int RunValidate(const ParsedArgs& args) {
   auto scenario = sim::LoadScenarioFile(args.positionals[0]);
-  if (!scenario.ok()) return Fail("validate", scenario.error(), 2);
+  if (!scenario.ok()) return FailCommand("validate", scenario.error(), 2);
   if (!args.Has("quiet")) {
     const auto& s = scenario.value();
     std::printf("%s: ok: scenario '%s', %.2f x %.2f m, %d APs, %d walks, %d test points\n",
@@ -85,9 +80,9 @@ int RunFirmwareInTheLoop(const sim::Scenario& scenario, const sim::SimulateOptio
                          const std::string& dir, bool quiet) {
   const auto start = std::chrono::steady_clock::now();
   auto recording = sim::SimulateFirmwareInTheLoop(scenario, options);
-  if (!recording.ok()) return Fail("simulate", recording.error(), 1);
+  if (!recording.ok()) return FailCommand("simulate", recording.error(), 1);
   auto files = sim::WriteFirmwareRecording(recording.value(), dir);
-  if (!files.ok()) return Fail("simulate", files.error(), 1);
+  if (!files.ok()) return FailCommand("simulate", files.error(), 1);
   if (quiet) return 0;
   const sim::FirmwareLoopStats& s = recording->stats;
   const double run_s =
@@ -97,18 +92,15 @@ int RunFirmwareInTheLoop(const sim::Scenario& scenario, const sim::SimulateOptio
               recording->walks.size(), static_cast<long long>(s.walk_records),
               static_cast<long long>(s.test_points), static_cast<long long>(s.test_discarded),
               static_cast<long long>(s.test_records));
-  std::printf("  injector: %llu beacons (%llu taken), %llu probes, %llu dummy frames, %llu intervals\n",
-              static_cast<unsigned long long>(s.injector.beacons),
-              static_cast<unsigned long long>(s.injector.beacons_taken),
-              static_cast<unsigned long long>(s.injector.probes_sent),
-              static_cast<unsigned long long>(s.injector.dummies_sent),
-              static_cast<unsigned long long>(s.injector.intervals));
-  std::printf("  sniffer: %llu dummies (%llu retries), %llu paired, %llu timeouts, %llu superseded\n",
-              static_cast<unsigned long long>(s.sniffer.dummies),
-              static_cast<unsigned long long>(s.sniffer.retries),
-              static_cast<unsigned long long>(s.sniffer.paired),
-              static_cast<unsigned long long>(s.sniffer.timeouts),
-              static_cast<unsigned long long>(s.sniffer.no_ack));
+  auto u = [](auto count) { return static_cast<unsigned long long>(count); };  // for %llu
+  std::printf(
+      "  injector: %llu beacons (%llu taken), %llu probes, %llu dummy frames, %llu intervals\n",
+      u(s.injector.beacons), u(s.injector.beacons_taken), u(s.injector.probes_sent),
+      u(s.injector.dummies_sent), u(s.injector.intervals));
+  std::printf(
+      "  sniffer: %llu dummies (%llu retries), %llu paired, %llu timeouts, %llu superseded\n",
+      u(s.sniffer.dummies), u(s.sniffer.retries), u(s.sniffer.paired), u(s.sniffer.timeouts),
+      u(s.sniffer.no_ack));
   std::string streams, trajectories;
   for (size_t w = 0; w < files->walk_streams.size(); ++w) {
     streams += (w ? "," : "") + files->walk_streams[w];
@@ -117,7 +109,7 @@ int RunFirmwareInTheLoop(const sim::Scenario& scenario, const sim::SimulateOptio
   // The building outline: the recording has no floor plan, and the
   // estimators bound their fits by the world (docs/firmware.md).
   auto building = sim::BuildBuilding(scenario);
-  if (!building.ok()) return Fail("simulate", building.error(), 1);
+  if (!building.ok()) return FailCommand("simulate", building.error(), 1);
   const Rect& outline = building->outline;
   std::string bounds;
   for (double v : {outline.min.x, outline.min.y, outline.max.x, outline.max.y}) {
@@ -140,32 +132,24 @@ int RunSimulate(const ParsedArgs& args) {
   const auto output = args.Get("output");
   const auto fil_dir = args.Get("firmware-in-the-loop");
   if (fil_dir && fil_dir->empty()) {
-    Error e;
-    e.message = "option --firmware-in-the-loop: expected a directory";
-    return Fail("simulate", e, 2);
+    return FailCommand("simulate",
+                       UsageError("option --firmware-in-the-loop: expected a directory"), 2);
   }
   if ((!output || output->empty()) && !fil_dir) {
-    Error e;
-    e.message = "missing -o FILE (see `peeploc simulate --help`)";
-    return Fail("simulate", e, 2);
+    return FailCommand("simulate", UsageError("missing -o FILE (see `peeploc simulate --help`)"),
+                       2);
   }
   sim::SimulateOptions options;
   if (auto seed = args.Get("seed")) {
     auto v = ParseUnsigned("seed", *seed);
-    if (!v.ok()) return Fail("simulate", v.error(), 2);
+    if (!v.ok()) return FailCommand("simulate", v.error(), 2);
     options.seed = v.value();
   }
-  if (auto threads = args.Get("threads")) {
-    auto v = ParseUnsigned("threads", *threads);
-    if (!v.ok() || v.value() < 1 || v.value() > 1024) {
-      Error e;
-      e.message = "option --threads: expected an integer in [1, 1024], got '" + *threads + "'";
-      return Fail("simulate", e, 2);
-    }
-    options.threads = static_cast<int>(v.value());
-  }
+  auto threads = ParseThreadsOption(args, options.threads);
+  if (!threads.ok()) return FailCommand("simulate", threads.error(), 2);
+  options.threads = threads.value();
   auto scenario = sim::LoadScenarioFile(args.positionals[0]);
-  if (!scenario.ok()) return Fail("simulate", scenario.error(), 2);
+  if (!scenario.ok()) return FailCommand("simulate", scenario.error(), 2);
   if (fil_dir) {
     if (const int rc = RunFirmwareInTheLoop(scenario.value(), options, *fil_dir,
                                             args.Has("quiet"));
@@ -177,10 +161,10 @@ int RunSimulate(const ParsedArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   sim::SimulateStats stats;
   auto dataset = sim::Simulate(scenario.value(), options, &stats);
-  if (!dataset.ok()) return Fail("simulate", dataset.error(), 1);
+  if (!dataset.ok()) return FailCommand("simulate", dataset.error(), 1);
   const auto simulated = std::chrono::steady_clock::now();
   if (auto status = io::WriteDataset(dataset.value(), *output); !status.ok()) {
-    return Fail("simulate", status.error(), 1);
+    return FailCommand("simulate", status.error(), 1);
   }
   const auto written = std::chrono::steady_clock::now();
   if (!args.Has("quiet")) {

@@ -21,17 +21,6 @@ namespace {
 
 constexpr int kMaxShardFiles = 4096;
 
-int Fail(const char* command, const Error& error, int status) {
-  std::fprintf(stderr, "peeploc %s: %s\n", command, error.ToString().c_str());
-  return status;
-}
-
-Error Message(const std::string& m) {
-  Error e;
-  e.message = m;
-  return e;
-}
-
 // Progress on stderr: a \r-updated line on a terminal, a plain line every ~10%
 // (and at the end) otherwise, nothing with --quiet.
 class Progress {
@@ -68,7 +57,7 @@ class Progress {
 // --shard I/N with 0 <= I < N.
 Result<std::pair<int64_t, int64_t>> ParseShard(const std::string& text) {
   const size_t slash = text.find('/');
-  Error e = Message("option --shard: expected I/N with 0 <= I < N, got '" + text + "'");
+  Error e = UsageError("option --shard: expected I/N with 0 <= I < N, got '" + text + "'");
   if (slash == std::string::npos) return e;
   auto i = ParseUnsigned("shard", text.substr(0, slash));
   auto n = ParseUnsigned("shard", text.substr(slash + 1));
@@ -102,11 +91,12 @@ CommandSpec SweepSpec() {
 
 int RunSweepCommand(const ParsedArgs& args) {
   const auto output = args.Get("output");
-  if (!output) return Fail("sweep", Message("missing -o FILE (see `peeploc sweep --help`)"), 2);
+  if (!output)
+    return FailCommand("sweep", UsageError("missing -o FILE (see `peeploc sweep --help`)"), 2);
   int64_t shard_index = 0, shard_count = 1;
   if (auto s = args.Get("shard")) {
     auto v = ParseShard(*s);
-    if (!v.ok()) return Fail("sweep", v.error(), 2);
+    if (!v.ok()) return FailCommand("sweep", v.error(), 2);
     std::tie(shard_index, shard_count) = v.value();
   }
   [[maybe_unused]] int ranks = 1;
@@ -119,15 +109,11 @@ int RunSweepCommand(const ParsedArgs& args) {
   ranks_here = sweep::MpiLocalSize();
 #endif
   // Input errors are the same on every rank: rank 0 reports them.
-  auto fail_input = [rank](const Error& e) { return rank == 0 ? Fail("sweep", e, 2) : 2; };
+  auto fail_input = [rank](const Error& e) { return rank == 0 ? FailCommand("sweep", e, 2) : 2; };
   // The cores of this node shared by the ranks on it.
-  int threads = std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)) / std::max(1, ranks_here));
-  if (auto t = args.Get("threads")) {
-    auto v = ParseUnsigned("threads", *t);
-    if (!v.ok() || v.value() < 1 || v.value() > 1024)
-      return fail_input(Message("option --threads: expected an integer in [1, 1024], got '" + *t + "'"));
-    threads = static_cast<int>(v.value());
-  }
+  auto threads = ParseThreadsOption(
+      args, std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)) / std::max(1, ranks_here)));
+  if (!threads.ok()) return fail_input(threads.error());
   auto plan = sweep::LoadSweepFile(args.positionals[0]);
   if (!plan.ok()) return fail_input(plan.error());
   if (auto s = sweep::CheckEstimators(plan.value(), BuiltinRegistry()); !s.ok()) return fail_input(s.error());
@@ -135,7 +121,7 @@ int RunSweepCommand(const ParsedArgs& args) {
   Progress progress(args.Has("quiet"), "sweep");
   int64_t resumed = -1;
   sweep::RunnerOptions options;
-  options.threads = threads;
+  options.threads = threads.value();
   options.progress = [&](int64_t done, int64_t total) {
     if (resumed < 0) resumed = done - 1;
     progress.Report(done, total, resumed);
@@ -154,12 +140,13 @@ int RunSweepCommand(const ParsedArgs& args) {
     runs = sweep::RunSweep(plan.value(), BuiltinRegistry(), *output, args.Has("resume"), shard_index,
                            shard_count, options);
   }
-  if (!runs.ok()) return Fail("sweep", runs.error(), 1);
+  if (!runs.ok()) return FailCommand("sweep", runs.error(), 1);
   if (!writer) return 0;
   if (auto s = sweep::WriteSweepH5(*output, plan.value(), runs.value(), shard_index, shard_count); !s.ok())
-    return Fail("sweep", s.error(), 1);
+    return FailCommand("sweep", s.error(), 1);
   if (auto csv = args.Get("csv")) {
-    if (auto s = sweep::WriteSweepCsv(*csv, plan.value(), runs.value()); !s.ok()) return Fail("sweep", s.error(), 1);
+    if (auto s = sweep::WriteSweepCsv(*csv, plan.value(), runs.value()); !s.ok())
+      return FailCommand("sweep", s.error(), 1);
   }
   sweep::RemoveParts(sweep::PartsDir(*output));
   return 0;
@@ -182,12 +169,15 @@ CommandSpec MergeSpec() {
 
 int RunMerge(const ParsedArgs& args) {
   const auto output = args.Get("output");
-  if (!output) return Fail("merge", Message("missing -o FILE (see `peeploc merge --help`)"), 2);
+  if (!output)
+    return FailCommand("merge", UsageError("missing -o FILE (see `peeploc merge --help`)"), 2);
   auto merged = sweep::MergeSweepFiles(args.positionals);
-  if (!merged.ok()) return Fail("merge", merged.error(), 2);
-  if (auto s = sweep::WriteSweepH5(*output, merged->plan, merged->runs); !s.ok()) return Fail("merge", s.error(), 1);
+  if (!merged.ok()) return FailCommand("merge", merged.error(), 2);
+  if (auto s = sweep::WriteSweepH5(*output, merged->plan, merged->runs); !s.ok())
+    return FailCommand("merge", s.error(), 1);
   if (auto csv = args.Get("csv")) {
-    if (auto s = sweep::WriteSweepCsv(*csv, merged->plan, merged->runs); !s.ok()) return Fail("merge", s.error(), 1);
+    if (auto s = sweep::WriteSweepCsv(*csv, merged->plan, merged->runs); !s.ok())
+      return FailCommand("merge", s.error(), 1);
   }
   return 0;
 }

@@ -5,8 +5,10 @@ namespace peeploc::eval {
 
 const std::array<StatBlock, kNumStatBlocks>& StatBlocks() {
   static const std::array<StatBlock, kNumStatBlocks> kBlocks = {{
-      {"client", false, [](const analysis::EstimatorErrors&) { return true; }, &analysis::ClientStats},
-      {"ap", true, [](const analysis::EstimatorErrors& e) { return e.maps_aps; }, &analysis::ApStats},
+      {"client", false, [](const analysis::EstimatorErrors&) { return true; },
+       &analysis::ClientStats},
+      {"ap", true, [](const analysis::EstimatorErrors& e) { return e.maps_aps; },
+       &analysis::ApStats},
   }};
   return kBlocks;
 }

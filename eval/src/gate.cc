@@ -102,9 +102,10 @@ struct Group {
       for (const StatBlock& block : StatBlocks()) {
         if (!block.present(e)) continue;
         const analysis::ErrorStats stats = block.stats(e, /*has_truth=*/true);
-        for (const auto& f : analysis::StatFields())
-          out.push_back({{key, e.name, std::string(block.name), std::string(analysis::StatName(f, block.ap_names))},
-                         f.Value(stats)});
+        for (const auto& f : analysis::StatFields()) {
+          const std::string statistic(analysis::StatName(f, block.ap_names));
+          out.push_back({{key, e.name, std::string(block.name), statistic}, f.Value(stats)});
+        }
       }
     }
   }

@@ -102,7 +102,8 @@ Status RunScenarioSeeds(const est::Registry& registry, std::span<const sim::Scen
       auto run = RunScenario(registry, scenarios[task.scenario], task.seed, options.estimators);
       if (!run.ok()) {
         Error e = run.error();
-        if (options.task_label) e.message = options.task_label(static_cast<size_t>(k)) + ": " + e.message;
+        if (options.task_label)
+          e.message = options.task_label(static_cast<size_t>(k)) + ": " + e.message;
         status = e;
       } else if (consume) {
         status = consume(static_cast<size_t>(k), run.value());

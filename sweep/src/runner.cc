@@ -20,11 +20,15 @@
 namespace peeploc::sweep {
 namespace {
 
-Error SysError(const std::string& file, const std::string& what) {
+Error FileError(const std::string& file, std::string message) {
   Error e;
   e.file = file;
-  e.message = what + ": " + std::strerror(errno);
+  e.message = std::move(message);
   return e;
+}
+
+Error SysError(const std::string& file, const std::string& what) {
+  return FileError(file, what + ": " + std::strerror(errno));
 }
 
 }  // namespace
@@ -59,7 +63,8 @@ eval::RunTask TaskOf(const SweepPlan& plan, int64_t run) {
 
 Result<RunResult> RunOne(const SweepPlan& plan, const est::Registry& registry, int64_t run) {
   const eval::RunTask task = TaskOf(plan, run);
-  auto done = eval::RunScenario(registry, plan.scenarios[task.scenario], task.seed, Selection(plan));
+  auto done =
+      eval::RunScenario(registry, plan.scenarios[task.scenario], task.seed, Selection(plan));
   if (!done.ok()) return done.error();
   return Reduce(plan, run, done->evaluation);
 }
@@ -94,12 +99,8 @@ Result<std::vector<RunResult>> ReadParts(const SweepPlan& plan, const std::strin
     ss << in.rdbuf();
     auto parsed = ParseRun(ss.str(), path, plan.fingerprint);
     if (!parsed.ok()) return parsed.error();
-    if (parsed->run != run) {
-      Error e;
-      e.file = path;
-      e.message = "part file holds run " + std::to_string(parsed->run);
-      return e;
-    }
+    if (parsed->run != run)
+      return FileError(path, "part file holds run " + std::to_string(parsed->run));
     out.push_back(std::move(parsed).value());
   }
   return out;
@@ -187,12 +188,7 @@ Result<PreparedShard> PrepareShard(const SweepPlan& plan, const std::string& out
   std::error_code ec;
   if (!resume) std::filesystem::remove_all(parts_dir, ec);
   std::filesystem::create_directories(parts_dir, ec);
-  if (ec) {
-    Error e;
-    e.file = parts_dir;
-    e.message = "cannot create the parts directory: " + ec.message();
-    return e;
-  }
+  if (ec) return FileError(parts_dir, "cannot create the parts directory: " + ec.message());
   PreparedShard shard;
   shard.runs = ShardRuns(plan, shard_index, shard_count);
   if (resume) {

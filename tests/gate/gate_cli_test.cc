@@ -34,13 +34,15 @@ int DropBlock(const std::string& text, const std::string& estimator_block, std::
   return dropped;
 }
 
+// On a temporary baseline of floorplan A at seed 1 (every estimator: ~1 s of
+// work per check): NEW rows pass and stay out of the file until
+// --update-baseline; then a MISSING row fails.
 TEST(GateCli, NewStatisticIsReportedNotGatedAndAcceptedOnlyByUpdate) {
   const fs::path dir = fs::temp_directory_path() / ("peeploc_gate_cli_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string baseline = (dir / "baseline.csv").string();
-  const std::string common = " --baseline " + baseline + " --scenarios " + PEEPLOC_SOURCE_DIR +
-                             "/scenarios/paper -j 2";
-
+  const std::string common =
+      " --baseline " + baseline + " --scenarios " + PEEPLOC_SOURCE_DIR + "/scenarios/paper -j 2";
   auto made = RunPeeploc("check" + common + " --update-baseline -f A --seeds 1");
   ASSERT_EQ(made.status, 0) << made.out;
   const std::string full = ReadBytes(baseline);
@@ -75,23 +77,14 @@ TEST(GateCli, NewStatisticIsReportedNotGatedAndAcceptedOnlyByUpdate) {
   EXPECT_EQ(again.status, 0) << again.out;
   EXPECT_NE(again.out.find("0 missing, 0 new: PASS"), std::string::npos) << again.out;
   EXPECT_EQ(again.out.find("not gated"), std::string::npos) << again.out;
-  fs::remove_all(dir);
-}
 
-// A statistic the tree no longer measures still fails (MISSING).
-TEST(GateCli, MissingStatisticFails) {
-  const fs::path dir = fs::temp_directory_path() / ("peeploc_gate_cli_m_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const std::string baseline = (dir / "baseline.csv").string();
-  const std::string common = " --baseline " + baseline + " --scenarios " + PEEPLOC_SOURCE_DIR +
-                             "/scenarios/paper -j 2";
-  ASSERT_EQ(RunPeeploc("check" + common + " --update-baseline -f A --seeds 1").status, 0);
+  // A statistic the tree no longer measures still fails (MISSING).
   { std::ofstream(baseline, std::ios::binary | std::ios::app) << "A,retired,client,mean_m,1.5\n"; }
-  auto checked = RunPeeploc("check" + common);
-  EXPECT_EQ(checked.status, 1) << checked.out;
-  EXPECT_NE(checked.out.find("A/retired/client/mean_m"), std::string::npos) << checked.out;
-  EXPECT_NE(checked.out.find("MISSING"), std::string::npos) << checked.out;
-  EXPECT_NE(checked.out.find("1 missing, 0 new: FAIL"), std::string::npos) << checked.out;
+  auto missing = RunPeeploc("check" + common);
+  EXPECT_EQ(missing.status, 1) << missing.out;
+  EXPECT_NE(missing.out.find("A/retired/client/mean_m"), std::string::npos) << missing.out;
+  EXPECT_NE(missing.out.find("MISSING"), std::string::npos) << missing.out;
+  EXPECT_NE(missing.out.find("1 missing, 0 new: FAIL"), std::string::npos) << missing.out;
   fs::remove_all(dir);
 }
 

@@ -1,15 +1,14 @@
 // The accuracy gate (peeploc/eval/gate.h, docs/accuracy-gate.md).
 #include "peeploc/eval/gate.h"
 
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <limits>
 #include <memory>
-
-#include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include "peeploc/analysis/json.h"
 #include "peeploc/estimators/registry.h"
@@ -98,19 +97,23 @@ TEST(GateCompare, MissingFailsNewIsReportedNotGated) {
 TEST(GateCompare, NewStatisticIsReportedAndPassesAlone) {
   Baseline old_b, new_b;
   old_b.values = {{Key("mean_m"), 1.0}, {Key("count"), 33}};
-  new_b.values = {{Key("mean_m"), 1.0}, {Key("count"), 33}, {Key("fixes_per_s", "efficiency"), 120.0}};
+  new_b.values = {
+      {Key("mean_m"), 1.0}, {Key("count"), 33}, {Key("fixes_per_s", "efficiency"), 120.0}};
   const GateResult r = Compare(old_b, new_b);
   EXPECT_TRUE(r.passed());
   EXPECT_EQ(r.added, 1);
   EXPECT_EQ(r.unchanged, 2);
   ASSERT_EQ(r.rows.size(), 3u);
   EXPECT_EQ(r.rows[2].verdict, Verdict::kNew);
-  EXPECT_EQ(GateTable(r, /*all_rows=*/false),
-            "statistic                                        old         new      delta       tol  verdict\n"
-            "A/peeploc/efficiency/fixes_per_s                   -    120.0000          -    0.0000  NEW\n"
-            "3 statistics: 2 unchanged, 0 within tolerance, 0 regressed, 0 improved, 0 missing, 1 new: PASS\n"
-            "1 new statistic(s) not in the baseline, not gated: record them on purpose with "
-            "`peeploc check --update-baseline`\n");
+  EXPECT_EQ(
+      GateTable(r, /*all_rows=*/false),
+      "statistic                                        old         new      delta       tol  "
+      "verdict\n"
+      "A/peeploc/efficiency/fixes_per_s                   -    120.0000          -    0.0000  NEW\n"
+      "3 statistics: 2 unchanged, 0 within tolerance, 0 regressed, 0 improved, 0 missing, 1 new: "
+      "PASS\n"
+      "1 new statistic(s) not in the baseline, not gated: record them on purpose with "
+      "`peeploc check --update-baseline`\n");
 }
 
 TEST(GateCompare, NewStatisticNeverFailsOrMasksTheOthers) {

@@ -43,7 +43,18 @@ Result<ParsedArgs> ParseArgs(const CommandSpec& spec, int argc, char** argv, int
 // The help text of one command.
 std::string CommandHelp(const CommandSpec& spec);
 
+// An error with only a message (a usage mistake: no file, line or key).
+Error UsageError(std::string message);
+
 // Parses an unsigned integer option value; the error names the option.
 Result<unsigned long long> ParseUnsigned(const std::string& option, const std::string& text);
+
+// Parses an integer option value in [lo, hi]; the error names the option and
+// the range: "option --threads: expected an integer in [1, 1024], got 'x'".
+Result<unsigned long long> ParseUnsignedIn(const std::string& option, const std::string& text,
+                                           unsigned long long lo, unsigned long long hi);
+
+// --threads N (an integer in [1, 1024]) or `default_threads` when absent.
+Result<int> ParseThreadsOption(const ParsedArgs& args, int default_threads);
 
 }  // namespace peeploc::app

@@ -35,9 +35,8 @@ struct EstimatorOverrides {
 // (matched by name), then `overrides` apply to every estimator whose registry
 // specs have the parameter. Errors name the scenario file, line and column of
 // the offending entry.
-Result<std::vector<ConfiguredEstimator>> ConfigureEstimators(const est::Registry& registry,
-                                                             const sim::Scenario* scenario,
-                                                             const std::vector<std::string>& names,
-                                                             const EstimatorOverrides& overrides = {});
+Result<std::vector<ConfiguredEstimator>> ConfigureEstimators(
+    const est::Registry& registry, const sim::Scenario* scenario,
+    const std::vector<std::string>& names, const EstimatorOverrides& overrides = {});
 
 }  // namespace peeploc::eval

@@ -38,7 +38,7 @@ namespace peeploc::eval::gate {
 inline constexpr std::string_view kBaselineSchema = "peeploc-accuracy-baseline/1";
 inline constexpr std::string_view kCheckSchema = "peeploc-check/1";
 inline constexpr std::string_view kPooled = "pooled";  // floorplan key of the pooled rows
-inline constexpr std::string_view kRunBlock = "run";   // block of per-run (not per-estimator) counts
+inline constexpr std::string_view kRunBlock = "run";  // block of per-run (not per-estimator) counts
 inline constexpr std::string_view kAnyEstimator = "*";
 
 // Identifies one statistic: floorplan (or "pooled"), estimator, block
@@ -127,6 +127,7 @@ Result<Baseline> Measure(const est::Registry& registry, const GateOptions& optio
 // rows with all_rows), then a summary line.
 std::string GateTable(const GateResult& result, bool all_rows);
 // The "peeploc-check/1" JSON document: summary counts and every row.
-std::string GateJson(const GateResult& result, const Baseline& current, const std::string& baseline_file);
+std::string GateJson(const GateResult& result, const Baseline& current,
+                     const std::string& baseline_file);
 
 }  // namespace peeploc::eval::gate
