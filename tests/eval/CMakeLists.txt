@@ -1,0 +1,3 @@
+# The eval library: configuration from parameters, the scenario x seed run loop
+# (thread-count independence, which error a failure reports) and the blocks.
+peeploc_add_test(eval_run_test SOURCES run_test.cc LIBS peeploc::eval peeploc::app_lib)

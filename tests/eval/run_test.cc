@@ -1,0 +1,140 @@
+// The eval library (eval/configure.h, run.h, blocks.h).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include "peeploc/app/pipeline.h"
+#include "peeploc/eval/blocks.h"
+#include "peeploc/eval/configure.h"
+#include "peeploc/eval/run.h"
+#include "peeploc/sim/scenario_loader.h"
+
+namespace peeploc::eval {
+namespace {
+
+const std::string kMinimal = std::string(PEEPLOC_SOURCE_DIR) + "/scenarios/examples/minimal.yaml";
+
+sim::Scenario Minimal() {
+  auto s = sim::LoadScenarioFile(kMinimal);
+  EXPECT_TRUE(s.ok()) << s.error().ToString();
+  return std::move(s).value();
+}
+
+TEST(EvalConfigure, NamesThenSectionThenRegistryAndOverrides) {
+  const auto& registry = app::BuiltinRegistry();
+  // Explicit names win, in their order; a repeated name runs once.
+  auto named = ConfigureEstimators(registry, nullptr, {"naive", "peeploc", "naive"});
+  ASSERT_TRUE(named.ok()) << named.error().ToString();
+  ASSERT_EQ(named->size(), 2u);
+  EXPECT_EQ(named.value()[0].name, "naive");
+  EXPECT_EQ(named.value()[1].name, "peeploc");
+  // Nothing named, no scenario: the whole registry in its order.
+  auto all = ConfigureEstimators(registry, nullptr, {});
+  ASSERT_TRUE(all.ok());
+  ASSERT_EQ(all->size(), registry.names().size());
+  for (size_t i = 0; i < all->size(); ++i) EXPECT_EQ(all.value()[i].name, registry.names()[i]);
+  // An unknown name is an error naming it.
+  auto unknown = ConfigureEstimators(registry, nullptr, {"no_such_estimator"});
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.error().ToString().find("no_such_estimator"), std::string::npos);
+  // Overrides outside the parameter's range are the registry's error, located
+  // at the scenario's estimators section.
+  sim::Scenario scenario = Minimal();
+  EstimatorOverrides bad;
+  bad.offset_bounds_ns = std::make_pair(-2e7, 2e7);
+  auto out_of_range = ConfigureEstimators(registry, &scenario, {"peeploc"}, bad);
+  ASSERT_FALSE(out_of_range.ok());
+  EXPECT_EQ(out_of_range.error().file, scenario.source_file);
+  EXPECT_EQ(out_of_range.error().key, "estimators.peeploc");
+}
+
+// The loop hands results over by task index, so 1 and 2 threads give the same
+// statistics in the same places.
+TEST(EvalRunLoop, ResultsByTaskIndexWhateverTheThreadCount) {
+  const std::vector<sim::Scenario> scenarios = {Minimal()};
+  const std::vector<uint64_t> seeds = {1, 2, 3, 4};
+  const std::vector<RunTask> tasks = ScenarioSeedTasks(scenarios.size(), seeds);
+  ASSERT_EQ(tasks.size(), 4u);
+  EXPECT_EQ(tasks[2].seed, 3u);
+  auto measure = [&](int threads) {
+    std::vector<std::string> text(tasks.size());
+    RunLoopOptions options;
+    options.threads = threads;
+    options.estimators.names = {"peeploc", "naive"};
+    auto status = RunScenarioSeeds(app::BuiltinRegistry(), scenarios, tasks, options,
+                                   [&](size_t i, ScenarioRun& run) {
+                                     text[i] = analysis::RunJson(run.evaluation.errors);
+                                     return Status::Ok();
+                                   });
+    EXPECT_TRUE(status.ok()) << status.error().ToString();
+    return text;
+  };
+  const auto one = measure(1);
+  const auto two = measure(2);
+  EXPECT_EQ(one, two);
+  EXPECT_NE(one[0], one[1]);  // other seeds, other data
+  EXPECT_NE(one[0].find("\"seed\": 1,"), std::string::npos);
+  EXPECT_NE(one[3].find("\"seed\": 4,"), std::string::npos);
+}
+
+// A failure stops new tasks; the error reported is the lowest failed task's,
+// labelled, whatever finished first.
+TEST(EvalRunLoop, FailureReportsTheLowestFailedTask) {
+  const std::vector<sim::Scenario> scenarios = {Minimal()};
+  const std::vector<uint64_t> seeds = {1, 2, 3, 4, 5, 6};
+  const std::vector<RunTask> tasks = ScenarioSeedTasks(scenarios.size(), seeds);
+  for (int threads : {1, 2}) {
+    std::atomic<int> consumed{0};
+    RunLoopOptions options;
+    options.threads = threads;
+    options.estimators.names = {"peeploc"};
+    auto status = RunScenarioSeeds(app::BuiltinRegistry(), scenarios, tasks, options,
+                                   [&](size_t i, ScenarioRun&) -> Status {
+                                     ++consumed;
+                                     if (i != 1 && i != 2) return Status::Ok();
+                                     Error e;
+                                     e.message = "consumer failed at " + std::to_string(i);
+                                     return e;
+                                   });
+    ASSERT_FALSE(status.ok());
+    EXPECT_EQ(status.error().message, "consumer failed at 1") << threads;
+    EXPECT_LT(consumed.load(), 6) << threads;  // the loop stopped starting tasks
+  }
+  // A failed run (not its consumer) carries the task label.
+  RunLoopOptions options;
+  options.estimators.names = {"no_such_estimator"};
+  options.task_label = [](size_t k) { return "run " + std::to_string(k); };
+  auto status = RunScenarioSeeds(app::BuiltinRegistry(), scenarios, tasks, options, nullptr);
+  ASSERT_FALSE(status.ok());
+  EXPECT_EQ(status.error().message.rfind("run 0: ", 0), 0u) << status.error().message;
+}
+
+TEST(EvalBlocks, ClientThenApAndWhoHasThem) {
+  ASSERT_EQ(StatBlocks().size(), 2u);
+  EXPECT_EQ(StatBlocks()[0].name, "client");
+  EXPECT_EQ(StatBlocks()[1].name, "ap");
+  EXPECT_FALSE(StatBlocks()[0].ap_names);
+  EXPECT_TRUE(StatBlocks()[1].ap_names);
+  analysis::EstimatorErrors fingerprint;  // maps no APs
+  fingerprint.client_errors_m = {1.0, 3.0};
+  fingerprint.client_fixed = 2;
+  fingerprint.client_discarded = 1;
+  EXPECT_TRUE(StatBlocks()[0].present(fingerprint));
+  EXPECT_FALSE(StatBlocks()[1].present(fingerprint));
+  fingerprint.maps_aps = true;
+  EXPECT_TRUE(StatBlocks()[1].present(fingerprint));
+  const BlockStats stats = ComputeBlockStats(fingerprint, /*has_truth=*/true);
+  EXPECT_EQ(stats[0].count, 2);
+  EXPECT_EQ(stats[0].discarded, 1);
+  EXPECT_DOUBLE_EQ(stats[0].mean_m, 2.0);
+  EXPECT_EQ(stats[1].count, 0);
+  // Without truth: counts only.
+  const BlockStats counts = ComputeBlockStats(fingerprint, /*has_truth=*/false);
+  EXPECT_EQ(counts[0].count, 2);
+  EXPECT_FALSE(counts[0].has_errors);
+}
+
+}  // namespace
+}  // namespace peeploc::eval
