@@ -5,12 +5,11 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cmath>
-#include <cstdlib>
-
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <mutex>
 #include <set>
@@ -18,11 +17,10 @@
 #include "commands.h"
 #include "peeploc/analysis/results_h5.h"
 #include "peeploc/baselines/baselines.h"
-#include "peeploc/core/parallel.h"
+#include "peeploc/eval/run.h"
 #include "peeploc/io/dataset_io.h"
 #include "peeploc/sim/scenario_loader.h"
 #include "peeploc/sim/simulate.h"
-#include "peeploc/sweep/evaluate.h"
 
 #ifndef PEEPLOC_SOURCE_DIR
 #define PEEPLOC_SOURCE_DIR "."
@@ -47,62 +45,13 @@ Result<std::vector<std::string>> SplitList(const std::string& option, const std:
     const size_t comma = text.find(',', start);
     const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     if (item.empty()) {
-      Error e;
-      e.message = "option --" + option + ": empty item in '" + text + "'";
-      return e;
+      return UsageError("option --" + option + ": empty item in '" + text + "'");
     }
     out.push_back(item);
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
   return out;
-}
-
-Result<std::vector<ConfiguredEstimator>> ConfigureEstimators(
-    const sim::Scenario* scenario, const std::vector<std::string>& names) {
-  // The logic lives in the sweep library (sweep/evaluate.h), which every run of
-  // a sweep shares with `run` and `paper`.
-  auto owned = sweep::ConfigureEstimatorList(BuiltinRegistry(), scenario, names);
-  if (!owned.ok()) return owned.error();
-  std::vector<ConfiguredEstimator> out;
-  for (auto& e : owned.value()) out.push_back({std::move(e.name), std::move(e.estimator)});
-  return out;
-}
-
-Result<std::vector<ConfiguredEstimator>> ConfigureEstimators(
-    const sim::Scenario* scenario, const std::vector<std::string>& names,
-    const EstimatorOverrides& overrides) {
-  if (!overrides.offset_bounds_ns) return ConfigureEstimators(scenario, names);
-  // The same order as without overrides, made explicit so that the overridden
-  // parameters can be added to (a copy of) the scenario's section.
-  std::vector<std::string> list = names;
-  if (list.empty() && scenario != nullptr) {
-    for (const auto& spec : scenario->estimators) list.push_back(spec.name);
-  }
-  if (list.empty()) list = BuiltinRegistry().names();
-  sim::Scenario config = scenario != nullptr ? *scenario : sim::Scenario{};
-  for (const auto& name : list) {
-    auto specs = BuiltinRegistry().specs(name);
-    if (!specs.ok()) continue;  // ConfigureEstimatorList names the unknown estimator
-    const bool has_bounds = std::any_of(specs->begin(), specs->end(), [](const est::ParamSpec& p) {
-      return p.name == "offset_min_ns";
-    });
-    if (!has_bounds) continue;
-    auto it = std::find_if(config.estimators.begin(), config.estimators.end(),
-                           [&](const sim::EstimatorSpec& s) { return s.name == name; });
-    if (it == config.estimators.end()) {
-      sim::EstimatorSpec spec;
-      spec.name = name;
-      config.estimators.push_back(spec);
-      it = config.estimators.end() - 1;
-    }
-    char lo[64], hi[64];
-    std::snprintf(lo, sizeof(lo), "%.17g", overrides.offset_bounds_ns->first);
-    std::snprintf(hi, sizeof(hi), "%.17g", overrides.offset_bounds_ns->second);
-    it->params["offset_min_ns"] = lo;
-    it->params["offset_max_ns"] = hi;
-  }
-  return ConfigureEstimators(&config, list);
 }
 
 Result<std::pair<double, double>> ParseOffsetBounds(const std::string& text) {
@@ -119,10 +68,10 @@ Result<std::pair<double, double>> ParseOffsetBounds(const std::string& text) {
       return std::pair<double, double>{lo, hi};
     }
   }
-  Error e;
-  e.message = "option --offset-bounds-ns: expected LO,HI in ns with LO <= HI within "
-              "[-1e7, 1e7] (e.g. -50,50 for FTM ranges), got '" + text + "'";
-  return e;
+  return UsageError(
+      "option --offset-bounds-ns: expected LO,HI in ns with LO <= HI within "
+      "[-1e7, 1e7] (e.g. -50,50 for FTM ranges), got '" +
+      text + "'");
 }
 
 namespace {
@@ -147,12 +96,12 @@ bool HasCrowdRssi(const CrowdTable& c) {
 
 }  // namespace
 
-std::optional<std::string> InapplicableReason(const ConfiguredEstimator& estimator,
+std::optional<std::string> InapplicableReason(const eval::ConfiguredEstimator& estimator,
                                               const Dataset& dataset) {
   const Observations& o = dataset.obs;
   const std::string& n = estimator.name;
   if (estimator.estimator->needs_ap_truth()) {
-    // The same condition as sweep::EvaluateEstimators, which skips them silently.
+    // The same condition as eval::EvaluateDataset, which skips them silently.
     const bool complete = dataset.truth && AllFinite(dataset.truth->aps.x_m) &&
                           AllFinite(dataset.truth->aps.y_m) &&
                           AllFinite(dataset.truth->aps.processing_ns);
@@ -178,37 +127,7 @@ std::optional<std::string> InapplicableReason(const ConfiguredEstimator& estimat
   return std::nullopt;
 }
 
-Result<RunOutcome> EvaluateDataset(const Dataset& dataset,
-                                   const std::vector<ConfiguredEstimator>& estimators,
-                                   const std::string& run_name) {
-  std::vector<sweep::NamedEstimator> named;
-  for (const auto& e : estimators) named.push_back({e.name, e.estimator.get()});
-  auto evaluation = sweep::EvaluateEstimators(dataset, named, run_name);
-  if (!evaluation.ok()) return evaluation.error();
-  RunOutcome outcome;
-  outcome.outputs = std::move(evaluation->outputs);
-  outcome.errors = std::move(evaluation->errors);
-  return outcome;
-}
-
 namespace {
-
-int Fail(const char* command, const Error& error, int status) {
-  std::fprintf(stderr, "peeploc %s: %s\n", command, error.ToString().c_str());
-  return status;
-}
-
-Result<int> ParseThreads(const ParsedArgs& args) {
-  auto text = args.Get("threads");
-  if (!text) return 1;
-  auto v = ParseUnsigned("threads", *text);
-  if (!v.ok() || v.value() < 1 || v.value() > 1024) {
-    Error e;
-    e.message = "option --threads: expected an integer in [1, 1024], got '" + *text + "'";
-    return e;
-  }
-  return static_cast<int>(v.value());
-}
 
 // ---- run --------------------------------------------------------------------
 
@@ -246,38 +165,40 @@ CommandSpec RunSpec() {
 int RunRun(const ParsedArgs& args) {
   const auto data = args.Get("data");
   if (data.has_value() == !args.positionals.empty()) {
-    Error e;
-    e.message = "give exactly one of SCENARIO or --data FILE (see `peeploc run --help`)";
-    return Fail("run", e, 2);
+    return FailCommand(
+        "run", UsageError("give exactly one of SCENARIO or --data FILE (see `peeploc run --help`)"),
+        2);
   }
   if (args.Has("config") && !data) {
-    Error e;
-    e.message = "option --config: only with --data (a SCENARIO configures its own estimators)";
-    return Fail("run", e, 2);
+    return FailCommand(
+        "run",
+        UsageError("option --config: only with --data (a SCENARIO configures its own estimators)"),
+        2);
   }
-  auto threads = ParseThreads(args);
-  if (!threads.ok()) return Fail("run", threads.error(), 2);
+  auto threads = ParseThreadsOption(args, 1);
+  if (!threads.ok()) return FailCommand("run", threads.error(), 2);
   std::vector<std::string> names;
   if (auto list = args.Get("estimators")) {
     auto v = SplitList("estimators", *list);
-    if (!v.ok()) return Fail("run", v.error(), 2);
+    if (!v.ok()) return FailCommand("run", v.error(), 2);
     names = v.value();
   }
-  EstimatorOverrides overrides;
+  eval::EstimatorOverrides overrides;
   if (auto bounds = args.Get("offset-bounds-ns")) {
     auto b = ParseOffsetBounds(*bounds);
-    if (!b.ok()) return Fail("run", b.error(), 2);
+    if (!b.ok()) return FailCommand("run", b.error(), 2);
     overrides.offset_bounds_ns = b.value();
   }
   std::optional<sim::Scenario> scenario;
   if (!args.positionals.empty() || args.Has("config")) {
     auto s = sim::LoadScenarioFile(args.positionals.empty() ? *args.Get("config")
                                                             : args.positionals[0]);
-    if (!s.ok()) return Fail("run", s.error(), 2);
+    if (!s.ok()) return FailCommand("run", s.error(), 2);
     scenario = std::move(s).value();
   }
-  auto configured = ConfigureEstimators(scenario ? &*scenario : nullptr, names, overrides);
-  if (!configured.ok()) return Fail("run", configured.error(), 2);
+  auto configured = eval::ConfigureEstimators(BuiltinRegistry(), scenario ? &*scenario : nullptr,
+                                              names, overrides);
+  if (!configured.ok()) return FailCommand("run", configured.error(), 2);
 
   Dataset dataset;
   if (!data) {
@@ -285,27 +206,26 @@ int RunRun(const ParsedArgs& args) {
     options.threads = threads.value();
     if (auto seed = args.Get("seed")) {
       auto v = ParseUnsigned("seed", *seed);
-      if (!v.ok()) return Fail("run", v.error(), 2);
+      if (!v.ok()) return FailCommand("run", v.error(), 2);
       options.seed = v.value();
     }
     auto d = sim::Simulate(*scenario, options);
-    if (!d.ok()) return Fail("run", d.error(), 1);
+    if (!d.ok()) return FailCommand("run", d.error(), 1);
     dataset = std::move(d).value();
   } else {
     auto d = io::ReadDataset(*data);
-    if (!d.ok()) return Fail("run", d.error(), 2);
+    if (!d.ok()) return FailCommand("run", d.error(), 2);
     dataset = std::move(d).value();
   }
   // Every applicable estimator runs; the others are skipped with a notice, or
   // fail the run when the user named them (asking for one that cannot run is
   // a mistake worth an error, not a silently missing row).
-  std::vector<ConfiguredEstimator> estimators;
+  std::vector<eval::ConfiguredEstimator> estimators;
   for (auto& e : configured.value()) {
     if (auto why = InapplicableReason(e, dataset)) {
       if (!names.empty()) {
-        Error err;
-        err.message = "estimator " + e.name + " cannot run on this dataset: " + *why;
-        return Fail("run", err, 2);
+        return FailCommand(
+            "run", UsageError("estimator " + e.name + " cannot run on this dataset: " + *why), 2);
       }
       std::fprintf(stderr, "peeploc run: skipping %s: %s\n", e.name.c_str(), why->c_str());
       continue;
@@ -313,18 +233,16 @@ int RunRun(const ParsedArgs& args) {
     estimators.push_back(std::move(e));
   }
   if (estimators.empty()) {
-    Error err;
-    err.message = "no estimator applies to this dataset";
-    return Fail("run", err, 2);
+    return FailCommand("run", UsageError("no estimator applies to this dataset"), 2);
   }
   const std::string run_name = dataset.obs.meta.scenario_name;
-  auto outcome = EvaluateDataset(dataset, estimators, run_name);
-  if (!outcome.ok()) return Fail("run", outcome.error(), 1);
+  auto outcome = eval::EvaluateDataset(dataset, estimators, run_name);
+  if (!outcome.ok()) return FailCommand("run", outcome.error(), 1);
   if (auto out = args.Get("output")) {
     analysis::ResultsWriteOptions options;
     options.include_measurements = !args.Has("no-measurements");
     if (auto s = analysis::WriteResults(*out, dataset, outcome->outputs, options); !s.ok())
-      return Fail("run", s.error(), 1);
+      return FailCommand("run", s.error(), 1);
   }
   if (args.Has("json")) {
     std::fputs(analysis::RunJson(outcome->errors).c_str(), stdout);
@@ -370,21 +288,17 @@ int RunPaper(const ParsedArgs& args) {
   std::vector<uint64_t> seeds;
   if (auto list = args.Get("seed-list")) {
     auto items = SplitList("seed-list", *list);
-    if (!items.ok()) return Fail("paper", items.error(), 2);
+    if (!items.ok()) return FailCommand("paper", items.error(), 2);
     for (const auto& item : items.value()) {
       auto v = ParseUnsigned("seed-list", item);
-      if (!v.ok()) return Fail("paper", v.error(), 2);
+      if (!v.ok()) return FailCommand("paper", v.error(), 2);
       seeds.push_back(v.value());
     }
   } else {
     unsigned long long n = 10;
     if (auto text = args.Get("seeds")) {
-      auto v = ParseUnsigned("seeds", *text);
-      if (!v.ok() || v.value() < 1 || v.value() > 100000) {
-        Error e;
-        e.message = "option --seeds: expected an integer in [1, 100000], got '" + *text + "'";
-        return Fail("paper", e, 2);
-      }
+      auto v = ParseUnsignedIn("seeds", *text, 1, 100000);
+      if (!v.ok()) return FailCommand("paper", v.error(), 2);
       n = v.value();
     }
     for (unsigned long long s = 1; s <= n; ++s) seeds.push_back(s);
@@ -392,21 +306,19 @@ int RunPaper(const ParsedArgs& args) {
   std::vector<std::string> floorplans = {"A", "B", "C", "D1", "D2"};
   if (auto list = args.Get("floorplans")) {
     auto v = SplitList("floorplans", *list);
-    if (!v.ok()) return Fail("paper", v.error(), 2);
+    if (!v.ok()) return FailCommand("paper", v.error(), 2);
     floorplans = v.value();
   }
   std::vector<std::string> names;
   if (auto list = args.Get("estimators")) {
     auto v = SplitList("estimators", *list);
-    if (!v.ok()) return Fail("paper", v.error(), 2);
+    if (!v.ok()) return FailCommand("paper", v.error(), 2);
     names = v.value();
   }
-  int threads = static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN)));
-  if (args.Has("threads")) {
-    auto t = ParseThreads(args);
-    if (!t.ok()) return Fail("paper", t.error(), 2);
-    threads = t.value();
-  }
+  auto threads_option =
+      ParseThreadsOption(args, static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN))));
+  if (!threads_option.ok()) return FailCommand("paper", threads_option.error(), 2);
+  const int threads = threads_option.value();
   const std::string dir = args.Get("scenarios").value_or(DefaultScenarioDir());
   const auto output_dir = args.Get("output");
   if (output_dir) {
@@ -416,7 +328,7 @@ int RunPaper(const ParsedArgs& args) {
       Error e;
       e.file = *output_dir;
       e.message = "cannot create output directory: " + ec.message();
-      return Fail("paper", e, 1);
+      return FailCommand("paper", e, 1);
     }
   }
 
@@ -424,19 +336,19 @@ int RunPaper(const ParsedArgs& args) {
   std::vector<sim::Scenario> scenarios;
   for (const auto& f : floorplans) {
     auto s = sim::LoadScenarioFile(dir + "/" + f + ".yaml");
-    if (!s.ok()) return Fail("paper", s.error(), 2);
+    if (!s.ok()) return FailCommand("paper", s.error(), 2);
     scenarios.push_back(std::move(s).value());
   }
-  // One estimator set per run (estimators are const and stateless, but each run
-  // gets its own so nothing is shared across threads).
-  {
-    auto check = ConfigureEstimators(&scenarios[0], names);
-    if (!check.ok()) return Fail("paper", check.error(), 2);
-  }
+  // The estimators of every floorplan are configured before any work; each
+  // run then configures its own (eval/run.h).
+  eval::EstimatorSelection selection;
+  selection.names = names;
+  if (auto s = eval::CheckSelection(BuiltinRegistry(), scenarios, selection); !s.ok())
+    return FailCommand("paper", s.error(), 2);
 
-  const size_t n_runs = scenarios.size() * seeds.size();
+  const std::vector<eval::RunTask> tasks = eval::ScenarioSeedTasks(scenarios.size(), seeds);
+  const size_t n_runs = tasks.size();
   std::vector<analysis::RunErrors> runs(n_runs);
-  std::vector<std::optional<Error>> failures(n_runs);
   std::atomic<size_t> done{0};
   const bool quiet = args.Has("quiet");
   const bool tty = isatty(fileno(stderr)) != 0;
@@ -457,43 +369,28 @@ int RunPaper(const ParsedArgs& args) {
     }
   };
 
-#pragma omp parallel num_threads(threads)
-  {
-    KeepNestedRegionsSerial();
-#pragma omp for schedule(dynamic, 1)
-    for (size_t i = 0; i < n_runs; ++i) {
-      const auto& scenario = scenarios[i / seeds.size()];
-      const uint64_t seed = seeds[i % seeds.size()];
-      sim::SimulateOptions options;
-      options.seed = seed;
-      auto estimators = ConfigureEstimators(&scenario, names);
-      auto dataset = sim::Simulate(scenario, options);
-      if (!estimators.ok() || !dataset.ok()) {
-        failures[i] = !estimators.ok() ? estimators.error() : dataset.error();
-      } else {
-        auto outcome = EvaluateDataset(dataset.value(), estimators.value(), scenario.name);
-        if (!outcome.ok()) {
-          failures[i] = outcome.error();
-        } else {
-          runs[i] = outcome->errors;
-          runs[i].scenario = floorplans[i / seeds.size()];
-          if (output_dir) {
-            const std::string path = *output_dir + "/" + floorplans[i / seeds.size()] + "_seed" +
-                                     std::to_string(seed) + ".h5";
-            analysis::ResultsWriteOptions write_options;
-            write_options.include_measurements = false;
-            if (auto s = analysis::WriteResults(path, dataset.value(), outcome->outputs, write_options);
-                !s.ok())
-              failures[i] = s.error();
-          }
+  eval::RunLoopOptions loop;
+  loop.threads = threads;
+  loop.estimators = selection;
+  auto status = eval::RunScenarioSeeds(
+      BuiltinRegistry(), scenarios, tasks, loop, [&](size_t i, eval::ScenarioRun& run) -> Status {
+        const std::string& floorplan = floorplans[tasks[i].scenario];
+        runs[i] = std::move(run.evaluation.errors);
+        runs[i].scenario = floorplan;
+        Status written = Status::Ok();
+        if (output_dir) {
+          const std::string path =
+              *output_dir + "/" + floorplan + "_seed" + std::to_string(tasks[i].seed) + ".h5";
+          analysis::ResultsWriteOptions write_options;
+          write_options.include_measurements = false;
+          written =
+              analysis::WriteResults(path, run.dataset, run.evaluation.outputs, write_options);
         }
-      }
-      ++done;
-      report_progress();
-    }
-  }
-  for (const auto& f : failures)
-    if (f) return Fail("paper", *f, 1);
+        ++done;
+        report_progress();
+        return written;
+      });
+  if (!status.ok()) return FailCommand("paper", status.error(), 1);
 
   if (args.Has("json")) {
     std::fputs(analysis::PaperJson(runs).c_str(), stdout);
@@ -565,9 +462,7 @@ std::string ShellQuote(const std::string& s) {
 int RunReport(const ParsedArgs& args) {
   const auto out = args.Get("output");
   if (!out) {
-    Error e;
-    e.message = "missing -o DIR (see `peeploc report --help`)";
-    return Fail("report", e, 2);
+    return FailCommand("report", UsageError("missing -o DIR (see `peeploc report --help`)"), 2);
   }
   const std::string script = std::string(PEEPLOC_SOURCE_DIR) + "/analysis/python/peeploc_report.py";
   const std::string command = "/usr/bin/python3 " + ShellQuote(script) + " " +

@@ -1,5 +1,8 @@
-# The accuracy gate (`peeploc check`, app/src/check_command.h): tolerance logic,
-# the baseline file round trip, and a deliberately worsened estimator failing it.
-peeploc_add_test(gate_test SOURCES gate_test.cc LIBS peeploc::app_lib)
-# The gate's core is private to the app; its header lives beside its source.
-target_include_directories(gate_test PRIVATE ${PROJECT_SOURCE_DIR}/app/src)
+# The accuracy gate (`peeploc check`, peeploc/eval/gate.h): tolerance logic,
+# the baseline file round trip, the NEW-statistic rule, and a deliberately
+# worsened estimator failing it.
+peeploc_add_test(gate_test SOURCES gate_test.cc LIBS peeploc::eval peeploc::app_lib)
+# The NEW-statistic rule through the command line (--update-baseline).
+peeploc_add_test(gate_cli_test SOURCES gate_cli_test.cc LIBS peeploc::core)
+target_compile_definitions(gate_cli_test PRIVATE PEEPLOC_CLI="$<TARGET_FILE:peeploc>")
+add_dependencies(gate_cli_test peeploc)
