@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Convert haiyaoyu's RTT car-park walks (../shared/data/haiyaoyu-carpark, MIT
+"""Convert haiyaoyu's RTT car-park walks (tests/data/haiyaoyu-carpark, MIT
 licence) to the interchange CSV format, version 1 (docs/interchange.md).
 
 One circle is the crowd (its ground-truth positions stand in for the phone's own

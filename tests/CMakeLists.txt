@@ -1,6 +1,10 @@
 # Tests mirror the libraries (STYLE.md 8): tests/<module>/<unit>_test.cc.
 # peeploc_add_test(NAME <name> SOURCES ... LIBS ...) builds one gtest binary and
 # registers its tests with ctest.
+# The real recordings the tests read live in tests/data (README and licences
+# there); the cache variable lets a build point them elsewhere.
+set(PEEPLOC_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data" CACHE PATH
+    "Directory of the real recordings read by tests/baselines/real_data_test.cc")
 function(peeploc_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -8,7 +12,7 @@ function(peeploc_add_test name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main peeploc::warnings peeploc::sanitizers)
   target_compile_definitions(${name} PRIVATE
     PEEPLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    PEEPLOC_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+    PEEPLOC_TEST_DATA_DIR="${PEEPLOC_TEST_DATA_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 

@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "peeploc/baselines/interchange.h"
+#include "peeploc/core/text.h"
 #include "peeploc/io/dataset_io.h"
 
 namespace peeploc::app {
@@ -32,27 +33,30 @@ Result<Rect> ParseBounds(const std::string& text) {
     }
     start = comma + 1;
   }
-  Error e;
-  e.message = "option --bounds: expected xmin,ymin,xmax,ymax with min <= max, got '" + text + "'";
-  return e;
+  return MakeError("option --bounds: expected xmin,ymin,xmax,ymax with min <= max, got " +
+                   QuoteValue(text, '\''));
 }
 
 CommandSpec ImportSpec() {
   return {"import",
           "convert interchange CSV (measurements.csv [+ aps.csv]) into a dataset file",
-          "--measurements M.csv [--aps A.csv] [--bounds xmin,ymin,xmax,ymax] [--skip-bad-rows] -o data.h5",
+          "--measurements M.csv [--aps A.csv] [--bounds xmin,ymin,xmax,ymax] [--skip-bad-rows] -o "
+          "data.h5",
           "Reads recorded data in the interchange format, version 1 (docs/interchange.md)\n"
           "and writes the same dataset file the simulator writes (`peeploc run --data`).\n"
           "Rows with range_m (802.11mc FTM) become rtt_ns = 2 range / c; rows without\n"
           "rtt_ns or range_m are RSS-only fingerprints. Ground truth is kept where the\n"
           "files give it: AP positions from aps.csv, client positions from truth_x_m/\n"
-          "truth_y_m, either alone (the rest is NaN and not scored). A row that cannot be\n"
-          "parsed fails the import with its line number, unless --skip-bad-rows is given.",
+          "truth_y_m, either alone (the rest is NaN and not scored). Fields may be quoted\n"
+          "(RFC 4180). A row that cannot be parsed fails the import with its line and\n"
+          "column, unless --skip-bad-rows is given; a file without test points or with\n"
+          "fewer than 3 APs is imported with a warning.",
           {},
           {{"measurements", 0, "FILE", "measurements.csv (required)"},
            {"aps", 0, "FILE", "aps.csv with the true AP positions (optional; AP truth)"},
            {"bounds", 0, "XMIN,YMIN,XMAX,YMAX",
-            "building outline in metres (default: the box of the crowd positions)"},
+            "building outline in metres (default: the file's `# bounds_m:` line, else the box "
+            "of the crowd positions)"},
            {"skip-bad-rows", 0, "", "skip unparsable rows, report how many and why"},
            {"output", 'o', "FILE", "dataset file to write (required)"}}};
 }
@@ -61,9 +65,8 @@ int RunImport(const ParsedArgs& args) {
   const auto m = args.Get("measurements");
   const auto out = args.Get("output");
   if (!m || !out) {
-    Error e;
-    e.message = "--measurements and -o are required (see `peeploc import --help`)";
-    return Fail("import", e, 2);
+    return Fail("import",
+                MakeError("--measurements and -o are required (see `peeploc import --help`)"), 2);
   }
   baselines::ImportOptions options;
   options.skip_bad_rows = args.Has("skip-bad-rows");
@@ -78,12 +81,17 @@ int RunImport(const ParsedArgs& args) {
   for (const Error& p : report.problems) {
     std::fprintf(stderr, "peeploc import: skipped: %s\n", p.ToString().c_str());
   }
+  for (const std::string& w : report.warnings) {
+    std::fprintf(stderr, "peeploc import: warning: %s: %s\n", m->c_str(), w.c_str());
+  }
   if (Status s = io::WriteDataset(d.value(), *out); !s.ok()) return Fail("import", s.error(), 1);
-  std::printf("imported %lld rows (%lld skipped): %zu crowd, %zu test readings, %zu fingerprint "
-              "rows, %zu test points, %zu APs -> %s\n",
-              static_cast<long long>(report.rows), static_cast<long long>(report.skipped),
-              d->obs.crowd.size(), d->obs.test.size(), d->obs.fingerprints.size(),
-              d->obs.test_points.size(), d->obs.aps.size(), out->c_str());
+  // imported + skipped = read: every data row is accounted for.
+  std::printf(
+      "read %lld rows: imported %lld, skipped %lld; %zu crowd, %zu test readings, "
+      "%zu fingerprint rows, %zu test points, %zu APs -> %s\n",
+      static_cast<long long>(report.rows), static_cast<long long>(report.imported),
+      static_cast<long long>(report.skipped), d->obs.crowd.size(), d->obs.test.size(),
+      d->obs.fingerprints.size(), d->obs.test_points.size(), d->obs.aps.size(), out->c_str());
   return 0;
 }
 
@@ -91,20 +99,18 @@ CommandSpec ExportSpec() {
   return {"export",
           "write a dataset file as interchange CSV (the inverse of import)",
           "DATA.h5 --csv DIR",
-          "Writes DIR/measurements.csv and, when the dataset has ground truth, DIR/aps.csv\n"
-          "(docs/interchange.md). /ftm and /ap_reported have no place in format version 1\n"
-          "and are not written.",
+          "Writes DIR/measurements.csv (with the building outline as its `# bounds_m:` line,\n"
+          "so that importing it again needs no --bounds) and, when the dataset has ground\n"
+          "truth, DIR/aps.csv (docs/interchange.md). /ftm and /ap_reported have no place in\n"
+          "format version 1 and are not written.",
           {"DATA.h5"},
           {{"csv", 0, "DIR", "output directory (required; created if missing)"}}};
 }
 
 int RunExport(const ParsedArgs& args) {
   const auto dir = args.Get("csv");
-  if (!dir) {
-    Error e;
-    e.message = "--csv DIR is required (see `peeploc export --help`)";
-    return Fail("export", e, 2);
-  }
+  if (!dir)
+    return Fail("export", MakeError("--csv DIR is required (see `peeploc export --help`)"), 2);
   auto d = io::ReadDataset(args.positionals[0]);
   if (!d.ok()) return Fail("export", d.error(), 2);
   if (Status s = baselines::ExportInterchange(d.value(), *dir); !s.ok()) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "peeploc/core/text.h"
 #include "peeploc/core/units.h"
 #include "peeploc/firmware_host/decoder.h"
 #include "peeploc/firmware_host/ingest.h"
@@ -27,9 +28,7 @@ int Fail(const Error& error, int status) {
 }
 
 Error Usage(const std::string& message) {
-  Error e;
-  e.message = message + " (see `peeploc ingest --help`)";
-  return e;
+  return MakeError(message + " (see `peeploc ingest --help`)");
 }
 
 std::vector<std::string> SplitList(const std::string& s) {
@@ -49,9 +48,7 @@ Result<double> ParseDouble(const std::string& option, const std::string& text) {
   errno = 0;
   const double v = std::strtod(text.c_str(), &end);
   if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v)) {
-    Error e;
-    e.message = "option --" + option + ": expected a number, got '" + text + "'";
-    return e;
+    return MakeError("option --" + option + ": expected a number, got " + QuoteValue(text, '\''));
   }
   return v;
 }
@@ -60,7 +57,7 @@ Result<double> ParseDouble(const std::string& option, const std::string& text) {
 Result<Rect> ParseBounds(const std::string& text) {
   const auto parts = SplitList(text);
   if (parts.size() != 4) {
-    return Usage("option --bounds: expected XMIN,YMIN,XMAX,YMAX, got '" + text + "'");
+    return Usage("option --bounds: expected XMIN,YMIN,XMAX,YMAX, got " + QuoteValue(text, '\''));
   }
   double v[4];
   for (size_t i = 0; i < 4; ++i) {
@@ -68,8 +65,10 @@ Result<Rect> ParseBounds(const std::string& text) {
     if (!d.ok()) return d.error();
     v[i] = d.value();
   }
-  if (!(v[0] < v[2])) return Usage("option --bounds: xmin must be < xmax, got '" + text + "'");
-  if (!(v[1] < v[3])) return Usage("option --bounds: ymin must be < ymax, got '" + text + "'");
+  if (!(v[0] < v[2]))
+    return Usage("option --bounds: xmin must be < xmax, got " + QuoteValue(text, '\''));
+  if (!(v[1] < v[3]))
+    return Usage("option --bounds: ymin must be < ymax, got " + QuoteValue(text, '\''));
   return Rect{{v[0], v[1]}, {v[2], v[3]}};
 }
 

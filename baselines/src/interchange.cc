@@ -23,6 +23,7 @@
 #include <set>
 #include <sstream>
 
+#include "peeploc/core/text.h"
 #include "peeploc/core/units.h"
 
 namespace peeploc::baselines {
@@ -30,36 +31,112 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-Error At(const std::string& file, int line, std::string key, std::string message) {
-  Error e;
-  e.file = file;
-  e.line = line;
-  e.key = std::move(key);
-  e.message = std::move(message);
-  return e;
+// Every error of the format names the file and the 1-based line; a field's
+// error also its column name (as the key) and the 1-based byte column where
+// the field (or the offending byte) starts.
+Error At(const std::string& file, int line, std::string key, std::string message, int column = 0) {
+  return MakeError(std::move(message), std::move(key), file, line, column);
 }
 
-std::vector<std::string> SplitFields(std::string_view line) {
-  std::vector<std::string> out;
-  size_t start = 0;
+// One field of a line: its text (quotes removed) and the 1-based byte column
+// where it starts.
+struct Field {
+  std::string text;
+  int column = 0;
+};
+
+bool IsControl(unsigned char c) { return c < 0x20 || c == 0x7F; }
+
+// Splits one line into fields per RFC 4180: a field may be quoted ("ap1"), a
+// quote inside it is doubled ("a""b" is a"b) and a comma inside it is text.
+// Spaces and tabs around a field are trimmed (inside quotes they are kept). A
+// control byte (NUL, ESC, a CR or tab inside the value, ...) is an error at
+// its column: it cannot be part of an AP, trace or device name, and a NUL would
+// silently cut the name in two in C strings. `names` (the header's columns by
+// index, may be null) gives errors their key.
+Result<std::vector<Field>> SplitFields(const std::string& file, int line_number,
+                                       std::string_view line,
+                                       const std::vector<std::string>* names) {
+  std::vector<Field> out;
+  auto key = [&](size_t index) {
+    return names != nullptr && index < names->size() ? (*names)[index] : std::string();
+  };
+  auto blank = [&](size_t i) { return i < line.size() && (line[i] == ' ' || line[i] == '\t'); };
+  auto control = [&](size_t index, size_t i) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "control byte 0x%02X in a field",
+                  static_cast<unsigned char>(line[i]));
+    return At(file, line_number, key(index), buf, static_cast<int>(i) + 1);
+  };
+  size_t pos = 0;
   while (true) {
-    const size_t comma = line.find(',', start);
-    std::string f(line.substr(start, comma == std::string_view::npos ? std::string_view::npos
-                                                                     : comma - start));
-    // Trim spaces and a trailing CR (files written on Windows).
-    while (!f.empty() && (f.back() == ' ' || f.back() == '\r' || f.back() == '\t')) f.pop_back();
-    size_t b = 0;
-    while (b < f.size() && (f[b] == ' ' || f[b] == '\t')) ++b;
-    out.push_back(f.substr(b));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
+    while (blank(pos)) ++pos;
+    Field f;
+    f.column = static_cast<int>(pos) + 1;
+    const size_t index = out.size();
+    if (pos < line.size() && line[pos] == '"') {
+      ++pos;
+      while (true) {
+        const size_t quote = line.find('"', pos);
+        if (quote == std::string_view::npos) {
+          return At(file, line_number, key(index),
+                    "unterminated quoted field (a quote inside a quoted field is doubled: \"\")",
+                    f.column);
+        }
+        for (size_t i = pos; i < quote; ++i) {
+          if (IsControl(static_cast<unsigned char>(line[i]))) return control(index, i);
+        }
+        f.text.append(line.substr(pos, quote - pos));
+        pos = quote + 1;
+        if (pos < line.size() && line[pos] == '"') {
+          f.text.push_back('"');
+          ++pos;
+          continue;
+        }
+        break;
+      }
+      while (blank(pos)) ++pos;
+      if (pos < line.size() && line[pos] != ',') {
+        return At(file, line_number, key(index),
+                  "unexpected " + QuoteValue(line.substr(pos, 1)) +
+                      " after a closing quote (quote the whole field)",
+                  static_cast<int>(pos) + 1);
+      }
+    } else {
+      const size_t comma = std::min(line.find(',', pos), line.size());
+      size_t last = comma;
+      while (last > pos && (line[last - 1] == ' ' || line[last - 1] == '\t')) --last;
+      for (size_t i = pos; i < last; ++i) {
+        const auto c = static_cast<unsigned char>(line[i]);
+        if (IsControl(c)) return control(index, i);
+        if (c == '"') {
+          return At(file, line_number, key(index),
+                    "quote inside an unquoted field (quote the whole field and double the "
+                    "quote, RFC 4180)",
+                    static_cast<int>(i) + 1);
+        }
+      }
+      f.text.assign(line.substr(pos, last - pos));
+      pos = comma;
+    }
+    out.push_back(std::move(f));
+    if (pos >= line.size()) break;
+    ++pos;  // the comma
   }
   return out;
 }
 
-// Lines with their 1-based numbers, comments and blank lines dropped.
-std::vector<std::pair<int, std::string>> Lines(std::string_view text) {
-  std::vector<std::pair<int, std::string>> out;
+struct Lines {
+  std::vector<std::pair<int, std::string>> data;  // 1-based number, text
+  std::vector<std::pair<int, std::string>> comments;
+};
+
+// Lines with their 1-based numbers; blank lines dropped, comments apart. A
+// UTF-8 byte-order mark (spreadsheets write one) and a trailing CR (files
+// written on Windows) are removed.
+Lines SplitLines(std::string_view text) {
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
+  Lines out;
   int number = 0;
   size_t start = 0;
   while (start <= text.size()) {
@@ -68,16 +145,25 @@ std::vector<std::pair<int, std::string>> Lines(std::string_view text) {
                                                                      : nl - start));
     ++number;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    const bool blank = line.find_first_not_of(" \t") == std::string::npos;
-    if (!blank && line[line.find_first_not_of(" \t")] != '#') out.push_back({number, line});
+    const size_t first = line.find_first_not_of(" \t");
+    if (first != std::string::npos) {
+      (line[first] == '#' ? out.comments : out.data).push_back({number, line});
+    }
     if (nl == std::string_view::npos) break;
     start = nl + 1;
   }
   return out;
 }
 
+std::string Join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
 struct Header {
   std::map<std::string, size_t> index;
+  std::vector<std::string> names;  // every column by position (for error keys)
   size_t fields = 0;
   int Col(const std::string& name) const {
     auto it = index.find(name);
@@ -85,21 +171,34 @@ struct Header {
   }
 };
 
+// `known` in the order the documentation lists them (the valid columns an
+// unknown one is told about).
 Result<Header> ParseHeader(const std::string& file, int line, const std::string& text,
-                           const std::set<std::string>& known,
+                           const std::vector<std::string>& known,
                            const std::vector<std::string>& required) {
   Header h;
-  const auto names = SplitFields(text);
-  h.fields = names.size();
-  for (size_t i = 0; i < names.size(); ++i) {
-    const std::string& n = names[i];
-    if (n.rfind("x_", 0) == 0 && known.count(n) == 0) continue;  // extension column
-    if (known.count(n) == 0) {
-      return At(file, line, "", "unknown column \"" + n +
-                                    "\" (extension columns must start with x_)");
+  auto fields = SplitFields(file, line, text, nullptr);
+  if (!fields.ok()) return fields.error();
+  h.fields = fields->size();
+  const std::set<std::string> known_set(known.begin(), known.end());
+  const std::string valid =
+      "; valid columns: " + Join(known) + " (extension columns must start with x_)";
+  for (size_t i = 0; i < fields->size(); ++i) {
+    const std::string& n = fields.value()[i].text;
+    const int column = fields.value()[i].column;
+    h.names.push_back(n);
+    if (n.rfind("x_", 0) == 0 && known_set.count(n) == 0) continue;  // extension column
+    if (n.empty()) {
+      return At(file, line, "",
+                "column " + std::to_string(i + 1) +
+                    " has no name (pandas writes its index so: use to_csv(index=False))" + valid,
+                column);
+    }
+    if (known_set.count(n) == 0) {
+      return At(file, line, "", "unknown column " + QuoteValue(n) + valid, column);
     }
     if (!h.index.emplace(n, i).second) {
-      return At(file, line, "", "duplicate column \"" + n + "\"");
+      return At(file, line, "", "duplicate column " + QuoteValue(n), column);
     }
   }
   for (const auto& r : required) {
@@ -110,18 +209,51 @@ Result<Header> ParseHeader(const std::string& file, int line, const std::string&
 
 // A numeric field: nullopt when empty; an error when not a finite number.
 Result<std::optional<double>> Number(const std::string& file, int line, const std::string& col,
-                                     const std::string& text) {
+                                     const Field& field) {
+  const std::string& text = field.text;
   if (text.empty()) return std::optional<double>();
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(text.c_str(), &end);
   if (end == text.c_str() || *end != '\0') {
-    return At(file, line, col, "\"" + text + "\" is not a number");
+    return At(file, line, col, QuoteValue(text) + " is not a number", field.column);
   }
   if (!std::isfinite(v) || errno == ERANGE) {
-    return At(file, line, col, "\"" + text + "\" is not a finite number");
+    return At(file, line, col, QuoteValue(text) + " is not a finite number", field.column);
   }
   return std::optional<double>(v);
+}
+
+// The building outline `export` writes as the comment "# bounds_m: XMIN,YMIN,
+// XMAX,YMAX" (a version-1 reader that does not know it ignores it as a comment).
+constexpr std::string_view kBoundsDirective = "bounds_m:";
+
+Result<std::optional<Rect>> BoundsFromComments(
+    const std::string& file, const std::vector<std::pair<int, std::string>>& comments) {
+  std::optional<Rect> bounds;
+  for (const auto& [ln, text] : comments) {
+    std::string_view body(text);
+    body.remove_prefix(body.find('#') + 1);
+    while (!body.empty() && body.front() == ' ') body.remove_prefix(1);
+    if (body.substr(0, kBoundsDirective.size()) != kBoundsDirective) continue;
+    body.remove_prefix(kBoundsDirective.size());
+    while (!body.empty() && body.front() == ' ') body.remove_prefix(1);
+    const Error bad =
+        At(file, ln, "bounds_m",
+           "expected XMIN,YMIN,XMAX,YMAX in metres with min <= max, got " + QuoteValue(body));
+    if (bounds) return At(file, ln, "bounds_m", "given twice");
+    auto fields = SplitFields(file, ln, body, nullptr);
+    if (!fields.ok() || fields->size() != 4) return bad;
+    double v[4];
+    for (size_t i = 0; i < 4; ++i) {
+      auto n = Number(file, ln, "bounds_m", fields.value()[i]);
+      if (!n.ok() || !n.value()) return bad;
+      v[i] = *n.value();
+    }
+    if (v[0] > v[2] || v[1] > v[3]) return bad;
+    bounds = Rect{{v[0], v[1]}, {v[2], v[3]}};
+  }
+  return bounds;
 }
 
 struct Row {
@@ -132,37 +264,39 @@ struct Row {
   double rssi_dbm = 0.0;
   int32_t floor = 0;
   bool has_floor = false;
+  int time_column = 0;  // for the "time goes backwards" error
 };
 
 Result<Row> ParseRow(const std::string& file, int line, const Header& h,
-                     const std::vector<std::string>& f) {
+                     const std::vector<Field>& f) {
   if (f.size() != h.fields) {
     return At(file, line, "", "expected " + std::to_string(h.fields) + " fields, got " +
                                   std::to_string(f.size()));
   }
-  auto field = [&](const char* name) -> std::string {
+  static const Field kAbsent;
+  auto cell = [&](const std::string& name) -> const Field& {
     const int c = h.Col(name);
-    return c < 0 ? std::string() : f[static_cast<size_t>(c)];
+    return c < 0 ? kAbsent : f[static_cast<size_t>(c)];
+  };
+  auto field = [&](const std::string& name) -> const std::string& { return cell(name).text; };
+  // An error about column `name`, at that field's column.
+  auto at = [&](const std::string& name, std::string message) {
+    return At(file, line, name, std::move(message), cell(name).column);
   };
   Row r;
-  const std::string kind = field("kind");
+  const std::string& kind = field("kind");
   if (kind == "test") {
     r.test = true;
   } else if (!kind.empty() && kind != "crowd") {
-    return At(file, line, "kind", "\"" + kind + "\" is not crowd or test");
+    return at("kind", QuoteValue(kind) + " is not crowd or test");
   }
   for (const char* name : {"trace", "ap", "time_s", "rssi_dbm"}) {
-    if (field(name).empty()) return At(file, line, name, "required value is empty");
+    if (field(name).empty()) return at(name, "required value is empty");
   }
   r.trace = field("trace");
   r.ap = field("ap");
   r.device = field("device");
-  auto num = [&](const char* name, std::optional<double>* out) -> Status {
-    auto v = Number(file, line, name, field(name));
-    if (!v.ok()) return v.error();
-    *out = v.value();
-    return Status::Ok();
-  };
+  r.time_column = cell("time_s").column;
   std::optional<double> t, rssi, floor;
   for (auto [name, out] : {std::pair<const char*, std::optional<double>*>{"time_s", &t},
                            {"rssi_dbm", &rssi},
@@ -173,7 +307,9 @@ Result<Row> ParseRow(const std::string& file, int line, const Header& h,
                            {"truth_x_m", &r.truth_x_m},
                            {"truth_y_m", &r.truth_y_m},
                            {"floor", &floor}}) {
-    if (Status s = num(name, out); !s.ok()) return s.error();
+    auto v = Number(file, line, name, cell(name));
+    if (!v.ok()) return v.error();
+    *out = v.value();
   }
   // Bounds that keep the nanosecond and cycle conversions (std::llround to
   // int64) exact-range: past 9.2e9 s (epoch milliseconds given as seconds) the
@@ -189,15 +325,15 @@ Result<Row> ParseRow(const std::string& file, int line, const Header& h,
                          Limit{"rtt_ns", &r.rtt_ns, 1e12, "1e12 ns"},
                          Limit{"range_m", &r.range_m, 1.49e11, "1.49e11 m"}}) {
     if (*l.value && std::abs(**l.value) > l.max) {
-      return At(file, line, l.name,
-                "\"" + field(l.name) + "\" is out of range (|" + l.name + "| <= " + l.text + ")");
+      return at(l.name, QuoteValue(field(l.name)) + " is out of range (|" + l.name +
+                            "| <= " + l.text + ")");
     }
   }
   r.time_s = *t;
   r.rssi_dbm = *rssi;
   if (floor) {
     if (*floor != std::floor(*floor) || std::abs(*floor) > 1e6) {
-      return At(file, line, "floor", "\"" + field("floor") + "\" is not an integer");
+      return at("floor", QuoteValue(field("floor")) + " is not an integer");
     }
     r.floor = static_cast<int32_t>(*floor);
     r.has_floor = true;
@@ -206,13 +342,13 @@ Result<Row> ParseRow(const std::string& file, int line, const Header& h,
     return At(file, line, "", "give rtt_ns or range_m, not both");
   }
   if (!r.test && (!r.x_m || !r.y_m)) {
-    return At(file, line, "x_m", "a crowd row needs x_m and y_m");
+    return at("x_m", "a crowd row needs x_m and y_m");
   }
   if (r.x_m.has_value() != r.y_m.has_value()) {
-    return At(file, line, r.x_m ? "y_m" : "x_m", "x_m and y_m must be given together");
+    return at(r.x_m ? "y_m" : "x_m", "x_m and y_m must be given together");
   }
   if (r.truth_x_m.has_value() != r.truth_y_m.has_value()) {
-    return At(file, line, r.truth_x_m ? "truth_y_m" : "truth_x_m",
+    return at(r.truth_x_m ? "truth_y_m" : "truth_x_m",
               "truth_x_m and truth_y_m must be given together");
   }
   return r;
@@ -248,21 +384,25 @@ Result<Dataset> ParseInterchange(std::string_view measurements_text,
   std::map<int32_t, ApTruth> ap_truth;
   const bool have_aps = !aps_text.empty();
   if (have_aps) {
-    const auto lines = Lines(aps_text);
+    const auto lines = SplitLines(aps_text).data;
     if (lines.empty()) return At(aps_name, 0, "", "no header row");
     auto h = ParseHeader(aps_name, lines[0].first, lines[0].second,
                          {"ap", "x_m", "y_m", "offset_ns", "model"}, {"ap", "x_m", "y_m"});
     if (!h.ok()) return h.error();
     for (size_t i = 1; i < lines.size(); ++i) {
       const int ln = lines[i].first;
-      const auto f = SplitFields(lines[i].second);
+      auto fields = SplitFields(aps_name, ln, lines[i].second, &h->names);
+      if (!fields.ok()) return fields.error();
+      const std::vector<Field>& f = fields.value();
       if (f.size() != h->fields) {
         return At(aps_name, ln, "", "expected " + std::to_string(h->fields) + " fields, got " +
                                         std::to_string(f.size()));
       }
-      const std::string name = f[h->Col("ap")];
-      if (name.empty()) return At(aps_name, ln, "ap", "required value is empty");
-      if (aps.of.count(name) != 0) return At(aps_name, ln, "ap", "duplicate AP \"" + name + "\"");
+      const Field& name = f[h->Col("ap")];
+      if (name.text.empty()) return At(aps_name, ln, "ap", "required value is empty", name.column);
+      if (aps.of.count(name.text) != 0) {
+        return At(aps_name, ln, "ap", "duplicate AP " + QuoteValue(name.text), name.column);
+      }
       ApTruth t;
       for (auto [col, out] : {std::pair<const char*, double*>{"x_m", &t.x}, {"y_m", &t.y},
                               {"offset_ns", &t.offset}}) {
@@ -271,39 +411,42 @@ Result<Dataset> ParseInterchange(std::string_view measurements_text,
         auto v = Number(aps_name, ln, col, f[c]);
         if (!v.ok()) return v.error();
         if (!v.value()) {
-          if (std::string(col) != "offset_ns") return At(aps_name, ln, col, "required value is empty");
+          if (std::string(col) != "offset_ns") {
+            return At(aps_name, ln, col, "required value is empty", f[c].column);
+          }
           continue;
         }
         *out = *v.value();
       }
-      if (h->Col("model") >= 0) t.model = f[h->Col("model")];
-      ap_truth[aps.Get(name)] = t;
+      if (h->Col("model") >= 0) t.model = f[h->Col("model")].text;
+      ap_truth[aps.Get(name.text)] = t;
     }
   }
 
-  const auto lines = Lines(measurements_text);
+  const Lines split = SplitLines(measurements_text);
+  const auto& lines = split.data;
   if (lines.empty()) return At(measurements_name, 0, "", "no header row");
   auto header = ParseHeader(measurements_name, lines[0].first, lines[0].second,
                             {"kind", "trace", "time_s", "ap", "rtt_ns", "range_m", "rssi_dbm",
                              "x_m", "y_m", "truth_x_m", "truth_y_m", "device", "floor"},
                             {"trace", "time_s", "ap", "rssi_dbm"});
   if (!header.ok()) return header.error();
-  if (header->Col("rtt_ns") < 0 && header->Col("range_m") < 0) {
-    // RSS-only files are fine: fingerprint data.
-  }
+  auto file_bounds = BoundsFromComments(measurements_name, split.comments);
+  if (!file_bounds.ok()) return file_bounds.error();
   std::vector<Row> rows;
-  std::vector<int> row_line;
   std::map<std::pair<bool, std::string>, double> last_time;
   for (size_t i = 1; i < lines.size(); ++i) {
     ++rep.rows;
     const int ln = lines[i].first;
-    auto r = ParseRow(measurements_name, ln, header.value(), SplitFields(lines[i].second));
+    auto fields = SplitFields(measurements_name, ln, lines[i].second, &header->names);
+    Result<Row> r = fields.ok() ? ParseRow(measurements_name, ln, header.value(), fields.value())
+                                : Result<Row>(fields.error());
     if (r.ok()) {
       auto key = std::make_pair(r->test, r->trace);
       auto it = last_time.find(key);
       if (it != last_time.end() && r->time_s < it->second) {
         r = At(measurements_name, ln, "time_s",
-               "time goes backwards within trace \"" + r->trace + "\"");
+               "time goes backwards within trace " + QuoteValue(r->trace), r->time_column);
       } else {
         last_time[key] = r->time_s;
       }
@@ -314,8 +457,8 @@ Result<Dataset> ParseInterchange(std::string_view measurements_text,
       rep.problems.push_back(r.error());
       continue;
     }
+    ++rep.imported;
     rows.push_back(std::move(r).value());
-    row_line.push_back(ln);
   }
 
   // Devices sorted by name, "unknown" for rows without one.
@@ -422,6 +565,8 @@ Result<Dataset> ParseInterchange(std::string_view measurements_text,
 
   if (options.bounds) {
     o.world.bounds = *options.bounds;
+  } else if (file_bounds.value()) {
+    o.world.bounds = *file_bounds.value();
   } else {
     double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
     auto grow = [&](double x, double y) {
@@ -468,6 +613,14 @@ Result<Dataset> ParseInterchange(std::string_view measurements_text,
     t.test_walls.assign(o.test.size(), 0);
     t.test_los.assign(o.test.size(), 1);
   }
+  // Not errors (the file is valid), but nothing can be localized from it.
+  if (o.test_points.size() == 0) {
+    rep.warnings.push_back("no test points (no kind=test rows): there is nothing to localize");
+  }
+  if (o.aps.size() < 3) {
+    rep.warnings.push_back("only " + std::to_string(o.aps.size()) +
+                           (o.aps.size() == 1 ? " AP" : " APs") + ": a 2-D fix needs at least 3");
+  }
   return d;
 }
 
@@ -495,12 +648,8 @@ Result<Dataset> ImportInterchange(const std::string& measurements_path,
 
 namespace {
 
-std::string G(double v) {
-  if (!std::isfinite(v)) return "";
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
-}
+// Exact: the shortest text that reads back as the same double. NaN (no value) is empty.
+std::string G(double v) { return std::isfinite(v) ? FormatNumber(v) : std::string(); }
 std::string TimeS(int64_t ns) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.9f", static_cast<double>(ns) / 1e9);
@@ -518,6 +667,11 @@ Status ExportInterchange(const Dataset& d, const std::string& dir) {
   const Observations& o = d.obs;
   const Truth* t = d.truth ? &*d.truth : nullptr;
   out << "# peeploc interchange v" << kInterchangeVersion << " (docs/interchange.md)\n";
+  // The building outline, so that an import without --bounds gets the same
+  // search box (the crowd positions' box is smaller).
+  const Rect& b = o.world.bounds;
+  out << "# " << kBoundsDirective << ' ' << G(b.min.x) << ',' << G(b.min.y) << ',' << G(b.max.x)
+      << ',' << G(b.max.y) << '\n';
   out << "kind,trace,time_s,ap,rtt_ns,rssi_dbm,x_m,y_m,truth_x_m,truth_y_m,device,floor\n";
   auto device = [&](int32_t k) {
     return k >= 0 && static_cast<size_t>(k) < o.device_names.size() ? o.device_names[k]

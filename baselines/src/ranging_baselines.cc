@@ -22,18 +22,11 @@
 
 #include "internal.h"
 #include "peeploc/core/units.h"
+#include "peeploc/core/statistics.h"
 #include "peeploc/estimators/ranging_fit.h"
 
 namespace peeploc::baselines {
 namespace {
-
-double Median(std::vector<double> v) {
-  const size_t n = v.size();
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n / 2), v.end());
-  const double hi = v[n / 2];
-  if (n % 2 == 1) return hi;
-  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n / 2)));
-}
 
 Rect Expand(Rect r, double margin) {
   r.min.x -= margin;

@@ -28,6 +28,7 @@
 
 #include "peeploc/core/ranging_model.h"
 #include "peeploc/estimators/ranging_fit.h"
+#include "peeploc/core/statistics.h"
 #include "peeploc/sim/scenario_loader.h"
 #include "peeploc/sim/simulate.h"
 
@@ -52,12 +53,6 @@ double TimePerCall(int repeats, int calls_per_batch, Fn&& fn) {
   }
   std::sort(t.begin(), t.end());
   return t[t.size() / 2];
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 // The start c of FitApLocation's profile: the mean of t - k d, clamped to the

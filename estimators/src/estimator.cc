@@ -5,14 +5,6 @@
 
 namespace peeploc::est {
 
-// Error with only a message (and optionally a key); file/line/column unknown here.
-static Error MakeError(std::string message, std::string key = "") {
-  Error e;
-  e.key = std::move(key);
-  e.message = std::move(message);
-  return e;
-}
-
 Estimator::~Estimator() = default;
 
 const char* ToString(FitStatus status) {

@@ -23,18 +23,11 @@
 #include <vector>
 
 #include "peeploc/core/ranging_model.h"
+#include "peeploc/core/statistics.h"
 #include "peeploc/estimators/ranging_fit.h"
 #include "peeploc/estimators/registry.h"
 
 namespace peeploc::est {
-
-// Error with only a message (and optionally a key); file/line/column unknown here.
-static Error MakeError(std::string message, std::string key = "") {
-  Error e;
-  e.key = std::move(key);
-  e.message = std::move(message);
-  return e;
-}
 namespace {
 
 // Below this many samples (crowd rows, or test readings) a loop runs serially.
@@ -56,16 +49,6 @@ struct RangingConfig {
 
 bool IsOracle(Mode mode) { return mode == Mode::kOracleNaive || mode == Mode::kOracleSlope; }
 bool FitsSlope(Mode mode) { return mode == Mode::kPeeploc || mode == Mode::kOracleSlope; }
-
-double Median(std::vector<double>& v) {
-  const size_t n = v.size();
-  const size_t mid = n / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  const double hi = v[mid];
-  if (n % 2 == 1) return hi;
-  const double lo = *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid));
-  return 0.5 * (lo + hi);
-}
 
 Error RowError(const std::string& key, size_t row, const std::string& what) {
   return MakeError("row " + std::to_string(row) + ": " + what, key);

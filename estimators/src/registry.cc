@@ -5,22 +5,10 @@
 #include <cstdio>
 #include <set>
 
+#include "peeploc/core/text.h"
+
 namespace peeploc::est {
-
-// Error with only a message (and optionally a key); file/line/column unknown here.
-static Error MakeError(std::string message, std::string key = "") {
-  Error e;
-  e.key = std::move(key);
-  e.message = std::move(message);
-  return e;
-}
 namespace {
-
-std::string FormatNumber(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 std::string Join(const std::vector<std::string>& items) {
   std::string s;

@@ -40,7 +40,6 @@ namespace peeploc::sim {
 namespace {
 
 using internal::DrawTestPoint;
-using internal::ParseBssid;
 using internal::PickDevice;
 using internal::ResolveClientDevices;
 using internal::RssiToFirmware;

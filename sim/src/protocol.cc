@@ -36,7 +36,6 @@ int64_t FirstAtOrAfter(int64_t phase_ns, int64_t period_ns, int64_t from_ns) {
   return phase_ns + k * period_ns;
 }
 
-using internal::ParseBssid;
 using internal::RssiToFirmware;
 
 }  // namespace

@@ -30,6 +30,8 @@
 #include <sstream>
 #include <tuple>
 
+#include "peeploc/core/text.h"
+
 namespace peeploc::sim {
 namespace {
 
@@ -239,19 +241,6 @@ const std::vector<Field<WallConfig>>& WallFields() {
 
 // %g, with as many more digits than its 6 as the value needs to round-trip:
 // -3, 0.5, 100000, 1e+06, 94.17.
-std::string FormatNumber(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  char buf[64];
-  for (int precision = 6; precision <= 17; ++precision) {
-    auto result = std::to_chars(buf, buf + sizeof(buf), value, std::chars_format::general, precision);
-    double back = 0.0;
-    std::from_chars(buf, result.ptr, back);
-    if (back == value || precision == 17) return std::string(buf, result.ptr);
-  }
-  return {};
-}
-
 std::string Join(const std::vector<std::string>& items, const char* sep = ", ") {
   std::string out;
   for (size_t i = 0; i < items.size(); ++i) {
@@ -281,7 +270,7 @@ std::string Describe(const YAML::Node& node) {
     case YAML::NodeType::Sequence:
       return "a sequence of " + std::to_string(node.size()) + (node.size() == 1 ? " item" : " items");
     case YAML::NodeType::Scalar:
-      return "\"" + node.Scalar() + "\"";
+      return QuoteValue(node.Scalar());
     default:
       return "nothing";
   }
@@ -552,7 +541,7 @@ class Parser {
         auto it = std::find(field.values.begin(), field.values.end(), value.Scalar());
         if (it == field.values.end()) {
           errors_->At(mark, full,
-                      "unknown value \"" + value.Scalar() + "\"; valid values: " + Join(field.values));
+                      "unknown value " + QuoteValue(value.Scalar()) + "; valid values: " + Join(field.values));
           break;
         }
         if (field.kind == Kind::kEnum) {
@@ -792,7 +781,7 @@ void CheckRanges(const Root& root, const std::vector<Field<Root>>& table, const 
     } else if (field.kind == Kind::kEnum) {
       const auto& value = *static_cast<const std::string*>(field.at(mutable_root));
       if (std::find(field.values.begin(), field.values.end(), value) == field.values.end()) {
-        errors.Key(key, "unknown value \"" + value + "\"; valid values: " + Join(field.values));
+        errors.Key(key, "unknown value " + QuoteValue(value) + "; valid values: " + Join(field.values));
       }
     }
   }

@@ -59,16 +59,6 @@ Vec2 DrawTestPoint(const Building& building, RandomStream& rng) {
           rng.Uniform(rect.min.y + inset_y, rect.max.y - inset_y)};
 }
 
-bool ParseBssid(const std::string& text, uint8_t out[6]) {
-  unsigned v[6];
-  if (std::sscanf(text.c_str(), "%2x:%2x:%2x:%2x:%2x:%2x", &v[0], &v[1], &v[2], &v[3], &v[4],
-                  &v[5]) != 6) {
-    return false;
-  }
-  for (int i = 0; i < 6; ++i) out[i] = static_cast<uint8_t>(v[i]);
-  return true;
-}
-
 Result<ClientDevices> ResolveClientDevices(const Scenario& scenario) {
   ClientDevices devices;
   for (const auto& [name, model] : scenario.client_models) {

@@ -15,6 +15,7 @@
 #include "peeploc/core/random.h"
 #include "peeploc/core/status.h"
 #include "peeploc/core/units.h"
+#include "peeploc/core/text.h"
 #include "peeploc/sim/building.h"
 #include "peeploc/sim/scenario.h"
 
@@ -60,9 +61,6 @@ inline int16_t RssiToFirmware(double rssi_dbm) {
   }
   return static_cast<int16_t>(std::clamp(rounded, -128.0, 127.0));
 }
-
-// "aa:bb:cc:dd:ee:ff" (hex octets) into out; false when malformed.
-bool ParseBssid(const std::string& text, uint8_t out[6]);
 
 // The scenario's client models in map (sorted) order with their offsets, and
 // the device indices walks and test points draw from (client.crowd_devices,

@@ -22,13 +22,6 @@
 namespace peeploc::store {
 namespace {
 
-Error MakeError(std::string message, std::string key = "") {
-  Error e;
-  e.key = std::move(key);
-  e.message = std::move(message);
-  return e;
-}
-
 std::string DeviceName(const Observations& obs, int32_t d) {
   if (d >= 0 && static_cast<size_t>(d) < obs.device_names.size()) return obs.device_names[d];
   return "device" + std::to_string(d);

@@ -74,13 +74,6 @@ Error SqlError(const std::string& backend, const std::string& where, const std::
 
 namespace {
 
-Error MakeError(std::string message, std::string key = "") {
-  Error e;
-  e.key = std::move(key);
-  e.message = std::move(message);
-  return e;
-}
-
 int64_t NowUnixS() { return static_cast<int64_t>(std::time(nullptr)); }
 
 // ---- Schema -------------------------------------------------------------------

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "peeploc/core/random.h"
+#include "peeploc/core/text.h"
 #include "peeploc/sim/scenario_loader.h"
 
 namespace peeploc::sweep {
@@ -108,7 +109,7 @@ Result<int64_t> ParseInteger(const std::string& file, const YAML::Node& node, co
   int64_t v = 0;
   auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   if (ec != std::errc() || ptr != s.data() + s.size())
-    return At(file, node, key, "expected an integer, got '" + s + "'");
+    return At(file, node, key, "expected an integer, got " + QuoteValue(s, '\''));
   if (v < lo || v > hi)
     return At(file, node, key,
               "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + s);
@@ -239,7 +240,7 @@ Result<SweepPlan> LoadSweepText(const std::string& text, const std::string& file
     const std::string& s = seed.Scalar();
     auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
     if (ec != std::errc() || ptr != s.data() + s.size())
-      return At(file, seed, "seed", "expected an unsigned integer, got '" + s + "'");
+      return At(file, seed, "seed", "expected an unsigned integer, got " + QuoteValue(s, '\''));
     plan.base_seed = v;
   }
   if (const YAML::Node reps = root["replicates"]; reps.IsDefined()) {

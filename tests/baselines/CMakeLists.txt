@@ -10,3 +10,8 @@ endforeach()
 peeploc_add_test(baselines_run_data_cli_test SOURCES run_data_cli_test.cc LIBS peeploc::core)
 target_compile_definitions(baselines_run_data_cli_test PRIVATE PEEPLOC_CLI="$<TARGET_FILE:peeploc>")
 add_dependencies(baselines_run_data_cli_test peeploc)
+
+# Bad input to `peeploc import`/`export`, `simulate` and `sweep` through the command line.
+peeploc_add_test(baselines_interchange_cli_test SOURCES interchange_cli_test.cc LIBS peeploc::core)
+target_compile_definitions(baselines_interchange_cli_test PRIVATE PEEPLOC_CLI="$<TARGET_FILE:peeploc>")
+add_dependencies(baselines_interchange_cli_test peeploc)

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -26,40 +28,183 @@ TEST(Interchange, MalformedFilesGiveTheDocumentedErrors) {
   const std::string ok = std::string(kHeader) + "crowd,w,0.0,ap1,10000,-50,1,2\n";
   EXPECT_EQ(ErrorOf(ok), "ok");
   EXPECT_EQ(ErrorOf(""), "m.csv: no header row");
-  EXPECT_EQ(ErrorOf("kind,trace,time_s,ap,rssi_dbm,x_m,y_m,colour\n"),
-            "m.csv:1: unknown column \"colour\" (extension columns must start with x_)");
-  EXPECT_EQ(ErrorOf("trace,time_s,ap,rssi_dbm,ap\n"), "m.csv:1: duplicate column \"ap\"");
+  EXPECT_EQ(
+      ErrorOf("kind,trace,time_s,ap,rssi_dbm,x_m,y_m,colour\n"),
+      "m.csv:1:39: unknown column \"colour\"; valid columns: kind, trace, time_s, ap, rtt_ns, "
+      "range_m, rssi_dbm, x_m, y_m, truth_x_m, truth_y_m, device, floor (extension columns must "
+      "start with x_)");
+  EXPECT_EQ(ErrorOf("trace,time_s,ap,rssi_dbm,ap\n"), "m.csv:1:26: duplicate column \"ap\"");
   EXPECT_EQ(ErrorOf("trace,time_s,rssi_dbm\n"), "m.csv:1: missing required column \"ap\"");
   EXPECT_EQ(ErrorOf(std::string(kHeader) + "# comment\ncrowd,w,0.0,ap1,10000,-50,1\n"),
             "m.csv:3: expected 8 fields, got 7");
   EXPECT_EQ(ErrorOf(std::string(kHeader) + "crowd,w,0.0,ap1,10000,abc,1,2\n"),
-            "m.csv:2: rssi_dbm: \"abc\" is not a number");
+            "m.csv:2:23: rssi_dbm: \"abc\" is not a number");
   EXPECT_EQ(ErrorOf(std::string(kHeader) + "crowd,w,0.0,ap1,inf,-50,1,2\n"),
-            "m.csv:2: rtt_ns: \"inf\" is not a finite number");
+            "m.csv:2:17: rtt_ns: \"inf\" is not a finite number");
   EXPECT_EQ(ErrorOf(std::string(kHeader) + "walk,w,0.0,ap1,10000,-50,1,2\n"),
-            "m.csv:2: kind: \"walk\" is not crowd or test");
+            "m.csv:2:1: kind: \"walk\" is not crowd or test");
   EXPECT_EQ(ErrorOf(std::string(kHeader) + "crowd,,0.0,ap1,10000,-50,1,2\n"),
-            "m.csv:2: trace: required value is empty");
+            "m.csv:2:7: trace: required value is empty");
   EXPECT_EQ(ErrorOf(std::string(kHeader) + "crowd,w,0.0,ap1,10000,-50,,\n"),
-            "m.csv:2: x_m: a crowd row needs x_m and y_m");
+            "m.csv:2:27: x_m: a crowd row needs x_m and y_m");
+  EXPECT_EQ(ErrorOf(std::string(kHeader) + "test,p,0,ap1,10000,-50,1,\n"),
+            "m.csv:2:26: y_m: x_m and y_m must be given together");
   EXPECT_EQ(ErrorOf("trace,time_s,ap,rtt_ns,range_m,rssi_dbm,x_m,y_m\nw,0,ap1,10000,3,-50,1,2\n"),
             "m.csv:2: give rtt_ns or range_m, not both");
   EXPECT_EQ(ErrorOf(ok + "crowd,w,-1.0,ap1,10000,-50,1,2\n"),
-            "m.csv:3: time_s: time goes backwards within trace \"w\"");
+            "m.csv:3:9: time_s: time goes backwards within trace \"w\"");
   EXPECT_EQ(ErrorOf("trace,time_s,ap,rssi_dbm,x_m,y_m,floor\nw,0,ap1,-50,1,2,2.5\n"),
-            "m.csv:2: floor: \"2.5\" is not an integer");
+            "m.csv:2:17: floor: \"2.5\" is not an integer");
   // Out of the int64 nanosecond / cycle range (epoch milliseconds given as
   // seconds): rejected instead of silently becoming INT64_MIN.
   EXPECT_EQ(ErrorOf(std::string(kHeader) + "crowd,w,1.7e12,ap1,10000,-50,1,2\n"),
-            "m.csv:2: time_s: \"1.7e12\" is out of range (|time_s| <= 9.2e9 s)");
+            "m.csv:2:9: time_s: \"1.7e12\" is out of range (|time_s| <= 9.2e9 s)");
   EXPECT_EQ(ErrorOf(std::string(kHeader) + "test,p,-9.3e9,ap1,10000,-50,,\n"),
-            "m.csv:2: time_s: \"-9.3e9\" is out of range (|time_s| <= 9.2e9 s)");
+            "m.csv:2:8: time_s: \"-9.3e9\" is out of range (|time_s| <= 9.2e9 s)");
   EXPECT_EQ(ErrorOf(std::string(kHeader) + "crowd,w,0,ap1,1e300,-50,1,2\n"),
-            "m.csv:2: rtt_ns: \"1e300\" is out of range (|rtt_ns| <= 1e12 ns)");
+            "m.csv:2:15: rtt_ns: \"1e300\" is out of range (|rtt_ns| <= 1e12 ns)");
   EXPECT_EQ(ErrorOf("trace,time_s,ap,range_m,rssi_dbm,x_m,y_m\nw,0,ap1,-2e11,-50,1,2\n"),
-            "m.csv:2: range_m: \"-2e11\" is out of range (|range_m| <= 1.49e11 m)");
+            "m.csv:2:9: range_m: \"-2e11\" is out of range (|range_m| <= 1.49e11 m)");
   EXPECT_EQ(ErrorOf(ok, "ap,x_m\nap1,3\n"), "a.csv:1: missing required column \"y_m\"");
-  EXPECT_EQ(ErrorOf(ok, "ap,x_m,y_m\nap1,3,4\nap1,5,6\n"), "a.csv:3: ap: duplicate AP \"ap1\"");
+  EXPECT_EQ(ErrorOf(ok, "ap,x_m,y_m\nap1,3,4\nap1,5,6\n"), "a.csv:3:1: ap: duplicate AP \"ap1\"");
+}
+
+// A control byte cannot be part of a name (a NUL cuts it in two in C strings,
+// an ESC rewrites the terminal that shows it): an error at its line and column.
+TEST(Interchange, ControlBytesAreErrorsWithLineAndColumn) {
+  using namespace std::string_literals;
+  EXPECT_EQ(ErrorOf(std::string(kHeader) + "crowd,w\0x,0.0,ap1,10000,-50,1,2\n"s),
+            "m.csv:2:8: trace: control byte 0x00 in a field");
+  EXPECT_EQ(ErrorOf(std::string(kHeader) + "crowd,w,0.0,ap\x1b"
+                                           "1,10000,-50,1,2\n"),
+            "m.csv:2:15: ap: control byte 0x1B in a field");
+  EXPECT_EQ(ErrorOf(std::string(kHeader) + "crowd,w,0.0,\"ap\x01\",10000,-50,1,2\n"),
+            "m.csv:2:16: ap: control byte 0x01 in a field");
+  EXPECT_EQ(ErrorOf(std::string(kHeader) + "crowd,w,0.0,ap\t1,10000,-50,1,2\n"),
+            "m.csv:2:15: ap: control byte 0x09 in a field");
+  EXPECT_EQ(ErrorOf(std::string(kHeader) +
+                    "crowd,w,0.0,ap1,10000,-50,1,2\r\ncrowd,w\r,1,ap1,1,-50,1,2\n"),
+            "m.csv:3:8: trace: control byte 0x0D in a field");
+  EXPECT_EQ(ErrorOf("trace,time_s,a\0p,rssi_dbm\n"s), "m.csv:1:15: control byte 0x00 in a field");
+  const std::string ok = std::string(kHeader) + "crowd,w,0.0,ap1,10000,-50,1,2\n";
+  EXPECT_EQ(ErrorOf(ok,
+                    "ap,x_m,y_m\nap\0"
+                    "1,3,4\n"s),
+            "a.csv:2:3: ap: control byte 0x00 in a field");
+  // Tabs and spaces around a field are trimmed, as before.
+  EXPECT_EQ(ErrorOf(std::string(kHeader) + "crowd,\tw ,0.0, ap1\t,10000,-50,1,2\n"), "ok");
+}
+
+// RFC 4180 quoting, as spreadsheets and pandas write it: "ap1" is ap1.
+TEST(Interchange, QuotedFieldsParsePerRfc4180) {
+  const std::string csv =
+      "\"kind\",\"trace\",time_s,\"ap\",rtt_ns,rssi_dbm,x_m,y_m\n"
+      "crowd,w,0,ap1,10000,-50,1,2\n"
+      "\"crowd\",\"w\",\"1\",\"ap1\",\"10010\",\"-51\",\"1\",\"2\"\n"
+      "crowd,w,2,\"ap,2\",10020,-52,1,2\n"
+      "crowd,w,3,\"a\"\"p3\",10030,-53,1,2\n"
+      "crowd, \"w\" ,4,\"\",10040,-54,1,2\n";
+  auto d = ParseInterchange(csv, "m.csv", "ap,x_m,y_m\n\"ap1\",3,4\n", "a.csv", {}, nullptr);
+  ASSERT_FALSE(d.ok());  // the last row's ap is empty ("" is an empty field)
+  EXPECT_EQ(d.error().ToString(), "m.csv:6:15: ap: required value is empty");
+  auto ok = ParseInterchange(csv.substr(0, csv.rfind("crowd, ")), "m.csv",
+                             "ap,x_m,y_m\n\"ap1\",3,4\n", "a.csv", {}, nullptr);
+  ASSERT_TRUE(ok.ok()) << ok.error().ToString();
+  EXPECT_EQ(ok->obs.aps.bssid, (std::vector<std::string>{"ap1", "ap,2", "a\"p3"}));
+  EXPECT_EQ(ok->obs.crowd.ap, (std::vector<int32_t>{0, 0, 1, 2}));
+  EXPECT_EQ(ok->obs.crowd.rtt_ns[1], 10010.0);
+  EXPECT_EQ(ok->obs.walks.size(), 1u);  // "w" and w: one walk
+  EXPECT_EQ(ok->truth->aps.x_m[0], 3.0);
+
+  EXPECT_EQ(
+      ErrorOf(std::string(kHeader) + "crowd,w,0,\"ap1,10000,-50,1,2\n"),
+      "m.csv:2:11: ap: unterminated quoted field (a quote inside a quoted field is doubled: \"\")");
+  EXPECT_EQ(ErrorOf(std::string(kHeader) + "crowd,w,0,\"ap\"1,10000,-50,1,2\n"),
+            "m.csv:2:15: ap: unexpected \"1\" after a closing quote (quote the whole field)");
+  EXPECT_EQ(ErrorOf(std::string(kHeader) + "crowd,w,0,a\"p1,10000,-50,1,2\n"),
+            "m.csv:2:12: ap: quote inside an unquoted field (quote the whole field and double the "
+            "quote, RFC 4180)");
+  // A byte-order mark (Excel writes one) is not part of the first column's name.
+  EXPECT_EQ(ErrorOf("\xEF\xBB\xBF" + std::string(kHeader) + "crowd,w,0.0,ap1,10000,-50,1,2\n"),
+            "ok");
+}
+
+TEST(Interchange, AnUnknownOrUnnamedColumnListsTheValidOnes) {
+  const std::string valid =
+      "; valid columns: kind, trace, time_s, ap, rtt_ns, range_m, rssi_dbm, x_m, y_m, truth_x_m, "
+      "truth_y_m, device, floor (extension columns must start with x_)";
+  EXPECT_EQ(ErrorOf("kind,trace,time_s,bssid,rtt_ns,rssi_dbm,x_m,y_m\n"),
+            "m.csv:1:19: unknown column \"bssid\"" + valid);
+  // pandas' to_csv() without index=False: an unnamed first column.
+  EXPECT_EQ(
+      ErrorOf(",kind,trace,time_s,ap,rtt_ns,rssi_dbm,x_m,y_m\n0,crowd,w,0,ap1,10000,-50,1,2\n"),
+      "m.csv:1:1: column 1 has no name (pandas writes its index so: use to_csv(index=False))" +
+          valid);
+  EXPECT_EQ(ErrorOf(std::string(kHeader) + "crowd,w,0.0,ap1,10000,-50,1,2\n", "ap,x_m,y_m,z_m\n"),
+            "a.csv:1:12: unknown column \"z_m\"; valid columns: ap, x_m, y_m, offset_ns, model "
+            "(extension columns must start with x_)");
+}
+
+// An echoed value is cut to about 80 characters and its length given.
+TEST(Interchange, ALongValueIsEchoedShortWithItsLength) {
+  const std::string big(2 * 1024 * 1024, '7');
+  const std::string e =
+      ErrorOf(std::string(kHeader) + "crowd,w,0.0,ap1,10000,-50" + big + ",1,2\n");
+  EXPECT_EQ(e, "m.csv:2:23: rssi_dbm: \"-50" + std::string(74, '7') +
+                   "...\" (2097155 bytes) is not a "
+                   "finite number");
+  EXPECT_EQ(ErrorOf(std::string(kHeader) + "walk" + big + ",w,0.0,ap1,10000,-50,1,2\n"),
+            "m.csv:2:1: kind: \"walk" + std::string(73, '7') +
+                "...\" (2097156 bytes) is not crowd or test");
+}
+
+TEST(Interchange, NoTestPointsOrFewerThanThreeApsIsAWarning) {
+  ImportReport report;
+  auto d = ParseInterchange(
+      std::string(kHeader) + "crowd,w,0,ap1,10000,-50,1,2\ncrowd,w,1,ap2,10000,-50,1,2\n", "m.csv",
+      "", "", {}, &report);
+  ASSERT_TRUE(d.ok()) << d.error().ToString();
+  EXPECT_EQ(report.warnings, (std::vector<std::string>{
+                                 "no test points (no kind=test rows): there is nothing to localize",
+                                 "only 2 APs: a 2-D fix needs at least 3"}));
+  std::string three = std::string(kHeader);
+  for (const char* ap : {"a", "b", "c"})
+    three += std::string("crowd,w,0,") + ap + ",10000,-50,1,2\n";
+  auto e = ParseInterchange(three + "test,p,1,a,10000,-50,,\n", "m.csv", "", "", {}, &report);
+  ASSERT_TRUE(e.ok()) << e.error().ToString();
+  EXPECT_TRUE(report.warnings.empty());
+  auto f = ParseInterchange(std::string(kHeader) + "test,p,1,a,10000,-50,,\n", "m.csv", "", "", {},
+                            &report);
+  ASSERT_TRUE(f.ok()) << f.error().ToString();
+  EXPECT_EQ(report.warnings, (std::vector<std::string>{"only 1 AP: a 2-D fix needs at least 3"}));
+}
+
+TEST(Interchange, TheBoundsLineSetsTheOutlineUnlessTheOptionDoes) {
+  const std::string rows = std::string(kHeader) + "crowd,w,0,ap1,10000,-50,1,2\n";
+  auto d = ParseInterchange("# bounds_m: -5.5,-6,25,30.25\n" + rows, "m.csv", "", "", {}, nullptr);
+  ASSERT_TRUE(d.ok()) << d.error().ToString();
+  EXPECT_EQ(d->obs.world.bounds.min.x, -5.5);
+  EXPECT_EQ(d->obs.world.bounds.min.y, -6.0);
+  EXPECT_EQ(d->obs.world.bounds.max.x, 25.0);
+  EXPECT_EQ(d->obs.world.bounds.max.y, 30.25);
+  ImportOptions options;
+  options.bounds = Rect{{0, 0}, {9, 9}};
+  auto o =
+      ParseInterchange("# bounds_m: -5.5,-6,25,30.25\n" + rows, "m.csv", "", "", options, nullptr);
+  ASSERT_TRUE(o.ok());
+  EXPECT_EQ(o->obs.world.bounds.max.x, 9.0);
+  auto none = ParseInterchange("# a comment\n" + rows, "m.csv", "", "", {}, nullptr);
+  ASSERT_TRUE(none.ok());
+  EXPECT_EQ(none->obs.world.bounds.min.x, 1.0);  // the crowd's box
+  EXPECT_EQ(none->obs.world.bounds.max.y, 2.0);
+  EXPECT_EQ(
+      ErrorOf("# bounds_m: 1,2,0,3\n" + rows),
+      "m.csv:1: bounds_m: expected XMIN,YMIN,XMAX,YMAX in metres with min <= max, got \"1,2,0,3\"");
+  EXPECT_EQ(
+      ErrorOf("# bounds_m: 1,2,x,3\n" + rows),
+      "m.csv:1: bounds_m: expected XMIN,YMIN,XMAX,YMAX in metres with min <= max, got \"1,2,x,3\"");
+  EXPECT_EQ(ErrorOf("# bounds_m: 0,0,1,1\n# bounds_m: 0,0,1,1\n" + rows),
+            "m.csv:2: bounds_m: given twice");
 }
 
 TEST(Interchange, TimesAndRangesAtTheLimitsConvertExactly) {
@@ -80,19 +225,27 @@ TEST(Interchange, TimesAndRangesAtTheLimitsConvertExactly) {
 }
 
 TEST(Interchange, SkipBadRowsCountsAndKeepsTheRest) {
+  // 4 good rows and 3 bad ones (a bad number, a control byte, a wrong field
+  // count): imported + skipped = rows read.
   const std::string csv = std::string(kHeader) + "crowd,w,0.0,ap1,10000,-50,1,2\n" +
-                          "crowd,w,0.5,ap1,10000,x,1,2\n" + "crowd,w,1.0,ap2,10010,-60,1,3\n";
+                          "crowd,w,0.5,ap1,10000,x,1,2\n" + "crowd,w,1.0,ap2,10010,-60,1,3\n" +
+                          "# a comment is not a row\n" + "crowd,w,1.5,ap\x01,10010,-60,1,3\n" +
+                          "crowd,w,2.0,ap3,10020,-61,1,3\n" + "crowd,w,2.5,ap3,10020,-61,1\n" +
+                          "test,p,0,ap1,10030,-62,,\n";
   ImportOptions options;
   options.skip_bad_rows = true;
   ImportReport report;
   auto d = ParseInterchange(csv, "m.csv", "", "", options, &report);
   ASSERT_TRUE(d.ok());
-  EXPECT_EQ(report.rows, 3);
-  EXPECT_EQ(report.skipped, 1);
-  ASSERT_EQ(report.problems.size(), 1u);
-  EXPECT_EQ(report.problems[0].line, 3);
-  EXPECT_EQ(d->obs.crowd.size(), 2u);
-  EXPECT_EQ(d->obs.aps.bssid, (std::vector<std::string>{"ap1", "ap2"}));
+  EXPECT_EQ(report.rows, 7);
+  EXPECT_EQ(report.imported, 4);
+  EXPECT_EQ(report.skipped, 3);
+  ASSERT_EQ(report.problems.size(), 3u);
+  EXPECT_EQ(report.problems[0].ToString(), "m.csv:3:23: rssi_dbm: \"x\" is not a number");
+  EXPECT_EQ(report.problems[1].ToString(), "m.csv:6:15: ap: control byte 0x01 in a field");
+  EXPECT_EQ(report.problems[2].ToString(), "m.csv:8: expected 8 fields, got 7");
+  EXPECT_EQ(d->obs.crowd.size() + d->obs.test.size(), 4u);
+  EXPECT_EQ(d->obs.aps.bssid, (std::vector<std::string>{"ap1", "ap2", "ap3"}));
 }
 
 TEST(Interchange, RangesBecomeRoundTripTimesAndRssOnlyRowsFingerprints) {
@@ -164,6 +317,7 @@ TEST(Interchange, PartialTruthFromApsAloneOrTestPointsAlone) {
   }
 }
 
+// Exact without --bounds: the outline travels in the export.
 TEST(Interchange, SimulatedDatasetRoundTripsWithIdenticalEstimatorResults) {
   sim::Scenario s = sim::DefaultScenario();
   s.name = "rt";
@@ -183,15 +337,18 @@ TEST(Interchange, SimulatedDatasetRoundTripsWithIdenticalEstimatorResults) {
                            ("peeploc_rt_" + std::to_string(getpid())))
                               .string();
   ASSERT_TRUE(ExportInterchange(sim.value(), dir).ok());
-  ImportOptions options;
-  options.bounds = sim->obs.world.bounds;
-  auto imp = ImportInterchange(dir + "/measurements.csv", dir + "/aps.csv", options);
+  // No --bounds: the export's "# bounds_m:" line carries the outline.
+  auto imp = ImportInterchange(dir + "/measurements.csv", dir + "/aps.csv", {});
   std::filesystem::remove_all(dir);
   ASSERT_TRUE(imp.ok()) << imp.error().ToString();
   ASSERT_TRUE(imp->truth.has_value());
   EXPECT_EQ(imp->obs.crowd.rtt_ns, sim->obs.crowd.rtt_ns);
   EXPECT_EQ(imp->obs.crowd.time_ns, sim->obs.crowd.time_ns);
   EXPECT_EQ(imp->truth->test_x_m, sim->truth->test_x_m);
+  EXPECT_EQ(imp->obs.world.bounds.min.x, sim->obs.world.bounds.min.x);
+  EXPECT_EQ(imp->obs.world.bounds.min.y, sim->obs.world.bounds.min.y);
+  EXPECT_EQ(imp->obs.world.bounds.max.x, sim->obs.world.bounds.max.x);
+  EXPECT_EQ(imp->obs.world.bounds.max.y, sim->obs.world.bounds.max.y);
 
   est::Registry r;
   est::RegisterBuiltinEstimators(r);

@@ -1,5 +1,5 @@
-// The baselines on real recordings from ../shared/data (README there; skipped
-// when absent):
+// The baselines on real recordings from tests/data (README and licences there;
+// a missing file fails the test, it does not skip):
 //   uji-longterm  (Mendoza-Silva et al., Data 2018, CC BY 4.0): month 01, train on
 //                 trn01 + trn02, test on tst02 + tst04, 2-D error per floor
 //   matey97-rtt   (Matey-Sanz et al., ODC-By 1.0): Android FTM ranges at known
@@ -28,7 +28,7 @@
 namespace peeploc::baselines {
 namespace {
 
-const std::string kData = PEEPLOC_SHARED_DATA_DIR;
+const std::string kData = PEEPLOC_TEST_DATA_DIR;
 
 std::vector<std::vector<double>> ReadNumbers(const std::string& path) {
   std::vector<std::vector<double>> rows;
@@ -69,9 +69,8 @@ void AppendScans(const UjiSet& set, int32_t first_scan, bool labelled, Fingerpri
 }
 
 TEST(UjiLongTerm, KnnBeatsTheFloorCentroidAndPerFloorErrorsAreReported) {
-  if (!std::filesystem::exists(kData + "/uji-longterm/trn01rss.csv")) {
-    GTEST_SKIP() << "no " << kData << "/uji-longterm";
-  }
+  ASSERT_TRUE(std::filesystem::exists(kData + "/uji-longterm/trn01rss.csv"))
+      << "no " << kData << "/uji-longterm";
   const UjiSet trn[] = {LoadUji("trn01"), LoadUji("trn02")};
   const UjiSet tst[] = {LoadUji("tst02"), LoadUji("tst04")};
   Observations o;
@@ -200,7 +199,7 @@ TEST(UjiLongTerm, KnnBeatsTheFloorCentroidAndPerFloorErrorsAreReported) {
 // slope inside the estimator's default clamp [0.5, 5] x the free-space slope.
 TEST(Matey97Rtt, Eq7OffsetAndSlopePerDevice) {
   const std::string dir = kData + "/matey97-rtt/";
-  if (!std::filesystem::exists(dir + "01_rtt-poco.csv")) GTEST_SKIP() << "no " << dir;
+  ASSERT_TRUE(std::filesystem::exists(dir + "01_rtt-poco.csv")) << "no " << dir;
   struct Series {
     std::vector<double> real_m, measured_m;
   };
@@ -261,7 +260,7 @@ TEST(Matey97Rtt, Eq7OffsetAndSlopePerDevice) {
 // needs no tuning: every fit must beat guessing the outline's centre.
 TEST(CarPark, RealFtmWalksMapTheApsAndLocalizeTheWindows) {
   const std::string data = kData + "/haiyaoyu-carpark";
-  if (!std::filesystem::exists(data + "/AP_idx_CarPark.csv")) GTEST_SKIP() << "no " << data;
+  ASSERT_TRUE(std::filesystem::exists(data + "/AP_idx_CarPark.csv")) << "no " << data;
   const std::string out = (std::filesystem::temp_directory_path() /
                            ("peeploc_carpark_" + std::to_string(getpid())))
                               .string();

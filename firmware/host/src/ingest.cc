@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 
+#include "peeploc/core/text.h"
 #include "peeploc/core/units.h"
 #include "peeploc/core/version.h"
 
@@ -97,21 +98,7 @@ std::string FormatMac(const fw::MacAddress& mac) {
 }
 
 bool ParseMac(const std::string& text, fw::MacAddress* mac) {
-  if (text.size() != 17) return false;
-  for (int i = 0; i < 6; ++i) {
-    if (i > 0 && text[static_cast<size_t>(3 * i - 1)] != ':') return false;
-    unsigned v = 0;
-    for (int k = 0; k < 2; ++k) {
-      const char c = static_cast<char>(std::tolower(text[static_cast<size_t>(3 * i + k)]));
-      unsigned d;
-      if (c >= '0' && c <= '9') d = static_cast<unsigned>(c - '0');
-      else if (c >= 'a' && c <= 'f') d = static_cast<unsigned>(c - 'a' + 10);
-      else return false;
-      v = v * 16 + d;
-    }
-    mac->octets[i] = static_cast<uint8_t>(v);
-  }
-  return true;
+  return ParseBssid(text, mac->octets);
 }
 
 Result<Dataset> BuildDataset(const std::vector<WalkInput>& walks,

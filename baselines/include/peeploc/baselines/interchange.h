@@ -2,8 +2,9 @@
 // from any source enters as measurements.csv (+ optional aps.csv) and becomes
 // the same Dataset the simulator writes; ExportInterchange is the inverse.
 //
-// Errors name the file, the 1-based line and, for a field, its column name as
-// the key, e.g. "m.csv:7: rssi_dbm: \"abc\" is not a number".
+// Errors name the file, the 1-based line and, for a field, the 1-based byte
+// column where it starts and its column name as the key, e.g.
+// "m.csv:7:18: rssi_dbm: \"abc\" is not a number".
 #pragma once
 
 #include <optional>
@@ -20,14 +21,19 @@ namespace peeploc::baselines {
 inline constexpr int kInterchangeVersion = 1;
 
 struct ImportOptions {
-  std::optional<Rect> bounds;  // building outline; default: box of the crowd positions
+  // Building outline; default: the file's "# bounds_m:" line (export writes
+  // one), else the box of the crowd positions.
+  std::optional<Rect> bounds;
   bool skip_bad_rows = false;  // skip rows that fail to parse instead of failing
 };
 
 struct ImportReport {
   int64_t rows = 0;             // data rows read (comments and header excluded)
+  int64_t imported = 0;         // rows in the dataset; imported + skipped == rows
   int64_t skipped = 0;          // rows skipped (skip_bad_rows)
   std::vector<Error> problems;  // why each was skipped
+  // A valid file that cannot be localized: no test points, fewer than 3 APs.
+  std::vector<std::string> warnings;
 };
 
 // Parses CSV text; `aps_text` may be empty (no aps.csv). File names are for messages.

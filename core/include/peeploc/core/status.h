@@ -26,6 +26,12 @@ struct Error {
   std::string ToString() const;
 };
 
+// The one way to build an Error: what is wrong, then as much of where as is
+// known (an empty key or file, a 0 line or column, is left out of ToString).
+// Echo an input value in `message` through QuoteValue (core/text.h).
+Error MakeError(std::string message, std::string key = "", std::string file = "", int line = 0,
+                int column = 0);
+
 template <typename T>
 class [[nodiscard]] Result {
  public:
