@@ -31,18 +31,6 @@ Error Usage(const std::string& message) {
   return MakeError(message + " (see `peeploc ingest --help`)");
 }
 
-std::vector<std::string> SplitList(const std::string& s) {
-  std::vector<std::string> out;
-  size_t pos = 0;
-  while (true) {
-    const size_t c = s.find(',', pos);
-    out.push_back(s.substr(pos, c == std::string::npos ? std::string::npos : c - pos));
-    if (c == std::string::npos) break;
-    pos = c + 1;
-  }
-  return out;
-}
-
 Result<double> ParseDouble(const std::string& option, const std::string& text) {
   char* end = nullptr;
   errno = 0;

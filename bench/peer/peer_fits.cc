@@ -40,6 +40,7 @@ using peeploc::est::ClientAp;
 using peeploc::est::ClientFitOptions;
 using peeploc::est::ClientPosition;
 using peeploc::est::FitStatus;
+using peeploc::Median;
 
 // Median seconds per call of `fn` over `repeats` timed batches.
 template <typename Fn>

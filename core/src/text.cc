@@ -43,6 +43,16 @@ std::string QuoteValue(std::string_view text, char quote) {
   return out;
 }
 
+std::vector<std::string> SplitList(std::string_view text, char separator) {
+  std::vector<std::string> out;
+  while (true) {
+    const size_t at = text.find(separator);
+    out.emplace_back(text.substr(0, at));
+    if (at == std::string_view::npos) return out;
+    text.remove_prefix(at + 1);
+  }
+}
+
 bool ParseBssid(std::string_view text, uint8_t out[6]) {
   if (text.size() != 17) return false;
   uint8_t octets[6];

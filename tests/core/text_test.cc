@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -45,6 +46,13 @@ TEST(QuoteValue, ControlBytesAreEscapedAndUtf8IsNotSplit) {
   // 76 ASCII bytes, then U+00E9 (2 bytes) across the 77-byte cut: cut before it.
   const std::string text = std::string(76, 'a') + "\xC3\xA9" + std::string(10, 'z');
   EXPECT_EQ(QuoteValue(text), "\"" + std::string(76, 'a') + "...\" (88 bytes)");
+}
+
+TEST(SplitList, EveryPieceKeptEmptyOnesToo) {
+  EXPECT_EQ(SplitList("a,b,c"), (std::vector<std::string>{"a", "b", "c"}));
+  EXPECT_EQ(SplitList("a,,b,"), (std::vector<std::string>{"a", "", "b", ""}));
+  EXPECT_EQ(SplitList(""), (std::vector<std::string>{""}));
+  EXPECT_EQ(SplitList(" x ;y", ';'), (std::vector<std::string>{" x ", "y"}));
 }
 
 TEST(ParseBssid, SixHexOctetsOnly) {

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "peeploc/core/text.h"
 #include "peeploc/core/units.h"
 #include "peeploc/firmware_host/inputs.h"
 
@@ -90,7 +91,8 @@ Result<double> CsvDouble(const CsvTable& t, const CsvRow& row, const std::string
   errno = 0;
   const double v = std::strtod(s.c_str(), &end);
   if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(v)) {
-    return CsvError(t, row.line, row.columns[i], name, "expected a finite number, got '" + s + "'");
+    return CsvError(t, row.line, row.columns[i], name,
+                    "expected a finite number, got " + QuoteValue(s, '\''));
   }
   return v;
 }
@@ -102,7 +104,8 @@ Result<long long> CsvInt(const CsvTable& t, const CsvRow& row, const std::string
   errno = 0;
   const long long v = std::strtoll(s.c_str(), &end, 10);
   if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE) {
-    return CsvError(t, row.line, row.columns[i], name, "expected an integer, got '" + s + "'");
+    return CsvError(t, row.line, row.columns[i], name,
+                    "expected an integer, got " + QuoteValue(s, '\''));
   }
   return v;
 }
@@ -155,7 +158,9 @@ Result<std::vector<TrajectorySample>> ParseTrajectoryCsv(const std::string& text
       const std::string& v = row.fields[i];
       if (v == "gps" || v == "0") s.source = 0;
       else if (v == "pdr" || v == "1") s.source = 1;
-      else return CsvError(t, row.line, row.columns[i], "source", "expected gps or pdr, got '" + v + "'");
+      else
+        return CsvError(t, row.line, row.columns[i], "source",
+                        "expected gps or pdr, got " + QuoteValue(v, '\''));
     }
     if (!out.empty() && s.time_ns <= out.back().time_ns) {
       return CsvError(t, row.line, 1, "time", "times must increase strictly");

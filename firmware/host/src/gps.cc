@@ -1,12 +1,12 @@
 // GPS inputs: NMEA 0183 GGA/RMC and CSV fixes, and the UTM local frame
 // (GeographicLib's UTMUPS, Karney 2011, accurate to 5 nm).
 #include <GeographicLib/UTMUPS.hpp>
-
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
 
 #include "csv.h"
+#include "peeploc/core/text.h"
 #include "peeploc/firmware_host/inputs.h"
 
 namespace peeploc::fwhost {
@@ -72,18 +72,6 @@ bool ParseDate(const std::string& s, int64_t* days) {
   return true;
 }
 
-std::vector<std::string> Split(const std::string& s) {
-  std::vector<std::string> out;
-  size_t pos = 0;
-  while (true) {
-    const size_t c = s.find(',', pos);
-    out.push_back(s.substr(pos, c == std::string::npos ? std::string::npos : c - pos));
-    if (c == std::string::npos) break;
-    pos = c + 1;
-  }
-  return out;
-}
-
 }  // namespace
 
 Result<std::vector<GpsFix>> ParseNmea(const std::string& text, const std::string& file) {
@@ -112,15 +100,17 @@ Result<std::vector<GpsFix>> ParseNmea(const std::string& text, const std::string
         return NmeaError(file, number, "checksum mismatch");
       }
     }
-    const auto f = Split(body);
+    const auto f = SplitList(body);
     if (f[0].size() != 5) continue;
     const std::string type = f[0].substr(2);
     if (type == "RMC") {
       if (f.size() < 10) return NmeaError(file, number, "RMC: expected at least 10 fields");
       int64_t days = 0;
-      if (!ParseDate(f[9], &days)) return NmeaError(file, number, "RMC: bad date '" + f[9] + "'");
+      if (!ParseDate(f[9], &days))
+        return NmeaError(file, number, "RMC: bad date " + QuoteValue(f[9], '\''));
       int64_t tod = 0;
-      if (!ParseTimeOfDay(f[1], &tod)) return NmeaError(file, number, "RMC: bad time '" + f[1] + "'");
+      if (!ParseTimeOfDay(f[1], &tod))
+        return NmeaError(file, number, "RMC: bad time " + QuoteValue(f[1], '\''));
       day_ns = days * 86'400'000'000'000LL;
       have_date = true;
       last_tod_ns = tod;
@@ -128,7 +118,8 @@ Result<std::vector<GpsFix>> ParseNmea(const std::string& text, const std::string
       if (f.size() < 9) return NmeaError(file, number, "GGA: expected at least 9 fields");
       if (f[6].empty() || f[6] == "0") continue;  // no fix
       int64_t tod = 0;
-      if (!ParseTimeOfDay(f[1], &tod)) return NmeaError(file, number, "GGA: bad time '" + f[1] + "'");
+      if (!ParseTimeOfDay(f[1], &tod))
+        return NmeaError(file, number, "GGA: bad time " + QuoteValue(f[1], '\''));
       if (!have_date) return NmeaError(file, number, "GGA before any RMC: the date is unknown");
       // A GGA just after midnight following an RMC of the previous day.
       if (last_tod_ns >= 0 && tod + 43'200'000'000'000LL < last_tod_ns) {
@@ -141,7 +132,8 @@ Result<std::vector<GpsFix>> ParseNmea(const std::string& text, const std::string
       if (!ParseAngle(f[2], f[3], 2, &fix.lat_deg)) return NmeaError(file, number, "GGA: bad latitude");
       if (!ParseAngle(f[4], f[5], 3, &fix.lon_deg)) return NmeaError(file, number, "GGA: bad longitude");
       double hdop = 0;
-      if (!ParseNumber(f[8], &hdop) || hdop <= 0) return NmeaError(file, number, "GGA: bad HDOP '" + f[8] + "'");
+      if (!ParseNumber(f[8], &hdop) || hdop <= 0)
+        return NmeaError(file, number, "GGA: bad HDOP " + QuoteValue(f[8], '\''));
       fix.accuracy_m = hdop * kNmeaUere_m;
       if (!out.empty() && fix.time_ns <= out.back().time_ns) {
         return NmeaError(file, number, "GGA: time does not increase");

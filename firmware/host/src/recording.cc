@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <map>
 
+#include "peeploc/core/text.h"
 #include "peeploc/firmware_host/ingest.h"
 
 namespace peeploc::fwhost {
@@ -52,7 +53,7 @@ Result<Recording> EncodeRecording(const Dataset& dataset) {
   std::vector<fw::MacAddress> macs(o.aps.size());
   for (size_t j = 0; j < o.aps.size(); ++j) {
     if (!ParseMac(o.aps.bssid[j], &macs[j])) {
-      return RowError("/aps/bssid", j, "not a MAC address: '" + o.aps.bssid[j] + "'");
+      return RowError("/aps/bssid", j, "not a MAC address: " + QuoteValue(o.aps.bssid[j], '\''));
     }
   }
   Recording rec;

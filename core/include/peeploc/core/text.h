@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace peeploc {
 
@@ -23,6 +24,10 @@ inline constexpr size_t kMaxEchoedBytes = 80;
 // length: "\"aaaa...\" (2097152 bytes)". A 2 MB scalar must not come back
 // whole on stderr.
 std::string QuoteValue(std::string_view text, char quote = '"');
+
+// `text` cut at every `separator`: "a,,b" is {"a", "", "b"}, "" is {""}. No
+// trimming, no quoting (the interchange CSV parses RFC 4180 itself).
+std::vector<std::string> SplitList(std::string_view text, char separator = ',');
 
 // "aa:bb:cc:dd:ee:ff" (exactly six two-digit hex octets, either case, colon
 // separated) into out; false, with out untouched, when malformed.
