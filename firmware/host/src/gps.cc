@@ -1,13 +1,12 @@
 // GPS inputs: NMEA 0183 GGA/RMC and CSV fixes, and the UTM local frame
 // (GeographicLib's UTMUPS, Karney 2011, accurate to 5 nm).
 #include <GeographicLib/UTMUPS.hpp>
-
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
 
 #include "csv.h"
-#include "peeploc/core/split.h"
+#include "peeploc/core/text.h"
 #include "peeploc/firmware_host/inputs.h"
 
 namespace peeploc::fwhost {
@@ -73,8 +72,6 @@ bool ParseDate(const std::string& s, int64_t* days) {
   return true;
 }
 
-std::vector<std::string> Split(const std::string& s) { return SplitOn(s, ','); }
-
 }  // namespace
 
 Result<std::vector<GpsFix>> ParseNmea(const std::string& text, const std::string& file) {
@@ -103,15 +100,17 @@ Result<std::vector<GpsFix>> ParseNmea(const std::string& text, const std::string
         return NmeaError(file, number, "checksum mismatch");
       }
     }
-    const auto f = Split(body);
+    const auto f = SplitList(body);
     if (f[0].size() != 5) continue;
     const std::string type = f[0].substr(2);
     if (type == "RMC") {
       if (f.size() < 10) return NmeaError(file, number, "RMC: expected at least 10 fields");
       int64_t days = 0;
-      if (!ParseDate(f[9], &days)) return NmeaError(file, number, "RMC: bad date '" + f[9] + "'");
+      if (!ParseDate(f[9], &days))
+        return NmeaError(file, number, "RMC: bad date " + QuoteValue(f[9], '\''));
       int64_t tod = 0;
-      if (!ParseTimeOfDay(f[1], &tod)) return NmeaError(file, number, "RMC: bad time '" + f[1] + "'");
+      if (!ParseTimeOfDay(f[1], &tod))
+        return NmeaError(file, number, "RMC: bad time " + QuoteValue(f[1], '\''));
       day_ns = days * 86'400'000'000'000LL;
       have_date = true;
       last_tod_ns = tod;
@@ -119,7 +118,8 @@ Result<std::vector<GpsFix>> ParseNmea(const std::string& text, const std::string
       if (f.size() < 9) return NmeaError(file, number, "GGA: expected at least 9 fields");
       if (f[6].empty() || f[6] == "0") continue;  // no fix
       int64_t tod = 0;
-      if (!ParseTimeOfDay(f[1], &tod)) return NmeaError(file, number, "GGA: bad time '" + f[1] + "'");
+      if (!ParseTimeOfDay(f[1], &tod))
+        return NmeaError(file, number, "GGA: bad time " + QuoteValue(f[1], '\''));
       if (!have_date) return NmeaError(file, number, "GGA before any RMC: the date is unknown");
       // A GGA just after midnight following an RMC of the previous day.
       if (last_tod_ns >= 0 && tod + 43'200'000'000'000LL < last_tod_ns) {
@@ -132,7 +132,8 @@ Result<std::vector<GpsFix>> ParseNmea(const std::string& text, const std::string
       if (!ParseAngle(f[2], f[3], 2, &fix.lat_deg)) return NmeaError(file, number, "GGA: bad latitude");
       if (!ParseAngle(f[4], f[5], 3, &fix.lon_deg)) return NmeaError(file, number, "GGA: bad longitude");
       double hdop = 0;
-      if (!ParseNumber(f[8], &hdop) || hdop <= 0) return NmeaError(file, number, "GGA: bad HDOP '" + f[8] + "'");
+      if (!ParseNumber(f[8], &hdop) || hdop <= 0)
+        return NmeaError(file, number, "GGA: bad HDOP " + QuoteValue(f[8], '\''));
       fix.accuracy_m = hdop * kNmeaUere_m;
       if (!out.empty() && fix.time_ns <= out.back().time_ns) {
         return NmeaError(file, number, "GGA: time does not increase");
@@ -156,32 +157,38 @@ Result<std::vector<GpsFix>> ParseGpsCsv(const std::string& text, const std::stri
     fix.line = row.line;
     auto time = CsvTimeNs(t, row, "time");
     if (!time.ok()) return time.error();
-    fix.time_ns = time.value();
-    if (auto st = CsvDoubles(t, row, {{"lat_deg", &fix.lat_deg}, {"lon_deg", &fix.lon_deg},
-                                      {"accuracy_m", &fix.accuracy_m}});
-        !st.ok()) {
-      return st.error();
-    }
-    if (std::fabs(fix.lat_deg) > 84 || std::fabs(fix.lon_deg) > 180) {
+    auto lat = CsvDouble(t, row, "lat_deg");
+    if (!lat.ok()) return lat.error();
+    auto lon = CsvDouble(t, row, "lon_deg");
+    if (!lon.ok()) return lon.error();
+    auto acc = CsvDouble(t, row, "accuracy_m");
+    if (!acc.ok()) return acc.error();
+    if (std::fabs(lat.value()) > 84 || std::fabs(lon.value()) > 180) {
       return CsvError(t, row.line, row.columns[t.index.at("lat_deg")], "lat_deg",
                       "outside the UTM domain (|lat| <= 84, |lon| <= 180)");
     }
-    if (fix.accuracy_m < 0) {
+    if (acc.value() < 0) {
       return CsvError(t, row.line, row.columns[t.index.at("accuracy_m")], "accuracy_m", "must be >= 0");
     }
-    if (auto st = AppendInTimeOrder(t, row, fix, &out); !st.ok()) return st.error();
+    fix.time_ns = time.value();
+    fix.lat_deg = lat.value();
+    fix.lon_deg = lon.value();
+    fix.accuracy_m = acc.value();
+    if (!out.empty() && fix.time_ns <= out.back().time_ns) {
+      return CsvError(t, row.line, 1, "time", "times must increase strictly");
+    }
+    out.push_back(fix);
   }
   if (out.empty()) return CsvError(t, 0, 0, "", "no GPS fixes");
   return out;
 }
 
 Result<std::vector<GpsFix>> LoadGps(const std::string& path) {
-  // NMEA sentences start with '$'; anything else is read as CSV.
-  return ParseFile(path, [](const std::string& text, const std::string& file) {
-    const size_t first = text.find_first_not_of(" \t\r\n");
-    if (first != std::string::npos && text[first] == '$') return ParseNmea(text, file);
-    return ParseGpsCsv(text, file);
-  });
+  auto text = ReadTextFile(path);
+  if (!text.ok()) return text.error();
+  const size_t first = text->find_first_not_of(" \t\r\n");
+  if (first != std::string::npos && text.value()[first] == '$') return ParseNmea(text.value(), path);
+  return ParseGpsCsv(text.value(), path);
 }
 
 Result<LocalFrame> MakeLocalFrame(double lat_deg, double lon_deg) {
