@@ -1,5 +1,6 @@
 configure_file(src/version.cc.in ${CMAKE_CURRENT_BINARY_DIR}/version.cc @ONLY)
 peeploc_add_library(core SOURCES
+  src/ap_map.cc
   src/geometry.cc
   src/random.cc
   src/status.cc

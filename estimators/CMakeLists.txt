@@ -4,5 +4,6 @@ peeploc_add_library(estimators SOURCES
   src/estimator.cc
   src/ranging_estimators.cc
   src/ranging_fit.cc
-  src/registry.cc)
+  src/registry.cc
+  src/stages.cc)
 target_link_libraries(peeploc_estimators PUBLIC peeploc::core PRIVATE OpenMP::OpenMP_CXX)

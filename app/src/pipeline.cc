@@ -125,55 +125,14 @@ Result<std::pair<double, double>> ParseOffsetBounds(const std::string& text) {
   return e;
 }
 
-namespace {
-
-bool AnyFinite(const std::vector<double>& v) {
-  return std::any_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
-}
-bool AllFinite(const std::vector<double>& v) {
-  return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
-}
-// Crowd rows usable as RSS samples: finite RSSI at a finite estimated position.
-bool HasCrowdRssi(const CrowdTable& c) {
-  if (c.rssi_dbm.size() != c.size()) return false;
-  for (size_t i = 0; i < c.size(); ++i) {
-    if (std::isfinite(c.rssi_dbm[i]) && std::isfinite(c.est_x_m[i]) &&
-        std::isfinite(c.est_y_m[i])) {
-      return true;
-    }
-  }
-  return false;
-}
-
-}  // namespace
-
 std::optional<std::string> InapplicableReason(const ConfiguredEstimator& estimator,
                                               const Dataset& dataset) {
-  const Observations& o = dataset.obs;
-  const std::string& n = estimator.name;
-  if (estimator.estimator->needs_ap_truth()) {
-    // The same condition as sweep::EvaluateEstimators, which skips them silently.
-    const bool complete = dataset.truth && AllFinite(dataset.truth->aps.x_m) &&
-                          AllFinite(dataset.truth->aps.y_m) &&
-                          AllFinite(dataset.truth->aps.processing_ns);
-    if (!complete) return "an oracle needs every AP's true position and offset (/truth)";
-  }
-  if (n == "peeploc" || n == "naive" || n == "oracle_naive" || n == "oracle_slope") {
-    if (!AnyFinite(o.crowd.rtt_ns)) return "no RTT readings in /crowd to map the APs from";
-    if (!AnyFinite(o.test.rtt_ns)) return "no RTT readings at the test points (/test)";
-  } else if (n == "fingerprint_knn" || n == "fingerprint_xgb" || n == "fingerprint_rf") {
-    if (o.fingerprints.size() == 0 && !HasCrowdRssi(o.crowd)) {
-      return "no training fingerprints (/fingerprints) and no crowd RSSI to label";
-    }
-    if (o.test_scans.size() == 0 && !AnyFinite(o.test.rssi_dbm)) {
-      return "no RSSI at the test points (/test_scans or /test)";
-    }
-  } else if (n == "ftm_openlocate") {
-    if (o.ftm.size() == 0) return "no FTM ranges at the test points (/ftm)";
-    if (!AnyFinite(o.ap_reported.x_m)) return "no self-reported AP positions (/ap_reported)";
-  } else if (n == "rss_ranging") {
-    if (!HasCrowdRssi(o.crowd)) return "no crowd RSSI (/crowd) to fit the path-loss model to";
-    if (!AnyFinite(o.test.rssi_dbm)) return "no RSSI readings at the test points (/test)";
+  // Decided from what the registry entry declares it reads (est::DataNeed).
+  auto needs = BuiltinRegistry().needs(estimator.name);
+  if (!needs.ok()) return needs.error().message;
+  if (auto why = est::UnmetDataNeed(needs.value(), dataset.obs,
+                                    dataset.truth ? &*dataset.truth : nullptr)) {
+    return why;
   }
   return std::nullopt;
 }
@@ -517,16 +476,15 @@ CommandSpec EstimatorsSpec() {
   return {"estimators", "list the registered estimators and their parameters", "",
           "Lists every registered estimator (the names used in scenarios' `estimators:`\n"
           "sections, --estimators, tables and JSON) with its parameters: default, unit,\n"
-          "valid range and help.",
+          "valid range and help; then the map builders and locators, which\n"
+          "--estimators MAP:LOCATOR composes (parameters map.NAME and locate.NAME).",
           {}, {}};
 }
 
 int RunEstimators(const ParsedArgs&) {
   const auto& registry = BuiltinRegistry();
-  for (const auto& name : registry.names()) {
-    std::printf("%s: %s\n", name.c_str(), registry.help(name).value().c_str());
-    const auto specs = registry.specs(name);
-    for (const auto& p : specs.value()) {
+  auto print_specs = [](const std::vector<est::ParamSpec>& specs) {
+    for (const auto& p : specs) {
       if (p.is_choice()) {
         std::string choices;
         for (const auto& c : p.choices) choices += (choices.empty() ? "" : "|") + c;
@@ -537,6 +495,29 @@ int RunEstimators(const ParsedArgs&) {
                     p.unit.c_str(), p.min, p.max, p.help.c_str());
       }
     }
+  };
+  std::printf("Estimators (run by default):\n");
+  for (const auto& name : registry.names()) {
+    std::string stages;
+    if (auto s = registry.stages_of(name)) {
+      stages = " [map " + s->first + ", locate " + s->second + "]";
+    }
+    std::printf("%s: %s%s\n", name.c_str(), registry.help(name).value().c_str(), stages.c_str());
+    print_specs(registry.specs(name).value());
+  }
+  std::printf("\nMap builders (MAP of --estimators MAP:LOCATOR; parameters map.NAME):\n");
+  for (const auto& name : registry.builder_names()) {
+    const est::StageInfo info = registry.builder_info(name).value();
+    std::printf("%s: %s [makes %s maps; reads %s]\n", name.c_str(), info.help.c_str(),
+                ToString(info.model), est::DescribeDataNeeds(info.needs).c_str());
+    print_specs(info.specs);
+  }
+  std::printf("\nLocators (LOCATOR of MAP:LOCATOR; parameters locate.NAME):\n");
+  for (const auto& name : registry.locator_names()) {
+    const est::StageInfo info = registry.locator_info(name).value();
+    std::printf("%s: %s [needs a %s map; reads %s]\n", name.c_str(), info.help.c_str(),
+                ToString(info.model), est::DescribeDataNeeds(info.needs).c_str());
+    print_specs(info.specs);
   }
   return 0;
 }

@@ -1,11 +1,13 @@
 // Factories of the baseline estimators (private to baselines/).
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 
 #include "peeploc/baselines/baselines.h"
 #include "peeploc/estimators/registry.h"
+#include "peeploc/estimators/stages.h"
 
 namespace peeploc::baselines {
 
@@ -20,6 +22,7 @@ std::unique_ptr<est::Estimator> MakeFingerprintEstimator(FingerprintConfig confi
 
 struct RangingBaselineConfig {
   std::string name;
+  std::map<std::string, std::string> params;  // resolved, for the map's provenance
   bool ftm = true;              // ftm_openlocate; false: rss_ranging
   double margin_m = 0.0;
   int min_samples = 10;         // rss_ranging: crowd samples per AP
@@ -29,6 +32,8 @@ struct RangingBaselineConfig {
   double max_range_m = 200.0;   // rss_ranging: ranges clamped to [1, max_range_m]
   double sample_bin_m = 0.0;    // rss_ranging: crowd samples binned per AP (0: none)
 };
-std::unique_ptr<est::Estimator> MakeRangingBaseline(RangingBaselineConfig config);
+// ftm_openlocate's (config.ftm) or rss_ranging's stages.
+std::unique_ptr<est::MapBuilder> MakeRangingBaselineBuilder(RangingBaselineConfig config);
+std::unique_ptr<est::Locator> MakeRangingBaselineLocator(RangingBaselineConfig config);
 
 }  // namespace peeploc::baselines

@@ -12,8 +12,9 @@
 //                   r_j = 10^((A_j - rssi_j) / (10 n_j)) from the point's mean RSSI and
 //                   the same multilateration (the RSS-based crowdsourcing the paper
 //                   criticizes, Section 1).
-// The multilateration is estimators' Eq. 8 fit with offset 0 and slope 1 ns/m, so
-// that its "RTT" is the range in metres.
+// Each is a map builder and a locator (estimators/stages.h). The multilateration
+// is estimators' Eq. 8 fit with offset 0 and slope 1 ns/m, so that its "RTT" is
+// the range in metres.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -26,6 +27,8 @@
 
 namespace peeploc::baselines {
 namespace {
+
+using est::FitStatus;
 
 double Median(std::vector<double> v) {
   const size_t n = v.size();
@@ -109,46 +112,146 @@ void BinSamples(double bin_m, std::vector<double>* x, std::vector<double>* y,
   *w = std::move(bw);
 }
 
-class RangingBaseline final : public est::Estimator {
+// ftm_openlocate's map: every AP at its self-reported position (kPosition).
+class FtmBuilder final : public est::MapBuilder {
  public:
-  explicit RangingBaseline(RangingBaselineConfig config) : config_(std::move(config)) {}
+  explicit FtmBuilder(RangingBaselineConfig config) : config_(std::move(config)) {}
   std::string_view name() const override { return config_.name; }
-  Result<est::EstimatorOutput> Run(const Observations& obs,
-                                   const est::ApTruthView* /*oracle*/) const override;
-
- private:
-  RangingBaselineConfig config_;
-};
-
-Result<est::EstimatorOutput> RangingBaseline::Run(const Observations& obs,
-                                                  const est::ApTruthView* /*oracle*/) const {
-  const size_t m = obs.aps.size();
-  const size_t points = obs.test_points.size();
-  const Rect box = Expand(obs.world.bounds, config_.margin_m);
-  est::EstimatorOutput out;
-  out.has_ap_map = true;
-  out.aps.resize(m);
-  out.device_offset_ns.assign(obs.device_names.size(), 0.0);
-  out.device_offset_known.assign(obs.device_names.size(), 0);
-  std::vector<double> path_a(m, 0.0), path_n(m, 2.0);
-  for (size_t j = 0; j < m; ++j) {
-    out.aps[j].ap = static_cast<int32_t>(j);
-    out.aps[j].slope_ns_per_m = kTwoOverC_ns_per_m;
-  }
-
-  // Per test point and AP: the readings that give its range.
-  std::vector<std::vector<std::vector<double>>> readings(points,
-                                                         std::vector<std::vector<double>>(m));
-  if (config_.ftm) {
+  RangingModelKind model() const override { return RangingModelKind::kPosition; }
+  Result<ApMap> Build(const Observations& obs, const est::ApTruthView*) const override {
+    ApMap map = EmptyMap(obs, model(), config_);
+    const size_t m = obs.aps.size();
     const bool reported = obs.ap_reported.size() == m;
     for (size_t j = 0; j < m && reported; ++j) {
       if (!std::isfinite(obs.ap_reported.x_m[j]) || !std::isfinite(obs.ap_reported.y_m[j])) {
         continue;
       }
-      out.aps[j].x_m = obs.ap_reported.x_m[j];
-      out.aps[j].y_m = obs.ap_reported.y_m[j];
-      out.aps[j].status = est::FitStatus::kConverged;
+      map.aps[j].x_m = obs.ap_reported.x_m[j];
+      map.aps[j].y_m = obs.ap_reported.y_m[j];
+      map.aps[j].status = FitStatus::kConverged;
     }
+    return map;
+  }
+
+  static ApMap EmptyMap(const Observations& obs, RangingModelKind kind,
+                        const RangingBaselineConfig& config) {
+    ApMap map;
+    map.model = kind;
+    map.bounds = obs.world.bounds;
+    map.provenance.builder = config.name;
+    map.provenance.params = config.params;
+    for (size_t j = 0; j < obs.aps.size(); ++j) {
+      map.aps.push_back(EmptyMappedAp(kind, obs.aps.bssid[j], static_cast<int32_t>(j)));
+    }
+    // Device offsets are not modelled: every device unknown (ranges carry none).
+    for (size_t d = 0; d < obs.device_names.size(); ++d) {
+      map.devices.push_back({obs.device_names[d], 0.0, false});
+    }
+    return map;
+  }
+
+ private:
+  RangingBaselineConfig config_;
+};
+
+// rss_ranging's map: per AP the log-distance model fitted to the crowd's RSSI.
+class RssBuilder final : public est::MapBuilder {
+ public:
+  explicit RssBuilder(RangingBaselineConfig config) : config_(std::move(config)) {}
+  std::string_view name() const override { return config_.name; }
+  RangingModelKind model() const override { return RangingModelKind::kLogDistance; }
+  Result<ApMap> Build(const Observations& obs, const est::ApTruthView*) const override;
+
+ private:
+  RangingBaselineConfig config_;
+};
+
+Result<ApMap> RssBuilder::Build(const Observations& obs, const est::ApTruthView*) const {
+  const size_t m = obs.aps.size();
+  const Rect box = Expand(obs.world.bounds, config_.margin_m);
+  ApMap map = FtmBuilder::EmptyMap(obs, model(), config_);
+  for (MappedAp& a : map.aps) {
+    a.model.ref_rssi_dbm = 0.0;
+    a.model.path_loss_exponent = 2.0;
+  }
+  // Crowd samples per AP.
+  std::vector<std::vector<double>> sx(m), sy(m), sr(m);
+  const CrowdTable& c = obs.crowd;
+  for (size_t i = 0; i < c.size() && c.rssi_dbm.size() == c.size(); ++i) {
+    const int32_t j = c.ap[i];
+    if (j < 0 || static_cast<size_t>(j) >= m || !std::isfinite(c.rssi_dbm[i]) ||
+        !std::isfinite(c.est_x_m[i]) || !std::isfinite(c.est_y_m[i])) {
+      continue;
+    }
+    sx[j].push_back(c.est_x_m[i]);
+    sy[j].push_back(c.est_y_m[i]);
+    sr[j].push_back(c.rssi_dbm[i]);
+  }
+  const double w = box.max.x - box.min.x, h = box.max.y - box.min.y;
+  for (size_t j = 0; j < m; ++j) {
+    MappedAp& a = map.aps[j];
+    a.samples = static_cast<int32_t>(sx[j].size());
+    if (static_cast<int>(sx[j].size()) < config_.min_samples) continue;
+    std::vector<double> sw;
+    BinSamples(config_.sample_bin_m, &sx[j], &sy[j], &sr[j], &sw);
+    // Coarse grid (at most ~64 x 64 cells), then two refinements around the best.
+    double cell = std::max(config_.grid_cell_m, std::max(w, h) / 64.0);
+    double best = std::numeric_limits<double>::infinity(), bx = box.min.x, by = box.min.y;
+    double cx0 = box.min.x, cy0 = box.min.y, cx1 = box.max.x, cy1 = box.max.y;
+    for (int level = 0; level < 3; ++level) {
+      for (double gy = cy0 + 0.5 * cell; gy < cy1; gy += cell) {
+        for (double gx = cx0 + 0.5 * cell; gx < cx1; gx += cell) {
+          double pa = 0, pn = 0;
+          const double rss = FitPathLoss(sx[j], sy[j], sr[j], sw, gx, gy, config_.exponent_min,
+                                         config_.exponent_max, &pa, &pn);
+          if (rss < best) {
+            best = rss;
+            bx = gx;
+            by = gy;
+          }
+        }
+      }
+      cx0 = std::max(box.min.x, bx - 2 * cell);
+      cx1 = std::min(box.max.x, bx + 2 * cell);
+      cy0 = std::max(box.min.y, by - 2 * cell);
+      cy1 = std::min(box.max.y, by + 2 * cell);
+      cell /= 4.0;
+    }
+    FitPathLoss(sx[j], sy[j], sr[j], sw, bx, by, config_.exponent_min, config_.exponent_max,
+                &a.model.ref_rssi_dbm, &a.model.path_loss_exponent);
+    a.x_m = bx;
+    a.y_m = by;
+    a.status = FitStatus::kConverged;
+  }
+  return map;
+}
+
+// The two baselines' client side: per AP heard a range in metres (the median
+// FTM range, or the mean RSSI through the AP's log-distance model), then naive
+// multilateration (estimators' Eq. 8 fit with offset 0 and slope 1 ns/m).
+class MultilaterationLocator final : public est::Locator {
+ public:
+  explicit MultilaterationLocator(RangingBaselineConfig config) : config_(std::move(config)) {}
+  std::string_view name() const override { return config_.name; }
+  RangingModelKind required_model() const override {
+    return config_.ftm ? RangingModelKind::kPosition : RangingModelKind::kLogDistance;
+  }
+  Result<std::vector<est::ClientFix>> Locate(const ApMap& map,
+                                             const Observations& obs) const override;
+
+ private:
+  RangingBaselineConfig config_;
+};
+
+Result<std::vector<est::ClientFix>> MultilaterationLocator::Locate(const ApMap& map,
+                                                                   const Observations& obs) const {
+  const size_t m = obs.aps.size();
+  const size_t points = obs.test_points.size();
+  const std::vector<const MappedAp*> aligned = est::AlignMap(map, obs.aps);
+  // Per test point and AP: the readings that give its range.
+  std::vector<std::vector<std::vector<double>>> readings(points,
+                                                         std::vector<std::vector<double>>(m));
+  if (config_.ftm) {
     for (size_t i = 0; i < obs.ftm.size(); ++i) {
       const int32_t p = obs.ftm.point[i], j = obs.ftm.ap[i];
       if (p < 0 || static_cast<size_t>(p) >= points || j < 0 || static_cast<size_t>(j) >= m) {
@@ -157,55 +260,6 @@ Result<est::EstimatorOutput> RangingBaseline::Run(const Observations& obs,
       if (std::isfinite(obs.ftm.range_m[i])) readings[p][j].push_back(obs.ftm.range_m[i]);
     }
   } else {
-    // Crowd samples per AP.
-    std::vector<std::vector<double>> sx(m), sy(m), sr(m);
-    const CrowdTable& c = obs.crowd;
-    for (size_t i = 0; i < c.size() && c.rssi_dbm.size() == c.size(); ++i) {
-      const int32_t j = c.ap[i];
-      if (j < 0 || static_cast<size_t>(j) >= m || !std::isfinite(c.rssi_dbm[i]) ||
-          !std::isfinite(c.est_x_m[i]) || !std::isfinite(c.est_y_m[i])) {
-        continue;
-      }
-      sx[j].push_back(c.est_x_m[i]);
-      sy[j].push_back(c.est_y_m[i]);
-      sr[j].push_back(c.rssi_dbm[i]);
-    }
-    const double w = box.max.x - box.min.x, h = box.max.y - box.min.y;
-    for (size_t j = 0; j < m; ++j) {
-      est::ApEstimate& a = out.aps[j];
-      a.samples = static_cast<int32_t>(sx[j].size());
-      if (static_cast<int>(sx[j].size()) < config_.min_samples) continue;
-      std::vector<double> sw;
-      BinSamples(config_.sample_bin_m, &sx[j], &sy[j], &sr[j], &sw);
-      // Coarse grid (at most ~64 x 64 cells), then two refinements around the best.
-      double cell = std::max(config_.grid_cell_m, std::max(w, h) / 64.0);
-      double best = std::numeric_limits<double>::infinity(), bx = box.min.x, by = box.min.y;
-      double cx0 = box.min.x, cy0 = box.min.y, cx1 = box.max.x, cy1 = box.max.y;
-      for (int level = 0; level < 3; ++level) {
-        for (double gy = cy0 + 0.5 * cell; gy < cy1; gy += cell) {
-          for (double gx = cx0 + 0.5 * cell; gx < cx1; gx += cell) {
-            double pa = 0, pn = 0;
-            const double rss = FitPathLoss(sx[j], sy[j], sr[j], sw, gx, gy, config_.exponent_min,
-                                           config_.exponent_max, &pa, &pn);
-            if (rss < best) {
-              best = rss;
-              bx = gx;
-              by = gy;
-            }
-          }
-        }
-        cx0 = std::max(box.min.x, bx - 2 * cell);
-        cx1 = std::min(box.max.x, bx + 2 * cell);
-        cy0 = std::max(box.min.y, by - 2 * cell);
-        cy1 = std::min(box.max.y, by + 2 * cell);
-        cell /= 4.0;
-      }
-      FitPathLoss(sx[j], sy[j], sr[j], sw, bx, by, config_.exponent_min, config_.exponent_max,
-                  &path_a[j], &path_n[j]);
-      a.x_m = bx;
-      a.y_m = by;
-      a.status = est::FitStatus::kConverged;
-    }
     const TestReadingTable& t = obs.test;
     for (size_t i = 0; i < t.size() && t.rssi_dbm.size() == t.size(); ++i) {
       const int32_t p = t.point[i], j = t.ap[i];
@@ -217,12 +271,13 @@ Result<est::EstimatorOutput> RangingBaseline::Run(const Observations& obs,
   }
 
   est::ClientFitOptions options;
-  options.bounds = box;
-  size_t fixed = 0;
+  options.bounds = Expand(map.bounds, config_.margin_m);
+  std::vector<est::ClientFix> fixes;
   for (size_t p = 0; p < points; ++p) {
     std::vector<est::ClientAp> heard;
     for (size_t j = 0; j < m; ++j) {
-      if (readings[p][j].empty() || out.aps[j].status != est::FitStatus::kConverged) continue;
+      const MappedAp* a = aligned[j];
+      if (readings[p][j].empty() || a == nullptr || a->status != FitStatus::kConverged) continue;
       double range_m = 0.0;
       if (config_.ftm) {
         range_m = Median(readings[p][j]);
@@ -230,12 +285,13 @@ Result<est::EstimatorOutput> RangingBaseline::Run(const Observations& obs,
         double mean = 0;
         for (double r : readings[p][j]) mean += r;
         mean /= static_cast<double>(readings[p][j].size());
-        range_m = std::clamp(std::pow(10.0, (path_a[j] - mean) / (10.0 * path_n[j])), 1.0,
-                             config_.max_range_m);
+        range_m = std::clamp(
+            std::pow(10.0, (a->model.ref_rssi_dbm - mean) / (10.0 * a->model.path_loss_exponent)),
+            1.0, config_.max_range_m);
       }
       est::ClientAp ap;
-      ap.x_m = out.aps[j].x_m;
-      ap.y_m = out.aps[j].y_m;
+      ap.x_m = a->x_m;
+      ap.y_m = a->y_m;
       ap.offset_ns = 0.0;
       ap.slope_ns_per_m = 1.0;  // "RTT" in ns = range in m
       ap.rtt_ns = range_m;
@@ -249,21 +305,21 @@ Result<est::EstimatorOutput> RangingBaseline::Run(const Observations& obs,
       fix.x_m = pos.x_m;
       fix.y_m = pos.y_m;
       fix.status = pos.status;
-      fixed += pos.status == est::FitStatus::kConverged;
     }
-    out.fixes.push_back(fix);
+    fixes.push_back(fix);
   }
-  size_t resolved = 0;
-  for (const auto& a : out.aps) resolved += a.status == est::FitStatus::kConverged;
-  out.note = config_.name + ": " + std::to_string(resolved) + "/" + std::to_string(m) +
-             " APs located, " + std::to_string(fixed) + "/" + std::to_string(points) + " fixes";
-  return out;
+  return fixes;
 }
 
 }  // namespace
 
-std::unique_ptr<est::Estimator> MakeRangingBaseline(RangingBaselineConfig config) {
-  return std::make_unique<RangingBaseline>(std::move(config));
+std::unique_ptr<est::MapBuilder> MakeRangingBaselineBuilder(RangingBaselineConfig config) {
+  if (config.ftm) return std::make_unique<FtmBuilder>(std::move(config));
+  return std::make_unique<RssBuilder>(std::move(config));
+}
+
+std::unique_ptr<est::Locator> MakeRangingBaselineLocator(RangingBaselineConfig config) {
+  return std::make_unique<MultilaterationLocator>(std::move(config));
 }
 
 }  // namespace peeploc::baselines

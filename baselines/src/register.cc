@@ -1,5 +1,6 @@
 // Registration of the baselines with their parameters (docs/baselines.md gives
-// the sources of the defaults).
+// the sources of the defaults). The ranging baselines are a map builder and a
+// locator each (estimators/stages.h), paired under their names.
 #include "internal.h"
 #include "peeploc/core/status.h"
 
@@ -29,11 +30,13 @@ est::ParamSpec Choice(std::string name, std::vector<std::string> choices, std::s
   return s;
 }
 
+void CheckOk(const Status& s) { PEEPLOC_CHECK(s.ok(), s.ok() ? "" : s.error().message); }
+
+// The fingerprint baselines have no AP map: single-stage estimators.
 void RegisterOrDie(est::Registry& r, std::string name, std::string help,
                    std::vector<est::ParamSpec> specs, est::EstimatorFactory factory) {
-  const Status s = r.Register(std::move(name), std::move(help), std::move(specs),
-                              std::move(factory));
-  PEEPLOC_CHECK(s.ok(), s.ok() ? "" : s.error().message);
+  CheckOk(r.Register(std::move(name), std::move(help), std::move(specs), std::move(factory),
+                     est::kNeedTrainingScans | est::kNeedTestScans));
 }
 
 std::vector<est::ParamSpec> CommonFingerprintSpecs() {
@@ -147,47 +150,77 @@ void RegisterBaselineEstimators(est::Registry& registry) {
                 "APs' RSSI (baseline)",
                 XgbSpecs(true),
                 [](const est::ParamValues& v) { return MakeXgb("fingerprint_rf", true, v); });
-  RegisterOrDie(registry, "ftm_openlocate",
-                "Fused Location Provider + OpenLocate: FTM ranges (Eq. 2) to self-GPS-located "
-                "APs, naive multilateration (baseline)",
-                MultilaterationSpecs(), [](const est::ParamValues& v) {
-                  RangingBaselineConfig c;
-                  c.name = "ftm_openlocate";
-                  c.ftm = true;
-                  c.margin_m = v.Number("margin_m");
-                  return Result<std::unique_ptr<est::Estimator>>(MakeRangingBaseline(c));
-                });
+  // ftm_openlocate: self-reported positions + FTM multilateration.
+  CheckOk(registry.RegisterBuilder(
+      "ftm_openlocate", "APs at their self-reported (OpenLocate GPS) positions",
+      {}, est::kNeedApReported, RangingModelKind::kPosition, [](const est::ParamValues& v) {
+        RangingBaselineConfig c;
+        c.name = v.estimator.empty() ? "ftm_openlocate" : v.estimator;
+        c.ftm = true;
+        return Result<std::unique_ptr<est::MapBuilder>>(MakeRangingBaselineBuilder(c));
+      }));
+  CheckOk(registry.RegisterLocator(
+      "ftm_openlocate", "median FTM range per AP (Eq. 2), naive multilateration",
+      MultilaterationSpecs(), est::kNeedFtmRanges, RangingModelKind::kPosition,
+      [](const est::ParamValues& v) {
+        RangingBaselineConfig c;
+        c.name = v.estimator.empty() ? "ftm_openlocate" : v.estimator;
+        c.ftm = true;
+        c.margin_m = v.Number("margin_m");
+        return Result<std::unique_ptr<est::Locator>>(MakeRangingBaselineLocator(c));
+      }));
+  CheckOk(registry.RegisterPair("ftm_openlocate",
+                                "Fused Location Provider + OpenLocate: FTM ranges (Eq. 2) to "
+                                "self-GPS-located APs, naive multilateration (baseline)",
+                                "ftm_openlocate", "ftm_openlocate"));
   {
     auto specs = MultilaterationSpecs();
     specs.push_back(Num("min_samples", "", 10, 3, 1e9, "crowd samples needed to map an AP", true));
     specs.push_back(Num("exponent_min", "", 1.5, 0.5, 10, "lower clamp of the path-loss exponent"));
     specs.push_back(Num("exponent_max", "", 6.0, 0.5, 10, "upper clamp of the path-loss exponent"));
     specs.push_back(Num("grid_cell_m", "m", 1.0, 0.01, 1000, "finest cell of the coarse AP grid"));
-    specs.push_back(Num("max_range_m", "m", 200, 1, 1e5, "ranges from RSSI are clamped to this"));
     specs.push_back(Num("sample_bin_m", "m", 1.0, 0.0, 100,
                         "crowd samples of an AP averaged per square bin of this size before the "
                         "fit (0: every sample)"));
-    RegisterOrDie(registry, "rss_ranging",
-                  "RSS crowdsourcing: log-distance model and AP position fitted to the crowd's "
-                  "RSSI, ranges from RSSI, multilateration (baseline)",
-                  std::move(specs), [](const est::ParamValues& v) -> Result<std::unique_ptr<est::Estimator>> {
-                    RangingBaselineConfig c;
-                    c.name = "rss_ranging";
-                    c.ftm = false;
-                    c.margin_m = v.Number("margin_m");
-                    c.min_samples = v.Int("min_samples");
-                    c.exponent_min = v.Number("exponent_min");
-                    c.exponent_max = v.Number("exponent_max");
-                    c.grid_cell_m = v.Number("grid_cell_m");
-                    c.max_range_m = v.Number("max_range_m");
-                    c.sample_bin_m = v.Number("sample_bin_m");
-                    if (c.exponent_min > c.exponent_max) {
-                      Error e;
-                      e.message = "rss_ranging: exponent_min must be <= exponent_max";
-                      return e;
-                    }
-                    return std::unique_ptr<est::Estimator>(MakeRangingBaseline(c));
-                  });
+    CheckOk(registry.RegisterBuilder(
+        "rss_ranging",
+        "per AP a log-distance model and position fitted to the crowd's RSSI (grid search)",
+        std::move(specs), est::kNeedCrowdRssi, RangingModelKind::kLogDistance,
+        [](const est::ParamValues& v) -> Result<std::unique_ptr<est::MapBuilder>> {
+          RangingBaselineConfig c;
+          c.name = v.estimator.empty() ? "rss_ranging" : v.estimator;
+          c.params = v.AsStrings();
+          c.ftm = false;
+          c.margin_m = v.Number("margin_m");
+          c.min_samples = v.Int("min_samples");
+          c.exponent_min = v.Number("exponent_min");
+          c.exponent_max = v.Number("exponent_max");
+          c.grid_cell_m = v.Number("grid_cell_m");
+          c.sample_bin_m = v.Number("sample_bin_m");
+          if (c.exponent_min > c.exponent_max) {
+            Error e;
+            e.message = c.name + ": exponent_min must be <= exponent_max";
+            return e;
+          }
+          return MakeRangingBaselineBuilder(c);
+        }));
+    auto locate = MultilaterationSpecs();
+    locate.push_back(Num("max_range_m", "m", 200, 1, 1e5, "ranges from RSSI are clamped to this"));
+    CheckOk(registry.RegisterLocator(
+        "rss_ranging", "ranges from the test point's mean RSSI, naive multilateration",
+        std::move(locate), est::kNeedTestRssi, RangingModelKind::kLogDistance,
+        [](const est::ParamValues& v) {
+          RangingBaselineConfig c;
+          c.name = v.estimator.empty() ? "rss_ranging" : v.estimator;
+          c.ftm = false;
+          c.margin_m = v.Number("margin_m");
+          c.max_range_m = v.Number("max_range_m");
+          return Result<std::unique_ptr<est::Locator>>(MakeRangingBaselineLocator(c));
+        }));
+    CheckOk(registry.RegisterPair("rss_ranging",
+                                  "RSS crowdsourcing: log-distance model and AP position fitted to "
+                                  "the crowd's RSSI, ranges from RSSI, multilateration (baseline)",
+                                  "rss_ranging", "rss_ranging"));
   }
 }
 

@@ -15,24 +15,6 @@ static Error MakeError(std::string message, std::string key = "") {
 
 Estimator::~Estimator() = default;
 
-const char* ToString(FitStatus status) {
-  switch (status) {
-    case FitStatus::kConverged:
-      return "converged";
-    case FitStatus::kTooFewSamples:
-      return "too_few_samples";
-    case FitStatus::kDegenerateGeometry:
-      return "degenerate_geometry";
-    case FitStatus::kNoConvergence:
-      return "no_convergence";
-    case FitStatus::kTooFewAps:
-      return "too_few_aps";
-    case FitStatus::kUnknownDeviceOffset:
-      return "unknown_device_offset";
-  }
-  return "unknown";
-}
-
 int32_t ReferenceCrowdDevice(const Observations& obs) {
   int32_t best = std::numeric_limits<int32_t>::max();
   for (const int32_t walk : obs.crowd.walk) {

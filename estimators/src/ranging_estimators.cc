@@ -1,9 +1,14 @@
-// The ranging estimators of paper Sections 4.2-4.3 and their ablations:
+// The ranging estimators of paper Sections 4.2-4.3 and their ablations, as map
+// builders and locators (stages.h) paired under the estimator names:
 //
-//   peeploc       Eq. 6 map (x_j, y_j, c_j), Eq. 7 per-AP slope alpha_j, Eq. 8 fix
-//   naive         Eq. 6 map, alpha_j = 2/c for the fix (Fig. 9c ablation)
-//   oracle_naive  true (x_j, y_j, c_j), alpha_j = 2/c
-//   oracle_slope  true (x_j, y_j, c_j), alpha_j fitted on the crowd by Eq. 7
+//   builder peeploc       Eq. 6 map (x_j, y_j, c_j) and Eq. 7 per-AP slope alpha_j
+//   builder oracle_slope  true (x_j, y_j, c_j), alpha_j fitted on the crowd by Eq. 7
+//   builder oracle_naive  true (x_j, y_j, c_j), alpha_j = 2/c
+//   locator peeploc       Eq. 8 with each AP's alpha_j
+//   locator naive         Eq. 8 with alpha_j = 2/c whatever the map says (Fig. 9c ablation)
+//
+//   peeploc = peeploc + peeploc     naive = peeploc + naive
+//   oracle_slope = oracle_slope + peeploc     oracle_naive = oracle_naive + naive
 //
 // Mixed devices: a measured RTT carries the client device's offset on top of
 // the AP's processing delay (paper Section 1). With one device, c_j absorbs it.
@@ -40,22 +45,22 @@ namespace {
 // Below this many samples (crowd rows, or test readings) a loop runs serially.
 constexpr size_t kParallelMinSamples = 20000;
 
-enum class Mode { kPeeploc, kNaive, kOracleNaive, kOracleSlope };
+enum class MapMode { kFitted, kOracleNaive, kOracleSlope };
 
-struct RangingConfig {
-  Mode mode = Mode::kPeeploc;
-  std::string name;
+struct RangingMapConfig {
+  MapMode mode = MapMode::kFitted;
+  std::string label;    // estimator name, for messages
+  std::string builder;  // builder name, for the provenance
+  std::map<std::string, std::string> params;
   double margin_m = 0.0;
   ApFitOptions ap;
-  ClientFitOptions client;
   double slope_min_ns_per_m = 0.5 * kTwoOverC_ns_per_m;
   double slope_max_ns_per_m = 5.0 * kTwoOverC_ns_per_m;
-  bool aggregate_median = true;
   int device_iterations = 10;
 };
 
-bool IsOracle(Mode mode) { return mode == Mode::kOracleNaive || mode == Mode::kOracleSlope; }
-bool FitsSlope(Mode mode) { return mode == Mode::kPeeploc || mode == Mode::kOracleSlope; }
+bool IsOracle(MapMode mode) { return mode != MapMode::kFitted; }
+bool FitsSlope(MapMode mode) { return mode != MapMode::kOracleNaive; }
 
 double Median(std::vector<double>& v) {
   const size_t n = v.size();
@@ -67,114 +72,34 @@ double Median(std::vector<double>& v) {
   return 0.5 * (lo + hi);
 }
 
-Error RowError(const std::string& key, size_t row, const std::string& what) {
-  return MakeError("row " + std::to_string(row) + ": " + what, key);
-}
-
-std::string OutsideRange(int64_t v, size_t n) {
-  return "index " + std::to_string(v) + " is outside [0, " + std::to_string(n) + ")";
-}
-
-Status Validate(const Observations& obs) {
-  const Rect& b = obs.world.bounds;
-  if (!std::isfinite(b.min.x) || !std::isfinite(b.min.y) || !std::isfinite(b.max.x) ||
-      !std::isfinite(b.max.y) || b.min.x > b.max.x || b.min.y > b.max.y) {
-    return MakeError("building outline must be finite with min <= max", "world.bounds");
-  }
-  const size_t m = obs.aps.size();
-  const CrowdTable& c = obs.crowd;
-  const size_t n = c.ap.size();
-  if (c.walk.size() != n || c.est_x_m.size() != n || c.est_y_m.size() != n ||
-      c.rtt_ns.size() != n || (!c.rssi_dbm.empty() && c.rssi_dbm.size() != n)) {
-    return MakeError("columns ap, walk, est_x_m, est_y_m, rtt_ns (and "
-                                            "rssi_dbm if present) must have equal length", "crowd");
-  }
-  for (size_t i = 0; i < n; ++i) {
-    if (c.ap[i] < 0 || static_cast<size_t>(c.ap[i]) >= m) {
-      return RowError("crowd.ap", i, "AP " + OutsideRange(c.ap[i], m));
-    }
-    if (c.walk[i] < 0 || static_cast<size_t>(c.walk[i]) >= obs.walks.size()) {
-      return RowError("crowd.walk", i, "walk " + OutsideRange(c.walk[i], obs.walks.size()));
-    }
-  }
-  for (size_t w = 0; w < obs.walks.size(); ++w) {
-    if (obs.walks.device[w] < 0) return RowError("walks.device", w, "negative device index");
-  }
-  for (size_t p = 0; p < obs.test_points.size(); ++p) {
-    if (obs.test_points.device[p] < 0) {
-      return RowError("test_points.device", p, "negative device index");
-    }
-  }
-  const TestReadingTable& t = obs.test;
-  const size_t k = t.point.size();
-  if (t.ap.size() != k || t.rtt_ns.size() != k || (!t.rssi_dbm.empty() && t.rssi_dbm.size() != k)) {
-    return MakeError("columns point, ap, rtt_ns (and rssi_dbm if present) "
-                                           "must have equal length", "test");
-  }
-  for (size_t i = 0; i < k; ++i) {
-    if (t.point[i] < 0 || static_cast<size_t>(t.point[i]) >= obs.test_points.size()) {
-      return RowError("test.point", i, "test point " + OutsideRange(t.point[i], obs.test_points.size()));
-    }
-    if (t.ap[i] < 0 || static_cast<size_t>(t.ap[i]) >= m) {
-      return RowError("test.ap", i, "AP " + OutsideRange(t.ap[i], m));
-    }
-  }
-  return Status::Ok();
-}
-
-// One AP's crowd samples, gathered contiguously (structure of arrays, CSR by AP).
-struct CrowdByAp {
-  std::vector<size_t> start;  // size m + 1
-  std::vector<double> x, y, t, rssi;
-  std::vector<int32_t> device;
-  std::vector<double> t_corrected;  // t - delta[device]
-};
-
-CrowdByAp GatherCrowd(const Observations& obs) {
-  const size_t m = obs.aps.size();
-  const CrowdTable& c = obs.crowd;
-  const size_t n = c.ap.size();
-  CrowdByAp g;
-  g.start.assign(m + 1, 0);
-  for (size_t i = 0; i < n; ++i) ++g.start[c.ap[i] + 1];
-  for (size_t j = 0; j < m; ++j) g.start[j + 1] += g.start[j];
-  g.x.resize(n);
-  g.y.resize(n);
-  g.t.resize(n);
-  g.rssi.resize(n);
-  g.device.resize(n);
-  std::vector<size_t> next(g.start.begin(), g.start.end() - 1);
-  for (size_t i = 0; i < n; ++i) {  // stable: crowd row order within an AP
-    const size_t k = next[c.ap[i]]++;
-    g.x[k] = c.est_x_m[i];
-    g.y[k] = c.est_y_m[i];
-    g.t[k] = c.rtt_ns[i];
-    g.rssi[k] = c.rssi_dbm.empty() ? 0.0 : c.rssi_dbm[i];
-    g.device[k] = obs.walks.device[c.walk[i]];
-  }
-  g.t_corrected = g.t;
-  return g;
-}
-
-class RangingEstimator final : public Estimator {
+class RangingMapBuilder final : public MapBuilder {
  public:
-  explicit RangingEstimator(RangingConfig config) : config_(std::move(config)) {}
-  std::string_view name() const override { return config_.name; }
+  explicit RangingMapBuilder(RangingMapConfig config) : config_(std::move(config)) {}
+  std::string_view name() const override { return config_.label; }
+  RangingModelKind model() const override {
+    return FitsSlope(config_.mode) ? RangingModelKind::kRttPerApSlope
+                                   : RangingModelKind::kRttFixedSlope;
+  }
   bool needs_ap_truth() const override { return IsOracle(config_.mode); }
-  Result<EstimatorOutput> Run(const Observations& obs, const ApTruthView* oracle) const override;
+  Result<ApMap> Build(const Observations& obs, const ApTruthView* truth) const override;
+  Result<ApMap> BuildFromCrowd(const CrowdSamples& crowd) const override {
+    if (IsOracle(config_.mode)) return MapBuilder::BuildFromCrowd(crowd);
+    return Fit(crowd, nullptr);
+  }
 
  private:
-  void FitMap(const CrowdByAp& crowd, const ApFitOptions& options,
-              std::vector<ApEstimate>* aps) const;
-  RangingConfig config_;
+  Result<ApMap> Fit(const CrowdSamples& crowd, const ApTruthView* oracle) const;
+  void FitMap(const CrowdSamples& crowd, const std::vector<double>& t_corrected,
+              const ApFitOptions& options, ApMap* map) const;
+  RangingMapConfig config_;
 };
 
-void RangingEstimator::FitMap(const CrowdByAp& crowd, const ApFitOptions& options,
-                              std::vector<ApEstimate>* aps) const {
-  const int64_t m = static_cast<int64_t>(aps->size());
+void RangingMapBuilder::FitMap(const CrowdSamples& crowd, const std::vector<double>& t_corrected,
+                               const ApFitOptions& options, ApMap* map) const {
+  const int64_t m = static_cast<int64_t>(map->aps.size());
   // APs are independent, so the result is the same for any thread count. Small
   // maps run serially: waking a thread team costs more than it saves.
-  const bool parallel = m > 1 && crowd.x.size() >= kParallelMinSamples;
+  const bool parallel = m > 1 && crowd.size() >= kParallelMinSamples;
 #pragma omp parallel if (parallel)
   {
     FitWorkspace ws;
@@ -184,112 +109,119 @@ void RangingEstimator::FitMap(const CrowdByAp& crowd, const ApFitOptions& option
       const auto span = [&](const std::vector<double>& v) {
         return std::span<const double>(v.data() + b, e - b);
       };
-      const ApFit fit = FitApLocation(span(crowd.x), span(crowd.y), span(crowd.t_corrected),
-                                      span(crowd.rssi), options, &ws);
-      ApEstimate& a = (*aps)[j];
-      a.ap = static_cast<int32_t>(j);
+      const ApFit fit = FitApLocation(span(crowd.x_m), span(crowd.y_m), span(t_corrected),
+                                      span(crowd.rssi_dbm), options, &ws);
+      MappedAp& a = map->aps[j];
       a.x_m = fit.x_m;
       a.y_m = fit.y_m;
       a.offset_ns = fit.offset_ns;
-      a.covariance = fit.covariance;
+      a.covariance.assign(fit.covariance.begin(), fit.covariance.end());
       a.samples = fit.samples;
       a.status = fit.status;
-      a.slope_ns_per_m = kTwoOverC_ns_per_m;
+      a.model.slope_ns_per_m = kTwoOverC_ns_per_m;
     }
   }
 }
 
-Result<EstimatorOutput> RangingEstimator::Run(const Observations& obs,
-                                              const ApTruthView* oracle) const {
-  if (Status s = Validate(obs); !s.ok()) return s.error();
-  const Mode mode = config_.mode;
+Result<ApMap> RangingMapBuilder::Build(const Observations& obs, const ApTruthView* oracle) const {
+  if (Status s = ValidateCrowd(obs); !s.ok()) return s.error();
+  // The test part is the locator's, but malformed input is reported before any
+  // fit, as one estimator would.
+  if (Status s = ValidateTestReadings(obs); !s.ok()) return s.error();
   const size_t m = obs.aps.size();
-  if (IsOracle(mode)) {
+  const std::string& label = config_.label;
+  if (IsOracle(config_.mode)) {
     if (oracle == nullptr) {
-      return MakeError(config_.name + " needs the AP truth (ApTruthView), got none");
+      return MakeError(label + " needs the AP truth (ApTruthView), got none");
     }
     if (oracle->x_m.size() != m || oracle->y_m.size() != m || oracle->offset_ns.size() != m) {
-      return MakeError(config_.name + ": ApTruthView has " +
-                              std::to_string(oracle->x_m.size()) + " APs, the directory " +
-                              std::to_string(m));
+      return MakeError(label + ": ApTruthView has " + std::to_string(oracle->x_m.size()) +
+                       " APs, the directory " + std::to_string(m));
     }
   }
+  return Fit(GatherCrowdSamples(obs), oracle);
+}
 
-  size_t devices = obs.device_names.size();
-  for (const int32_t d : obs.walks.device) devices = std::max(devices, static_cast<size_t>(d) + 1);
-  for (const int32_t d : obs.test_points.device) {
-    devices = std::max(devices, static_cast<size_t>(d) + 1);
-  }
+Result<ApMap> RangingMapBuilder::Fit(const CrowdSamples& crowd, const ApTruthView* oracle) const {
+  const MapMode mode = config_.mode;
+  const size_t m = crowd.bssid.size();
+  const size_t devices = crowd.device_names.size();
   if (IsOracle(mode) && !oracle->device_offset_ns.empty() &&
       oracle->device_offset_ns.size() < devices) {
-    return MakeError(config_.name + ": ApTruthView has offsets for " +
-                            std::to_string(oracle->device_offset_ns.size()) + " devices, need " +
-                            std::to_string(devices));
+    return MakeError(config_.label + ": ApTruthView has offsets for " +
+                     std::to_string(oracle->device_offset_ns.size()) + " devices, need " +
+                     std::to_string(devices));
   }
 
-  EstimatorOutput out;
-  out.has_ap_map = !IsOracle(mode);
-  out.device_offset_ns.assign(devices, 0.0);
-  out.device_offset_known.assign(devices, 0);
-  CrowdByAp crowd = GatherCrowd(obs);
-  const int32_t ref = ReferenceCrowdDevice(obs);
+  ApMap map;
+  map.model = model();
+  map.bounds = crowd.bounds;
+  map.estimated = !IsOracle(mode);
+  map.provenance.builder = config_.builder;
+  map.provenance.params = config_.params;
+  for (size_t j = 0; j < m; ++j) {
+    map.aps.push_back(EmptyMappedAp(map.model, crowd.bssid[j], static_cast<int32_t>(j)));
+  }
+  std::vector<double> offset_ns(devices, 0.0);
+  std::vector<uint8_t> known(devices, 0);
+  int32_t ref = -1;
   int crowd_devices = 0;
   for (const int32_t d : crowd.device) {
-    if (out.device_offset_known[d] == 0) ++crowd_devices;
-    out.device_offset_known[d] = 1;
+    if (known[d] == 0) ++crowd_devices;
+    known[d] = 1;
+    ref = ref < 0 ? d : std::min(ref, d);
   }
+  if (ref < 0) ref = 0;
   if (IsOracle(mode)) {
-    std::fill(out.device_offset_known.begin(), out.device_offset_known.end(), 1);
+    std::fill(known.begin(), known.end(), 1);
     for (size_t d = 0; d < devices && d < oracle->device_offset_ns.size(); ++d) {
       // A non-finite given offset is unknown (its fixes: kUnknownDeviceOffset),
       // so no NaN reaches the fixes or the output.
       if (std::isfinite(oracle->device_offset_ns[d])) {
-        out.device_offset_ns[d] = oracle->device_offset_ns[d];
+        offset_ns[d] = oracle->device_offset_ns[d];
       } else {
-        out.device_offset_known[d] = 0;
+        known[d] = 0;
       }
     }
-  } else if (out.device_offset_known.empty() == false) {
-    out.device_offset_known[ref] = 1;  // the reference is known by definition
+  } else if (!known.empty()) {
+    known[ref] = 1;  // the reference is known by definition
   }
+  std::vector<double> t_corrected(crowd.size());
   auto correct = [&] {
-    for (size_t k = 0; k < crowd.t.size(); ++k) {
-      crowd.t_corrected[k] = crowd.t[k] - out.device_offset_ns[crowd.device[k]];
+    for (size_t k = 0; k < crowd.size(); ++k) {
+      t_corrected[k] = crowd.rtt_ns[k] - offset_ns[crowd.device[k]];
     }
   };
   correct();
 
-  Rect box = obs.world.bounds.Expanded(config_.margin_m);
   ApFitOptions ap_options = config_.ap;
-  ap_options.bounds = box;
-  out.aps.resize(m);
+  ap_options.bounds = crowd.bounds.Expanded(config_.margin_m);
 
   if (IsOracle(mode)) {
     for (size_t j = 0; j < m; ++j) {
-      ApEstimate& a = out.aps[j];
-      a.ap = static_cast<int32_t>(j);
+      MappedAp& a = map.aps[j];
       a.x_m = oracle->x_m[j];
       a.y_m = oracle->y_m[j];
       a.offset_ns = oracle->offset_ns[j];
-      a.slope_ns_per_m = kTwoOverC_ns_per_m;
+      a.model.slope_ns_per_m = kTwoOverC_ns_per_m;
       a.samples = static_cast<int32_t>(crowd.start[j + 1] - crowd.start[j]);
       const bool finite = std::isfinite(a.x_m) && std::isfinite(a.y_m) && std::isfinite(a.offset_ns);
       a.status = finite ? FitStatus::kConverged : FitStatus::kDegenerateGeometry;
       if (!finite) a.x_m = a.y_m = a.offset_ns = 0.0;
     }
   } else {
-    FitMap(crowd, ap_options, &out.aps);
+    FitMap(crowd, t_corrected, ap_options, &map);
     if (crowd_devices > 1) {
       // Alternate map fit and device-offset update (see the file comment).
       std::vector<std::vector<double>> residuals(devices);
       for (int round = 0; round < config_.device_iterations; ++round) {
         for (auto& r : residuals) r.clear();
         for (size_t j = 0; j < m; ++j) {
-          const ApEstimate& a = out.aps[j];
+          const MappedAp& a = map.aps[j];
           if (a.status != FitStatus::kConverged) continue;
           for (size_t k = crowd.start[j]; k < crowd.start[j + 1]; ++k) {
-            const double d = PlanarDistanceM(crowd.x[k], crowd.y[k], a.x_m, a.y_m);
-            const double r = crowd.t_corrected[k] - PredictRttNs(d, a.offset_ns, ap_options.slope_ns_per_m);
+            const double d = PlanarDistanceM(crowd.x_m[k], crowd.y_m[k], a.x_m, a.y_m);
+            const double r = t_corrected[k] - PredictRttNs(d, a.offset_ns, ap_options.slope_ns_per_m);
             if (std::isfinite(r)) residuals[crowd.device[k]].push_back(r);
           }
         }
@@ -299,12 +231,12 @@ Result<EstimatorOutput> RangingEstimator::Run(const Observations& obs,
         for (size_t d = 0; d < devices; ++d) {
           if (static_cast<int32_t>(d) == ref || residuals[d].empty()) continue;
           const double step = Median(residuals[d]) - ref_median;
-          out.device_offset_ns[d] += step;
+          offset_ns[d] += step;
           change = std::max(change, std::abs(step));
         }
         if (change < 1e-6) break;
         correct();
-        FitMap(crowd, ap_options, &out.aps);
+        FitMap(crowd, t_corrected, ap_options, &map);
       }
     }
   }
@@ -312,18 +244,73 @@ Result<EstimatorOutput> RangingEstimator::Run(const Observations& obs,
   // Eq. 7: per-AP slope with (x, y, c) fixed.
   if (FitsSlope(mode)) {
     for (size_t j = 0; j < m; ++j) {
-      ApEstimate& a = out.aps[j];
+      MappedAp& a = map.aps[j];
       if (a.status != FitStatus::kConverged) continue;
       const size_t b = crowd.start[j], e = crowd.start[j + 1];
-      a.slope_ns_per_m = FitApSlope(
-          std::span<const double>(crowd.x.data() + b, e - b),
-          std::span<const double>(crowd.y.data() + b, e - b),
-          std::span<const double>(crowd.t_corrected.data() + b, e - b), a.x_m, a.y_m, a.offset_ns,
+      a.model.slope_ns_per_m = FitApSlope(
+          std::span<const double>(crowd.x_m.data() + b, e - b),
+          std::span<const double>(crowd.y_m.data() + b, e - b),
+          std::span<const double>(t_corrected.data() + b, e - b), a.x_m, a.y_m, a.offset_ns,
           config_.slope_min_ns_per_m, config_.slope_max_ns_per_m);
     }
   }
+  for (size_t d = 0; d < devices; ++d) {
+    map.devices.push_back(DeviceOffsetEstimate{crowd.device_names[d], offset_ns[d], known[d] != 0});
+  }
+  map.provenance.data = std::to_string(crowd_devices) + " crowd device(s)";
+  return map;
+}
 
-  // Eq. 8 per test point. Readings grouped by point (CSR).
+struct RangingLocatorConfig {
+  std::string label;
+  bool use_slope = true;  // false: alpha_j = 2/c (naive)
+  double margin_m = 0.0;
+  ClientFitOptions client;
+  bool aggregate_median = true;
+};
+
+// Eq. 8 per test point: a point's readings of one AP are aggregated, corrected
+// by its device's offset and fitted against the map's (a_j, c_j, alpha_j).
+class RangingLocator final : public Locator {
+ public:
+  explicit RangingLocator(RangingLocatorConfig config) : config_(std::move(config)) {}
+  std::string_view name() const override { return config_.label; }
+  RangingModelKind required_model() const override {
+    return config_.use_slope ? RangingModelKind::kRttPerApSlope : RangingModelKind::kRttFixedSlope;
+  }
+  Result<std::vector<ClientFix>> Locate(const ApMap& map, const Observations& obs) const override;
+
+ private:
+  RangingLocatorConfig config_;
+};
+
+// sigma^2 (J^T J)^-1 of the fix with sigma^2 = RSS / (n - 2); zero when n <= 2
+// or J^T J is singular.
+std::array<double, 4> FixCovariance(const std::vector<ClientAp>& heard, double x_m, double y_m) {
+  std::array<double, 4> cov{};
+  if (heard.size() <= 2) return cov;
+  double a = 0, b = 0, c = 0, rss = 0;
+  for (const ClientAp& ap : heard) {
+    double r = 0.0, j[2] = {0.0, 0.0};
+    ClientResidualAndJacobian(ap, x_m, y_m, &r, j);
+    a += j[0] * j[0];
+    b += j[0] * j[1];
+    c += j[1] * j[1];
+    rss += r * r;
+  }
+  const double det = a * c - b * b;
+  if (!(det > 0.0) || !std::isfinite(det)) return cov;
+  const double s2 = rss / static_cast<double>(heard.size() - 2);
+  cov = {s2 * c / det, -s2 * b / det, -s2 * b / det, s2 * a / det};
+  return cov;
+}
+
+Result<std::vector<ClientFix>> RangingLocator::Locate(const ApMap& map,
+                                                      const Observations& obs) const {
+  if (Status s = ValidateTestReadings(obs); !s.ok()) return s.error();
+  const std::vector<const MappedAp*> aligned = AlignMap(map, obs.aps);
+  const AlignedDeviceOffsets devices = AlignDevices(map, obs);
+  // Readings grouped by point (CSR).
   const size_t points = obs.test_points.size();
   const TestReadingTable& test = obs.test;
   std::vector<size_t> pstart(points + 1, 0);
@@ -337,50 +324,44 @@ Result<EstimatorOutput> RangingEstimator::Run(const Observations& obs,
     }
   }
   ClientFitOptions client_options = config_.client;
-  client_options.bounds = box;
-  out.fixes.resize(points);
+  client_options.bounds = map.bounds.Expanded(config_.margin_m);
+  std::vector<ClientFix> fixes(points);
   const int64_t points_i = static_cast<int64_t>(points);
   const bool parallel = points > 1 && test.point.size() >= kParallelMinSamples;
 #pragma omp parallel if (parallel)
   {
     std::vector<std::pair<int32_t, double>> local;
+    std::vector<double> values;
     std::vector<ClientAp> heard;
 #pragma omp for schedule(static)
     for (int64_t p = 0; p < points_i; ++p) {
-      ClientFix& fix = out.fixes[p];
+      ClientFix& fix = fixes[p];
       fix = ClientFix{};
       fix.point = static_cast<int32_t>(p);
       local.clear();
       for (size_t k = pstart[p]; k < pstart[p + 1]; ++k) {
         const auto& r = readings[k];
-        if (std::isfinite(r.second) && out.aps[r.first].status == FitStatus::kConverged) {
+        const MappedAp* a = aligned[r.first];
+        if (std::isfinite(r.second) && a != nullptr && a->status == FitStatus::kConverged) {
           local.push_back(r);
         }
       }
       std::sort(local.begin(), local.end());
       heard.clear();
       const int32_t device = obs.test_points.device[p];
-      const double delta = out.device_offset_ns[device];
+      const double delta = devices.offset_ns[device];
       for (size_t k = 0; k < local.size();) {
         size_t e = k;
-        while (e < local.size() && local[e].first == local[k].first) ++e;
-        const size_t count = e - k;
-        double value;
-        if (config_.aggregate_median) {
-          // `local` is sorted by (ap, rtt), so the median is the middle element.
-          value = count % 2 == 1 ? local[k + count / 2].second
-                                 : 0.5 * (local[k + count / 2 - 1].second + local[k + count / 2].second);
-        } else {
-          value = 0.0;
-          for (size_t q = k; q < e; ++q) value += local[q].second;
-          value /= static_cast<double>(count);
-        }
-        const ApEstimate& a = out.aps[local[k].first];
-        heard.push_back(ClientAp{a.x_m, a.y_m, a.offset_ns, a.slope_ns_per_m, value - delta});
+        values.clear();
+        while (e < local.size() && local[e].first == local[k].first) values.push_back(local[e++].second);
+        const double value = AggregateReadings(values, config_.aggregate_median);
+        const MappedAp& a = *aligned[local[k].first];
+        const double slope = config_.use_slope ? a.model.slope_ns_per_m : kTwoOverC_ns_per_m;
+        heard.push_back(ClientAp{a.x_m, a.y_m, a.offset_ns, slope, value - delta});
         k = e;
       }
       fix.aps_used = static_cast<int32_t>(heard.size());
-      if (out.device_offset_known[device] == 0) {
+      if (devices.known[device] == 0) {
         fix.status = FitStatus::kUnknownDeviceOffset;
         continue;
       }
@@ -388,33 +369,10 @@ Result<EstimatorOutput> RangingEstimator::Run(const Observations& obs,
       fix.x_m = pos.x_m;
       fix.y_m = pos.y_m;
       fix.status = pos.status;
+      if (pos.status == FitStatus::kConverged) fix.covariance = FixCovariance(heard, pos.x_m, pos.y_m);
     }
   }
-
-  // The run's message: how many APs and fixes succeeded, and why the others
-  // did not, e.g. "peeploc: 5/6 APs usable (1 degenerate_geometry), 10/10
-  // fixes, 1 crowd device(s)".
-  auto tally = [](const auto& items) {
-    std::array<size_t, 6> count{};
-    for (const auto& item : items) {
-      const size_t s = static_cast<size_t>(item.status);
-      if (s < count.size()) ++count[s];
-    }
-    std::string why;
-    for (size_t s = 1; s < count.size(); ++s) {
-      if (count[s] == 0) continue;
-      why += (why.empty() ? " (" : ", ") + std::to_string(count[s]) + " " +
-             ToString(static_cast<FitStatus>(s));
-    }
-    if (!why.empty()) why += ")";
-    return std::make_pair(count[0], why);
-  };
-  const auto [resolved, ap_why] = tally(out.aps);
-  const auto [fixed, fix_why] = tally(out.fixes);
-  out.note = config_.name + ": " + std::to_string(resolved) + "/" + std::to_string(m) +
-             " APs usable" + ap_why + ", " + std::to_string(fixed) + "/" + std::to_string(points) +
-             " fixes" + fix_why + ", " + std::to_string(crowd_devices) + " crowd device(s)";
-  return out;
+  return fixes;
 }
 
 // ---- Registration ------------------------------------------------------------
@@ -442,6 +400,8 @@ ParamSpec Choice(std::string name, std::vector<std::string> choices, std::string
   return s;
 }
 
+// The locator's parameters. margin_m and max_iterations are the builder's too
+// (one box and one iteration limit for the AP and the client fits).
 std::vector<ParamSpec> ClientSpecs() {
   return {
       Num("margin_m", "m", 0.0, 0.0, 1000.0,
@@ -455,6 +415,11 @@ std::vector<ParamSpec> ClientSpecs() {
       Num("max_iterations", "", 50, 1, 10000, "Levenberg-Marquardt iteration limit per start",
           true),
   };
+}
+
+std::vector<ParamSpec> SharedSpecs() {
+  const std::vector<ParamSpec> c = ClientSpecs();
+  return {c[0], c[4]};  // margin_m, max_iterations
 }
 
 std::vector<ParamSpec> MapSpecs() {
@@ -492,22 +457,20 @@ std::vector<ParamSpec> SlopeSpecs() {
   };
 }
 
-Result<std::unique_ptr<Estimator>> MakeRanging(Mode mode, std::string name,
-                                               const ParamValues& v) {
-  RangingConfig c;
+Result<std::unique_ptr<MapBuilder>> MakeRangingBuilder(MapMode mode, std::string builder,
+                                                       const ParamValues& v) {
+  RangingMapConfig c;
   c.mode = mode;
-  c.name = std::move(name);
-  c.margin_m = v.Number("margin_m");
-  c.aggregate_median = v.Choice("aggregate") == "median";
-  c.client.grid_cells = v.Int("client_grid_cells");
-  c.client.starts = v.Int("client_starts");
-  c.client.max_iterations = v.Int("max_iterations");
-  c.ap.max_iterations = c.client.max_iterations;
+  c.label = v.estimator.empty() ? builder : v.estimator;
+  c.builder = std::move(builder);
+  c.params = v.AsStrings();
   if (!IsOracle(mode)) {
+    c.margin_m = v.Number("margin_m");
+    c.ap.max_iterations = v.Int("max_iterations");
     c.ap.offset_min_ns = v.Number("offset_min_ns");
     c.ap.offset_max_ns = v.Number("offset_max_ns");
     if (c.ap.offset_min_ns > c.ap.offset_max_ns) {
-      return MakeError(c.name + ": offset_min_ns must be <= offset_max_ns");
+      return MakeError(c.label + ": offset_min_ns must be <= offset_max_ns");
     }
     c.ap.grid_cell_m = v.Number("grid_cell_m");
     c.ap.max_grid_cells = v.Int("max_grid_cells");
@@ -524,10 +487,23 @@ Result<std::unique_ptr<Estimator>> MakeRanging(Mode mode, std::string name,
     c.slope_min_ns_per_m = v.Number("slope_min_ns_per_m");
     c.slope_max_ns_per_m = v.Number("slope_max_ns_per_m");
     if (c.slope_min_ns_per_m > c.slope_max_ns_per_m) {
-      return MakeError(c.name + ": slope_min_ns_per_m must be <= slope_max_ns_per_m");
+      return MakeError(c.label + ": slope_min_ns_per_m must be <= slope_max_ns_per_m");
     }
   }
-  return std::unique_ptr<Estimator>(std::make_unique<RangingEstimator>(std::move(c)));
+  return std::unique_ptr<MapBuilder>(std::make_unique<RangingMapBuilder>(std::move(c)));
+}
+
+Result<std::unique_ptr<Locator>> MakeRangingLocator(bool use_slope, const std::string& name,
+                                                    const ParamValues& v) {
+  RangingLocatorConfig c;
+  c.label = v.estimator.empty() ? name : v.estimator;
+  c.use_slope = use_slope;
+  c.margin_m = v.Number("margin_m");
+  c.aggregate_median = v.Choice("aggregate") == "median";
+  c.client.grid_cells = v.Int("client_grid_cells");
+  c.client.starts = v.Int("client_starts");
+  c.client.max_iterations = v.Int("max_iterations");
+  return std::unique_ptr<Locator>(std::make_unique<RangingLocator>(std::move(c)));
 }
 
 template <typename... Lists>
@@ -537,33 +513,53 @@ std::vector<ParamSpec> Concat(Lists... lists) {
   return out;
 }
 
-void RegisterOrDie(Registry& registry, std::string name, std::string help,
-                   std::vector<ParamSpec> specs, Mode mode) {
-  const std::string n = name;
-  const Status s = registry.Register(
-      std::move(name), std::move(help), std::move(specs),
-      [mode, n](const ParamValues& v) { return MakeRanging(mode, n, v); });
-  PEEPLOC_CHECK(s.ok(), s.ok() ? "" : s.error().message);
+void CheckOk(const Status& s) { PEEPLOC_CHECK(s.ok(), s.ok() ? "" : s.error().message); }
+
+void RegisterBuilder(Registry& registry, const std::string& name, std::string help,
+                     std::vector<ParamSpec> specs, DataNeeds needs, MapMode mode) {
+  const RangingModelKind model =
+      FitsSlope(mode) ? RangingModelKind::kRttPerApSlope : RangingModelKind::kRttFixedSlope;
+  CheckOk(registry.RegisterBuilder(
+      name, std::move(help), std::move(specs), needs, model,
+      [mode, name](const ParamValues& v) { return MakeRangingBuilder(mode, name, v); }));
+}
+
+void RegisterLocator(Registry& registry, const std::string& name, std::string help,
+                     bool use_slope) {
+  CheckOk(registry.RegisterLocator(
+      name, std::move(help), ClientSpecs(), kNeedTestRtt,
+      use_slope ? RangingModelKind::kRttPerApSlope : RangingModelKind::kRttFixedSlope,
+      [use_slope, name](const ParamValues& v) { return MakeRangingLocator(use_slope, name, v); }));
 }
 
 }  // namespace
 
 void RegisterBuiltinEstimators(Registry& registry) {
-  RegisterOrDie(registry, "peeploc",
-                "PeepLoc: AP map by bounded least squares (Eq. 6), per-AP slope (Eq. 7), "
-                "client fit (Eq. 8)",
-                Concat(MapSpecs(), SlopeSpecs(), ClientSpecs()), Mode::kPeeploc);
-  RegisterOrDie(registry, "naive",
-                "PeepLoc's AP map (Eq. 6) with the fixed slope 2/c for the client fit "
-                "(ablation, paper Fig. 9c)",
-                Concat(MapSpecs(), ClientSpecs()), Mode::kNaive);
-  RegisterOrDie(registry, "oracle_naive",
-                "true AP positions and offsets, slope 2/c (upper bound)", ClientSpecs(),
-                Mode::kOracleNaive);
-  RegisterOrDie(registry, "oracle_slope",
-                "true AP positions and offsets, per-AP slope fitted on the crowd (Eq. 7; "
-                "upper bound, Horn's assumption)",
-                Concat(SlopeSpecs(), ClientSpecs()), Mode::kOracleSlope);
+  RegisterBuilder(registry, "peeploc",
+                  "AP map by bounded least squares (Eq. 6), per-AP slope (Eq. 7), device offsets",
+                  Concat(MapSpecs(), SlopeSpecs(), SharedSpecs()), kNeedCrowdRtt, MapMode::kFitted);
+  RegisterBuilder(registry, "oracle_slope",
+                  "true AP positions and offsets, per-AP slope fitted on the crowd (Eq. 7)",
+                  SlopeSpecs(), kNeedApTruth | kNeedCrowdRtt, MapMode::kOracleSlope);
+  RegisterBuilder(registry, "oracle_naive", "true AP positions and offsets, slope 2/c", {},
+                  kNeedApTruth | kNeedCrowdRtt, MapMode::kOracleNaive);
+  RegisterLocator(registry, "peeploc", "client fit (Eq. 8) with each AP's slope alpha_j", true);
+  RegisterLocator(registry, "naive", "client fit (Eq. 8) with the fixed slope 2/c", false);
+  CheckOk(registry.RegisterPair("peeploc",
+                                "PeepLoc: AP map by bounded least squares (Eq. 6), per-AP slope "
+                                "(Eq. 7), client fit (Eq. 8)",
+                                "peeploc", "peeploc"));
+  CheckOk(registry.RegisterPair("naive",
+                                "PeepLoc's AP map (Eq. 6) with the fixed slope 2/c for the client "
+                                "fit (ablation, paper Fig. 9c)",
+                                "peeploc", "naive"));
+  CheckOk(registry.RegisterPair("oracle_naive",
+                                "true AP positions and offsets, slope 2/c (upper bound)",
+                                "oracle_naive", "naive"));
+  CheckOk(registry.RegisterPair("oracle_slope",
+                                "true AP positions and offsets, per-AP slope fitted on the crowd "
+                                "(Eq. 7; upper bound, Horn's assumption)",
+                                "oracle_slope", "peeploc"));
 }
 
 }  // namespace peeploc::est

@@ -1,5 +1,5 @@
 // The map store over an SqlConnection: schema and migrations, the online update
-// (Algorithm R reservoirs + refit with the `peeploc` estimator, see
+// (Algorithm R reservoirs + refit with the `peeploc` map builder, see
 // map_store.h), loading and import. Both backends run exactly this code and
 // these statements, so they hold identical maps for the same batches.
 #include "peeploc/store/map_store.h"
@@ -278,7 +278,7 @@ class SqlMapStore final : public MapStore {
  private:
   Result<BuildingMap> LoadInTransaction(const std::string& building_id);
   Result<UpdateReport> UpdateLocked(const Observations& obs, const UpdateOptions& options,
-                                    const est::Estimator& estimator);
+                                    const est::MapBuilder& builder);
   Status WriteBuilding(const BuildingInfo& b, bool exists);
   Status InsertRows(const std::string& table, const std::string& columns, size_t width,
                     const std::vector<std::vector<SqlValue>>& rows);
@@ -471,17 +471,19 @@ Result<UpdateReport> SqlMapStore::Update(const Observations& obs, const UpdateOp
   }
   est::Registry registry;
   est::RegisterBuiltinEstimators(registry);
-  auto estimator = registry.Create("peeploc", options.estimator_params);
-  if (!estimator.ok()) return estimator.error();
+  // All of `peeploc`'s parameters are accepted (the locator's too, as before);
+  // the builder gets those it declares.
+  auto stages = registry.CreateStages("peeploc", options.estimator_params);
+  if (!stages.ok()) return stages.error();
   auto r = InWrite<UpdateReport>(
-      *conn_, [&]() { return UpdateLocked(obs, options, *estimator.value()); });
+      *conn_, [&]() { return UpdateLocked(obs, options, *stages->builder); });
   if (r.ok() && options.on_stage) options.on_stage("committed");
   return r;
 }
 
 Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
                                                const UpdateOptions& options,
-                                               const est::Estimator& estimator) {
+                                               const est::MapBuilder& builder) {
   const std::string id = BuildingIdFor(obs, options.building_id);
   const CrowdTable& crowd = obs.crowd;
   const size_t n = crowd.ap.size();
@@ -635,55 +637,53 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
     }
   }
 
-  // Refit the building on the reservoirs with the `peeploc` estimator.
-  Observations fit;
-  fit.world.bounds = info.bounds;
-  fit.meta = obs.meta;
+  // Refit the building on the reservoirs with the `peeploc` map builder (Eq. 6,
+  // Eq. 7 and the device offsets), fed the samples directly.
+  est::CrowdSamples fit;
+  fit.bounds = info.bounds;
   const int32_t fit_devices = options.learn_device_offsets ? static_cast<int32_t>(devices.size()) : 1;
   for (int32_t d = 0; d < fit_devices; ++d) {
     fit.device_names.push_back(options.learn_device_offsets ? devices[d].device_model : "pooled");
-    fit.walks.device.push_back(d);
-    fit.walks.start_ns.push_back(0);
-    fit.walks.switch_ns.push_back(0);
-    fit.walks.end_ns.push_back(0);
   }
   std::vector<ApState*> order;
   for (auto& [bssid, st] : aps) {
     order.push_back(&st);
-    fit.aps.bssid.push_back(bssid);
+    fit.bssid.push_back(bssid);
   }
+  fit.start.push_back(0);
   for (size_t j = 0; j < order.size(); ++j) {
     std::vector<Sample>& res = order[j]->reservoir;
     std::stable_sort(res.begin(), res.end(),
                      [](const Sample& a, const Sample& b) { return a.key < b.key; });
     for (const Sample& s : res) {
-      fit.crowd.time_ns.push_back(0);
-      fit.crowd.walk.push_back(options.learn_device_offsets ? s.device : 0);
-      fit.crowd.est_x_m.push_back(s.x_m);
-      fit.crowd.est_y_m.push_back(s.y_m);
-      fit.crowd.ap.push_back(static_cast<int32_t>(j));
-      fit.crowd.rtt_cycles.push_back(0);
-      fit.crowd.rtt_ns.push_back(s.rtt_ns);
-      fit.crowd.rssi_dbm.push_back(s.rssi_dbm);
+      fit.device.push_back(options.learn_device_offsets ? s.device : 0);
+      fit.x_m.push_back(s.x_m);
+      fit.y_m.push_back(s.y_m);
+      fit.rtt_ns.push_back(s.rtt_ns);
+      fit.rssi_dbm.push_back(s.rssi_dbm);
     }
+    fit.start.push_back(fit.x_m.size());
   }
-  auto out = estimator.Run(fit, nullptr);
+  auto out = builder.BuildFromCrowd(fit);
   if (!out.ok()) return out.error();
   if (options.on_stage) options.on_stage("fitted");
 
   const int64_t now = info.updated_unix_s;
   int64_t converged = 0;
   for (size_t j = 0; j < order.size(); ++j) {
-    const est::ApEstimate& e = out->aps[j];
+    const MappedAp& e = out->aps[j];
     StoredAp& a = order[j]->ap;
+    std::array<double, 9> covariance{};
+    std::copy_n(e.covariance.begin(), std::min<size_t>(9, e.covariance.size()), covariance.begin());
     const bool changed = a.version == 0 || a.x_m != e.x_m || a.y_m != e.y_m ||
-                         a.offset_ns != e.offset_ns || a.slope_ns_per_m != e.slope_ns_per_m ||
-                         a.status != e.status || a.covariance != e.covariance;
+                         a.offset_ns != e.offset_ns ||
+                         a.slope_ns_per_m != e.model.slope_ns_per_m || a.status != e.status ||
+                         a.covariance != covariance;
     a.x_m = e.x_m;
     a.y_m = e.y_m;
     a.offset_ns = e.offset_ns;
-    a.slope_ns_per_m = e.slope_ns_per_m;
-    a.covariance = e.covariance;
+    a.slope_ns_per_m = e.model.slope_ns_per_m;
+    a.covariance = covariance;
     a.status = e.status;
     a.fit_samples = e.samples;
     if (changed) {
@@ -695,8 +695,8 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
   for (DeviceOffset& d : devices) {
     if (options.learn_device_offsets) {
       const size_t k = static_cast<size_t>(d.ordinal);
-      d.known = k < out->device_offset_known.size() && out->device_offset_known[k] != 0;
-      d.offset_ns = d.known ? out->device_offset_ns[k] : 0.0;
+      d.known = k < out->devices.size() && out->devices[k].known;
+      d.offset_ns = d.known ? out->devices[k].offset_ns : 0.0;
     } else {
       d.known = true;  // pooled: every device is treated as the reference
       d.offset_ns = 0.0;

@@ -16,29 +16,21 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "peeploc/core/ap_map.h"
 #include "peeploc/core/dataset.h"
 #include "peeploc/core/status.h"
 
 namespace peeploc::est {
 
-// Outcome of one fit (an AP of the map, or a client fix).
-enum class FitStatus : uint8_t {
-  kConverged = 0,           // a (possibly bound-constrained) optimum was found
-  kTooFewSamples = 1,       // AP: fewer than min_samples usable crowd samples
-  kDegenerateGeometry = 2,  // samples/APs too close together or collinear, or
-                            // the normal matrix is singular at the optimum
-  kNoConvergence = 3,       // iteration limit hit before the tolerances were met
-  kTooFewAps = 4,           // client: fewer than 3 usable APs heard
-  kUnknownDeviceOffset = 5, // client: its device model never appeared in the crowd
-};
-
-// snake_case name: "converged", "too_few_samples", "degenerate_geometry",
-// "no_convergence", "too_few_aps", "unknown_device_offset".
-const char* ToString(FitStatus status);
+// FitStatus lives in core (core/ap_map.h) with the ApMap; these keep the
+// estimators' spelling working.
+using FitStatus = ::peeploc::FitStatus;
+using ::peeploc::ToString;
 
 // One AP of the map (paper Section 4.2: (x_j, y_j, c_j) and Section 4.3's
 // alpha_j). Unresolved APs have x_m = y_m = offset_ns = 0, zero covariance and
@@ -64,6 +56,10 @@ struct ClientFix {
   double y_m = 0.0;
   int32_t aps_used = 0;  // distinct usable APs in the fit
   FitStatus status = FitStatus::kTooFewAps;
+  // Covariance of (x_m, y_m), row-major, m^2: sigma^2 (J^T J)^-1 at the fix
+  // with sigma^2 = RSS / (n - 2) over the n APs used; zero when not fixed or
+  // when the locator does not estimate it.
+  std::array<double, 4> covariance{};
 };
 
 struct EstimatorOutput {
@@ -78,6 +74,9 @@ struct EstimatorOutput {
   std::vector<double> device_offset_ns;
   std::vector<uint8_t> device_offset_known;
   std::string note;  // free-form summary for logs
+  // The map itself, for estimators made of a map builder and a locator
+  // (stages.h); `aps`, `has_ap_map` and the device offsets above are views of it.
+  std::optional<ApMap> map;
 };
 
 // The only ground truth an estimator may see, built by MakeApTruthView.

@@ -10,10 +10,27 @@
 // parameters are errors that list what is valid; a value that is not a number,
 // not an integer where one is needed, out of range or not one of the choices is
 // an error that states the valid range or choices.
+//
+// Map-based estimators are registered as stages (stages.h): map builders and
+// locators, each with its own parameters, data needs and map model, and pairs
+// of them under an estimator name:
+//
+//   registry.RegisterBuilder("peeploc", ...);   // Eq. 6 + Eq. 7
+//   registry.RegisterLocator("naive", ...);     // Eq. 8 with slope 2/c
+//   registry.RegisterPair("naive", help, "peeploc", "naive");
+//   registry.Create("naive", {{"margin_m", "2"}});            // to both stages
+//   registry.Create("peeploc:naive", {{"map.starts", "5"}, {"locate.aggregate", "mean"}});
+//
+// For a registered pair a parameter goes by its plain name to every stage that
+// declares it; for a MAP:LOCATOR composition it is `map.NAME` or `locate.NAME`.
+// A composition whose locator needs a model the builder does not make is an
+// error naming both.
 #pragma once
 
 #include <functional>
 #include <map>
+#include <optional>
+#include <utility>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -21,6 +38,7 @@
 
 #include "peeploc/core/status.h"
 #include "peeploc/estimators/estimator.h"
+#include "peeploc/estimators/stages.h"
 
 namespace peeploc::est {
 
@@ -50,17 +68,52 @@ class ParamValues {
 
   std::map<std::string, double, std::less<>> numbers;
   std::map<std::string, std::string, std::less<>> choices;
+  // The estimator name Create was called with ("naive", "peeploc:naive"), for
+  // the stages' messages.
+  std::string estimator;
+
+  // Every value as text (numbers with %.17g), e.g. for MapProvenance::params.
+  std::map<std::string, std::string> AsStrings() const;
 };
 
 using EstimatorFactory =
     std::function<Result<std::unique_ptr<Estimator>>(const ParamValues&)>;
+using MapBuilderFactory =
+    std::function<Result<std::unique_ptr<MapBuilder>>(const ParamValues&)>;
+using LocatorFactory = std::function<Result<std::unique_ptr<Locator>>(const ParamValues&)>;
+
+// A builder and a locator made for one estimator name (a pair or a composition).
+struct Stages {
+  std::unique_ptr<MapBuilder> builder;
+  std::unique_ptr<Locator> locator;
+};
+
+// What a builder or locator declares besides its parameters.
+struct StageInfo {
+  std::string help;
+  std::vector<ParamSpec> specs;
+  DataNeeds needs = 0;
+  RangingModelKind model = RangingModelKind::kPosition;  // made (builder) or required (locator)
+};
 
 class Registry {
  public:
   // Errors if `name` is already registered or a spec is malformed (default
   // outside [min, max], default_choice not among choices, duplicate names).
+  // A single-stage estimator (no AP map: the fingerprint baselines), with the
+  // data it needs.
   Status Register(std::string name, std::string help, std::vector<ParamSpec> specs,
-                  EstimatorFactory factory);
+                  EstimatorFactory factory, DataNeeds needs = 0);
+  // A map builder making maps of `model`; `needs` is what it reads.
+  Status RegisterBuilder(std::string name, std::string help, std::vector<ParamSpec> specs,
+                         DataNeeds needs, RangingModelKind model, MapBuilderFactory factory);
+  // A locator needing maps that provide `model` (ModelProvides).
+  Status RegisterLocator(std::string name, std::string help, std::vector<ParamSpec> specs,
+                         DataNeeds needs, RangingModelKind model, LocatorFactory factory);
+  // An estimator `name` running `builder` then `locator` (both registered, and
+  // compatible). Its parameters are the union of theirs.
+  Status RegisterPair(std::string name, std::string help, const std::string& builder,
+                      const std::string& locator);
 
   // Errors: `unknown estimator "foo"; valid: a, b, c`,
   // `unknown parameter "p" for estimator "e"; valid: x, y`,
@@ -72,19 +125,55 @@ class Registry {
   Result<std::unique_ptr<Estimator>> Create(
       std::string_view name, const std::map<std::string, std::string>& params) const;
 
-  std::vector<std::string> names() const;  // sorted
+  // The builder and locator of a registered pair or of "MAP:LOCATOR" (errors
+  // as Create). For the map store, which runs the stages on its own data.
+  Result<Stages> CreateStages(std::string_view name,
+                              const std::map<std::string, std::string>& params) const;
+  Result<std::unique_ptr<MapBuilder>> CreateBuilder(
+      std::string_view name, const std::map<std::string, std::string>& params) const;
+  Result<std::unique_ptr<Locator>> CreateLocator(
+      std::string_view name, const std::map<std::string, std::string>& params) const;
+
+  // Registered estimators (single-stage and pairs; not compositions), sorted.
+  std::vector<std::string> names() const;
+  std::vector<std::string> builder_names() const;  // sorted
+  std::vector<std::string> locator_names() const;  // sorted
+  // contains/specs/help/needs also accept "MAP:LOCATOR" (specs: map.X, locate.X).
   bool contains(std::string_view name) const;
   Result<std::vector<ParamSpec>> specs(std::string_view name) const;
   Result<std::string> help(std::string_view name) const;
+  // The data the estimator reads (UnmetDataNeed decides applicability).
+  Result<DataNeeds> needs(std::string_view name) const;
+  Result<StageInfo> builder_info(std::string_view name) const;
+  Result<StageInfo> locator_info(std::string_view name) const;
+  // For a pair or a composition: its builder and locator names.
+  std::optional<std::pair<std::string, std::string>> stages_of(std::string_view name) const;
 
  private:
   struct Entry {
     std::string help;
     std::vector<ParamSpec> specs;
-    EstimatorFactory factory;
+    EstimatorFactory factory;  // single-stage
+    DataNeeds needs = 0;
+    std::string builder, locator;  // pairs
+  };
+  struct BuilderEntry {
+    StageInfo info;
+    MapBuilderFactory factory;
+  };
+  struct LocatorEntry {
+    StageInfo info;
+    LocatorFactory factory;
   };
   std::map<std::string, Entry, std::less<>> entries_;
+  std::map<std::string, BuilderEntry, std::less<>> builders_;
+  std::map<std::string, LocatorEntry, std::less<>> locators_;
   Error UnknownName(std::string_view name) const;
+  Result<Stages> MakeStages(std::string_view name, const std::string& builder,
+                            const std::string& locator, bool composed,
+                            const std::map<std::string, std::string>& params) const;
+  Result<std::pair<const BuilderEntry*, const LocatorEntry*>> Composition(
+      std::string_view name) const;
 };
 
 // Registers naive, oracle_naive, oracle_slope and peeploc (ranging estimators,

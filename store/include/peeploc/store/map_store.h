@@ -35,6 +35,7 @@
 #include <string_view>
 #include <vector>
 
+#include "peeploc/core/ap_map.h"
 #include "peeploc/core/dataset.h"
 #include "peeploc/core/geometry.h"
 #include "peeploc/core/status.h"
@@ -168,10 +169,13 @@ struct LocateOptions {
   std::map<std::string, std::string> estimator_params;
 };
 
+// A stored building as the ApMap the builders make and the locators take
+// (model rtt_per_ap_slope, APs by BSSID with index -1, devices by ordinal).
+ApMap ToApMap(const BuildingMap& map);
+
 // The client path (paper Section 4.3, Eq. 8) against a stored map only, as a
-// phone does after downloading it: readings of one AP are aggregated (median by
-// default), corrected by the device's stored offset, and fitted by
-// est::FitClientPosition exactly as the `peeploc` estimator does. The result's
+// phone does after downloading it: the registered `peeploc` locator
+// (estimators/stages.h) on ToApMap(map), the stage the `peeploc` estimator runs. The result's
 // `aps` are the map's APs aligned with test.aps (unknown BSSIDs: too_few_samples).
 Result<est::EstimatorOutput> Locate(const BuildingMap& map, const Observations& test,
                                     const LocateOptions& options);

@@ -1,0 +1,100 @@
+#include "peeploc/core/ap_map.h"
+
+#include <utility>
+
+namespace peeploc {
+namespace {
+
+Error NotOneOf(std::string_view what, std::string_view name, const std::string& valid) {
+  Error e;
+  e.message = "unknown " + std::string(what) + " \"" + std::string(name) + "\"; valid: " + valid;
+  return e;
+}
+
+}  // namespace
+
+const char* ToString(FitStatus status) {
+  switch (status) {
+    case FitStatus::kConverged:
+      return "converged";
+    case FitStatus::kTooFewSamples:
+      return "too_few_samples";
+    case FitStatus::kDegenerateGeometry:
+      return "degenerate_geometry";
+    case FitStatus::kNoConvergence:
+      return "no_convergence";
+    case FitStatus::kTooFewAps:
+      return "too_few_aps";
+    case FitStatus::kUnknownDeviceOffset:
+      return "unknown_device_offset";
+  }
+  return "unknown";
+}
+
+Result<FitStatus> ParseFitStatus(std::string_view name) {
+  std::string valid;
+  for (int k = 0; k < kFitStatusCount; ++k) {
+    const auto s = static_cast<FitStatus>(k);
+    if (name == ToString(s)) return s;
+    valid += (k ? ", " : "") + std::string(ToString(s));
+  }
+  return NotOneOf("fit status", name, valid);
+}
+
+const char* ToString(RangingModelKind kind) {
+  switch (kind) {
+    case RangingModelKind::kPosition:
+      return "position";
+    case RangingModelKind::kRttFixedSlope:
+      return "rtt_fixed_slope";
+    case RangingModelKind::kRttPerApSlope:
+      return "rtt_per_ap_slope";
+    case RangingModelKind::kLogDistance:
+      return "log_distance";
+  }
+  return "unknown";
+}
+
+Result<RangingModelKind> ParseRangingModelKind(std::string_view name) {
+  std::string valid;
+  for (int k = 0; k < kRangingModelKindCount; ++k) {
+    const auto s = static_cast<RangingModelKind>(k);
+    if (name == ToString(s)) return s;
+    valid += (k ? ", " : "") + std::string(ToString(s));
+  }
+  return NotOneOf("ranging model", name, valid);
+}
+
+bool ModelProvides(RangingModelKind have, RangingModelKind need) {
+  if (need == RangingModelKind::kPosition || have == need) return true;
+  return have == RangingModelKind::kRttPerApSlope && need == RangingModelKind::kRttFixedSlope;
+}
+
+int CovarianceDim(RangingModelKind kind) {
+  switch (kind) {
+    case RangingModelKind::kRttFixedSlope:
+    case RangingModelKind::kRttPerApSlope:
+      return 3;
+    case RangingModelKind::kPosition:
+    case RangingModelKind::kLogDistance:
+      return 2;
+  }
+  return 0;
+}
+
+MappedAp EmptyMappedAp(RangingModelKind kind, std::string bssid, int32_t index) {
+  MappedAp a;
+  a.bssid = std::move(bssid);
+  a.index = index;
+  a.model.kind = kind;
+  const int n = CovarianceDim(kind);
+  a.covariance.assign(static_cast<size_t>(n * n), 0.0);
+  return a;
+}
+
+std::string DeviceModelName(const std::vector<std::string>& device_names, int32_t d) {
+  if (d >= 0 && static_cast<size_t>(d) < device_names.size()) return device_names[d];
+  return "device" + std::to_string(d);
+}
+
+}  // namespace peeploc
