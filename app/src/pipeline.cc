@@ -505,20 +505,22 @@ int RunEstimators(const ParsedArgs&) {
     std::printf("%s: %s%s\n", name.c_str(), registry.help(name).value().c_str(), stages.c_str());
     print_specs(registry.specs(name).value());
   }
-  std::printf("\nMap builders (MAP of --estimators MAP:LOCATOR; parameters map.NAME):\n");
-  for (const auto& name : registry.builder_names()) {
-    const est::StageInfo info = registry.builder_info(name).value();
-    std::printf("%s: %s [makes %s maps; reads %s]\n", name.c_str(), info.help.c_str(),
-                ToString(info.model), est::DescribeDataNeeds(info.needs).c_str());
-    print_specs(info.specs);
-  }
-  std::printf("\nLocators (LOCATOR of MAP:LOCATOR; parameters locate.NAME):\n");
-  for (const auto& name : registry.locator_names()) {
-    const est::StageInfo info = registry.locator_info(name).value();
-    std::printf("%s: %s [needs a %s map; reads %s]\n", name.c_str(), info.help.c_str(),
-                ToString(info.model), est::DescribeDataNeeds(info.needs).c_str());
-    print_specs(info.specs);
-  }
+  auto print_stages = [&](const char* title, const std::vector<std::string>& names,
+                          auto info_of, const char* model_word) {
+    std::printf("\n%s\n", title);
+    for (const auto& name : names) {
+      const est::StageInfo info = info_of(name).value();
+      std::printf("%s: %s [%s %s map; reads %s]\n", name.c_str(), info.help.c_str(), model_word,
+                  ToString(info.model), est::DescribeDataNeeds(info.needs).c_str());
+      print_specs(info.specs);
+    }
+  };
+  print_stages("Map builders (MAP of --estimators MAP:LOCATOR; parameters map.NAME):",
+               registry.builder_names(),
+               [&](const std::string& n) { return registry.builder_info(n); }, "makes a");
+  print_stages("Locators (LOCATOR of MAP:LOCATOR; parameters locate.NAME):",
+               registry.locator_names(),
+               [&](const std::string& n) { return registry.locator_info(n); }, "needs a");
   return 0;
 }
 

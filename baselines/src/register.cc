@@ -96,6 +96,18 @@ std::vector<est::ParamSpec> MultilaterationSpecs() {
               "expand the building outline by this much for the search boxes")};
 }
 
+// The ranging baselines' locator: FTM ranges (ftm) or ranges from RSSI.
+est::LocatorFactory MultilaterationFactory(const std::string& name, bool ftm) {
+  return [name, ftm](const est::ParamValues& v) {
+    RangingBaselineConfig c;
+    c.name = v.estimator.empty() ? name : v.estimator;
+    c.ftm = ftm;
+    c.margin_m = v.Number("margin_m");
+    if (!ftm) c.max_range_m = v.Number("max_range_m");
+    return Result<std::unique_ptr<est::Locator>>(MakeRangingBaselineLocator(c));
+  };
+}
+
 }  // namespace
 
 void RegisterBaselineEstimators(est::Registry& registry) {
@@ -162,13 +174,7 @@ void RegisterBaselineEstimators(est::Registry& registry) {
   CheckOk(registry.RegisterLocator(
       "ftm_openlocate", "median FTM range per AP (Eq. 2), naive multilateration",
       MultilaterationSpecs(), est::kNeedFtmRanges, RangingModelKind::kPosition,
-      [](const est::ParamValues& v) {
-        RangingBaselineConfig c;
-        c.name = v.estimator.empty() ? "ftm_openlocate" : v.estimator;
-        c.ftm = true;
-        c.margin_m = v.Number("margin_m");
-        return Result<std::unique_ptr<est::Locator>>(MakeRangingBaselineLocator(c));
-      }));
+      MultilaterationFactory("ftm_openlocate", true)));
   CheckOk(registry.RegisterPair("ftm_openlocate",
                                 "Fused Location Provider + OpenLocate: FTM ranges (Eq. 2) to "
                                 "self-GPS-located APs, naive multilateration (baseline)",
@@ -209,14 +215,7 @@ void RegisterBaselineEstimators(est::Registry& registry) {
     CheckOk(registry.RegisterLocator(
         "rss_ranging", "ranges from the test point's mean RSSI, naive multilateration",
         std::move(locate), est::kNeedTestRssi, RangingModelKind::kLogDistance,
-        [](const est::ParamValues& v) {
-          RangingBaselineConfig c;
-          c.name = v.estimator.empty() ? "rss_ranging" : v.estimator;
-          c.ftm = false;
-          c.margin_m = v.Number("margin_m");
-          c.max_range_m = v.Number("max_range_m");
-          return Result<std::unique_ptr<est::Locator>>(MakeRangingBaselineLocator(c));
-        }));
+        MultilaterationFactory("rss_ranging", false)));
     CheckOk(registry.RegisterPair("rss_ranging",
                                   "RSS crowdsourcing: log-distance model and AP position fitted to "
                                   "the crowd's RSSI, ranges from RSSI, multilateration (baseline)",

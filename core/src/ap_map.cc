@@ -5,7 +5,15 @@
 namespace peeploc {
 namespace {
 
-Error NotOneOf(std::string_view what, std::string_view name, const std::string& valid) {
+// The enum value of `count` whose ToString is `name`, else an error listing them.
+template <typename Enum>
+Result<Enum> ParseEnum(std::string_view what, std::string_view name, int count) {
+  std::string valid;
+  for (int k = 0; k < count; ++k) {
+    const auto s = static_cast<Enum>(k);
+    if (name == ToString(s)) return s;
+    valid += (k ? ", " : "") + std::string(ToString(s));
+  }
   Error e;
   e.message = "unknown " + std::string(what) + " \"" + std::string(name) + "\"; valid: " + valid;
   return e;
@@ -32,13 +40,7 @@ const char* ToString(FitStatus status) {
 }
 
 Result<FitStatus> ParseFitStatus(std::string_view name) {
-  std::string valid;
-  for (int k = 0; k < kFitStatusCount; ++k) {
-    const auto s = static_cast<FitStatus>(k);
-    if (name == ToString(s)) return s;
-    valid += (k ? ", " : "") + std::string(ToString(s));
-  }
-  return NotOneOf("fit status", name, valid);
+  return ParseEnum<FitStatus>("fit status", name, kFitStatusCount);
 }
 
 const char* ToString(RangingModelKind kind) {
@@ -56,13 +58,7 @@ const char* ToString(RangingModelKind kind) {
 }
 
 Result<RangingModelKind> ParseRangingModelKind(std::string_view name) {
-  std::string valid;
-  for (int k = 0; k < kRangingModelKindCount; ++k) {
-    const auto s = static_cast<RangingModelKind>(k);
-    if (name == ToString(s)) return s;
-    valid += (k ? ", " : "") + std::string(ToString(s));
-  }
-  return NotOneOf("ranging model", name, valid);
+  return ParseEnum<RangingModelKind>("ranging model", name, kRangingModelKindCount);
 }
 
 bool ModelProvides(RangingModelKind have, RangingModelKind need) {

@@ -331,47 +331,54 @@ Result<std::unique_ptr<Estimator>> Registry::Create(
                              std::move(stages->locator));
 }
 
+namespace {
+
+template <typename Entries>
+std::vector<std::string> KeysOf(const Entries& entries) {
+  std::vector<std::string> out;
+  for (const auto& [name, entry] : entries) out.push_back(name);
+  return out;
+}
+
+// The stage `name` of `entries` (builders_ or locators_), or an error listing them.
+template <typename Entries>
+Result<const typename Entries::mapped_type*> FindStage(const Entries& entries,
+                                                       std::string_view name, const char* kind) {
+  const auto it = entries.find(name);
+  if (it == entries.end()) {
+    return MakeError("unknown " + std::string(kind) + " \"" + std::string(name) + "\"; valid: " +
+                     Join(KeysOf(entries)));
+  }
+  return &it->second;
+}
+
+// A stage created directly under its own name (not through an estimator).
+template <typename Entries>
+auto CreateStage(const Entries& entries, std::string_view name, const char* kind,
+                 const std::map<std::string, std::string>& params)
+    -> decltype(entries.begin()->second.factory(ParamValues{})) {
+  auto entry = FindStage(entries, name, kind);
+  if (!entry.ok()) return entry.error();
+  auto values = Resolve(entry.value()->info.specs, params, std::string(name));
+  if (!values.ok()) return values.error();
+  return entry.value()->factory(values.value());
+}
+
+}  // namespace
+
 Result<std::unique_ptr<MapBuilder>> Registry::CreateBuilder(
     std::string_view name, const std::map<std::string, std::string>& params) const {
-  const auto it = builders_.find(name);
-  if (it == builders_.end()) {
-    return MakeError("unknown map builder \"" + std::string(name) + "\"; valid: " +
-                     Join(builder_names()));
-  }
-  auto values = Resolve(it->second.info.specs, params, std::string(name));
-  if (!values.ok()) return values.error();
-  return it->second.factory(values.value());
+  return CreateStage(builders_, name, "map builder", params);
 }
 
 Result<std::unique_ptr<Locator>> Registry::CreateLocator(
     std::string_view name, const std::map<std::string, std::string>& params) const {
-  const auto it = locators_.find(name);
-  if (it == locators_.end()) {
-    return MakeError("unknown locator \"" + std::string(name) + "\"; valid: " +
-                     Join(locator_names()));
-  }
-  auto values = Resolve(it->second.info.specs, params, std::string(name));
-  if (!values.ok()) return values.error();
-  return it->second.factory(values.value());
+  return CreateStage(locators_, name, "locator", params);
 }
 
-std::vector<std::string> Registry::names() const {
-  std::vector<std::string> out;
-  for (const auto& [name, entry] : entries_) out.push_back(name);
-  return out;
-}
-
-std::vector<std::string> Registry::builder_names() const {
-  std::vector<std::string> out;
-  for (const auto& [name, entry] : builders_) out.push_back(name);
-  return out;
-}
-
-std::vector<std::string> Registry::locator_names() const {
-  std::vector<std::string> out;
-  for (const auto& [name, entry] : locators_) out.push_back(name);
-  return out;
-}
+std::vector<std::string> Registry::names() const { return KeysOf(entries_); }
+std::vector<std::string> Registry::builder_names() const { return KeysOf(builders_); }
+std::vector<std::string> Registry::locator_names() const { return KeysOf(locators_); }
 
 bool Registry::contains(std::string_view name) const {
   return entries_.find(name) != entries_.end() || Composition(name).ok();
@@ -405,21 +412,15 @@ Result<DataNeeds> Registry::needs(std::string_view name) const {
 }
 
 Result<StageInfo> Registry::builder_info(std::string_view name) const {
-  const auto it = builders_.find(name);
-  if (it == builders_.end()) {
-    return MakeError("unknown map builder \"" + std::string(name) + "\"; valid: " +
-                     Join(builder_names()));
-  }
-  return it->second.info;
+  auto entry = FindStage(builders_, name, "map builder");
+  if (!entry.ok()) return entry.error();
+  return entry.value()->info;
 }
 
 Result<StageInfo> Registry::locator_info(std::string_view name) const {
-  const auto it = locators_.find(name);
-  if (it == locators_.end()) {
-    return MakeError("unknown locator \"" + std::string(name) + "\"; valid: " +
-                     Join(locator_names()));
-  }
-  return it->second.info;
+  auto entry = FindStage(locators_, name, "locator");
+  if (!entry.ok()) return entry.error();
+  return entry.value()->info;
 }
 
 std::optional<std::pair<std::string, std::string>> Registry::stages_of(

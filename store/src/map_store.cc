@@ -191,39 +191,11 @@ std::string DeviceName(const Observations& obs, int32_t d) {
   return "device" + std::to_string(d);
 }
 
+// An unknown status text (a store written by hand) reads as no_convergence:
+// the AP is then not used, as for any fit that did not converge.
 est::FitStatus StatusFromText(const std::string& s) {
-  for (int k = 0; k <= 5; ++k) {
-    const auto st = static_cast<est::FitStatus>(k);
-    if (s == est::ToString(st)) return st;
-  }
-  return est::FitStatus::kNoConvergence;
-}
-
-Status ValidateBatch(const Observations& obs) {
-  const CrowdTable& c = obs.crowd;
-  const size_t n = c.ap.size();
-  if (c.walk.size() != n || c.est_x_m.size() != n || c.est_y_m.size() != n ||
-      c.rtt_ns.size() != n || (!c.rssi_dbm.empty() && c.rssi_dbm.size() != n)) {
-    return MakeError("columns ap, walk, est_x_m, est_y_m, rtt_ns (and rssi_dbm) must have "
-                     "equal length", "crowd");
-  }
-  for (size_t i = 0; i < n; ++i) {
-    if (c.ap[i] < 0 || static_cast<size_t>(c.ap[i]) >= obs.aps.size()) {
-      return MakeError("row " + std::to_string(i) + ": AP index out of range", "crowd.ap");
-    }
-    if (c.walk[i] < 0 || static_cast<size_t>(c.walk[i]) >= obs.walks.size()) {
-      return MakeError("row " + std::to_string(i) + ": walk index out of range", "crowd.walk");
-    }
-  }
-  for (const int32_t d : obs.walks.device) {
-    if (d < 0) return MakeError("negative device index", "walks.device");
-  }
-  const Rect& b = obs.world.bounds;
-  if (!std::isfinite(b.min.x) || !std::isfinite(b.min.y) || !std::isfinite(b.max.x) ||
-      !std::isfinite(b.max.y) || b.min.x > b.max.x || b.min.y > b.max.y) {
-    return MakeError("building outline must be finite with min <= max", "world.bounds");
-  }
-  return Status::Ok();
+  auto status = ParseFitStatus(s);
+  return status.ok() ? status.value() : est::FitStatus::kNoConvergence;
 }
 
 // ---- Row <-> struct -----------------------------------------------------------------
@@ -460,7 +432,7 @@ Status SqlMapStore::WriteBuilding(const BuildingInfo& b, bool exists) {
 }
 
 Result<UpdateReport> SqlMapStore::Update(const Observations& obs, const UpdateOptions& options) {
-  if (Status s = ValidateBatch(obs); !s.ok()) return s.error();
+  if (Status s = est::ValidateCrowd(obs); !s.ok()) return s.error();
   if (options.reservoir_capacity < 1) {
     return MakeError("must be >= 1, got " + std::to_string(options.reservoir_capacity),
                      "reservoir_capacity");

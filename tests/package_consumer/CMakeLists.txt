@@ -1,4 +1,4 @@
-# A project outside the PeepLoc tree that writes its own estimator against the
+# A project outside the PeepLoc tree that writes its own locator against the
 # installed package (docs/packaging.md). Built by .ci/tiers/package.sh:
 #   cmake -S tests/package_consumer -B build -DCMAKE_PREFIX_PATH=<install prefix>
 cmake_minimum_required(VERSION 3.25)
