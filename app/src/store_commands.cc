@@ -141,7 +141,7 @@ CommandSpec MapSpec() {
           "          estimator (Eq. 6, Eq. 7, per-device offsets). Several processes may\n"
           "          update one store at once; a batch already applied is refused (exit 1).\n"
           "  show    prints a summary and the AP table of the building.\n"
-          "  export  writes the map as CSV (one row per AP) or JSON (peeploc-map/1).",
+          "  export  writes the map as CSV (one row per AP) or JSON (peeploc-map/2).",
           {"ACTION"},
           {{"store", 's', "URI", "the map store (required)"},
            {"data", 'd', "FILE", "update: the dataset (HDF5) whose crowd rows are the new batch"},

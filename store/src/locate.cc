@@ -24,17 +24,29 @@ ApMap ToApMap(const BuildingMap& map) {
   out.model = RangingModelKind::kRttPerApSlope;
   out.bounds = map.building.bounds;
   out.estimated = true;
-  out.provenance.builder = "peeploc";
+  out.provenance.builder = map.building.map_builder;
+  // "name=value;..." back into the map (FormatMapParams).
+  for (size_t b = 0; b < map.building.map_params.size();) {
+    size_t e = map.building.map_params.find(';', b);
+    if (e == std::string::npos) e = map.building.map_params.size();
+    const std::string item = map.building.map_params.substr(b, e - b);
+    const size_t eq = item.find('=');
+    if (eq != std::string::npos) out.provenance.params[item.substr(0, eq)] = item.substr(eq + 1);
+    b = e + 1;
+  }
+  if (!map.aps.empty()) out.model = map.aps.front().model;
   out.provenance.data = "map store building \"" + map.building.id + "\" version " +
                         std::to_string(map.building.map_version) + ", " +
                         std::to_string(map.building.batches) + " batch(es)";
   for (const StoredAp& a : map.aps) {
-    MappedAp m = EmptyMappedAp(out.model, a.bssid, -1);
+    MappedAp m = EmptyMappedAp(a.model, a.bssid, -1);
     m.x_m = a.x_m;
     m.y_m = a.y_m;
     m.offset_ns = a.offset_ns;
     m.model.slope_ns_per_m = a.slope_ns_per_m;
-    m.covariance.assign(a.covariance.begin(), a.covariance.end());
+    if (m.covariance.size() == a.covariance.size()) {  // (x, y, c) kinds
+      m.covariance.assign(a.covariance.begin(), a.covariance.end());
+    }
     m.samples = static_cast<int32_t>(a.fit_samples);
     m.status = a.status;
     out.aps.push_back(std::move(m));
@@ -157,7 +169,7 @@ std::string MapCsv(const BuildingMap& map) {
 
 std::string MapJson(const BuildingMap& map) {
   const BuildingInfo& b = map.building;
-  std::string out = "{\"schema\": \"peeploc-map/1\", \"building\": {\"id\": " + JsonString(b.id) +
+  std::string out = "{\"schema\": \"" + std::string(kMapJsonSchema) + "\", \"building\": {\"id\": " + JsonString(b.id) +
                     ", \"bounds_m\": [" + Num(b.bounds.min.x) + ", " + Num(b.bounds.min.y) + ", " +
                     Num(b.bounds.max.x) + ", " + Num(b.bounds.max.y) + "], \"origin\": ";
   if (b.origin) {
@@ -168,7 +180,9 @@ std::string MapJson(const BuildingMap& map) {
   }
   out += ", \"batches\": " + std::to_string(b.batches) +
          ", \"map_version\": " + std::to_string(b.map_version) +
-         ", \"updated_unix_s\": " + std::to_string(b.updated_unix_s) + "},\n \"aps\": [";
+         ", \"updated_unix_s\": " + std::to_string(b.updated_unix_s) +
+         ", \"map_builder\": " + JsonString(b.map_builder) +
+         ", \"map_params\": " + JsonString(b.map_params) + "},\n \"aps\": [";
   for (size_t i = 0; i < map.aps.size(); ++i) {
     const StoredAp& a = map.aps[i];
     out += std::string(i ? ",\n  " : "\n  ") + "{\"bssid\": " + JsonString(a.bssid) +
@@ -182,7 +196,8 @@ std::string MapJson(const BuildingMap& map) {
            ", \"first_batch\": " + std::to_string(a.first_batch) +
            ", \"last_heard_batch\": " + std::to_string(a.last_heard_batch) +
            ", \"version\": " + std::to_string(a.version) +
-           ", \"updated_unix_s\": " + std::to_string(a.updated_unix_s) + "}";
+           ", \"updated_unix_s\": " + std::to_string(a.updated_unix_s) +
+           ", \"model\": \"" + ToString(a.model) + "\"}";
   }
   out += "],\n \"device_offsets\": [";
   for (size_t i = 0; i < map.devices.size(); ++i) {

@@ -117,6 +117,13 @@ std::vector<std::vector<std::string>> Migrations() {
       " PRIMARY KEY (building_id, batch), UNIQUE (building_id, content_hash))",
       "CREATE TABLE ap_batches (building_id TEXT NOT NULL, bssid TEXT NOT NULL,"
       " batch BIGINT NOT NULL, samples BIGINT NOT NULL, PRIMARY KEY (building_id, bssid, batch))",
+  }, {
+      // Version 2 (issue 14, the ApMap): each AP's ranging model kind, and the
+      // map's provenance (builder and its resolved parameters). Version 1 maps
+      // were all made by `peeploc` with per-AP slopes.
+      "ALTER TABLE aps ADD COLUMN model TEXT NOT NULL DEFAULT 'rtt_per_ap_slope'",
+      "ALTER TABLE buildings ADD COLUMN map_builder TEXT NOT NULL DEFAULT 'peeploc'",
+      "ALTER TABLE buildings ADD COLUMN map_params TEXT NOT NULL DEFAULT ''",
   }};
 }
 
@@ -203,7 +210,8 @@ est::FitStatus StatusFromText(const std::string& s) {
 constexpr const char* kApColumns =
     "bssid, x_m, y_m, offset_ns, slope_ns_per_m, cov_xx, cov_xy, cov_xc, cov_yy, cov_yc, "
     "cov_cc, status, fit_samples, seen_samples, first_batch, last_heard_batch, version, "
-    "updated_unix_s";
+    "updated_unix_s, model";
+constexpr size_t kApRowWidth = 20;  // building_id + kApColumns
 
 StoredAp ApFromRow(const SqlRow& r) {
   StoredAp a;
@@ -222,6 +230,8 @@ StoredAp ApFromRow(const SqlRow& r) {
   a.last_heard_batch = AsInt(r[15]);
   a.version = AsInt(r[16]);
   a.updated_unix_s = AsInt(r[17]);
+  auto model = ParseRangingModelKind(AsText(r[18]));
+  a.model = model.ok() ? model.value() : RangingModelKind::kRttPerApSlope;
   return a;
 }
 
@@ -229,7 +239,8 @@ std::vector<SqlValue> ApRow(const std::string& building, const StoredAp& a) {
   const auto& c = a.covariance;
   return {building, a.bssid, a.x_m, a.y_m, a.offset_ns, a.slope_ns_per_m, c[0], c[1], c[2],
           c[4], c[5], c[8], std::string(est::ToString(a.status)), a.fit_samples, a.seen_samples,
-          a.first_batch, a.last_heard_batch, a.version, a.updated_unix_s};
+          a.first_batch, a.last_heard_batch, a.version, a.updated_unix_s,
+          std::string(ToString(a.model))};
 }
 
 // ---- The store ------------------------------------------------------------------------
@@ -336,7 +347,8 @@ Result<std::vector<std::string>> SqlMapStore::Buildings() {
 Result<BuildingMap> SqlMapStore::LoadInTransaction(const std::string& id) {
   BuildingMap map;
   auto b = QueryP("SELECT min_x_m, min_y_m, max_x_m, max_y_m, origin_lat_deg, origin_lon_deg,"
-                  " origin_alt_m, batches, map_version, updated_unix_s FROM buildings WHERE id = ?",
+                  " origin_alt_m, batches, map_version, updated_unix_s, map_builder, map_params"
+                  " FROM buildings WHERE id = ?",
                   {id});
   if (!b.ok()) return b.error();
   if (b->empty()) return MakeError("no building \"" + id + "\" in the store", "building");
@@ -349,6 +361,8 @@ Result<BuildingMap> SqlMapStore::LoadInTransaction(const std::string& id) {
   map.building.batches = AsInt(r[7]);
   map.building.map_version = AsInt(r[8]);
   map.building.updated_unix_s = AsInt(r[9]);
+  map.building.map_builder = AsText(r[10]);
+  map.building.map_params = AsText(r[11]);
 
   auto aps = QueryP(std::string("SELECT ") + kApColumns + " FROM aps WHERE building_id = ?", {id});
   if (!aps.ok()) return aps.error();
@@ -420,15 +434,16 @@ Status SqlMapStore::WriteBuilding(const BuildingInfo& b, bool exists) {
   if (exists) {
     return ExecP("UPDATE buildings SET min_x_m = ?, min_y_m = ?, max_x_m = ?, max_y_m = ?,"
                  " origin_lat_deg = ?, origin_lon_deg = ?, origin_alt_m = ?, batches = ?,"
-                 " map_version = ?, updated_unix_s = ? WHERE id = ?",
+                 " map_version = ?, updated_unix_s = ?, map_builder = ?, map_params = ?"
+                 " WHERE id = ?",
                  {b.bounds.min.x, b.bounds.min.y, b.bounds.max.x, b.bounds.max.y, lat, lon, alt,
-                  b.batches, b.map_version, b.updated_unix_s, b.id});
+                  b.batches, b.map_version, b.updated_unix_s, b.map_builder, b.map_params, b.id});
   }
   return ExecP("INSERT INTO buildings (id, min_x_m, min_y_m, max_x_m, max_y_m, origin_lat_deg,"
-               " origin_lon_deg, origin_alt_m, batches, map_version, updated_unix_s)"
-               " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+               " origin_lon_deg, origin_alt_m, batches, map_version, updated_unix_s, map_builder,"
+               " map_params) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                {b.id, b.bounds.min.x, b.bounds.min.y, b.bounds.max.x, b.bounds.max.y, lat, lon, alt,
-                b.batches, b.map_version, b.updated_unix_s});
+                b.batches, b.map_version, b.updated_unix_s, b.map_builder, b.map_params});
 }
 
 Result<UpdateReport> SqlMapStore::Update(const Observations& obs, const UpdateOptions& options) {
@@ -638,6 +653,8 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
   }
   auto out = builder.BuildFromCrowd(fit);
   if (!out.ok()) return out.error();
+  info.map_builder = out->provenance.builder;
+  info.map_params = FormatMapParams(out->provenance.params);
   if (options.on_stage) options.on_stage("fitted");
 
   const int64_t now = info.updated_unix_s;
@@ -656,6 +673,7 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
     a.offset_ns = e.offset_ns;
     a.slope_ns_per_m = e.model.slope_ns_per_m;
     a.covariance = covariance;
+    a.model = e.model.kind;
     a.status = e.status;
     a.fit_samples = e.samples;
     if (changed) {
@@ -682,7 +700,7 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
   {
     std::vector<std::vector<SqlValue>> rows;
     for (const ApState* st : order) rows.push_back(ApRow(id, st->ap));
-    if (Status s = InsertRows("aps", std::string("building_id, ") + kApColumns, 19, rows); !s.ok())
+    if (Status s = InsertRows("aps", std::string("building_id, ") + kApColumns, kApRowWidth, rows); !s.ok())
       return s.error();
   }
   for (const std::string& bssid : aged) {
@@ -762,7 +780,7 @@ Status SqlMapStore::Import(const BuildingMap& map) {
     }
     std::vector<std::vector<SqlValue>> rows;
     for (const StoredAp& a : map.aps) rows.push_back(ApRow(id, a));
-    if (Status s = InsertRows("aps", std::string("building_id, ") + kApColumns, 19, rows); !s.ok())
+    if (Status s = InsertRows("aps", std::string("building_id, ") + kApColumns, kApRowWidth, rows); !s.ok())
       return s.error();
     rows.clear();
     for (const DeviceOffset& d : map.devices) {
@@ -793,6 +811,12 @@ Status SqlMapStore::Import(const BuildingMap& map) {
 }
 
 }  // namespace
+
+std::string FormatMapParams(const std::map<std::string, std::string>& params) {
+  std::string out;
+  for (const auto& [k, v] : params) out += (out.empty() ? "" : ";") + k + "=" + v;
+  return out;
+}
 
 // ---- Public functions ---------------------------------------------------------------------
 

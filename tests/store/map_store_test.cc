@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -511,7 +512,165 @@ TEST(StoreSchema, RefusesAStoreFromANewerBuild) {
   auto s = MapStore::Open(path);
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.error().key, "store_meta.schema_version");
-  EXPECT_EQ(s.error().message, "store schema version 99 is newer than this build (reads up to 1)");
+  EXPECT_EQ(s.error().message, "store schema version 99 is newer than this build (reads up to 2)");
+}
+
+// A store written by a version-1 build (the schema before the ApMap): its DDL
+// and one building with one AP, as that build left them.
+TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
+  const std::string path = ::testing::TempDir() + "peeploc_store_v1_" +
+                           std::to_string(getpid()) + ".db";
+  std::remove(path.c_str());
+  const std::string sql =
+      "CREATE TABLE store_meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);"
+      "INSERT INTO store_meta VALUES ('schema_version', '1');"
+      "CREATE TABLE buildings (id TEXT PRIMARY KEY, min_x_m DOUBLE PRECISION NOT NULL,"
+      " min_y_m DOUBLE PRECISION NOT NULL, max_x_m DOUBLE PRECISION NOT NULL,"
+      " max_y_m DOUBLE PRECISION NOT NULL, origin_lat_deg DOUBLE PRECISION,"
+      " origin_lon_deg DOUBLE PRECISION, origin_alt_m DOUBLE PRECISION,"
+      " batches BIGINT NOT NULL, map_version BIGINT NOT NULL, updated_unix_s BIGINT NOT NULL);"
+      "CREATE TABLE aps (building_id TEXT NOT NULL, bssid TEXT NOT NULL,"
+      " x_m DOUBLE PRECISION NOT NULL, y_m DOUBLE PRECISION NOT NULL,"
+      " offset_ns DOUBLE PRECISION NOT NULL, slope_ns_per_m DOUBLE PRECISION NOT NULL,"
+      " cov_xx DOUBLE PRECISION NOT NULL, cov_xy DOUBLE PRECISION NOT NULL,"
+      " cov_xc DOUBLE PRECISION NOT NULL, cov_yy DOUBLE PRECISION NOT NULL,"
+      " cov_yc DOUBLE PRECISION NOT NULL, cov_cc DOUBLE PRECISION NOT NULL,"
+      " status TEXT NOT NULL, fit_samples BIGINT NOT NULL, seen_samples BIGINT NOT NULL,"
+      " first_batch BIGINT NOT NULL, last_heard_batch BIGINT NOT NULL, version BIGINT NOT NULL,"
+      " updated_unix_s BIGINT NOT NULL, PRIMARY KEY (building_id, bssid));"
+      "CREATE TABLE ap_reservoirs (building_id TEXT NOT NULL, bssid TEXT NOT NULL,"
+      " samples BIGINT NOT NULL, data BLOB NOT NULL, PRIMARY KEY (building_id, bssid));"
+      "CREATE TABLE device_offsets (building_id TEXT NOT NULL, device_model TEXT NOT NULL,"
+      " ap_model TEXT NOT NULL, ordinal BIGINT NOT NULL, offset_ns DOUBLE PRECISION NOT NULL,"
+      " known BIGINT NOT NULL, updated_batch BIGINT NOT NULL,"
+      " PRIMARY KEY (building_id, device_model, ap_model));"
+      "CREATE TABLE batches (building_id TEXT NOT NULL, batch BIGINT NOT NULL,"
+      " content_hash TEXT NOT NULL, source TEXT NOT NULL, scenario_name TEXT NOT NULL,"
+      " dataset_seed TEXT NOT NULL, crowd_rows BIGINT NOT NULL, walks BIGINT NOT NULL,"
+      " devices TEXT NOT NULL, applied_unix_s BIGINT NOT NULL,"
+      " PRIMARY KEY (building_id, batch), UNIQUE (building_id, content_hash));"
+      "CREATE TABLE ap_batches (building_id TEXT NOT NULL, bssid TEXT NOT NULL,"
+      " batch BIGINT NOT NULL, samples BIGINT NOT NULL, PRIMARY KEY (building_id, bssid, batch));"
+      "INSERT INTO buildings VALUES ('hall', 0, 0, 30, 20, NULL, NULL, NULL, 1, 1, 1700000000);"
+      "INSERT INTO aps VALUES ('hall', '02:00:00:00:00:07', 12.5, 7.25, 10010, 7.5,"
+      " 0.01, 0.002, 0.3, 0.02, 0.4, 9, 'converged', 120, 130, 1, 1, 1, 1700000000);";
+  const std::string cmd = "sqlite3 '" + path + "' \"" + sql + "\" 2>/dev/null";
+  if (std::system(cmd.c_str()) != 0) GTEST_SKIP() << "sqlite3 shell not installed";
+
+  auto s = MapStore::Open(path);
+  ASSERT_TRUE(s.ok()) << s.error().ToString();
+  auto v = s.value()->SchemaVersion();
+  ASSERT_TRUE(v.ok());
+  EXPECT_EQ(v.value(), 2);
+  auto map = s.value()->Load("hall");
+  ASSERT_TRUE(map.ok()) << map.error().ToString();
+  EXPECT_EQ(map->building.map_builder, "peeploc");
+  EXPECT_EQ(map->building.map_params, "");
+  ASSERT_EQ(map->aps.size(), 1u);
+  const StoredAp& a = map->aps[0];
+  EXPECT_EQ(a.bssid, "02:00:00:00:00:07");
+  EXPECT_EQ(a.x_m, 12.5);
+  EXPECT_EQ(a.y_m, 7.25);
+  EXPECT_EQ(a.offset_ns, 10010.0);
+  EXPECT_EQ(a.slope_ns_per_m, 7.5);
+  EXPECT_EQ(a.model, RangingModelKind::kRttPerApSlope);
+  EXPECT_EQ(a.covariance, (std::array<double, 9>{0.01, 0.002, 0.3, 0.002, 0.02, 0.4, 0.3, 0.4, 9}));
+  EXPECT_EQ(a.status, est::FitStatus::kConverged);
+  EXPECT_EQ(a.fit_samples, 120);
+  // The migrated map is the ApMap a locator takes.
+  const ApMap m = ToApMap(map.value());
+  EXPECT_EQ(m.model, RangingModelKind::kRttPerApSlope);
+  EXPECT_EQ(m.provenance.builder, "peeploc");
+  ASSERT_EQ(m.aps.size(), 1u);
+  EXPECT_EQ(m.aps[0].model.slope_ns_per_m, 7.5);
+  EXPECT_EQ(m.aps[0].covariance.size(), 9u);
+}
+
+BuildingMap SmallMap() {
+  BuildingMap map;
+  map.building.id = "hall \"A\"";
+  map.building.bounds = Rect{{-1.5, 0.0}, {30.0, 20.25}};
+  map.building.origin = GeodeticOrigin{39.99, 116.3, 50.0};
+  map.building.batches = 2;
+  map.building.map_version = 3;
+  map.building.updated_unix_s = 1700000001;
+  map.building.map_params = "margin_m=0;starts=3";
+  StoredAp a;
+  a.bssid = "02:00:00:00:00:01";
+  a.x_m = 0.1;
+  a.y_m = 1.0 / 3.0;
+  a.offset_ns = 10012.345678901234;
+  a.slope_ns_per_m = 7.0;
+  a.covariance = {1, 2, 3, 2, 5, 6, 3, 6, 9};
+  a.status = est::FitStatus::kDegenerateGeometry;
+  a.fit_samples = 10;
+  a.seen_samples = 11;
+  a.first_batch = 1;
+  a.last_heard_batch = 2;
+  a.version = 2;
+  a.updated_unix_s = 1700000000;
+  map.aps.push_back(a);
+  map.devices.push_back(DeviceOffset{"esp32", 0, "*", 0.0, true, 2});
+  map.devices.push_back(DeviceOffset{"pixel", 1, "*", -3.25, false, 2});
+  map.batches.push_back(BatchRecord{1, "0123456789abcdef", "a.h5", "A", "7", 100, 4, "esp32", 5});
+  return map;
+}
+
+TEST(MapJson, RoundTripsExactly) {
+  const BuildingMap map = SmallMap();
+  const std::string text = MapJson(map);
+  EXPECT_NE(text.find("\"schema\": \"peeploc-map/2\""), std::string::npos);
+  auto back = ParseMapJson(text);
+  ASSERT_TRUE(back.ok()) << back.error().ToString();
+  EXPECT_EQ(MapJson(back.value()), text);
+  EXPECT_EQ(back->aps[0].offset_ns, map.aps[0].offset_ns);
+  EXPECT_EQ(back->aps[0].y_m, map.aps[0].y_m);
+  EXPECT_EQ(back->building.id, map.building.id);
+  EXPECT_EQ(back->devices[1].offset_ns, -3.25);
+  EXPECT_FALSE(back->devices[1].known);
+}
+
+TEST(MapJson, ReadsVersion1AndNamesBadFields) {
+  std::string v1 = MapJson(SmallMap());
+  // What a version-1 export looked like: no model, builder or parameters.
+  auto erase = [&](const std::string& what) {
+    const size_t p = v1.find(what);
+    ASSERT_NE(p, std::string::npos) << what;
+    v1.erase(p, what.size());
+  };
+  erase(", \"model\": \"rtt_per_ap_slope\"");
+  erase(", \"map_builder\": \"peeploc\"");
+  erase(", \"map_params\": \"margin_m=0;starts=3\"");
+  v1.replace(v1.find("peeploc-map/2"), 13, "peeploc-map/1");
+  auto old = ParseMapJson(v1);
+  ASSERT_TRUE(old.ok()) << old.error().ToString();
+  EXPECT_EQ(old->aps[0].model, RangingModelKind::kRttPerApSlope);
+  EXPECT_EQ(old->building.map_builder, "peeploc");
+  EXPECT_EQ(old->aps[0].x_m, 0.1);
+
+  std::string missing = MapJson(SmallMap());
+  const std::string x = "\"x_m\": 0.10000000000000001, ";
+  ASSERT_NE(missing.find(x), std::string::npos);
+  missing.erase(missing.find(x), x.size());
+  auto e = ParseMapJson(missing);
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.error().key, "aps[0].x_m");
+  EXPECT_EQ(e.error().message, "missing");
+
+  std::string typed = MapJson(SmallMap());
+  const std::string samples = "\"fit_samples\": 10";
+  typed.replace(typed.find(samples), samples.size(), "\"fit_samples\": \"ten\"");
+  auto t = ParseMapJson(typed);
+  ASSERT_FALSE(t.ok());
+  EXPECT_EQ(t.error().key, "aps[0].fit_samples");
+  EXPECT_EQ(t.error().message, "has the wrong type");
+
+  std::string newer = MapJson(SmallMap());
+  newer.replace(newer.find("peeploc-map/2"), 13, "peeploc-map/3");
+  auto n = ParseMapJson(newer);
+  ASSERT_FALSE(n.ok());
+  EXPECT_EQ(n.error().key, "schema");
+  EXPECT_EQ(n.error().message, "\"peeploc-map/3\" is not peeploc-map/1 or peeploc-map/2");
 }
 
 }  // namespace

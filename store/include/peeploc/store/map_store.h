@@ -43,8 +43,9 @@
 
 namespace peeploc::store {
 
-// Schema version written by this build; Open() migrates older stores up to it.
-inline constexpr int kStoreSchemaVersion = 1;
+// Schema version written by this build; Open() migrates older stores up to it
+// (2: each AP's ranging model and the map's builder and parameters).
+inline constexpr int kStoreSchemaVersion = 2;
 
 enum class Backend : uint8_t { kSqlite, kPostgres };
 
@@ -67,6 +68,10 @@ struct BuildingInfo {
   int64_t batches = 0;                  // crowd batches applied
   int64_t map_version = 0;              // bumps with every update
   int64_t updated_unix_s = 0;
+  // Provenance of the stored map (ApMap's MapProvenance): the builder and its
+  // resolved parameters as "name=value;..." (FormatMapParams).
+  std::string map_builder = "peeploc";
+  std::string map_params;
 };
 
 struct StoredAp {
@@ -74,6 +79,7 @@ struct StoredAp {
   double x_m = 0.0, y_m = 0.0;
   double offset_ns = 0.0;        // c_j (Eq. 6), relative to the reference device
   double slope_ns_per_m = 0.0;   // alpha_j (Eq. 7)
+  RangingModelKind model = RangingModelKind::kRttPerApSlope;
   std::array<double, 9> covariance{};  // of (x, y, c), row-major
   est::FitStatus status = est::FitStatus::kTooFewSamples;
   int64_t fit_samples = 0;       // samples the fit used (reservoir size)
@@ -180,8 +186,16 @@ ApMap ToApMap(const BuildingMap& map);
 Result<est::EstimatorOutput> Locate(const BuildingMap& map, const Observations& test,
                                     const LocateOptions& options);
 
-// Export: CSV (one row per AP, header first) and JSON ("peeploc-map/1").
+// "name=value;..." in name order: BuildingInfo::map_params.
+std::string FormatMapParams(const std::map<std::string, std::string>& params);
+
+// Export: CSV (one row per AP, header first) and JSON ("peeploc-map/2",
+// docs/store.md), and the JSON's reader, which also reads "peeploc-map/1" (its
+// maps were all `peeploc` per-AP-slope maps). A missing or mistyped field is
+// an error naming it (key "aps[3].x_m"); a newer schema is an error naming it.
+inline constexpr const char* kMapJsonSchema = "peeploc-map/2";
 std::string MapCsv(const BuildingMap& map);
 std::string MapJson(const BuildingMap& map);
+Result<BuildingMap> ParseMapJson(const std::string& text);
 
 }  // namespace peeploc::store
