@@ -1,6 +1,7 @@
 // results.h5 writer (see results_h5.h and docs/results-schema.md).
 #include "peeploc/analysis/results_h5.h"
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -48,9 +49,40 @@ Status WriteCdf(io::H5Writer& w, const std::string& group, const std::vector<dou
   return w.WriteColumn(group, "probability", std::span<const double>(cdf.probability), "1");
 }
 
+// The estimator's map: its ApMap when it made one (builder + locator), else
+// one assembled from its `aps` (model rtt_per_ap_slope: the fields it has).
+ApMap MapOf(const NamedOutput& named, const Dataset& dataset) {
+  if (named.output.map) return *named.output.map;
+  ApMap map;
+  map.model = RangingModelKind::kRttPerApSlope;
+  map.bounds = dataset.obs.world.bounds;
+  map.estimated = named.output.has_ap_map;
+  map.provenance.builder = named.name;
+  for (const est::ApEstimate& a : named.output.aps) {
+    const std::string bssid = a.ap >= 0 && static_cast<size_t>(a.ap) < dataset.obs.aps.size()
+                                  ? dataset.obs.aps.bssid[a.ap]
+                                  : std::string();
+    MappedAp m = EmptyMappedAp(map.model, bssid, a.ap);
+    m.model.slope_ns_per_m = a.slope_ns_per_m;
+    map.aps.push_back(std::move(m));
+  }
+  for (size_t d = 0; d < named.output.device_offset_ns.size(); ++d) {
+    map.devices.push_back({DeviceModelName(dataset.obs.device_names, static_cast<int32_t>(d)),
+                           named.output.device_offset_ns[d], false});
+  }
+  return map;
+}
+
+std::string JoinParams(const std::map<std::string, std::string>& params) {
+  std::string out;
+  for (const auto& [k, v] : params) out += (out.empty() ? "" : ";") + k + "=" + v;
+  return out;
+}
+
 Status WriteEstimator(io::H5Writer& w, const NamedOutput& named, const RowErrors& rows,
-                      const EstimatorErrors& errors, bool has_truth) {
+                      const EstimatorErrors& errors, bool has_truth, const Dataset& dataset) {
   const est::EstimatorOutput& out = named.output;
+  const ApMap map = MapOf(named, dataset);
   const std::string base = "/estimators/" + named.name;
   ANALYSIS_RETURN_IF_ERROR(w.CreateGroup(base));
   ANALYSIS_RETURN_IF_ERROR(w.SetInt64Attribute(base, "has_ap_map", out.has_ap_map ? 1 : 0));
@@ -101,6 +133,27 @@ Status WriteEstimator(io::H5Writer& w, const NamedOutput& named, const RowErrors
     ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g + "/status", "names", status_names));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "status_name", status_name, ""));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "error_m", D(rows.ap_error_m), "m"));
+    // The ApMap fields beyond ApEstimate (schema version 2).
+    std::vector<std::string> bssid(n), model(n);
+    std::vector<double> ref_rssi(n, 0.0), exponent(n, 0.0);
+    for (size_t i = 0; i < n && i < map.aps.size(); ++i) {
+      bssid[i] = map.aps[i].bssid;
+      model[i] = ToString(map.aps[i].model.kind);
+      ref_rssi[i] = map.aps[i].model.ref_rssi_dbm;
+      exponent[i] = map.aps[i].model.path_loss_exponent;
+    }
+    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "bssid", bssid, ""));
+    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "model", model, ""));
+    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "ref_rssi_dbm", D(ref_rssi), "dBm"));
+    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "path_loss_exponent", D(exponent), ""));
+    ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g, "model", ToString(map.model)));
+    ANALYSIS_RETURN_IF_ERROR(w.SetInt64Attribute(g, "estimated", map.estimated ? 1 : 0));
+    ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g, "builder", map.provenance.builder));
+    ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g, "params", JoinParams(map.provenance.params)));
+    ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g, "data", map.provenance.data));
+    ANALYSIS_RETURN_IF_ERROR(w.SetDoubleArrayAttribute(
+        g, "bounds_m",
+        std::vector<double>{map.bounds.min.x, map.bounds.min.y, map.bounds.max.x, map.bounds.max.y}));
   }
   {  // fixes
     const std::string g = base + "/fixes";
@@ -141,6 +194,13 @@ Status WriteEstimator(io::H5Writer& w, const NamedOutput& named, const RowErrors
     ANALYSIS_RETURN_IF_ERROR(
         w.WriteColumn(g, "offset_ns", std::span<const double>(out.device_offset_ns), "ns"));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "known", std::span<const uint8_t>(known), ""));
+    std::vector<std::string> model(n);
+    for (size_t i = 0; i < n; ++i) {
+      model[i] = i < map.devices.size()
+                     ? map.devices[i].device_model
+                     : DeviceModelName(dataset.obs.device_names, static_cast<int32_t>(i));
+    }
+    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "device_model", model, ""));
   }
   ANALYSIS_RETURN_IF_ERROR(
       WriteStats(w, base + "/stats/client", ClientStats(errors, has_truth), false));
@@ -215,9 +275,117 @@ Status WriteResults(const std::string& path, const Dataset& dataset,
   ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(root, "run_json", RunJson(run.value())));
   for (size_t i = 0; i < outputs.size(); ++i) {
     ANALYSIS_RETURN_IF_ERROR(
-        WriteEstimator(w, outputs[i], rows[i], run->estimators[i], run->has_truth));
+        WriteEstimator(w, outputs[i], rows[i], run->estimators[i], run->has_truth, dataset));
   }
   return w.Commit();
+}
+
+}  // namespace peeploc::analysis
+
+namespace peeploc::analysis {
+
+Result<ApMap> ReadResultsMap(const std::string& path, const std::string& estimator) {
+  Result<io::H5Reader> opened = io::H5Reader::Open(path);
+  if (!opened.ok()) return opened.error();
+  const io::H5Reader& r = opened.value();
+  const std::string g = "/estimators/" + estimator + "/aps";
+  if (!r.HasGroup(g)) {
+    Error e;
+    e.file = path;
+    e.key = g;
+    e.message = "no such estimator group";
+    return e;
+  }
+  // Every column and attribute is required: a version-1 file lacks bssid,
+  // model, ... and the reader's error names the first missing one.
+#define READ_OR_RETURN(var, expr) \
+  auto var = (expr);              \
+  if (!var.ok()) return var.error()
+  READ_OR_RETURN(ap, r.ReadColumn<int32_t>(g + "/ap"));
+  READ_OR_RETURN(x, r.ReadColumn<double>(g + "/x_m"));
+  READ_OR_RETURN(y, r.ReadColumn<double>(g + "/y_m"));
+  READ_OR_RETURN(offset, r.ReadColumn<double>(g + "/offset_ns"));
+  READ_OR_RETURN(slope, r.ReadColumn<double>(g + "/slope_ns_per_m"));
+  READ_OR_RETURN(cxx, r.ReadColumn<double>(g + "/cov_xx_m2"));
+  READ_OR_RETURN(cxy, r.ReadColumn<double>(g + "/cov_xy_m2"));
+  READ_OR_RETURN(cxc, r.ReadColumn<double>(g + "/cov_xc_m_ns"));
+  READ_OR_RETURN(cyy, r.ReadColumn<double>(g + "/cov_yy_m2"));
+  READ_OR_RETURN(cyc, r.ReadColumn<double>(g + "/cov_yc_m_ns"));
+  READ_OR_RETURN(ccc, r.ReadColumn<double>(g + "/cov_cc_ns2"));
+  READ_OR_RETURN(samples, r.ReadColumn<int32_t>(g + "/samples"));
+  READ_OR_RETURN(status, r.ReadColumn<std::string>(g + "/status_name"));
+  READ_OR_RETURN(bssid, r.ReadColumn<std::string>(g + "/bssid"));
+  READ_OR_RETURN(model, r.ReadColumn<std::string>(g + "/model"));
+  READ_OR_RETURN(ref_rssi, r.ReadColumn<double>(g + "/ref_rssi_dbm"));
+  READ_OR_RETURN(exponent, r.ReadColumn<double>(g + "/path_loss_exponent"));
+  READ_OR_RETURN(map_model, r.ReadStringAttribute(g, "model"));
+  READ_OR_RETURN(estimated, r.ReadInt64Attribute(g, "estimated"));
+  READ_OR_RETURN(builder, r.ReadStringAttribute(g, "builder"));
+  READ_OR_RETURN(params, r.ReadStringAttribute(g, "params"));
+  READ_OR_RETURN(data, r.ReadStringAttribute(g, "data"));
+  READ_OR_RETURN(bounds, r.ReadDoubleArrayAttribute(g, "bounds_m"));
+  const std::string d = "/estimators/" + estimator + "/device_offsets";
+  READ_OR_RETURN(dev_offset, r.ReadColumn<double>(d + "/offset_ns"));
+  READ_OR_RETURN(dev_known, r.ReadColumn<uint8_t>(d + "/known"));
+  READ_OR_RETURN(dev_model, r.ReadColumn<std::string>(d + "/device_model"));
+#undef READ_OR_RETURN
+  auto bad = [&](const std::string& key, const std::string& message) {
+    Error e;
+    e.file = path;
+    e.key = key;
+    e.message = message;
+    return e;
+  };
+  const size_t n = ap->size();
+  for (const size_t len : {x->size(), y->size(), offset->size(), slope->size(), cxx->size(),
+                           samples->size(), status->size(), bssid->size(), model->size(),
+                           ref_rssi->size(), exponent->size()}) {
+    if (len != n) return bad(g, "columns of unequal length");
+  }
+  if (bounds->size() != 4) return bad(g + "/bounds_m", "needs 4 numbers");
+  auto kind = ParseRangingModelKind(map_model.value());
+  if (!kind.ok()) return bad(g + "/model", kind.error().message);
+  ApMap map;
+  map.model = kind.value();
+  map.estimated = estimated.value() != 0;
+  map.bounds = Rect{{bounds.value()[0], bounds.value()[1]}, {bounds.value()[2], bounds.value()[3]}};
+  map.provenance.builder = builder.value();
+  map.provenance.data = data.value();
+  const std::string& p = params.value();
+  for (size_t b = 0; b < p.size();) {
+    size_t e = p.find(';', b);
+    if (e == std::string::npos) e = p.size();
+    const std::string item = p.substr(b, e - b);
+    const size_t eq = item.find('=');
+    if (eq != std::string::npos) map.provenance.params[item.substr(0, eq)] = item.substr(eq + 1);
+    b = e + 1;
+  }
+  for (size_t i = 0; i < n; ++i) {
+    auto k = ParseRangingModelKind(model.value()[i]);
+    if (!k.ok()) return bad(g + "/model[" + std::to_string(i) + "]", k.error().message);
+    auto st = ParseFitStatus(status.value()[i]);
+    if (!st.ok()) return bad(g + "/status_name[" + std::to_string(i) + "]", st.error().message);
+    MappedAp a = EmptyMappedAp(k.value(), bssid.value()[i], ap.value()[i]);
+    a.x_m = x.value()[i];
+    a.y_m = y.value()[i];
+    a.offset_ns = offset.value()[i];
+    a.model.slope_ns_per_m = slope.value()[i];
+    a.model.ref_rssi_dbm = ref_rssi.value()[i];
+    a.model.path_loss_exponent = exponent.value()[i];
+    if (a.covariance.size() == 9) {
+      a.covariance = {cxx.value()[i], cxy.value()[i], cxc.value()[i], cxy.value()[i], cyy.value()[i],
+                      cyc.value()[i], cxc.value()[i], cyc.value()[i], ccc.value()[i]};
+    } else {
+      a.covariance = {cxx.value()[i], cxy.value()[i], cxy.value()[i], cyy.value()[i]};
+    }
+    a.samples = samples.value()[i];
+    a.status = st.value();
+    map.aps.push_back(std::move(a));
+  }
+  for (size_t i = 0; i < dev_offset->size() && i < dev_known->size() && i < dev_model->size(); ++i) {
+    map.devices.push_back({dev_model.value()[i], dev_offset.value()[i], dev_known.value()[i] != 0});
+  }
+  return map;
 }
 
 }  // namespace peeploc::analysis

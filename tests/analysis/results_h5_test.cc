@@ -47,7 +47,7 @@ TEST(WriteResults, WritesEstimatesErrorsStatsAndCdfsThatReadBack) {
 
   // Root of the estimators, with the run's provenance and order.
   EXPECT_EQ(r.ReadStringAttribute("/estimators", "schema").value(), "peeploc-results-h5");
-  EXPECT_EQ(r.ReadInt64Attribute("/estimators", "schema_version").value(), 1);
+  EXPECT_EQ(r.ReadInt64Attribute("/estimators", "schema_version").value(), 2);
   EXPECT_EQ(r.ReadStringAttribute("/estimators", "order").value(), "peeploc,fingerprint_knn");
   EXPECT_EQ(r.ReadUint64Attribute("/estimators", "seed").value(), 42u);
   EXPECT_EQ(r.ReadInt64Attribute("/estimators", "test_points_discarded_lt3_aps").value(), 2);
@@ -175,6 +175,74 @@ TEST(WriteResults, BadOutputLeavesNoFile) {
   ASSERT_FALSE(twice.ok());
   EXPECT_EQ(twice.error().ToString(), path + ": estimators: estimator \"naive\" appears twice");
   EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+// The ApMap of an estimator made of stages is written with its provenance and
+// read back by ReadResultsMap; a file without the ApMap fields (schema 1) is an
+// error naming the missing column.
+TEST(ReadResultsMap, ReadsTheEstimatorsMapBackAndNamesAMissingColumn) {
+  const std::string path = TempPath("map.h5");
+  const Dataset dataset = SmallDataset();
+  est::EstimatorOutput out = MappingOutput();
+  ApMap map;
+  map.model = RangingModelKind::kRttPerApSlope;
+  map.bounds = dataset.obs.world.bounds;
+  map.provenance = {"peeploc", {{"starts", "3"}, {"loss", "huber"}}, "1 crowd device(s)"};
+  for (const est::ApEstimate& a : out.aps) {
+    MappedAp m = EmptyMappedAp(map.model, dataset.obs.aps.bssid[a.ap], a.ap);
+    m.x_m = a.x_m;
+    m.y_m = a.y_m;
+    m.offset_ns = a.offset_ns;
+    m.model.slope_ns_per_m = a.slope_ns_per_m;
+    m.covariance.assign(a.covariance.begin(), a.covariance.end());
+    m.samples = a.samples;
+    m.status = a.status;
+    map.aps.push_back(m);
+  }
+  map.devices = {{DeviceModelName(dataset.obs.device_names, 0), 0.0, true}};
+  out.map = map;
+  ASSERT_TRUE(WriteResults(path, dataset, {{"peeploc", out}}).ok());
+
+  auto back = ReadResultsMap(path, "peeploc");
+  ASSERT_TRUE(back.ok()) << back.error().ToString();
+  EXPECT_EQ(back->model, RangingModelKind::kRttPerApSlope);
+  EXPECT_TRUE(back->estimated);
+  EXPECT_EQ(back->provenance.builder, "peeploc");
+  EXPECT_EQ(back->provenance.params, map.provenance.params);
+  EXPECT_EQ(back->provenance.data, "1 crowd device(s)");
+  ASSERT_EQ(back->aps.size(), 3u);
+  for (size_t j = 0; j < 3; ++j) {
+    EXPECT_EQ(back->aps[j].bssid, map.aps[j].bssid);
+    EXPECT_EQ(back->aps[j].index, map.aps[j].index);
+    EXPECT_EQ(back->aps[j].x_m, map.aps[j].x_m);
+    EXPECT_EQ(back->aps[j].offset_ns, map.aps[j].offset_ns);
+    EXPECT_EQ(back->aps[j].model.slope_ns_per_m, map.aps[j].model.slope_ns_per_m);
+    EXPECT_EQ(back->aps[j].covariance, map.aps[j].covariance);
+    EXPECT_EQ(back->aps[j].status, map.aps[j].status);
+  }
+  ASSERT_EQ(back->devices.size(), 1u);
+  EXPECT_EQ(back->devices[0].device_model, map.devices[0].device_model);
+  EXPECT_TRUE(back->devices[0].known);
+
+  const std::string old = TempPath("v1.h5");
+  {
+    auto w = io::H5Writer::Create(old);
+    ASSERT_TRUE(w.ok());
+    ASSERT_TRUE(w->CreateGroup("/estimators").ok());
+    ASSERT_TRUE(w->CreateGroup("/estimators/peeploc").ok());
+    ASSERT_TRUE(w->CreateGroup("/estimators/peeploc/aps").ok());
+    const std::vector<int32_t> ap = {0};
+    ASSERT_TRUE(w->WriteColumn("/estimators/peeploc/aps", "ap", std::span<const int32_t>(ap), "").ok());
+    ASSERT_TRUE(w->Commit().ok());
+  }
+  auto e = ReadResultsMap(old, "peeploc");
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.error().ToString().find("/estimators/peeploc/aps/x_m: missing"), std::string::npos)
+      << e.error().ToString();
+  auto none = ReadResultsMap(path, "naive");
+  ASSERT_FALSE(none.ok());
+  EXPECT_EQ(none.error().key, "/estimators/naive/aps");
+  EXPECT_EQ(none.error().message, "no such estimator group");
 }
 
 }  // namespace

@@ -11,9 +11,11 @@
 //   /estimators/<name>            attrs has_ap_map, note
 //     aps        ap, x_m, y_m, offset_ns, slope_ns_per_m, cov_xx_m2, cov_xy_m2,
 //                cov_xc_m_ns, cov_yy_m2, cov_yc_m_ns, cov_cc_ns2, samples,
-//                status, status_name, error_m
+//                status, status_name, error_m, bssid, model, ref_rssi_dbm,
+//                path_loss_exponent; attrs model, estimated, builder, params,
+//                data, bounds_m (the estimator's ApMap, core/ap_map.h)
 //     fixes      point, x_m, y_m, aps_used, status, status_name, error_m
-//     device_offsets  device, offset_ns, known
+//     device_offsets  device, offset_ns, known, device_model
 //     stats/client, stats/ap   attributes named as StatFields() ("unresolved"
 //                              for "discarded" in stats/ap)
 //     cdf/client, cdf/ap       error_m, probability
@@ -27,13 +29,14 @@
 #include <vector>
 
 #include "peeploc/analysis/errors.h"
+#include "peeploc/core/ap_map.h"
 #include "peeploc/core/dataset.h"
 #include "peeploc/core/status.h"
 
 namespace peeploc::analysis {
 
 inline constexpr const char* kResultsH5SchemaName = "peeploc-results-h5";
-inline constexpr int kResultsH5SchemaVersion = 1;
+inline constexpr int kResultsH5SchemaVersion = 2;  // 2: the ApMap fields
 
 struct ResultsWriteOptions {
   // false (--no-measurements): leave out the raw /crowd and /test rows (and
@@ -44,5 +47,11 @@ struct ResultsWriteOptions {
 Status WriteResults(const std::string& path, const Dataset& dataset,
                     const std::vector<NamedOutput>& outputs,
                     const ResultsWriteOptions& options = {});
+
+// The ApMap an estimator's group holds (the reader of the /aps layout above),
+// so that a later command can take a map from results.h5 as input. A file of
+// schema version 1 lacks the ApMap fields: the error names the first missing
+// column or attribute ("<file>: /estimators/peeploc/aps/bssid: missing ...").
+Result<ApMap> ReadResultsMap(const std::string& path, const std::string& estimator);
 
 }  // namespace peeploc::analysis
