@@ -290,7 +290,12 @@ TEST(EstimatorEdgeCases, ZeroAreaBuildingGivesFiniteOutput) {
   for (const std::string& name : Builtins().names()) {
     SCOPED_TRACE(name);
     const EstimatorOutput out = RunChecked(name, data);
+    // The fitted maps have no spread in a point-sized box (every AP is
+    // degenerate, so no fix); the oracles' true maps still fix every point,
+    // at that point.
+    const bool oracle = name.rfind("oracle_", 0) == 0;
     for (const ClientFix& f : out.fixes) {
+      EXPECT_EQ(f.status, oracle ? FitStatus::kConverged : FitStatus::kDegenerateGeometry);
       if (f.status != FitStatus::kConverged) continue;
       EXPECT_EQ(f.x_m, 5.0);
       EXPECT_EQ(f.y_m, 5.0);
@@ -310,10 +315,8 @@ TEST(EstimatorEdgeCases, CrowdRttBelowTheOffsetBoundClampsTheOffset) {
   for (const std::string name : {"peeploc", "naive"}) {
     SCOPED_TRACE(name);
     const EstimatorOutput out = RunChecked(name, data);
-    EXPECT_NE(out.aps[0].status, FitStatus::kTooFewSamples);
-    if (out.aps[0].status == FitStatus::kConverged) {
-      EXPECT_EQ(out.aps[0].offset_ns, 8000.0);
-    }
+    EXPECT_EQ(out.aps[0].status, FitStatus::kConverged);  // a KKT point on the box
+    EXPECT_EQ(out.aps[0].offset_ns, 8000.0);
   }
   // Every RTT of every AP below the bound, some negative.
   for (double& t : data.obs.crowd.rtt_ns) t = t - 11000.0;
@@ -531,9 +534,12 @@ TEST(FitApEdgeCases, NonFiniteOptionsGiveAStatusNotNan) {
     SCOPED_TRACE(which);
     EXPECT_TRUE(std::isfinite(fit.x_m) && std::isfinite(fit.y_m) && std::isfinite(fit.offset_ns));
     for (double c : fit.covariance) EXPECT_TRUE(std::isfinite(c));
-    if (fit.status != FitStatus::kConverged) {
-      EXPECT_EQ(fit.x_m, 0.0);
-    }
+    // A NaN or infinite bound constrains nothing (no comparison with it
+    // holds), so the noise-free samples give the true AP, converged.
+    EXPECT_EQ(fit.status, FitStatus::kConverged);
+    EXPECT_NEAR(fit.x_m, 12.0, 1e-6);
+    EXPECT_NEAR(fit.y_m, 9.0, 1e-6);
+    EXPECT_NEAR(fit.offset_ns, 10000.0, 1e-6);
   }
 }
 
