@@ -1,5 +1,6 @@
 // The estimator registry: names, parameter validation and its exact messages.
 #include "peeploc/estimators/registry.h"
+#include "synthetic.h"
 
 #include <map>
 #include <string>
@@ -115,6 +116,112 @@ TEST(FitStatus, SnakeCaseNames) {
   EXPECT_STREQ(ToString(FitStatus::kNoConvergence), "no_convergence");
   EXPECT_STREQ(ToString(FitStatus::kTooFewAps), "too_few_aps");
   EXPECT_STREQ(ToString(FitStatus::kUnknownDeviceOffset), "unknown_device_offset");
+}
+
+// ---- stages and composition -------------------------------------------------
+
+EstimatorOutput RunNamed(const Registry& r, const std::string& name,
+                         const std::map<std::string, std::string>& params,
+                         const testing::Synthetic& data) {
+  auto est = r.Create(name, params);
+  EXPECT_TRUE(est.ok()) << (est.ok() ? "" : est.error().message);
+  if (!est.ok()) return {};
+  auto view = MakeApTruthView(data.obs, data.truth);
+  EXPECT_TRUE(view.ok());
+  auto out = est.value()->Run(data.obs, est.value()->needs_ap_truth() ? &view.value() : nullptr);
+  EXPECT_TRUE(out.ok()) << (out.ok() ? "" : out.error().ToString());
+  return out.ok() ? std::move(out).value() : EstimatorOutput{};
+}
+
+void ExpectSameFixes(const EstimatorOutput& a, const EstimatorOutput& b) {
+  ASSERT_EQ(a.fixes.size(), b.fixes.size());
+  for (size_t p = 0; p < a.fixes.size(); ++p) {
+    EXPECT_EQ(a.fixes[p].x_m, b.fixes[p].x_m) << p;  // bit for bit
+    EXPECT_EQ(a.fixes[p].y_m, b.fixes[p].y_m) << p;
+    EXPECT_EQ(a.fixes[p].status, b.fixes[p].status) << p;
+    EXPECT_EQ(a.fixes[p].aps_used, b.fixes[p].aps_used) << p;
+  }
+}
+
+TEST(Composition, MapLocatorGivesExactlyTheRegisteredPair) {
+  const Registry r = Builtins();
+  testing::SyntheticSpec spec;
+  spec.per_ap_slope = true;
+  spec.noise_ns = 3.0;
+  const testing::Synthetic data = testing::MakeSynthetic(spec);
+  ExpectSameFixes(RunNamed(r, "peeploc:naive", {}, data), RunNamed(r, "naive", {}, data));
+  ExpectSameFixes(RunNamed(r, "oracle_slope:naive", {}, data),
+                  RunNamed(r, "oracle_naive", {}, data));
+  ExpectSameFixes(RunNamed(r, "peeploc:peeploc", {}, data), RunNamed(r, "peeploc", {}, data));
+  // With noise and per-AP slopes the slope matters: peeploc and naive differ.
+  const EstimatorOutput with = RunNamed(r, "peeploc", {}, data);
+  const EstimatorOutput without = RunNamed(r, "naive", {}, data);
+  EXPECT_NE(with.fixes[0].x_m, without.fixes[0].x_m);
+  // The map is the builder's; its provenance names it and its parameters.
+  ASSERT_TRUE(with.map.has_value());
+  EXPECT_EQ(with.map->provenance.builder, "peeploc");
+  EXPECT_EQ(with.map->provenance.params.at("starts"), "3");
+  EXPECT_EQ(with.map->model, RangingModelKind::kRttPerApSlope);
+  EXPECT_TRUE(with.map->estimated);
+  EXPECT_FALSE(RunNamed(r, "oracle_naive", {}, data).map->estimated);
+}
+
+TEST(Composition, ParametersGoToTheirStages) {
+  const Registry r = Builtins();
+  testing::SyntheticSpec spec;
+  spec.noise_ns = 3.0;
+  const testing::Synthetic data = testing::MakeSynthetic(spec);
+  // margin_m of a pair reaches both stages: the same as map.margin_m +
+  // locate.margin_m of the composition, and not the same as either alone.
+  const EstimatorOutput both = RunNamed(r, "naive", {{"margin_m", "30"}}, data);
+  ExpectSameFixes(both, RunNamed(r, "peeploc:naive",
+                                 {{"map.margin_m", "30"}, {"locate.margin_m", "30"}}, data));
+  EXPECT_EQ(both.map->provenance.params.at("margin_m"), "30");
+  EXPECT_EQ(CreateError(r, "peeploc:naive", {{"margin_m", "3"}}),
+            "unknown parameter \"margin_m\" for estimator \"peeploc:naive\"; valid: "
+            "map.offset_min_ns, map.offset_max_ns, map.grid_cell_m, map.max_grid_cells, "
+            "map.grid_samples, map.starts, map.loss, map.loss_scale_ns, map.min_samples, "
+            "map.min_spread_m, map.device_iterations, map.slope_min_ns_per_m, "
+            "map.slope_max_ns_per_m, map.margin_m, map.max_iterations, locate.margin_m, "
+            "locate.aggregate, locate.client_grid_cells, locate.client_starts, "
+            "locate.max_iterations");
+  EXPECT_EQ(CreateError(r, "peeploc:naive", {{"locate.aggregate", "max"}}),
+            "parameter \"aggregate\" of estimator \"peeploc:naive\": \"max\" is not one of "
+            "median, mean");
+  EXPECT_EQ(CreateError(r, "peeploc:naive", {{"map.offset_min_ns", "13000"}}),
+            "peeploc:naive: offset_min_ns must be <= offset_max_ns");
+}
+
+TEST(Composition, ALocatorNeedingAModelTheMapLacksIsAnErrorNamingBoth) {
+  const Registry r = Builtins();
+  EXPECT_EQ(CreateError(r, "oracle_naive:peeploc", {}),
+            "locator \"peeploc\" needs a rtt_per_ap_slope map; map builder \"oracle_naive\" "
+            "makes rtt_fixed_slope");
+  EXPECT_EQ(CreateError(r, "nope:naive", {}),
+            "unknown map builder \"nope\" in \"nope:naive\"; valid: oracle_naive, oracle_slope, "
+            "peeploc");
+  EXPECT_EQ(CreateError(r, "peeploc:nope", {}),
+            "unknown locator \"nope\" in \"peeploc:nope\"; valid: naive, peeploc");
+  EXPECT_TRUE(r.contains("oracle_slope:naive"));
+  EXPECT_FALSE(r.contains("oracle_naive:peeploc"));
+  EXPECT_EQ(r.names(), (std::vector<std::string>{"naive", "oracle_naive", "oracle_slope", "peeploc"}));
+  EXPECT_EQ(r.builder_names(), (std::vector<std::string>{"oracle_naive", "oracle_slope", "peeploc"}));
+  EXPECT_EQ(r.locator_names(), (std::vector<std::string>{"naive", "peeploc"}));
+}
+
+TEST(Composition, DataNeedsAreDeclaredNotGuessedFromNames) {
+  const Registry r = Builtins();
+  EXPECT_EQ(r.needs("peeploc").value(), DataNeeds{kNeedCrowdRtt | kNeedTestRtt});
+  EXPECT_EQ(r.needs("oracle_slope:naive").value(),
+            DataNeeds{kNeedApTruth | kNeedCrowdRtt | kNeedTestRtt});
+  testing::SyntheticSpec spec;
+  testing::Synthetic data = testing::MakeSynthetic(spec);
+  EXPECT_EQ(UnmetDataNeed(r.needs("oracle_naive").value(), data.obs, nullptr),
+            "an oracle needs every AP's true position and offset (/truth)");
+  EXPECT_EQ(UnmetDataNeed(r.needs("oracle_naive").value(), data.obs, &data.truth), std::nullopt);
+  for (double& t : data.obs.test.rtt_ns) t = std::nan("");
+  EXPECT_EQ(UnmetDataNeed(r.needs("peeploc").value(), data.obs, &data.truth),
+            "no RTT readings at the test points (/test)");
 }
 
 }  // namespace
