@@ -267,12 +267,14 @@ struct ApProblem {
     double h00 = 0, h01 = 0, h11 = 0;
     double cost = 0.0, weighted = 0.0;
     for (size_t i = 0; i < n; ++i) {
+      // The residual and Jacobian the tests check against central differences
+      // (ApResidualAndJacobian), so the solver runs the tested function.
+      double r, jac[3];
+      ApResidualAndJacobian(x[i], y[i], t[i], th[0], th[1], th[2], slope, &r, jac);
       const double dx = th[0] - x[i];
       const double dy = th[1] - y[i];
       const double d = std::sqrt(dx * dx + dy * dy);
-      const double r = t[i] - PredictRttNs(d, th[2], slope);
-      const double g = d > 0.0 ? slope / d : 0.0;
-      const double j0 = g * dx, j1 = g * dy;
+      const double j0 = jac[0], j1 = jac[1];
       const double w = LossWeight(loss, r, scale);
       if (d > 1e-9) {
         // slope (I - u u^T) / d = slope (d^2 I - delta delta^T) / d^3.
