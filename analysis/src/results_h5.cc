@@ -302,22 +302,21 @@ Result<ApMap> ReadResultsMap(const std::string& path, const std::string& estimat
   auto var = (expr);              \
   if (!var.ok()) return var.error()
   READ_OR_RETURN(ap, r.ReadColumn<int32_t>(g + "/ap"));
-  READ_OR_RETURN(x, r.ReadColumn<double>(g + "/x_m"));
-  READ_OR_RETURN(y, r.ReadColumn<double>(g + "/y_m"));
-  READ_OR_RETURN(offset, r.ReadColumn<double>(g + "/offset_ns"));
-  READ_OR_RETURN(slope, r.ReadColumn<double>(g + "/slope_ns_per_m"));
-  READ_OR_RETURN(cxx, r.ReadColumn<double>(g + "/cov_xx_m2"));
-  READ_OR_RETURN(cxy, r.ReadColumn<double>(g + "/cov_xy_m2"));
-  READ_OR_RETURN(cxc, r.ReadColumn<double>(g + "/cov_xc_m_ns"));
-  READ_OR_RETURN(cyy, r.ReadColumn<double>(g + "/cov_yy_m2"));
-  READ_OR_RETURN(cyc, r.ReadColumn<double>(g + "/cov_yc_m_ns"));
-  READ_OR_RETURN(ccc, r.ReadColumn<double>(g + "/cov_cc_ns2"));
+  std::map<std::string, std::vector<double>> col;
+  for (const char* name : {"x_m", "y_m", "offset_ns", "slope_ns_per_m", "cov_xx_m2", "cov_xy_m2",
+                           "cov_xc_m_ns", "cov_yy_m2", "cov_yc_m_ns", "cov_cc_ns2",
+                           "ref_rssi_dbm", "path_loss_exponent"}) {
+    auto c = r.ReadColumn<double>(g + "/" + name);
+    if (!c.ok()) return c.error();
+    if (c->size() != ap->size()) {
+      return Error{path, 0, 0, g + "/" + name, "columns of unequal length"};
+    }
+    col[name] = std::move(c).value();
+  }
   READ_OR_RETURN(samples, r.ReadColumn<int32_t>(g + "/samples"));
   READ_OR_RETURN(status, r.ReadColumn<std::string>(g + "/status_name"));
   READ_OR_RETURN(bssid, r.ReadColumn<std::string>(g + "/bssid"));
   READ_OR_RETURN(model, r.ReadColumn<std::string>(g + "/model"));
-  READ_OR_RETURN(ref_rssi, r.ReadColumn<double>(g + "/ref_rssi_dbm"));
-  READ_OR_RETURN(exponent, r.ReadColumn<double>(g + "/path_loss_exponent"));
   READ_OR_RETURN(map_model, r.ReadStringAttribute(g, "model"));
   READ_OR_RETURN(estimated, r.ReadInt64Attribute(g, "estimated"));
   READ_OR_RETURN(builder, r.ReadStringAttribute(g, "builder"));
@@ -337,9 +336,7 @@ Result<ApMap> ReadResultsMap(const std::string& path, const std::string& estimat
     return e;
   };
   const size_t n = ap->size();
-  for (const size_t len : {x->size(), y->size(), offset->size(), slope->size(), cxx->size(),
-                           samples->size(), status->size(), bssid->size(), model->size(),
-                           ref_rssi->size(), exponent->size()}) {
+  for (const size_t len : {samples->size(), status->size(), bssid->size(), model->size()}) {
     if (len != n) return bad(g, "columns of unequal length");
   }
   if (bounds->size() != 4) return bad(g + "/bounds_m", "needs 4 numbers");
@@ -366,17 +363,17 @@ Result<ApMap> ReadResultsMap(const std::string& path, const std::string& estimat
     auto st = ParseFitStatus(status.value()[i]);
     if (!st.ok()) return bad(g + "/status_name[" + std::to_string(i) + "]", st.error().message);
     MappedAp a = EmptyMappedAp(k.value(), bssid.value()[i], ap.value()[i]);
-    a.x_m = x.value()[i];
-    a.y_m = y.value()[i];
-    a.offset_ns = offset.value()[i];
-    a.model.slope_ns_per_m = slope.value()[i];
-    a.model.ref_rssi_dbm = ref_rssi.value()[i];
-    a.model.path_loss_exponent = exponent.value()[i];
+    a.x_m = col["x_m"][i];
+    a.y_m = col["y_m"][i];
+    a.offset_ns = col["offset_ns"][i];
+    a.model.slope_ns_per_m = col["slope_ns_per_m"][i];
+    a.model.ref_rssi_dbm = col["ref_rssi_dbm"][i];
+    a.model.path_loss_exponent = col["path_loss_exponent"][i];
     if (a.covariance.size() == 9) {
-      a.covariance = {cxx.value()[i], cxy.value()[i], cxc.value()[i], cxy.value()[i], cyy.value()[i],
-                      cyc.value()[i], cxc.value()[i], cyc.value()[i], ccc.value()[i]};
+      a.covariance = {col["cov_xx_m2"][i], col["cov_xy_m2"][i], col["cov_xc_m_ns"][i], col["cov_xy_m2"][i], col["cov_yy_m2"][i],
+                      col["cov_yc_m_ns"][i], col["cov_xc_m_ns"][i], col["cov_yc_m_ns"][i], col["cov_cc_ns2"][i]};
     } else {
-      a.covariance = {cxx.value()[i], cxy.value()[i], cxy.value()[i], cyy.value()[i]};
+      a.covariance = {col["cov_xx_m2"][i], col["cov_xy_m2"][i], col["cov_xy_m2"][i], col["cov_yy_m2"][i]};
     }
     a.samples = samples.value()[i];
     a.status = st.value();

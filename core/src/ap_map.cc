@@ -1,5 +1,6 @@
 #include "peeploc/core/ap_map.h"
 
+#include <iterator>
 #include <utility>
 
 namespace peeploc {
@@ -21,22 +22,16 @@ Result<Enum> ParseEnum(std::string_view what, std::string_view name, int count) 
 
 }  // namespace
 
+// Names in enum order (the enums are dense from 0).
+constexpr const char* kFitStatusNames[kFitStatusCount] = {
+    "converged",   "too_few_samples", "degenerate_geometry",
+    "no_convergence", "too_few_aps", "unknown_device_offset"};
+constexpr const char* kModelNames[kRangingModelKindCount] = {
+    "position", "rtt_fixed_slope", "rtt_per_ap_slope", "log_distance"};
+
 const char* ToString(FitStatus status) {
-  switch (status) {
-    case FitStatus::kConverged:
-      return "converged";
-    case FitStatus::kTooFewSamples:
-      return "too_few_samples";
-    case FitStatus::kDegenerateGeometry:
-      return "degenerate_geometry";
-    case FitStatus::kNoConvergence:
-      return "no_convergence";
-    case FitStatus::kTooFewAps:
-      return "too_few_aps";
-    case FitStatus::kUnknownDeviceOffset:
-      return "unknown_device_offset";
-  }
-  return "unknown";
+  const auto k = static_cast<size_t>(status);
+  return k < std::size(kFitStatusNames) ? kFitStatusNames[k] : "unknown";
 }
 
 Result<FitStatus> ParseFitStatus(std::string_view name) {
@@ -44,17 +39,8 @@ Result<FitStatus> ParseFitStatus(std::string_view name) {
 }
 
 const char* ToString(RangingModelKind kind) {
-  switch (kind) {
-    case RangingModelKind::kPosition:
-      return "position";
-    case RangingModelKind::kRttFixedSlope:
-      return "rtt_fixed_slope";
-    case RangingModelKind::kRttPerApSlope:
-      return "rtt_per_ap_slope";
-    case RangingModelKind::kLogDistance:
-      return "log_distance";
-  }
-  return "unknown";
+  const auto k = static_cast<size_t>(kind);
+  return k < std::size(kModelNames) ? kModelNames[k] : "unknown";
 }
 
 Result<RangingModelKind> ParseRangingModelKind(std::string_view name) {

@@ -10,10 +10,7 @@ namespace peeploc::est {
 
 // Error with only a message (and optionally a key); file/line/column unknown here.
 static Error MakeError(std::string message, std::string key = "") {
-  Error e;
-  e.key = std::move(key);
-  e.message = std::move(message);
-  return e;
+  return Error{"", 0, 0, std::move(key), std::move(message)};
 }
 namespace {
 
@@ -185,29 +182,33 @@ Status Registry::Register(std::string name, std::string help, std::vector<ParamS
   return Status::Ok();
 }
 
+namespace {
+
+// Adds a builder or locator entry to `entries` (builders_ or locators_).
+template <typename Entries, typename Factory>
+Status AddStage(Entries& entries, const char* kind, std::string name, StageInfo info,
+                Factory factory) {
+  if (entries.count(name) != 0) {
+    return MakeError(std::string(kind) + " \"" + name + "\" is already registered");
+  }
+  if (Status s = CheckSpecs(name, info.specs); !s.ok()) return s;
+  entries.emplace(std::move(name), typename Entries::mapped_type{std::move(info), std::move(factory)});
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status Registry::RegisterBuilder(std::string name, std::string help, std::vector<ParamSpec> specs,
                                  DataNeeds needs, RangingModelKind model,
                                  MapBuilderFactory factory) {
-  if (builders_.count(name) != 0) {
-    return MakeError("map builder \"" + name + "\" is already registered");
-  }
-  if (Status s = CheckSpecs(name, specs); !s.ok()) return s;
-  builders_.emplace(std::move(name),
-                    BuilderEntry{StageInfo{std::move(help), std::move(specs), needs, model},
-                                 std::move(factory)});
-  return Status::Ok();
+  return AddStage(builders_, "map builder", std::move(name),
+                  StageInfo{std::move(help), std::move(specs), needs, model}, std::move(factory));
 }
 
 Status Registry::RegisterLocator(std::string name, std::string help, std::vector<ParamSpec> specs,
                                  DataNeeds needs, RangingModelKind model, LocatorFactory factory) {
-  if (locators_.count(name) != 0) {
-    return MakeError("locator \"" + name + "\" is already registered");
-  }
-  if (Status s = CheckSpecs(name, specs); !s.ok()) return s;
-  locators_.emplace(std::move(name),
-                    LocatorEntry{StageInfo{std::move(help), std::move(specs), needs, model},
-                                 std::move(factory)});
-  return Status::Ok();
+  return AddStage(locators_, "locator", std::move(name),
+                  StageInfo{std::move(help), std::move(specs), needs, model}, std::move(factory));
 }
 
 Status Registry::RegisterPair(std::string name, std::string help, const std::string& builder,

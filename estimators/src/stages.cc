@@ -12,10 +12,7 @@ namespace peeploc::est {
 namespace {
 
 Error MakeError(std::string message, std::string key = "") {
-  Error e;
-  e.key = std::move(key);
-  e.message = std::move(message);
-  return e;
+  return Error{"", 0, 0, std::move(key), std::move(message)};
 }
 
 bool AnyFinite(const std::vector<double>& v) {

@@ -50,6 +50,18 @@ class Fields {
   std::string path_;
 };
 
+// Calls fn(fields, node) for each element of the array `name` of `root`.
+template <typename F>
+Status ForEachOf(const YAML::Node& root, const std::string& name, F&& fn) {
+  const YAML::Node list = root[name];
+  if (!list || !list.IsSequence()) return FieldError(name, "missing", root);
+  for (size_t i = 0; i < list.size(); ++i) {
+    const Fields f(list[i], name + "[" + std::to_string(i) + "]");
+    if (Status s = fn(f, list[i]); !s.ok()) return s;
+  }
+  return Status::Ok();
+}
+
 #define MAP_JSON_ASSIGN(lhs, expr)   \
   do {                               \
     auto _r = (expr);                \
@@ -103,10 +115,7 @@ Result<BuildingMap> ParseMapJson(const std::string& text) {
   MAP_JSON_ASSIGN(info.map_builder, bf.Get<std::string>("map_builder", std::string("peeploc")));
   MAP_JSON_ASSIGN(info.map_params, bf.Get<std::string>("map_params", std::string()));
 
-  const YAML::Node aps = root["aps"];
-  if (!aps || !aps.IsSequence()) return FieldError("aps", "missing", root);
-  for (size_t i = 0; i < aps.size(); ++i) {
-    const Fields f(aps[i], "aps[" + std::to_string(i) + "]");
+  Status read = ForEachOf(root, "aps", [&](const Fields& f, const YAML::Node& node) -> Status {
     StoredAp a;
     MAP_JSON_ASSIGN(a.bssid, f.Get<std::string>("bssid"));
     MAP_JSON_ASSIGN(a.x_m, f.Get<double>("x_m"));
@@ -115,19 +124,19 @@ Result<BuildingMap> ParseMapJson(const std::string& text) {
     MAP_JSON_ASSIGN(a.slope_ns_per_m, f.Get<double>("slope_ns_per_m"));
     std::vector<double> cov;
     MAP_JSON_ASSIGN(cov, f.Get<std::vector<double>>("covariance"));
-    const std::string key = "aps[" + std::to_string(i) + "]";
+    const std::string key = "aps[" + std::to_string(map.aps.size()) + "]";
     if (cov.size() != a.covariance.size()) {
-      return FieldError(key + ".covariance", "needs 9 numbers", aps[i]["covariance"]);
+      return FieldError(key + ".covariance", "needs 9 numbers", node["covariance"]);
     }
     std::copy(cov.begin(), cov.end(), a.covariance.begin());
     std::string status, model;
     MAP_JSON_ASSIGN(status, f.Get<std::string>("status"));
     auto st = ParseFitStatus(status);
-    if (!st.ok()) return FieldError(key + ".status", st.error().message, aps[i]["status"]);
+    if (!st.ok()) return FieldError(key + ".status", st.error().message, node["status"]);
     a.status = st.value();
     MAP_JSON_ASSIGN(model, f.Get<std::string>("model", std::string("rtt_per_ap_slope")));
     auto kind = ParseRangingModelKind(model);
-    if (!kind.ok()) return FieldError(key + ".model", kind.error().message, aps[i]["model"]);
+    if (!kind.ok()) return FieldError(key + ".model", kind.error().message, node["model"]);
     a.model = kind.value();
     MAP_JSON_ASSIGN(a.fit_samples, f.Get<int64_t>("fit_samples"));
     MAP_JSON_ASSIGN(a.seen_samples, f.Get<int64_t>("seen_samples"));
@@ -136,11 +145,10 @@ Result<BuildingMap> ParseMapJson(const std::string& text) {
     MAP_JSON_ASSIGN(a.version, f.Get<int64_t>("version"));
     MAP_JSON_ASSIGN(a.updated_unix_s, f.Get<int64_t>("updated_unix_s"));
     map.aps.push_back(std::move(a));
-  }
-  const YAML::Node devices = root["device_offsets"];
-  if (!devices || !devices.IsSequence()) return FieldError("device_offsets", "missing", root);
-  for (size_t i = 0; i < devices.size(); ++i) {
-    const Fields f(devices[i], "device_offsets[" + std::to_string(i) + "]");
+    return Status::Ok();
+  });
+  if (!read.ok()) return read.error();
+  read = ForEachOf(root, "device_offsets", [&](const Fields& f, const YAML::Node&) -> Status {
     DeviceOffset d;
     MAP_JSON_ASSIGN(d.device_model, f.Get<std::string>("device_model"));
     MAP_JSON_ASSIGN(d.ordinal, f.Get<int64_t>("ordinal"));
@@ -149,11 +157,10 @@ Result<BuildingMap> ParseMapJson(const std::string& text) {
     MAP_JSON_ASSIGN(d.known, f.Get<bool>("known"));
     MAP_JSON_ASSIGN(d.updated_batch, f.Get<int64_t>("updated_batch"));
     map.devices.push_back(std::move(d));
-  }
-  const YAML::Node batches = root["batches"];
-  if (!batches || !batches.IsSequence()) return FieldError("batches", "missing", root);
-  for (size_t i = 0; i < batches.size(); ++i) {
-    const Fields f(batches[i], "batches[" + std::to_string(i) + "]");
+    return Status::Ok();
+  });
+  if (!read.ok()) return read.error();
+  read = ForEachOf(root, "batches", [&](const Fields& f, const YAML::Node&) -> Status {
     BatchRecord r;
     MAP_JSON_ASSIGN(r.batch, f.Get<int64_t>("batch"));
     MAP_JSON_ASSIGN(r.content_hash, f.Get<std::string>("content_hash"));
@@ -165,7 +172,9 @@ Result<BuildingMap> ParseMapJson(const std::string& text) {
     MAP_JSON_ASSIGN(r.devices, f.Get<std::string>("devices"));
     MAP_JSON_ASSIGN(r.applied_unix_s, f.Get<int64_t>("applied_unix_s"));
     map.batches.push_back(std::move(r));
-  }
+    return Status::Ok();
+  });
+  if (!read.ok()) return read.error();
   return map;
 }
 
