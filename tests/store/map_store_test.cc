@@ -515,42 +515,19 @@ TEST(StoreSchema, RefusesAStoreFromANewerBuild) {
   EXPECT_EQ(s.error().message, "store schema version 99 is newer than this build (reads up to 2)");
 }
 
-// A store written by a version-1 build (the schema before the ApMap): its DDL
-// and one building with one AP, as that build left them.
+// A store as a version-1 build left it (the schema before the ApMap): a fresh
+// store taken back to version 1 by dropping what migration 2 added, with one
+// building and one AP written in version-1 columns.
 TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
   const std::string path = ::testing::TempDir() + "peeploc_store_v1_" +
                            std::to_string(getpid()) + ".db";
   std::remove(path.c_str());
+  ASSERT_TRUE(MapStore::Open(path).ok());
   const std::string sql =
-      "CREATE TABLE store_meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);"
-      "INSERT INTO store_meta VALUES ('schema_version', '1');"
-      "CREATE TABLE buildings (id TEXT PRIMARY KEY, min_x_m DOUBLE PRECISION NOT NULL,"
-      " min_y_m DOUBLE PRECISION NOT NULL, max_x_m DOUBLE PRECISION NOT NULL,"
-      " max_y_m DOUBLE PRECISION NOT NULL, origin_lat_deg DOUBLE PRECISION,"
-      " origin_lon_deg DOUBLE PRECISION, origin_alt_m DOUBLE PRECISION,"
-      " batches BIGINT NOT NULL, map_version BIGINT NOT NULL, updated_unix_s BIGINT NOT NULL);"
-      "CREATE TABLE aps (building_id TEXT NOT NULL, bssid TEXT NOT NULL,"
-      " x_m DOUBLE PRECISION NOT NULL, y_m DOUBLE PRECISION NOT NULL,"
-      " offset_ns DOUBLE PRECISION NOT NULL, slope_ns_per_m DOUBLE PRECISION NOT NULL,"
-      " cov_xx DOUBLE PRECISION NOT NULL, cov_xy DOUBLE PRECISION NOT NULL,"
-      " cov_xc DOUBLE PRECISION NOT NULL, cov_yy DOUBLE PRECISION NOT NULL,"
-      " cov_yc DOUBLE PRECISION NOT NULL, cov_cc DOUBLE PRECISION NOT NULL,"
-      " status TEXT NOT NULL, fit_samples BIGINT NOT NULL, seen_samples BIGINT NOT NULL,"
-      " first_batch BIGINT NOT NULL, last_heard_batch BIGINT NOT NULL, version BIGINT NOT NULL,"
-      " updated_unix_s BIGINT NOT NULL, PRIMARY KEY (building_id, bssid));"
-      "CREATE TABLE ap_reservoirs (building_id TEXT NOT NULL, bssid TEXT NOT NULL,"
-      " samples BIGINT NOT NULL, data BLOB NOT NULL, PRIMARY KEY (building_id, bssid));"
-      "CREATE TABLE device_offsets (building_id TEXT NOT NULL, device_model TEXT NOT NULL,"
-      " ap_model TEXT NOT NULL, ordinal BIGINT NOT NULL, offset_ns DOUBLE PRECISION NOT NULL,"
-      " known BIGINT NOT NULL, updated_batch BIGINT NOT NULL,"
-      " PRIMARY KEY (building_id, device_model, ap_model));"
-      "CREATE TABLE batches (building_id TEXT NOT NULL, batch BIGINT NOT NULL,"
-      " content_hash TEXT NOT NULL, source TEXT NOT NULL, scenario_name TEXT NOT NULL,"
-      " dataset_seed TEXT NOT NULL, crowd_rows BIGINT NOT NULL, walks BIGINT NOT NULL,"
-      " devices TEXT NOT NULL, applied_unix_s BIGINT NOT NULL,"
-      " PRIMARY KEY (building_id, batch), UNIQUE (building_id, content_hash));"
-      "CREATE TABLE ap_batches (building_id TEXT NOT NULL, bssid TEXT NOT NULL,"
-      " batch BIGINT NOT NULL, samples BIGINT NOT NULL, PRIMARY KEY (building_id, bssid, batch));"
+      "ALTER TABLE aps DROP COLUMN model;"
+      "ALTER TABLE buildings DROP COLUMN map_builder;"
+      "ALTER TABLE buildings DROP COLUMN map_params;"
+      "UPDATE store_meta SET value = '1' WHERE key = 'schema_version';"
       "INSERT INTO buildings VALUES ('hall', 0, 0, 30, 20, NULL, NULL, NULL, 1, 1, 1700000000);"
       "INSERT INTO aps VALUES ('hall', '02:00:00:00:00:07', 12.5, 7.25, 10010, 7.5,"
       " 0.01, 0.002, 0.3, 0.02, 0.4, 9, 'converged', 120, 130, 1, 1, 1, 1700000000);";
