@@ -1,5 +1,5 @@
 // The map store over an SqlConnection: schema and migrations, the online update
-// (Algorithm R reservoirs + refit with the `peeploc` estimator, see
+// (Algorithm R reservoirs + refit with the `peeploc` map builder, see
 // map_store.h), loading and import. Both backends run exactly this code and
 // these statements, so they hold identical maps for the same batches.
 #include "peeploc/store/map_store.h"
@@ -110,6 +110,13 @@ std::vector<std::vector<std::string>> Migrations() {
       " PRIMARY KEY (building_id, batch), UNIQUE (building_id, content_hash))",
       "CREATE TABLE ap_batches (building_id TEXT NOT NULL, bssid TEXT NOT NULL,"
       " batch BIGINT NOT NULL, samples BIGINT NOT NULL, PRIMARY KEY (building_id, bssid, batch))",
+  }, {
+      // Version 2 (issue 14, the ApMap): each AP's ranging model kind, and the
+      // map's provenance (builder and its resolved parameters). Version 1 maps
+      // were all made by `peeploc` with per-AP slopes.
+      "ALTER TABLE aps ADD COLUMN model TEXT NOT NULL DEFAULT 'rtt_per_ap_slope'",
+      "ALTER TABLE buildings ADD COLUMN map_builder TEXT NOT NULL DEFAULT 'peeploc'",
+      "ALTER TABLE buildings ADD COLUMN map_params TEXT NOT NULL DEFAULT ''",
   }};
 }
 
@@ -184,39 +191,11 @@ std::string DeviceName(const Observations& obs, int32_t d) {
   return "device" + std::to_string(d);
 }
 
+// An unknown status text (a store written by hand) reads as no_convergence:
+// the AP is then not used, as for any fit that did not converge.
 est::FitStatus StatusFromText(const std::string& s) {
-  for (int k = 0; k <= 5; ++k) {
-    const auto st = static_cast<est::FitStatus>(k);
-    if (s == est::ToString(st)) return st;
-  }
-  return est::FitStatus::kNoConvergence;
-}
-
-Status ValidateBatch(const Observations& obs) {
-  const CrowdTable& c = obs.crowd;
-  const size_t n = c.ap.size();
-  if (c.walk.size() != n || c.est_x_m.size() != n || c.est_y_m.size() != n ||
-      c.rtt_ns.size() != n || (!c.rssi_dbm.empty() && c.rssi_dbm.size() != n)) {
-    return MakeError("columns ap, walk, est_x_m, est_y_m, rtt_ns (and rssi_dbm) must have "
-                     "equal length", "crowd");
-  }
-  for (size_t i = 0; i < n; ++i) {
-    if (c.ap[i] < 0 || static_cast<size_t>(c.ap[i]) >= obs.aps.size()) {
-      return MakeError("row " + std::to_string(i) + ": AP index out of range", "crowd.ap");
-    }
-    if (c.walk[i] < 0 || static_cast<size_t>(c.walk[i]) >= obs.walks.size()) {
-      return MakeError("row " + std::to_string(i) + ": walk index out of range", "crowd.walk");
-    }
-  }
-  for (const int32_t d : obs.walks.device) {
-    if (d < 0) return MakeError("negative device index", "walks.device");
-  }
-  const Rect& b = obs.world.bounds;
-  if (!std::isfinite(b.min.x) || !std::isfinite(b.min.y) || !std::isfinite(b.max.x) ||
-      !std::isfinite(b.max.y) || b.min.x > b.max.x || b.min.y > b.max.y) {
-    return MakeError("building outline must be finite with min <= max", "world.bounds");
-  }
-  return Status::Ok();
+  auto status = ParseFitStatus(s);
+  return status.ok() ? status.value() : est::FitStatus::kNoConvergence;
 }
 
 // ---- Row <-> struct -----------------------------------------------------------------
@@ -224,7 +203,8 @@ Status ValidateBatch(const Observations& obs) {
 constexpr const char* kApColumns =
     "bssid, x_m, y_m, offset_ns, slope_ns_per_m, cov_xx, cov_xy, cov_xc, cov_yy, cov_yc, "
     "cov_cc, status, fit_samples, seen_samples, first_batch, last_heard_batch, version, "
-    "updated_unix_s";
+    "updated_unix_s, model";
+constexpr size_t kApRowWidth = 20;  // building_id + kApColumns
 
 StoredAp ApFromRow(const SqlRow& r) {
   StoredAp a;
@@ -243,6 +223,8 @@ StoredAp ApFromRow(const SqlRow& r) {
   a.last_heard_batch = AsInt(r[15]);
   a.version = AsInt(r[16]);
   a.updated_unix_s = AsInt(r[17]);
+  auto model = ParseRangingModelKind(AsText(r[18]));
+  a.model = model.ok() ? model.value() : RangingModelKind::kRttPerApSlope;
   return a;
 }
 
@@ -250,7 +232,8 @@ std::vector<SqlValue> ApRow(const std::string& building, const StoredAp& a) {
   const auto& c = a.covariance;
   return {building, a.bssid, a.x_m, a.y_m, a.offset_ns, a.slope_ns_per_m, c[0], c[1], c[2],
           c[4], c[5], c[8], std::string(est::ToString(a.status)), a.fit_samples, a.seen_samples,
-          a.first_batch, a.last_heard_batch, a.version, a.updated_unix_s};
+          a.first_batch, a.last_heard_batch, a.version, a.updated_unix_s,
+          std::string(ToString(a.model))};
 }
 
 // ---- The store ------------------------------------------------------------------------
@@ -271,7 +254,7 @@ class SqlMapStore final : public MapStore {
  private:
   Result<BuildingMap> LoadInTransaction(const std::string& building_id);
   Result<UpdateReport> UpdateLocked(const Observations& obs, const UpdateOptions& options,
-                                    const est::Estimator& estimator);
+                                    const est::MapBuilder& builder);
   Status WriteBuilding(const BuildingInfo& b, bool exists);
   Status InsertRows(const std::string& table, const std::string& columns, size_t width,
                     const std::vector<std::vector<SqlValue>>& rows);
@@ -357,7 +340,8 @@ Result<std::vector<std::string>> SqlMapStore::Buildings() {
 Result<BuildingMap> SqlMapStore::LoadInTransaction(const std::string& id) {
   BuildingMap map;
   auto b = QueryP("SELECT min_x_m, min_y_m, max_x_m, max_y_m, origin_lat_deg, origin_lon_deg,"
-                  " origin_alt_m, batches, map_version, updated_unix_s FROM buildings WHERE id = ?",
+                  " origin_alt_m, batches, map_version, updated_unix_s, map_builder, map_params"
+                  " FROM buildings WHERE id = ?",
                   {id});
   if (!b.ok()) return b.error();
   if (b->empty()) return MakeError("no building \"" + id + "\" in the store", "building");
@@ -370,6 +354,8 @@ Result<BuildingMap> SqlMapStore::LoadInTransaction(const std::string& id) {
   map.building.batches = AsInt(r[7]);
   map.building.map_version = AsInt(r[8]);
   map.building.updated_unix_s = AsInt(r[9]);
+  map.building.map_builder = AsText(r[10]);
+  map.building.map_params = AsText(r[11]);
 
   auto aps = QueryP(std::string("SELECT ") + kApColumns + " FROM aps WHERE building_id = ?", {id});
   if (!aps.ok()) return aps.error();
@@ -441,19 +427,20 @@ Status SqlMapStore::WriteBuilding(const BuildingInfo& b, bool exists) {
   if (exists) {
     return ExecP("UPDATE buildings SET min_x_m = ?, min_y_m = ?, max_x_m = ?, max_y_m = ?,"
                  " origin_lat_deg = ?, origin_lon_deg = ?, origin_alt_m = ?, batches = ?,"
-                 " map_version = ?, updated_unix_s = ? WHERE id = ?",
+                 " map_version = ?, updated_unix_s = ?, map_builder = ?, map_params = ?"
+                 " WHERE id = ?",
                  {b.bounds.min.x, b.bounds.min.y, b.bounds.max.x, b.bounds.max.y, lat, lon, alt,
-                  b.batches, b.map_version, b.updated_unix_s, b.id});
+                  b.batches, b.map_version, b.updated_unix_s, b.map_builder, b.map_params, b.id});
   }
   return ExecP("INSERT INTO buildings (id, min_x_m, min_y_m, max_x_m, max_y_m, origin_lat_deg,"
-               " origin_lon_deg, origin_alt_m, batches, map_version, updated_unix_s)"
-               " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+               " origin_lon_deg, origin_alt_m, batches, map_version, updated_unix_s, map_builder,"
+               " map_params) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                {b.id, b.bounds.min.x, b.bounds.min.y, b.bounds.max.x, b.bounds.max.y, lat, lon, alt,
-                b.batches, b.map_version, b.updated_unix_s});
+                b.batches, b.map_version, b.updated_unix_s, b.map_builder, b.map_params});
 }
 
 Result<UpdateReport> SqlMapStore::Update(const Observations& obs, const UpdateOptions& options) {
-  if (Status s = ValidateBatch(obs); !s.ok()) return s.error();
+  if (Status s = est::ValidateCrowd(obs); !s.ok()) return s.error();
   if (options.reservoir_capacity < 1) {
     return MakeError("must be >= 1, got " + std::to_string(options.reservoir_capacity),
                      "reservoir_capacity");
@@ -464,17 +451,19 @@ Result<UpdateReport> SqlMapStore::Update(const Observations& obs, const UpdateOp
   }
   est::Registry registry;
   est::RegisterBuiltinEstimators(registry);
-  auto estimator = registry.Create("peeploc", options.estimator_params);
-  if (!estimator.ok()) return estimator.error();
+  // All of `peeploc`'s parameters are accepted (the locator's too, as before);
+  // the builder gets those it declares.
+  auto stages = registry.CreateStages("peeploc", options.estimator_params);
+  if (!stages.ok()) return stages.error();
   auto r = InWrite<UpdateReport>(
-      *conn_, [&]() { return UpdateLocked(obs, options, *estimator.value()); });
+      *conn_, [&]() { return UpdateLocked(obs, options, *stages->builder); });
   if (r.ok() && options.on_stage) options.on_stage("committed");
   return r;
 }
 
 Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
                                                const UpdateOptions& options,
-                                               const est::Estimator& estimator) {
+                                               const est::MapBuilder& builder) {
   const std::string id = BuildingIdFor(obs, options.building_id);
   const CrowdTable& crowd = obs.crowd;
   const size_t n = crowd.ap.size();
@@ -628,55 +617,56 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
     }
   }
 
-  // Refit the building on the reservoirs with the `peeploc` estimator.
-  Observations fit;
-  fit.world.bounds = info.bounds;
-  fit.meta = obs.meta;
+  // Refit the building on the reservoirs with the `peeploc` map builder (Eq. 6,
+  // Eq. 7 and the device offsets), fed the samples directly.
+  est::CrowdSamples fit;
+  fit.bounds = info.bounds;
   const int32_t fit_devices = options.learn_device_offsets ? static_cast<int32_t>(devices.size()) : 1;
   for (int32_t d = 0; d < fit_devices; ++d) {
     fit.device_names.push_back(options.learn_device_offsets ? devices[d].device_model : "pooled");
-    fit.walks.device.push_back(d);
-    fit.walks.start_ns.push_back(0);
-    fit.walks.switch_ns.push_back(0);
-    fit.walks.end_ns.push_back(0);
   }
   std::vector<ApState*> order;
   for (auto& [bssid, st] : aps) {
     order.push_back(&st);
-    fit.aps.bssid.push_back(bssid);
+    fit.bssid.push_back(bssid);
   }
+  fit.start.push_back(0);
   for (size_t j = 0; j < order.size(); ++j) {
     std::vector<Sample>& res = order[j]->reservoir;
     std::stable_sort(res.begin(), res.end(),
                      [](const Sample& a, const Sample& b) { return a.key < b.key; });
     for (const Sample& s : res) {
-      fit.crowd.time_ns.push_back(0);
-      fit.crowd.walk.push_back(options.learn_device_offsets ? s.device : 0);
-      fit.crowd.est_x_m.push_back(s.x_m);
-      fit.crowd.est_y_m.push_back(s.y_m);
-      fit.crowd.ap.push_back(static_cast<int32_t>(j));
-      fit.crowd.rtt_cycles.push_back(0);
-      fit.crowd.rtt_ns.push_back(s.rtt_ns);
-      fit.crowd.rssi_dbm.push_back(s.rssi_dbm);
+      fit.device.push_back(options.learn_device_offsets ? s.device : 0);
+      fit.x_m.push_back(s.x_m);
+      fit.y_m.push_back(s.y_m);
+      fit.rtt_ns.push_back(s.rtt_ns);
+      fit.rssi_dbm.push_back(s.rssi_dbm);
     }
+    fit.start.push_back(fit.x_m.size());
   }
-  auto out = estimator.Run(fit, nullptr);
+  auto out = builder.BuildFromCrowd(fit);
   if (!out.ok()) return out.error();
+  info.map_builder = out->provenance.builder;
+  info.map_params = FormatMapParams(out->provenance.params);
   if (options.on_stage) options.on_stage("fitted");
 
   const int64_t now = info.updated_unix_s;
   int64_t converged = 0;
   for (size_t j = 0; j < order.size(); ++j) {
-    const est::ApEstimate& e = out->aps[j];
+    const MappedAp& e = out->aps[j];
     StoredAp& a = order[j]->ap;
+    std::array<double, 9> covariance{};
+    std::copy_n(e.covariance.begin(), std::min<size_t>(9, e.covariance.size()), covariance.begin());
     const bool changed = a.version == 0 || a.x_m != e.x_m || a.y_m != e.y_m ||
-                         a.offset_ns != e.offset_ns || a.slope_ns_per_m != e.slope_ns_per_m ||
-                         a.status != e.status || a.covariance != e.covariance;
+                         a.offset_ns != e.offset_ns ||
+                         a.slope_ns_per_m != e.model.slope_ns_per_m || a.status != e.status ||
+                         a.covariance != covariance;
     a.x_m = e.x_m;
     a.y_m = e.y_m;
     a.offset_ns = e.offset_ns;
-    a.slope_ns_per_m = e.slope_ns_per_m;
-    a.covariance = e.covariance;
+    a.slope_ns_per_m = e.model.slope_ns_per_m;
+    a.covariance = covariance;
+    a.model = e.model.kind;
     a.status = e.status;
     a.fit_samples = e.samples;
     if (changed) {
@@ -688,8 +678,8 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
   for (DeviceOffset& d : devices) {
     if (options.learn_device_offsets) {
       const size_t k = static_cast<size_t>(d.ordinal);
-      d.known = k < out->device_offset_known.size() && out->device_offset_known[k] != 0;
-      d.offset_ns = d.known ? out->device_offset_ns[k] : 0.0;
+      d.known = k < out->devices.size() && out->devices[k].known;
+      d.offset_ns = d.known ? out->devices[k].offset_ns : 0.0;
     } else {
       d.known = true;  // pooled: every device is treated as the reference
       d.offset_ns = 0.0;
@@ -703,7 +693,7 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
   {
     std::vector<std::vector<SqlValue>> rows;
     for (const ApState* st : order) rows.push_back(ApRow(id, st->ap));
-    if (Status s = InsertRows("aps", std::string("building_id, ") + kApColumns, 19, rows); !s.ok())
+    if (Status s = InsertRows("aps", std::string("building_id, ") + kApColumns, kApRowWidth, rows); !s.ok())
       return s.error();
   }
   for (const std::string& bssid : aged) {
@@ -783,7 +773,7 @@ Status SqlMapStore::Import(const BuildingMap& map) {
     }
     std::vector<std::vector<SqlValue>> rows;
     for (const StoredAp& a : map.aps) rows.push_back(ApRow(id, a));
-    if (Status s = InsertRows("aps", std::string("building_id, ") + kApColumns, 19, rows); !s.ok())
+    if (Status s = InsertRows("aps", std::string("building_id, ") + kApColumns, kApRowWidth, rows); !s.ok())
       return s.error();
     rows.clear();
     for (const DeviceOffset& d : map.devices) {
@@ -814,6 +804,12 @@ Status SqlMapStore::Import(const BuildingMap& map) {
 }
 
 }  // namespace
+
+std::string FormatMapParams(const std::map<std::string, std::string>& params) {
+  std::string out;
+  for (const auto& [k, v] : params) out += (out.empty() ? "" : ";") + k + "=" + v;
+  return out;
+}
 
 // ---- Public functions ---------------------------------------------------------------------
 

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -511,7 +512,142 @@ TEST(StoreSchema, RefusesAStoreFromANewerBuild) {
   auto s = MapStore::Open(path);
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.error().key, "store_meta.schema_version");
-  EXPECT_EQ(s.error().message, "store schema version 99 is newer than this build (reads up to 1)");
+  EXPECT_EQ(s.error().message, "store schema version 99 is newer than this build (reads up to 2)");
+}
+
+// A store as a version-1 build left it (the schema before the ApMap): a fresh
+// store taken back to version 1 by dropping what migration 2 added, with one
+// building and one AP written in version-1 columns.
+TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
+  const std::string path = ::testing::TempDir() + "peeploc_store_v1_" +
+                           std::to_string(getpid()) + ".db";
+  std::remove(path.c_str());
+  ASSERT_TRUE(MapStore::Open(path).ok());
+  const std::string sql =
+      "ALTER TABLE aps DROP COLUMN model;"
+      "ALTER TABLE buildings DROP COLUMN map_builder;"
+      "ALTER TABLE buildings DROP COLUMN map_params;"
+      "UPDATE store_meta SET value = '1' WHERE key = 'schema_version';"
+      "INSERT INTO buildings VALUES ('hall', 0, 0, 30, 20, NULL, NULL, NULL, 1, 1, 1700000000);"
+      "INSERT INTO aps VALUES ('hall', '02:00:00:00:00:07', 12.5, 7.25, 10010, 7.5,"
+      " 0.01, 0.002, 0.3, 0.02, 0.4, 9, 'converged', 120, 130, 1, 1, 1, 1700000000);";
+  const std::string cmd = "sqlite3 '" + path + "' \"" + sql + "\" 2>/dev/null";
+  if (std::system(cmd.c_str()) != 0) GTEST_SKIP() << "sqlite3 shell not installed";
+
+  auto s = MapStore::Open(path);
+  ASSERT_TRUE(s.ok()) << s.error().ToString();
+  auto v = s.value()->SchemaVersion();
+  ASSERT_TRUE(v.ok());
+  EXPECT_EQ(v.value(), 2);
+  auto map = s.value()->Load("hall");
+  ASSERT_TRUE(map.ok()) << map.error().ToString();
+  EXPECT_EQ(map->building.map_builder, "peeploc");
+  EXPECT_EQ(map->building.map_params, "");
+  ASSERT_EQ(map->aps.size(), 1u);
+  const StoredAp& a = map->aps[0];
+  EXPECT_EQ(a.bssid, "02:00:00:00:00:07");
+  EXPECT_EQ(a.x_m, 12.5);
+  EXPECT_EQ(a.y_m, 7.25);
+  EXPECT_EQ(a.offset_ns, 10010.0);
+  EXPECT_EQ(a.slope_ns_per_m, 7.5);
+  EXPECT_EQ(a.model, RangingModelKind::kRttPerApSlope);
+  EXPECT_EQ(a.covariance, (std::array<double, 9>{0.01, 0.002, 0.3, 0.002, 0.02, 0.4, 0.3, 0.4, 9}));
+  EXPECT_EQ(a.status, est::FitStatus::kConverged);
+  EXPECT_EQ(a.fit_samples, 120);
+  // The migrated map is the ApMap a locator takes.
+  const ApMap m = ToApMap(map.value());
+  EXPECT_EQ(m.model, RangingModelKind::kRttPerApSlope);
+  EXPECT_EQ(m.provenance.builder, "peeploc");
+  ASSERT_EQ(m.aps.size(), 1u);
+  EXPECT_EQ(m.aps[0].model.slope_ns_per_m, 7.5);
+  EXPECT_EQ(m.aps[0].covariance.size(), 9u);
+}
+
+BuildingMap SmallMap() {
+  BuildingMap map;
+  map.building.id = "hall \"A\"";
+  map.building.bounds = Rect{{-1.5, 0.0}, {30.0, 20.25}};
+  map.building.origin = GeodeticOrigin{39.99, 116.3, 50.0};
+  map.building.batches = 2;
+  map.building.map_version = 3;
+  map.building.updated_unix_s = 1700000001;
+  map.building.map_params = "margin_m=0;starts=3";
+  StoredAp a;
+  a.bssid = "02:00:00:00:00:01";
+  a.x_m = 0.1;
+  a.y_m = 1.0 / 3.0;
+  a.offset_ns = 10012.345678901234;
+  a.slope_ns_per_m = 7.0;
+  a.covariance = {1, 2, 3, 2, 5, 6, 3, 6, 9};
+  a.status = est::FitStatus::kDegenerateGeometry;
+  a.fit_samples = 10;
+  a.seen_samples = 11;
+  a.first_batch = 1;
+  a.last_heard_batch = 2;
+  a.version = 2;
+  a.updated_unix_s = 1700000000;
+  map.aps.push_back(a);
+  map.devices.push_back(DeviceOffset{"esp32", 0, "*", 0.0, true, 2});
+  map.devices.push_back(DeviceOffset{"pixel", 1, "*", -3.25, false, 2});
+  map.batches.push_back(BatchRecord{1, "0123456789abcdef", "a.h5", "A", "7", 100, 4, "esp32", 5});
+  return map;
+}
+
+TEST(MapJson, RoundTripsExactly) {
+  const BuildingMap map = SmallMap();
+  const std::string text = MapJson(map);
+  EXPECT_NE(text.find("\"schema\": \"peeploc-map/2\""), std::string::npos);
+  auto back = ParseMapJson(text);
+  ASSERT_TRUE(back.ok()) << back.error().ToString();
+  EXPECT_EQ(MapJson(back.value()), text);
+  EXPECT_EQ(back->aps[0].offset_ns, map.aps[0].offset_ns);
+  EXPECT_EQ(back->aps[0].y_m, map.aps[0].y_m);
+  EXPECT_EQ(back->building.id, map.building.id);
+  EXPECT_EQ(back->devices[1].offset_ns, -3.25);
+  EXPECT_FALSE(back->devices[1].known);
+}
+
+TEST(MapJson, ReadsVersion1AndNamesBadFields) {
+  std::string v1 = MapJson(SmallMap());
+  // What a version-1 export looked like: no model, builder or parameters.
+  auto erase = [&](const std::string& what) {
+    const size_t p = v1.find(what);
+    ASSERT_NE(p, std::string::npos) << what;
+    v1.erase(p, what.size());
+  };
+  erase(", \"model\": \"rtt_per_ap_slope\"");
+  erase(", \"map_builder\": \"peeploc\"");
+  erase(", \"map_params\": \"margin_m=0;starts=3\"");
+  v1.replace(v1.find("peeploc-map/2"), 13, "peeploc-map/1");
+  auto old = ParseMapJson(v1);
+  ASSERT_TRUE(old.ok()) << old.error().ToString();
+  EXPECT_EQ(old->aps[0].model, RangingModelKind::kRttPerApSlope);
+  EXPECT_EQ(old->building.map_builder, "peeploc");
+  EXPECT_EQ(old->aps[0].x_m, 0.1);
+
+  std::string missing = MapJson(SmallMap());
+  const std::string x = "\"x_m\": 0.10000000000000001, ";
+  ASSERT_NE(missing.find(x), std::string::npos);
+  missing.erase(missing.find(x), x.size());
+  auto e = ParseMapJson(missing);
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.error().key, "aps[0].x_m");
+  EXPECT_EQ(e.error().message, "missing");
+
+  std::string typed = MapJson(SmallMap());
+  const std::string samples = "\"fit_samples\": 10";
+  typed.replace(typed.find(samples), samples.size(), "\"fit_samples\": \"ten\"");
+  auto t = ParseMapJson(typed);
+  ASSERT_FALSE(t.ok());
+  EXPECT_EQ(t.error().key, "aps[0].fit_samples");
+  EXPECT_EQ(t.error().message, "has the wrong type");
+
+  std::string newer = MapJson(SmallMap());
+  newer.replace(newer.find("peeploc-map/2"), 13, "peeploc-map/3");
+  auto n = ParseMapJson(newer);
+  ASSERT_FALSE(n.ok());
+  EXPECT_EQ(n.error().key, "schema");
+  EXPECT_EQ(n.error().message, "\"peeploc-map/3\" is not peeploc-map/1 or peeploc-map/2");
 }
 
 }  // namespace
