@@ -30,13 +30,12 @@ add_subdirectory(io)
 add_subdirectory(sim)
 add_subdirectory(estimators)
 add_subdirectory(analysis)
-# Optional modules that later issues add; each appends the libraries the app
-# must link to the global property PEEPLOC_APP_LIBS.
-foreach(module firmware/host baselines store sweep)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)
-    add_subdirectory(${module})
-  endif()
-endforeach()
+# Each of these appends the libraries the app must link to the global property
+# PEEPLOC_APP_LIBS; none is optional (the app's commands use them all).
+add_subdirectory(firmware/host)
+add_subdirectory(baselines)
+add_subdirectory(store)
+add_subdirectory(sweep)
 add_subdirectory(app)
 
 if(PEEPLOC_BUILD_TESTS)
@@ -54,7 +53,7 @@ endif()
 # cmake --install: libraries, headers, `peeploc` and the exported package (docs/packaging.md).
 include(cmake/PeeplocInstall.cmake)
 
-# libFuzzer targets (issue 8; clang only: `cmake --preset fuzz`, docs/reliability.md).
+# libFuzzer targets (clang only: `cmake --preset fuzz`, docs/reliability.md).
 option(PEEPLOC_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 if(PEEPLOC_BUILD_FUZZERS)
   add_subdirectory(fuzz)

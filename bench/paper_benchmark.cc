@@ -49,8 +49,9 @@ bool RunOne(benchmark::State& state, const peeploc::sim::Scenario& scenario, uin
   }
   *measurements += stats.crowd_measurements + stats.test_measurements;
   if (!estimate) return true;
-  // The paper's own ranging estimators (issue 3's 10 s target is defined for
-  // them); the fingerprint/FTM/RSS baselines have their own benchmarks.
+  // The paper's own ranging estimators (the end-to-end time target of
+  // docs/benchmarks.md is defined for them); the fingerprint/FTM/RSS baselines
+  // have their own benchmarks.
   static const std::vector<std::string> kPaperEstimators = {"peeploc", "naive", "oracle_naive",
                                                             "oracle_slope"};
   auto estimators = peeploc::app::ConfigureEstimators(&scenario, kPaperEstimators);

@@ -8,9 +8,8 @@
 //   BM_SimulateWalks/walks: the same floorplan with a crowd of `walks` walks
 //     (crowd rows kept): the cost per measurement must stay flat (linear
 //     scaling in the number of walks).
-//   BM_EventQueue/pending: push + pop of one event on an EventQueue holding
-//     `pending` events (the hold model: every pop schedules one event later),
-//     items = events.
+//   BM_PhoneCalendar/aps: one event of the phone's calendar (sim/des.h) with
+//     `aps` beacon schedules and the interval boundary, items = events.
 //
 //   build-perf/bench/simulate_benchmark --benchmark_repetitions=5
 //     --benchmark_report_aggregates_only=true
@@ -26,6 +25,7 @@
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "peeploc/core/random.h"
 #include "peeploc/sim/des.h"
@@ -91,24 +91,27 @@ void BM_SimulateWalks(benchmark::State& state) {
 }
 BENCHMARK(BM_SimulateWalks)->ArgName("walks")->RangeMultiplier(4)->Range(4, 256)->Unit(benchmark::kMillisecond);
 
-void BM_EventQueue(benchmark::State& state) {
-  const auto pending = static_cast<size_t>(state.range(0));
-  peeploc::sim::EventQueue queue(pending + 1);
+void BM_PhoneCalendar(benchmark::State& state) {
+  // `aps` beacon schedules (102.4 ms, random phases) and the 1 s boundary,
+  // as the protocol and firmware in the loop run them.
+  std::vector<peeploc::sim::SimAp> aps(static_cast<size_t>(state.range(0)));
   peeploc::RandomStream rng(1, peeploc::EntityKind::kWorld, 0, peeploc::Purpose::kBeacon);
-  // Hold model: random delays up to 1 ms, as beacons and frames are spread.
-  for (size_t i = 0; i < pending; ++i) {
-    queue.Push(static_cast<int64_t>(rng.UniformInt(1'000'000)), 0, static_cast<uint32_t>(i));
+  for (peeploc::sim::SimAp& ap : aps) {
+    ap.beacon_phase_ns = static_cast<int64_t>(rng.UniformInt(102'400'000));
   }
-  uint64_t delays[1024];
-  for (uint64_t& d : delays) d = rng.UniformInt(1'000'000);
-  size_t k = 0;
+  peeploc::sim::PhoneCalendar calendar;
+  calendar.Start(0, 1'000'000'000, 102'400'000, aps);
   for (auto _ : state) {
-    const peeploc::sim::Event e = queue.Pop();
-    queue.Push(e.time_ns + static_cast<int64_t>(delays[k++ & 1023]), e.kind, e.target);
+    if (calendar.BeaconFirst()) {
+      calendar.NextBeacon();
+    } else {
+      calendar.NextBoundary();
+    }
+    benchmark::DoNotOptimize(calendar.boundary());
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
 }
-BENCHMARK(BM_EventQueue)->ArgName("pending")->RangeMultiplier(4)->Range(4, 16384);
+BENCHMARK(BM_PhoneCalendar)->ArgName("aps")->RangeMultiplier(4)->Range(4, 1024);
 
 }  // namespace
 

@@ -1,6 +1,8 @@
 peeploc_add_library(sim SOURCES
   src/scenario.cc
-  src/scenario_loader.cc
+  src/scenario_schema.cc
+  src/scenario_reader.cc
+  src/scenario_validate.cc
   src/building.cc
   src/aps.cc
   src/radio.cc

@@ -21,7 +21,7 @@ int Fail(const char* command, const Error& error, int status) {
 }
 
 int CountAps(const sim::Scenario& s) {
-  if (s.aps.placement == "explicit") return static_cast<int>(s.aps.list.size());
+  if (s.aps.placement == sim::ApPlacementKind::kExplicit) return static_cast<int>(s.aps.list.size());
   int n = 0;
   for (const auto& [model, count] : s.aps.counts) n += count;
   return n;

@@ -26,6 +26,8 @@
 
 #include "peeploc/core/random.h"
 
+#include "scenario_schema.h"
+
 namespace peeploc::sim {
 namespace {
 
@@ -33,18 +35,8 @@ constexpr int kTriesPerRoom = 200;
 constexpr int kTriesAnywhere = 5000;
 constexpr int kTruncatedNormalTries = 1000;
 
-Error MakeError(const std::string& key, const std::string& message) {
-  Error e;
-  e.key = key;
-  e.message = message;
-  return e;
-}
-
-std::string Num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
+using internal::FormatG;
+using internal::KeyError;
 
 double TruncatedNormal(RandomStream& rng, double mean, double sigma, double lo, double hi) {
   if (sigma > 0.0) {
@@ -103,18 +95,18 @@ Result<std::vector<SimAp>> PlaceAps(const Scenario& scenario, const Building& bu
                                     uint64_t seed) {
   const ApPlacementConfig& cfg = scenario.aps;
   std::vector<SimAp> aps;
-  if (cfg.placement == "explicit") {
+  if (cfg.placement == ApPlacementKind::kExplicit) {
     for (size_t j = 0; j < cfg.list.size(); ++j) {
       const auto& entry = cfg.list[j];
       const std::string key = "aps.list[" + std::to_string(j) + "]";
       if (scenario.ap_models.find(entry.model) == scenario.ap_models.end()) {
-        return MakeError(key + ".model", "unknown AP model '" + entry.model + "'");
+        return KeyError(key + ".model", "unknown AP model '" + entry.model + "'");
       }
       if (!building.outline.Contains(entry.position)) {
         std::string message = "(";
-        message += Num(entry.position.x) + ", " + Num(entry.position.y) +
+        message += FormatG(entry.position.x) + ", " + FormatG(entry.position.y) +
                    ") is outside the building outline";
-        return MakeError(key + ".position", message);
+        return KeyError(key + ".position", message);
       }
       SimAp ap;
       ap.position = entry.position;
@@ -124,23 +116,19 @@ Result<std::vector<SimAp>> PlaceAps(const Scenario& scenario, const Building& bu
     }
     return aps;
   }
-  if (cfg.placement != "generated") {
-    return MakeError("aps.placement",
-                     "must be 'generated' or 'explicit', got '" + cfg.placement + "'");
-  }
   if (cfg.min_spacing_m < 0.0) {
-    return MakeError("aps.min_spacing_m", "must be >= 0, got " + Num(cfg.min_spacing_m));
+    return KeyError("aps.min_spacing_m", "must be >= 0, got " + FormatG(cfg.min_spacing_m));
   }
   if (cfg.wall_clearance_m < 0.0) {
-    return MakeError("aps.wall_clearance_m", "must be >= 0, got " + Num(cfg.wall_clearance_m));
+    return KeyError("aps.wall_clearance_m", "must be >= 0, got " + FormatG(cfg.wall_clearance_m));
   }
   std::vector<std::string> models;  // one entry per AP, in std::map order
   for (const auto& [name, count] : cfg.counts) {
     if (scenario.ap_models.find(name) == scenario.ap_models.end()) {
-      return MakeError("aps.counts." + name, "unknown AP model '" + name + "'");
+      return KeyError("aps.counts." + name, "unknown AP model '" + name + "'");
     }
     if (count < 0) {
-      return MakeError("aps.counts." + name, "must be >= 0, got " + std::to_string(count));
+      return KeyError("aps.counts." + name, "must be >= 0, got " + std::to_string(count));
     }
     for (int i = 0; i < count; ++i) models.push_back(name);
   }
@@ -151,7 +139,7 @@ Result<std::vector<SimAp>> PlaceAps(const Scenario& scenario, const Building& bu
   }
   if (rooms.empty()) rooms = all;
   if (all.empty() && !models.empty()) {
-    return MakeError("aps.placement", "the building has no free-space regions to place APs in");
+    return KeyError("aps.placement", "the building has no free-space regions to place APs in");
   }
   RandomStream order_rng(seed, EntityKind::kWorld, 0, Purpose::kApPlacement);
   std::vector<size_t> order;
@@ -177,9 +165,9 @@ Result<std::vector<SimAp>> PlaceAps(const Scenario& scenario, const Building& bu
            Admissible(building, aps, p, cfg.min_spacing_m, cfg.wall_clearance_m);
     }
     if (!ok) {
-      return MakeError("aps.min_spacing_m",
+      return KeyError("aps.min_spacing_m",
                        "cannot place " + std::to_string(models.size()) + " APs at least " +
-                           Num(cfg.min_spacing_m) + " m apart and " + Num(cfg.wall_clearance_m) +
+                           FormatG(cfg.min_spacing_m) + " m apart and " + FormatG(cfg.wall_clearance_m) +
                            " m from walls (placed " + std::to_string(j) + ")");
     }
     SimAp ap;

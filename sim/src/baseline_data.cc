@@ -25,15 +25,6 @@
 namespace peeploc::sim {
 namespace {
 
-// Stream purposes of this file. core/random.h keys streams by purpose, so new
-// values never shift the numbers of the existing ones; they live here rather
-// than in the shared enum until the lead names them there.
-constexpr Purpose kSurveyScans = static_cast<Purpose>(101);
-constexpr Purpose kCrowdScans = static_cast<Purpose>(102);
-constexpr Purpose kFtmRanges = static_cast<Purpose>(103);
-constexpr Purpose kOpenLocate = static_cast<Purpose>(104);
-constexpr Purpose kTestScans = static_cast<Purpose>(105);
-
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // The deterministic mean RSSI of every AP's path at `truth` (RadioModel::Path,
@@ -97,7 +88,7 @@ void SurveyFingerprints(const Scenario& scenario, const Building& building, size
       // Cell centres, so the grid keeps s / 2 from the outline.
       const Vec2 p{box.min.x + (ix + 0.5) * s, box.min.y + (iy + 0.5) * s};
       RandomStream rng(seed, EntityKind::kWorld, static_cast<uint64_t>(iy) * 1000003u + ix,
-                       kSurveyScans);
+                       Purpose::kSurveyScans);
       if (f.scans_per_point > 0) MeanRssiAt(radio, ap_count, p, &mean_dbm);
       for (int k = 0; k < f.scans_per_point; ++k) {
         AppendScan(radio, mean_dbm, p.x, p.y, scan++, f.sensitivity_dbm, rng, table);
@@ -121,7 +112,7 @@ void CrowdFingerprints(const Scenario& scenario, size_t ap_count, const RadioMod
     if (tr.walk[i] != walk) {
       walk = tr.walk[i];
       next_ns = tr.time_ns[i];
-      rng.emplace(seed, EntityKind::kWalk, static_cast<uint64_t>(walk), kCrowdScans);
+      rng.emplace(seed, EntityKind::kWalk, static_cast<uint64_t>(walk), Purpose::kCrowdScans);
     }
     if (tr.time_ns[i] < next_ns) continue;
     next_ns = tr.time_ns[i] + interval_ns;
@@ -143,17 +134,18 @@ void GenerateBaselineData(const Scenario& scenario, const Building& building,
   const Truth& truth = *dataset->truth;
   const size_t m = aps.size();
 
-  if (scenario.fingerprints.training == "survey") {
+  const FingerprintTraining training = scenario.fingerprints.training;
+  if (training == FingerprintTraining::kSurvey) {
     SurveyFingerprints(scenario, building, m, radio, seed, &obs.fingerprints);
-  } else if (scenario.fingerprints.training == "crowd") {
+  } else if (training == FingerprintTraining::kCrowd) {
     CrowdFingerprints(scenario, m, radio, seed, obs, truth, &obs.fingerprints);
   }
   const size_t points = obs.test_points.size();
-  if (scenario.fingerprints.training != "none") {
+  if (training != FingerprintTraining::kNone) {
     std::vector<double> mean_dbm;
     ReserveRows(points * m, &obs.test_scans);
     for (size_t k = 0; k < points; ++k) {
-      RandomStream rng(seed, EntityKind::kTestPoint, k, kTestScans);
+      RandomStream rng(seed, EntityKind::kTestPoint, k, Purpose::kTestScans);
       MeanRssiAt(radio, m, Vec2{truth.test_x_m[k], truth.test_y_m[k]}, &mean_dbm);
       AppendScan(radio, mean_dbm, kNaN, kNaN, static_cast<int32_t>(k),
                  scenario.fingerprints.sensitivity_dbm, rng, &obs.test_scans);
@@ -161,17 +153,17 @@ void GenerateBaselineData(const Scenario& scenario, const Building& building,
   }
 
   const FtmConfig& ftm = scenario.ftm;
-  if (ftm.enabled != 0) {
+  if (ftm.enabled) {
     for (size_t k = 0; k < points; ++k) {
       const Vec2 p{truth.test_x_m[k], truth.test_y_m[k]};
       const int32_t device = obs.test_points.device[k];
-      RandomStream rng(seed, EntityKind::kTestPoint, k, kFtmRanges);
+      RandomStream rng(seed, EntityKind::kTestPoint, k, Purpose::kFtmRanges);
       for (size_t j = 0; j < m; ++j) {
         const PathGeometry path = radio.Path(static_cast<int32_t>(j), p);
         if (path.mean_rssi_dbm < ftm.min_rssi_dbm) continue;
         // The pair offset is a property of (client model, AP), fixed across points.
         RandomStream pair(seed, EntityKind::kDevice,
-                          static_cast<uint64_t>(device) * 65536u + j, kFtmRanges);
+                          static_cast<uint64_t>(device) * 65536u + j, Purpose::kFtmRanges);
         const double offset_m = pair.Normal(ftm.pair_offset_mean_m, ftm.pair_offset_sigma_m);
         const double excess_ns =
             radio.MeanRttNs(static_cast<int32_t>(j), path, path.mean_rssi_dbm, 0.0) -
@@ -190,7 +182,7 @@ void GenerateBaselineData(const Scenario& scenario, const Building& building,
   }
 
   for (size_t j = 0; j < m; ++j) {
-    RandomStream rng(seed, EntityKind::kAp, j, kOpenLocate);
+    RandomStream rng(seed, EntityKind::kAp, j, Purpose::kOpenLocate);
     const double sigma = scenario.openlocate.gps_bias_sigma_m;
     obs.ap_reported.x_m.push_back(aps[j].position.x + rng.Normal(0.0, sigma));
     obs.ap_reported.y_m.push_back(aps[j].position.y + rng.Normal(0.0, sigma));

@@ -26,18 +26,19 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <deque>
 #include <limits>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "scenario_schema.h"
+
 namespace peeploc::sim {
 namespace {
 
 constexpr double kOutsideOffsetM = 1.0;   // entrance outside/inside points from the gap
-constexpr double kMinRoomDepthM = 2.0;    // rooms shallower than this are not rooms
+using internal::kMinRoomDepthM;           // rooms shallower than this are not rooms
 constexpr double kJambM = 0.2;            // wall kept either side of a door/entrance gap
 constexpr double kNavSpacingM = 2.5;      // corridor centreline node spacing
 constexpr double kNavMergeM = 0.5;        // centreline nodes closer than this merge
@@ -45,20 +46,9 @@ constexpr double kGridStepM = 1.5;        // explicit layout grid spacing
 constexpr double kGridClearanceM = 0.4;   // grid nodes keep this far from walls
 constexpr double kEntranceLinkM = 2.2;    // entrance inside point links to grid nodes within
 constexpr double kTileM = 10.0;           // explicit layout: regions are tiles of this size
-constexpr double kOnOutlineTolM = 0.05;   // explicit entrance points snap to the outline
 
-Error MakeError(const std::string& key, const std::string& message) {
-  Error e;
-  e.key = key;
-  e.message = message;
-  return e;
-}
-
-std::string Num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
+using internal::FormatG;
+using internal::KeyError;
 
 double PointSegmentDistance(Vec2 p, const Segment& s) {
   const Vec2 d = s.b - s.a;
@@ -179,49 +169,49 @@ Result<Building> BuildCorridorRooms(const Scenario& scenario, const MaterialTabl
   const double cw = cfg.corridor_width_m;
   const double rw = cfg.room_width_m;
   if (!(cw > 0.0)) {
-    return MakeError("building.corridor_width_m", "must be > 0, got " + Num(cw));
+    return KeyError("building.corridor_width_m", "must be > 0, got " + FormatG(cw));
   }
-  if (!(rw > 0.0)) return MakeError("building.room_width_m", "must be > 0, got " + Num(rw));
+  if (!(rw > 0.0)) return KeyError("building.room_width_m", "must be > 0, got " + FormatG(rw));
   if (!(cfg.door_width_m > 0.0)) {
-    return MakeError("building.door_width_m", "must be > 0, got " + Num(cfg.door_width_m));
+    return KeyError("building.door_width_m", "must be > 0, got " + FormatG(cfg.door_width_m));
   }
   if (!(cfg.entrance_width_m > 0.0)) {
-    return MakeError("building.entrance_width_m",
-                     "must be > 0, got " + Num(cfg.entrance_width_m));
+    return KeyError("building.entrance_width_m",
+                     "must be > 0, got " + FormatG(cfg.entrance_width_m));
   }
   const double depth = 0.5 * (wv - cw);
   if (depth < kMinRoomDepthM) {
-    return MakeError(short_key, "a corridor of " + Num(cw) + " m plus two rows of rooms at least " +
-                                    Num(kMinRoomDepthM) + " m deep do not fit in " + Num(wv) +
+    return KeyError(short_key, "a corridor of " + FormatG(cw) + " m plus two rows of rooms at least " +
+                                    FormatG(kMinRoomDepthM) + " m deep do not fit in " + FormatG(wv) +
                                     " m");
   }
   if (lu < 2.0 * kOutsideOffsetM + 1.0) {
-    return MakeError(long_x ? "building.length_m" : "building.width_m",
-                     "too short for a corridor: " + Num(lu) + " m");
+    return KeyError(long_x ? "building.length_m" : "building.width_m",
+                     "too short for a corridor: " + FormatG(lu) + " m");
   }
   const int n_rooms = std::max(1, static_cast<int>(std::floor(lu / rw + 1e-9)));
   const double narrowest = std::min(rw, lu);
   if (cfg.door_width_m > narrowest - 2.0 * kJambM) {
-    return MakeError("building.door_width_m", "a door of " + Num(cfg.door_width_m) +
-                                                  " m does not fit in a room " + Num(narrowest) +
+    return KeyError("building.door_width_m", "a door of " + FormatG(cfg.door_width_m) +
+                                                  " m does not fit in a room " + FormatG(narrowest) +
                                                   " m wide");
   }
   if (cfg.entrance_width_m > cw) {
-    return MakeError("building.entrance_width_m",
-                     "an entrance of " + Num(cfg.entrance_width_m) +
-                         " m is wider than the corridor (" + Num(cw) + " m)");
+    return KeyError("building.entrance_width_m",
+                     "an entrance of " + FormatG(cfg.entrance_width_m) +
+                         " m is wider than the corridor (" + FormatG(cw) + " m)");
   }
   const int max_entrances = 2 + 2 * n_rooms;
   if (cfg.entrances < 1 || cfg.entrances > max_entrances) {
-    return MakeError("building.entrances", "must be in [1, " + std::to_string(max_entrances) +
+    return KeyError("building.entrances", "must be in [1, " + std::to_string(max_entrances) +
                                                "] for this layout, got " +
                                                std::to_string(cfg.entrances));
   }
   if (cfg.entrances > 2 && cfg.entrance_width_m > narrowest - 2.0 * kJambM) {
-    return MakeError("building.entrance_width_m",
+    return KeyError("building.entrance_width_m",
                      "entrances beyond the corridor's two ends open into rooms, and " +
-                         Num(cfg.entrance_width_m) + " m does not fit in a room " +
-                         Num(narrowest) + " m wide");
+                         FormatG(cfg.entrance_width_m) + " m does not fit in a room " +
+                         FormatG(narrowest) + " m wide");
   }
   const int32_t interior = table.Find(cfg.interior_material);
   const int32_t exterior = table.Find(cfg.exterior_material);
@@ -402,18 +392,18 @@ Result<Building> BuildExplicit(const Scenario& scenario, const MaterialTable& ta
     const std::string key = "building.walls[" + std::to_string(i) + "]";
     const int32_t m = table.Find(w.material);
     if (m < 0) {
-      return MakeError(key + ".material", "unknown material '" + w.material +
+      return KeyError(key + ".material", "unknown material '" + w.material +
                                               "' (known: " + KnownMaterials(scenario) + ")");
     }
-    if (Distance(w.from, w.to) <= 0.0) return MakeError(key, "wall has zero length");
+    if (Distance(w.from, w.to) <= 0.0) return KeyError(key, "wall has zero length");
     walls.push_back(Wall{{w.from, w.to}, m, false});
   }
   if (cfg.entrance_points.empty()) {
-    return MakeError("building.entrance_points", "an explicit layout needs at least one entrance");
+    return KeyError("building.entrance_points", "an explicit layout needs at least one entrance");
   }
   if (!(cfg.entrance_width_m > 0.0)) {
-    return MakeError("building.entrance_width_m",
-                     "must be > 0, got " + Num(cfg.entrance_width_m));
+    return KeyError("building.entrance_width_m",
+                     "must be > 0, got " + FormatG(cfg.entrance_width_m));
   }
   // Sides: 0 y = 0, 1 y = wid, 2 x = 0, 3 x = len; gaps in arc length from the
   // side's first corner.
@@ -427,17 +417,17 @@ Result<Building> BuildExplicit(const Scenario& scenario, const MaterialTable& ta
     const bool along_x = side < 2;
     const double t = along_x ? p.x : p.y;
     const double side_len = along_x ? len : wid;
-    if (d[side] > kOnOutlineTolM || t < -kOnOutlineTolM || t > side_len + kOnOutlineTolM) {
-      return MakeError(key, "entrance (" + Num(p.x) + ", " + Num(p.y) +
-                                ") is not on the outline (0,0)-(" + Num(len) + "," + Num(wid) + ")");
+    if (d[side] > internal::kEntranceSnapToleranceM || t < -internal::kEntranceSnapToleranceM || t > side_len + internal::kEntranceSnapToleranceM) {
+      return KeyError(key, "entrance (" + FormatG(p.x) + ", " + FormatG(p.y) +
+                                ") is not on the outline (0,0)-(" + FormatG(len) + "," + FormatG(wid) + ")");
     }
     if (t - 0.5 * ew < kJambM || t + 0.5 * ew > side_len - kJambM) {
-      return MakeError(key, "an entrance of " + Num(ew) + " m at (" + Num(p.x) + ", " + Num(p.y) +
+      return KeyError(key, "an entrance of " + FormatG(ew) + " m at (" + FormatG(p.x) + ", " + FormatG(p.y) +
                                 ") does not fit between the outline's corners");
     }
     for (const auto& [c, w] : gaps[static_cast<size_t>(side)]) {
       if (std::abs(c - t) < ew + kJambM) {
-        return MakeError(key, "overlaps another entrance");
+        return KeyError(key, "overlaps another entrance");
       }
     }
     gaps[static_cast<size_t>(side)].emplace_back(t, ew);
@@ -499,16 +489,16 @@ Result<Building> BuildExplicit(const Scenario& scenario, const MaterialTable& ta
       }
     }
     if (!linked) {
-      return MakeError("building.entrance_points[" + std::to_string(i) + "]",
+      return KeyError("building.entrance_points[" + std::to_string(i) + "]",
                        "the entrance does not lead into free space (no walkable point within " +
-                           Num(kEntranceLinkM) + " m of its inside)");
+                           FormatG(kEntranceLinkM) + " m of its inside)");
     }
   }
   // Keep only what is reachable from the first entrance.
   const std::vector<char> seen = Reachable(b, b.entrances[0].nav_node);
   for (size_t i = 1; i < b.entrances.size(); ++i) {
     if (!seen[static_cast<size_t>(b.entrances[i].nav_node)]) {
-      return MakeError("building.entrance_points[" + std::to_string(i) + "]",
+      return KeyError("building.entrance_points[" + std::to_string(i) + "]",
                        "not connected to entrance 0 through the free space");
     }
   }
@@ -560,19 +550,19 @@ double WallClearance(const Building& building, Vec2 p) {
 
 Result<Building> BuildBuilding(const Scenario& scenario) {
   const BuildingConfig& cfg = scenario.building;
-  if (!(cfg.length_m > 0.0)) return MakeError("building.length_m", "must be > 0, got " + Num(cfg.length_m));
-  if (!(cfg.width_m > 0.0)) return MakeError("building.width_m", "must be > 0, got " + Num(cfg.width_m));
+  if (!(cfg.length_m > 0.0)) return KeyError("building.length_m", "must be > 0, got " + FormatG(cfg.length_m));
+  if (!(cfg.width_m > 0.0)) return KeyError("building.width_m", "must be > 0, got " + FormatG(cfg.width_m));
   if (!(cfg.apron_m > 2.0 * kOutsideOffsetM)) {
-    return MakeError("building.apron_m", "must be > " + Num(2.0 * kOutsideOffsetM) +
-                                             " m (walks start on the apron), got " + Num(cfg.apron_m));
+    return KeyError("building.apron_m", "must be > " + FormatG(2.0 * kOutsideOffsetM) +
+                                             " m (walks start on the apron), got " + FormatG(cfg.apron_m));
   }
   const MaterialTable table = MakeMaterials(scenario);
   if (table.Find(cfg.exterior_material) < 0) {
-    return MakeError("building.exterior_material", "unknown material '" + cfg.exterior_material +
+    return KeyError("building.exterior_material", "unknown material '" + cfg.exterior_material +
                                                        "' (known: " + KnownMaterials(scenario) + ")");
   }
   if (cfg.layout == LayoutKind::kCorridorRooms && table.Find(cfg.interior_material) < 0) {
-    return MakeError("building.interior_material", "unknown material '" + cfg.interior_material +
+    return KeyError("building.interior_material", "unknown material '" + cfg.interior_material +
                                                        "' (known: " + KnownMaterials(scenario) + ")");
   }
   Building b;

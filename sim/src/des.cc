@@ -1,49 +1,44 @@
-// Discrete-event queue: a binary min-heap on (time_ns, sequence) over a vector
-// whose capacity is reserved up front (ns-3 style; see des.h). Sift-up and
-// sift-down move a hole rather than swapping, and never allocate once the
-// vector's capacity covers the peak number of pending events.
+// The event calendar of one phone (see des.h).
 #include "peeploc/sim/des.h"
 
-#include <utility>
+#include <algorithm>
 
 namespace peeploc::sim {
 
-void EventQueue::Push(int64_t time_ns, uint32_t kind, uint32_t target, int64_t payload) {
-  Event event;
-  event.time_ns = time_ns;
-  event.sequence = next_sequence_++;
-  event.kind = kind;
-  event.target = target;
-  event.payload = payload;
-  heap_.push_back(event);  // allocates only when the reservation is exceeded
-  size_t hole = heap_.size() - 1;
-  while (hole > 0) {
-    const size_t parent = (hole - 1) / 2;
-    if (!Before(event, heap_[parent])) break;
-    heap_[hole] = heap_[parent];
-    hole = parent;
-  }
-  heap_[hole] = event;
+int64_t FirstAtOrAfter(int64_t phase_ns, int64_t period_ns, int64_t from_ns) {
+  const int64_t delta = from_ns - phase_ns;
+  int64_t k = delta / period_ns;
+  // Division truncates toward zero: the ceiling already for negative delta.
+  if (k * period_ns < delta) ++k;
+  return phase_ns + k * period_ns;
 }
 
-Event EventQueue::Pop() {
-  const Event top = heap_.front();
-  const Event last = heap_.back();
-  heap_.pop_back();
-  const size_t n = heap_.size();
-  if (n > 0) {
-    size_t hole = 0;
-    for (;;) {
-      size_t child = 2 * hole + 1;
-      if (child >= n) break;
-      if (child + 1 < n && Before(heap_[child + 1], heap_[child])) ++child;
-      if (!Before(heap_[child], last)) break;
-      heap_[hole] = heap_[child];
-      hole = child;
-    }
-    heap_[hole] = last;
+void PhoneCalendar::Start(int64_t start_ns, int64_t interval_ns, int64_t beacon_period_ns,
+                          const std::vector<SimAp>& aps) {
+  interval_ns_ = interval_ns;
+  beacon_period_ns_ = beacon_period_ns;
+  sequence_ = 0;
+  boundary_ = {FirstAtOrAfter(0, interval_ns, start_ns), sequence_++, 0, 0};
+  beacons_.clear();
+  beacons_.reserve(aps.size());
+  for (size_t j = 0; j < aps.size(); ++j) {
+    beacons_.push_back({FirstAtOrAfter(aps[j].beacon_phase_ns, beacon_period_ns, start_ns),
+                        sequence_++, static_cast<uint32_t>(j), 0});
   }
-  return top;
+  std::stable_sort(beacons_.begin(), beacons_.end(), Before);
+  head_ = 0;
+}
+
+void PhoneCalendar::NextBeacon() {
+  CalendarEvent& head = beacons_[head_];
+  head.time_ns += beacon_period_ns_;
+  head.sequence = sequence_++;
+  head_ = head_ + 1 == beacons_.size() ? 0 : head_ + 1;
+}
+
+void PhoneCalendar::NextBoundary() {
+  boundary_.time_ns += interval_ns_;
+  boundary_.sequence = sequence_++;
 }
 
 }  // namespace peeploc::sim

@@ -39,11 +39,14 @@
 namespace peeploc::sim {
 namespace {
 
+using internal::AddMembers;
+using internal::BuildWorld;
 using internal::DrawTestPoint;
 using internal::ParseBssid;
 using internal::PickDevice;
 using internal::ResolveClientDevices;
 using internal::RssiToFirmware;
+using internal::World;
 using internal::kWalkGapNs;
 
 constexpr int64_t kTestGapNs = 1 * kNsPerS;   // between test points on the sniffer clock
@@ -56,13 +59,6 @@ uint64_t MacKey(const fw::MacAddress& mac) {
   uint64_t key = 0;
   for (uint8_t o : mac.octets) key = (key << 8) | o;
   return key;
-}
-
-int64_t FirstAtOrAfter(int64_t phase_ns, int64_t period_ns, int64_t from_ns) {
-  const int64_t delta = from_ns - phase_ns;
-  int64_t k = delta / period_ns;
-  if (k * period_ns < delta) ++k;
-  return phase_ns + k * period_ns;
 }
 
 // A beacon as an AP sends it (802.11-2020 9.3.3.2): header with Addr2 = Addr3
@@ -220,15 +216,6 @@ class InjectorHal final : public fw::Hal {
   SnifferHal* sniffer_hal_;
 };
 
-struct Pending {
-  int64_t time_ns = 0;
-  uint64_t sequence = 0;
-  size_t target = 0;
-};
-bool Before(const Pending& a, const Pending& b) {
-  return a.time_ns < b.time_ns || (a.time_ns == b.time_ns && a.sequence < b.sequence);
-}
-
 // One phone over [start_ns, end_ns) with a fresh injector; records go to
 // `sniffer` (whose HAL writes the serial bytes).
 void RunLoop(const LoopContext& ctx, PhoneTrajectory& phone, int64_t start_ns, int64_t end_ns,
@@ -236,7 +223,6 @@ void RunLoop(const LoopContext& ctx, PhoneTrajectory& phone, int64_t start_ns, i
              fw::Sniffer& sniffer, SnifferHal& sniffer_hal, fw::InjectorStats* injector_stats) {
   const ProtocolConfig& config = *ctx.config;
   const RadioModel& radio = *ctx.radio;
-  const size_t n_aps = ctx.aps->size();
   if (end_ns <= start_ns || config.beacon_interval_ns <= 0 || config.ranging_interval_ns <= 0) {
     return;
   }
@@ -250,15 +236,8 @@ void RunLoop(const LoopContext& ctx, PhoneTrajectory& phone, int64_t start_ns, i
   fw::Injector injector(injector_config);
   InjectorHal injector_hal(ctx, &phone, client_offset_ns, &ranging_rng, &sniffer, &sniffer_hal);
 
-  uint64_t sequence = 0;
-  Pending interval{FirstAtOrAfter(0, config.ranging_interval_ns, start_ns), sequence++, 0};
-  std::vector<Pending> beacons;
-  beacons.reserve(n_aps);
-  for (size_t j = 0; j < n_aps; ++j) {
-    beacons.push_back({FirstAtOrAfter((*ctx.aps)[j].beacon_phase_ns, config.beacon_interval_ns,
-                                      start_ns),
-                       sequence++, j});
-  }
+  PhoneCalendar calendar;
+  calendar.Start(start_ns, config.ranging_interval_ns, config.beacon_interval_ns, *ctx.aps);
   bool have_wake = false;
   int64_t wake_ns = 0;
   const bool bound_beacons = radio.walls_only_attenuate();
@@ -270,7 +249,7 @@ void RunLoop(const LoopContext& ctx, PhoneTrajectory& phone, int64_t start_ns, i
     const int64_t next = injector.Poll(injector_hal, now);
     // Frames of a plan are due strictly before the next boundary, which is
     // an interval event of its own.
-    have_wake = next < interval.time_ns;
+    have_wake = next < calendar.boundary().time_ns;
     wake_ns = next;
     // The board flushes every 10 ms; flushing after every exchange writes the
     // same bytes (the 256-record queue never fills in between).
@@ -278,12 +257,8 @@ void RunLoop(const LoopContext& ctx, PhoneTrajectory& phone, int64_t start_ns, i
   };
 
   for (;;) {
-    size_t b = 0;
-    for (size_t j = 1; j < beacons.size(); ++j) {
-      if (Before(beacons[j], beacons[b])) b = j;
-    }
-    const bool beacon_first = n_aps > 0 && Before(beacons[b], interval);
-    const int64_t next_fixed = beacon_first ? beacons[b].time_ns : interval.time_ns;
+    const bool beacon_first = calendar.BeaconFirst();
+    const int64_t next_fixed = beacon_first ? calendar.beacon().time_ns : calendar.boundary().time_ns;
     if (have_wake && wake_ns <= next_fixed) {
       if (wake_ns >= end_ns) break;
       poll(wake_ns);
@@ -292,13 +267,12 @@ void RunLoop(const LoopContext& ctx, PhoneTrajectory& phone, int64_t start_ns, i
     if (next_fixed >= end_ns) break;
     const int64_t now = next_fixed;
     if (!beacon_first) {
-      interval.time_ns = now + config.ranging_interval_ns;
-      interval.sequence = sequence++;
+      calendar.NextBoundary();
       poll(now);  // the boundary: ageing, probe, plan, the first frame
       continue;
     }
     // A beacon of AP j, drawn as in protocol.cc's kIsBeacon.
-    const size_t j = beacons[b].target;
+    const size_t j = calendar.beacon().target;
     const Vec2 position = phone.TrueAt(now);
     PathGeometry path = radio.PathWithoutWalls(static_cast<int32_t>(j), position);
     const double fading_db = radio.FadingDb(beacon_rng);
@@ -331,30 +305,21 @@ void RunLoop(const LoopContext& ctx, PhoneTrajectory& phone, int64_t start_ns, i
       frame.time_ns = sniffer_hal.NowNs();
       sniffer.OnFrame(frame);
     }
-    beacons[b].time_ns = now + config.beacon_interval_ns;
-    beacons[b].sequence = sequence++;
+    calendar.NextBeacon();
   }
   sniffer_hal.now_ns_ = end_ns;
   sniffer.Poll(sniffer_hal.CycleCount());
   sniffer.Flush(sniffer_hal);
 
-  const fw::InjectorStats& s = injector.stats();
-  injector_stats->beacons += s.beacons;
-  injector_stats->beacons_taken += s.beacons_taken;
-  injector_stats->probes_sent += s.probes_sent;
-  injector_stats->dummies_sent += s.dummies_sent;
-  injector_stats->tx_failures += s.tx_failures;
-  injector_stats->intervals += s.intervals;
+  using I = fw::InjectorStats;
+  AddMembers(injector.stats(), injector_stats, &I::beacons, &I::beacons_taken, &I::probes_sent,
+             &I::dummies_sent, &I::tx_failures, &I::intervals);
 }
 
 void AddSnifferStats(const fw::SnifferStats& s, fw::SnifferStats* to) {
-  to->dummies += s.dummies;
-  to->retries += s.retries;
-  to->paired += s.paired;
-  to->no_ack += s.no_ack;
-  to->timeouts += s.timeouts;
-  to->unmatched_acks += s.unmatched_acks;
-  to->queue_overflows += s.queue_overflows;
+  using S = fw::SnifferStats;
+  AddMembers(s, to, &S::dummies, &S::retries, &S::paired, &S::no_ack, &S::timeouts,
+             &S::unmatched_acks, &S::queue_overflows);
 }
 
 fw::SnifferConfig SimSnifferConfig() {
@@ -386,16 +351,13 @@ std::string Num(double v) {
 
 Result<FirmwareRecording> SimulateFirmwareInTheLoop(const Scenario& scenario,
                                                     const SimulateOptions& options) {
-  if (Status valid = ValidateScenario(scenario); !valid.ok()) return valid.error();
   const uint64_t seed = options.seed.value_or(scenario.seed);
-  Result<Building> building_result = BuildBuilding(scenario);
-  if (!building_result.ok()) return building_result.error();
-  const Building& building = building_result.value();
-  Result<std::vector<SimAp>> aps_result = PlaceAps(scenario, building, seed);
-  if (!aps_result.ok()) return aps_result.error();
-  const std::vector<SimAp>& aps = aps_result.value();
-  const RadioModel radio(scenario, building.walls, aps, seed);
-  const ProtocolConfig protocol = ProtocolConfig::FromScenario(scenario);
+  World world;
+  if (Status built = BuildWorld(scenario, seed, &world); !built.ok()) return built.error();
+  const Building& building = world.building;
+  const std::vector<SimAp>& aps = world.aps;
+  const RadioModel& radio = *world.radio;
+  const ProtocolConfig& protocol = world.protocol;
 
   std::vector<fw::MacAddress> macs(aps.size());
   std::map<uint64_t, size_t> ap_of_mac;

@@ -27,15 +27,6 @@ enum EventKind : uint32_t { kBeacon = 0, kInterval = 1, kFrame = 2 };
 int64_t MsToNs(double ms) { return std::llround(ms * 1e6); }
 int64_t UsToNs(double us) { return std::llround(us * 1e3); }
 
-// Smallest t = phase + k * period (integer k) with t >= from.
-int64_t FirstAtOrAfter(int64_t phase_ns, int64_t period_ns, int64_t from_ns) {
-  const int64_t delta = from_ns - phase_ns;
-  int64_t k = delta / period_ns;
-  // Division truncates toward zero: the ceiling already for negative delta.
-  if (k * period_ns < delta) ++k;
-  return phase_ns + k * period_ns;
-}
-
 using internal::ParseBssid;
 using internal::RssiToFirmware;
 
@@ -88,7 +79,6 @@ void MeasurementRows::Reserve(size_t rows) {
 ProtocolSimulator::ProtocolSimulator(const ProtocolConfig& config, const RadioModel& radio,
                                      const std::vector<SimAp>& aps)
     : config_(config), radio_(&radio), aps_(&aps), memo_(aps.size()) {
-  beacons_.reserve(aps.size());
   frames_.reserve(4);
   bssid_octets_.resize(aps.size() * 6, 0);
   for (size_t j = 0; j < aps.size(); ++j) {
@@ -213,47 +203,29 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
     return m.path;
   };
 
-  // The event calendar: the DES queue of this protocol, specialised. Events are
-  // ordered by (time, sequence) with sequences handed out in push order, as in
-  // sim::EventQueue, and pushed in the same order as a queue-based loop would:
-  // the first interval boundary, then AP 0..n-1's first beacons; a beacon
-  // pushes the AP's next one; a boundary pushes its first frame, then the next
-  // boundary; a current frame pushes the next frame. Beacons all repeat with
-  // the same period, so the pending ones form a FIFO that is always sorted: the
-  // one just pushed (time t + T, newest sequence) is after every pending one
-  // (pushed at or before t, so due at or before t + T, with older sequences).
-  // A ring replaces the heap; frames (at most two pending, the current plan's
-  // and a superseded one) and the boundary are compared directly.
-  uint64_t sequence = 0;
-  Pending interval{FirstAtOrAfter(0, config_.ranging_interval_ns, start_ns), sequence++, 0, 0};
-  beacons_.clear();
-  for (size_t j = 0; j < n_aps; ++j) {
-    beacons_.push_back({FirstAtOrAfter(aps[j].beacon_phase_ns, config_.beacon_interval_ns, start_ns),
-                        sequence++, static_cast<uint32_t>(j), 0});
-  }
-  std::stable_sort(beacons_.begin(), beacons_.end(), [](const Pending& a, const Pending& b) {
-    return a.time_ns < b.time_ns || (a.time_ns == b.time_ns && a.sequence < b.sequence);
-  });
-  size_t ring_head = 0;
+  // The event calendar (des.h) holds the boundary and the beacons; the
+  // protocol's own events are its dummy frames (at most two pending, the
+  // current plan's and a superseded one), sequenced from the same counter and
+  // scheduled in the order a queue-based loop would: a boundary schedules its
+  // first frame before the next boundary, a frame the next one.
+  PhoneCalendar& calendar = calendar_;
+  calendar.Start(start_ns, config_.ranging_interval_ns, config_.beacon_interval_ns, aps);
   frames_.clear();
-  const auto before = [](const Pending& a, const Pending& b) {
-    return a.time_ns < b.time_ns || (a.time_ns == b.time_ns && a.sequence < b.sequence);
-  };
   auto push_frame = [&](int64_t tx_ns, size_t slot) {
-    frames_.push_back({tx_ns, sequence++, static_cast<uint32_t>(slot), plan_generation});
+    frames_.push_back({tx_ns, calendar.TakeSequence(), static_cast<uint32_t>(slot), plan_generation});
   };
 
   for (;;) {
-    // The earliest of: the ring's head beacon, the boundary, the pending frames.
-    enum { kNone, kIsBeacon, kIsInterval, kIsFrame } which = kIsInterval;
-    const Pending* next = &interval;
+    // The earliest of: the next beacon, the boundary, the pending frames.
+    enum { kIsBeacon, kIsInterval, kIsFrame } which = kIsInterval;
+    const CalendarEvent* next = &calendar.boundary();
     size_t frame_index = 0;
-    if (n_aps > 0 && before(beacons_[ring_head], *next)) {
-      next = &beacons_[ring_head];
+    if (calendar.BeaconFirst()) {
+      next = &calendar.beacon();
       which = kIsBeacon;
     }
     for (size_t f = 0; f < frames_.size(); ++f) {
-      if (before(frames_[f], *next)) {
+      if (Before(frames_[f], *next)) {
         next = &frames_[f];
         which = kIsFrame;
         frame_index = f;
@@ -294,10 +266,7 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
           std::copy_n(&bssid_octets_[j * 6], 6, bssid.octets);
           table.OnBeacon(bssid, static_cast<uint16_t>(j), rssi_fw, now);
         }
-        Pending& head = beacons_[ring_head];
-        head.time_ns = now + config_.beacon_interval_ns;
-        head.sequence = sequence++;
-        ring_head = ring_head + 1 == n_aps ? 0 : ring_head + 1;
+        calendar.NextBeacon();
         break;
       }
       case kIsInterval: {
@@ -309,12 +278,11 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
         size_t slot = 0;
         int64_t tx = 0;
         if (scheduler.Next(&slot, &tx)) push_frame(tx, slot);
-        interval.time_ns = now + config_.ranging_interval_ns;
-        interval.sequence = sequence++;
+        calendar.NextBoundary();
         break;
       }
       case kIsFrame: {
-        const Pending frame = *next;
+        const CalendarEvent frame = *next;
         frames_.erase(frames_.begin() + static_cast<std::ptrdiff_t>(frame_index));
         if (frame.generation != plan_generation) break;  // a superseded plan
         const size_t j = plan_ap[frame.target];
@@ -356,13 +324,9 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
   }
 
   if (counters != nullptr) {
-    counters->measurements += local.measurements;
-    counters->frames_sent += local.frames_sent;
-    counters->frames_lost += local.frames_lost;
-    counters->beacons += local.beacons;
-    counters->beacons_lost += local.beacons_lost;
-    counters->beacons_below_cutoff += local.beacons_below_cutoff;
-    counters->events += local.events;
+    using C = ProtocolCounters;
+    internal::AddMembers(local, counters, &C::measurements, &C::frames_sent, &C::frames_lost,
+                         &C::beacons, &C::beacons_lost, &C::beacons_below_cutoff, &C::events);
   }
 }
 

@@ -53,18 +53,14 @@ class PhysicalNlos final : public NlosModel {
         low_rssi_ns_per_db_(std::max(0.0, config.low_rssi_ns_per_db)),
         low_rssi_ref_dbm_(config.low_rssi_ref_dbm) {}
 
-  // DoExcessNs, callable without the virtual call (the class is final).
-  double Excess(const PathGeometry& path, double rssi_dbm) const {
+
+ private:
+  double DoExcessNs(const PathGeometry& path, double rssi_dbm) const override {
     const double wall_delay_ns = path.crossings.excess_delay_ns;
     const double multipath_ns = kTwoOverC_ns_per_m * path.slant_range_m *
                                 std::min(path.crossings.multipath_excess, cap_);
     const double low_rssi_ns = low_rssi_ns_per_db_ * std::max(0.0, low_rssi_ref_dbm_ - rssi_dbm);
     return wall_delay_ns + multipath_ns + low_rssi_ns;
-  }
-
- private:
-  double DoExcessNs(const PathGeometry& path, double rssi_dbm) const override {
-    return Excess(path, rssi_dbm);
   }
 
   double cap_;
@@ -100,9 +96,13 @@ uint64_t NodeKey(uint64_t field_key, int64_t ix, int64_t iy) {
 }  // namespace
 
 std::unique_ptr<NlosModel> MakeNlosModel(const NlosConfig& config) {
-  if (config.model == "physical") return std::make_unique<PhysicalNlos>(config);
-  if (config.model == "none") return std::make_unique<NoNlos>();
-  return nullptr;  // the scenario loader reports unknown names
+  switch (config.model) {
+    case NlosModelKind::kNone:
+      return std::make_unique<NoNlos>();
+    case NlosModelKind::kPhysical:
+      break;
+  }
+  return std::make_unique<PhysicalNlos>(config);
 }
 
 RadioModel::RadioModel(const Scenario& scenario, const WallIndex& walls,
@@ -113,7 +113,6 @@ RadioModel::RadioModel(const Scenario& scenario, const WallIndex& walls,
       seed_(seed),
       phone_height_m_(scenario.client.height_m),
       nlos_(MakeNlosModel(scenario.radio.nlos)) {
-  if (scenario.radio.nlos.model == "physical") physical_nlos_ = nlos_.get();  // MakeNlosModel's PhysicalNlos
   const PathLossConfig& pl = scenario.radio.path_loss;
   ap_constants_.reserve(aps.size());
   for (size_t j = 0; j < aps.size(); ++j) {
@@ -279,7 +278,8 @@ void RadioModel::PathWithoutWalls(int32_t ap, Vec2 phone, PathGeometry* path) co
   path->slant_range_m = std::sqrt(slant2);
   path->crossings = Crossings{};
   // The shadowing first, so fewer values live across the log2 call (every
-  // SSE register is caller-saved); the sum below is formed as before.
+  // SSE register is caller-saved); the sum below keeps its operand order, so
+  // the result is bit-identical.
   const double shadowing_db = ShadowingAt(ap, phone);
   // 10 n log10(max(d, 1)) = 5 n log10(2) log2(max(d^2, 1)): from d^2 (no sqrt
   // dependency) and through log2, which glibc evaluates several times faster
@@ -309,11 +309,7 @@ double RadioModel::MeanRttNs(int32_t ap, const PathGeometry& path, double rssi_d
                              double client_offset_ns) const {
   const ApConstants& k = ap_constants_[static_cast<size_t>(ap)];
   const double los_ns = PredictRttNs(path.slant_range_m, k.processing_ns + client_offset_ns);
-  // The physical model (the default) called directly: the same function.
-  if (physical_nlos_ != nullptr) {
-    return los_ns + static_cast<const PhysicalNlos*>(physical_nlos_)->Excess(path, rssi_dbm);
-  }
-  return nlos_ ? los_ns + nlos_->ExcessNs(path, rssi_dbm) : los_ns;
+  return los_ns + nlos_->ExcessNs(path, rssi_dbm);
 }
 
 int64_t RadioModel::SampleRttCycles(int32_t ap, const PathGeometry& path, double rssi_dbm,

@@ -18,11 +18,12 @@
 // the buffers are concatenated in index order, so the dataset does not depend on
 // options.threads.
 //
-// Crowd row budget (crowd.max_samples_per_ap = K > 0, SimulateBudgetedCrowd):
-// the same walks, streams and start times, simulated chunk by chunk; the rows
-// are offered in walk / row order to per-AP reservoirs of K rows, whose draws
-// come from (seed, kAp, j, kCrowdSample). Memory: one chunk of walks plus K rows
-// per AP plus the walk and trajectory tables (a few hundred bytes per walk).
+// Crowd (SimulateCrowd): the walks are simulated chunk by chunk and their rows
+// fed in walk / row order to the crowd table. With a row budget
+// (crowd.max_samples_per_ap = K > 0) they go through per-AP reservoirs of K
+// rows, whose draws come from (seed, kAp, j, kCrowdSample). Memory: one chunk of
+// walks plus the kept rows plus the walk and trajectory tables (a few hundred
+// bytes per walk).
 #include "peeploc/sim/simulate.h"
 
 #include <algorithm>
@@ -47,7 +48,9 @@
 namespace peeploc::sim {
 namespace {
 
+using internal::BuildWorld;
 using internal::ResolveClientDevices;
+using internal::World;
 using internal::DrawTestPoint;
 using internal::kWalkGapNs;
 using internal::PickDevice;
@@ -81,6 +84,7 @@ struct CandidateResult {
   ProtocolCounters counters;
 };
 
+// ProtocolCounters into SimulateStats (beacons_lost is not reported).
 void AddCounters(const ProtocolCounters& c, SimulateStats* stats) {
   stats->frames_sent += c.frames_sent;
   stats->frames_lost += c.frames_lost;
@@ -94,14 +98,9 @@ void Append(std::vector<T>& to, const std::vector<T>& from) {
   to.insert(to.end(), from.begin(), from.end());
 }
 
-// ---- crowd row budget -------------------------------------------------------
+// ---- crowd ------------------------------------------------------------------
 
-// The reservoir's stream purpose. Local, as baseline_data.cc's are, so that the
-// Purpose enum (and every other stream) is untouched; it only has to differ from
-// the purposes the (kAp, j) entity already uses.
-constexpr Purpose kCrowdSample = static_cast<Purpose>(106);
-
-// What SimulateBudgetedCrowd needs of Simulate's world.
+// What SimulateCrowd needs of Simulate's world.
 struct CrowdContext {
   const Scenario& scenario;
   const Building& building;
@@ -114,47 +113,59 @@ struct CrowdContext {
   int threads;
 };
 
-// Per-AP reservoirs of at most `capacity` crowd rows (Algorithm R, Vitter 1985):
-// the n-th row offered to AP j (0-based) is kept outright while n < K, else it
+// The crowd table, fed walk by walk in walk / row order. Without a budget
+// (capacity <= 0) every row is kept: the rows are appended as they come, which
+// is the order a reservoir of unlimited size would emit them in. With a budget
+// of K rows per AP, each AP keeps a reservoir (Algorithm R, Vitter 1985): the
+// n-th row offered to AP j (0-based) is kept outright while n < K, else it
 // replaces slot UniformInt(n + 1) when that is < K. After N_j offers every
 // K-subset of AP j's rows is equally likely, whatever the rows are. The draws
 // come from AP j's own stream and the rows are offered in walk / row order, so
 // the sample depends only on (seed, scenario), not on threads or chunking.
-class CrowdReservoir {
+class CrowdSample {
  public:
-  CrowdReservoir(size_t n_aps, int64_t capacity, uint64_t seed)
-      : capacity_(capacity), seen_(n_aps, 0), slots_(n_aps) {
+  CrowdSample(size_t n_aps, int64_t capacity, uint64_t seed)
+      : capacity_(capacity), seen_(n_aps, 0) {
+    if (!limited()) return;
+    slots_.resize(n_aps);
     rngs_.reserve(n_aps);
     for (size_t j = 0; j < n_aps; ++j) {
-      rngs_.emplace_back(seed, EntityKind::kAp, static_cast<uint64_t>(j), kCrowdSample);
+      rngs_.emplace_back(seed, EntityKind::kAp, static_cast<uint64_t>(j), Purpose::kCrowdSample);
     }
   }
 
-  // Row i of one walk's `rows`, whose phone estimate is (est_x_m, est_y_m);
-  // `index` is its row index in the unbudgeted crowd table.
-  void Offer(int64_t index, int32_t walk, const MeasurementRows& rows, size_t i, double est_x_m,
-             double est_y_m) {
-    const auto ap = static_cast<size_t>(rows.ap[i]);
-    const int64_t n = seen_[ap]++;
-    std::vector<Row>& slots = slots_[ap];
-    Row* slot = nullptr;
-    if (n < capacity_) {
-      slot = &slots.emplace_back();
-    } else {
-      const auto j = static_cast<int64_t>(rngs_[ap].UniformInt(static_cast<uint64_t>(n) + 1));
-      if (j >= capacity_) return;
-      slot = &slots[static_cast<size_t>(j)];
+  // One walk's rows, whose phone estimates are (est_x_m, est_y_m).
+  void Add(int32_t walk, const MeasurementRows& rows, const std::vector<double>& est_x_m,
+           const std::vector<double>& est_y_m, Observations* obs, Truth* truth) {
+    if (limited()) {
+      for (size_t i = 0; i < rows.size(); ++i) {
+        Offer(next_index_++, walk, rows, i, est_x_m[i], est_y_m[i]);
+      }
+      return;
     }
-    *slot = Row{index,         rows.time_ns[i],  rows.rtt_cycles[i], rows.rtt_ns[i],
-                rows.rssi_dbm[i], est_x_m,        est_y_m,            rows.true_x_m[i],
-                rows.true_y_m[i], walk,           rows.ap[i],         rows.walls[i],
-                rows.los[i]};
+    for (int32_t ap : rows.ap) ++seen_[static_cast<size_t>(ap)];
+    CrowdTable& c = obs->crowd;
+    Append(c.time_ns, rows.time_ns);
+    c.walk.insert(c.walk.end(), rows.size(), walk);
+    Append(c.est_x_m, est_x_m);
+    Append(c.est_y_m, est_y_m);
+    Append(c.ap, rows.ap);
+    Append(c.rtt_cycles, rows.rtt_cycles);
+    Append(c.rtt_ns, rows.rtt_ns);
+    Append(c.rssi_dbm, rows.rssi_dbm);
+    Append(truth->crowd_x_m, rows.true_x_m);
+    Append(truth->crowd_y_m, rows.true_y_m);
+    Append(truth->crowd_walls, rows.walls);
+    Append(truth->crowd_los, rows.los);
   }
 
+  // Rows offered per AP, before any budget.
   const std::vector<int64_t>& seen() const { return seen_; }
 
-  // The kept rows, in their original (unbudgeted) order, into the crowd columns.
+  // With a budget, the kept rows in their original (unbudgeted) order into the
+  // crowd columns; without one they are there already.
   void Emit(Observations* obs, Truth* truth) {
+    if (!limited()) return;
     std::vector<Row> kept;
     size_t total = 0;
     for (const auto& slots : slots_) total += slots.size();
@@ -201,27 +212,51 @@ class CrowdReservoir {
     int32_t walls;
     uint8_t los;
   };
+
+  bool limited() const { return capacity_ > 0; }
+
+  // Row i of `rows`; `index` is its row index in the unbudgeted crowd table.
+  void Offer(int64_t index, int32_t walk, const MeasurementRows& rows, size_t i, double est_x_m,
+             double est_y_m) {
+    const auto ap = static_cast<size_t>(rows.ap[i]);
+    const int64_t n = seen_[ap]++;
+    std::vector<Row>& slots = slots_[ap];
+    Row* slot = nullptr;
+    if (n < capacity_) {
+      slot = &slots.emplace_back();
+    } else {
+      const auto j = static_cast<int64_t>(rngs_[ap].UniformInt(static_cast<uint64_t>(n) + 1));
+      if (j >= capacity_) return;
+      slot = &slots[static_cast<size_t>(j)];
+    }
+    *slot = Row{index,         rows.time_ns[i],  rows.rtt_cycles[i], rows.rtt_ns[i],
+                rows.rssi_dbm[i], est_x_m,        est_y_m,            rows.true_x_m[i],
+                rows.true_y_m[i], walk,           rows.ap[i],         rows.walls[i],
+                rows.los[i]};
+  }
+
   int64_t capacity_;
+  int64_t next_index_ = 0;
   std::vector<int64_t> seen_;
   std::vector<std::vector<Row>> slots_;
   std::vector<RandomStream> rngs_;
 };
 
-// The crowd under a row budget: walks [w0, w0 + chunk) are simulated (mobility,
-// then protocol) in parallel, then merged in walk order into the walk and
-// trajectory tables and the reservoirs; only one chunk's WalkSamples and rows
-// are alive at a time. Walk start times, devices and streams are those of the
-// unbudgeted path, so the offered rows are exactly the unbudgeted crowd table's.
-void SimulateBudgetedCrowd(const CrowdContext& ctx, int n_walks, int64_t budget, int chunk,
-                           bool keep, Dataset* dataset, SimulateStats* stats) {
+// The crowd: walks [w0, w0 + chunk) are simulated (mobility, then protocol) in
+// parallel, then merged in walk order into the walk and trajectory tables and
+// the crowd sample; only one chunk's WalkSamples and rows are alive at a time.
+// Walk w starts when walk w - 1 has ended plus kWalkGapNs and draws only from
+// its own streams, so the rows do not depend on threads or chunking.
+// `budget` <= 0: every row is kept.
+void SimulateCrowd(const CrowdContext& ctx, int n_walks, int64_t budget, int chunk, bool keep,
+                   Dataset* dataset, SimulateStats* stats) {
   Observations& obs = dataset->obs;
   Truth& truth = *dataset->truth;
   const size_t chunk_size = static_cast<size_t>(std::min(chunk, std::max(1, n_walks)));
   std::vector<WalkSamples> walks(chunk_size);
   std::vector<WalkResult> results(chunk_size);
-  CrowdReservoir reservoir(ctx.aps.size(), budget, ctx.seed);
+  CrowdSample sample(ctx.aps.size(), budget, ctx.seed);
   int64_t next_start_ns = 0;
-  int64_t row_index = 0;
   for (int w0 = 0; w0 < n_walks; w0 += chunk) {
     const int n = std::min(chunk, n_walks - w0);
 #pragma omp parallel for num_threads(ctx.threads) schedule(dynamic, 1)
@@ -254,12 +289,16 @@ void SimulateBudgetedCrowd(const CrowdContext& ctx, int n_walks, int64_t budget,
                                 Purpose::kBeacon);
         RandomStream ranging_rng(ctx.seed, EntityKind::kWalk, static_cast<uint64_t>(w),
                                  Purpose::kRanging);
+        if (keep) result.rows.Reserve(simulator.MaxRows(samples.end_ns));
         simulator.Run(phone, result.start_ns, result.start_ns + samples.end_ns,
                       ctx.device_offsets_ns[static_cast<size_t>(result.device)], beacon_rng,
                       ranging_rng, keep ? &result.rows : nullptr, &result.counters);
         if (!keep) continue;
-        // The phone's own estimate, as on the unbudgeted path (Section 4.2).
+        // The phone tags each reading with where it believes it is (GPS fusion
+        // or PDR), never the truth (Section 4.2).
         size_t hint = 0;
+        result.est_x_m.reserve(result.rows.size());
+        result.est_y_m.reserve(result.rows.size());
         for (size_t i = 0; i < result.rows.size(); ++i) {
           const Vec2 est = samples.EstimateAt(result.rows.time_ns[i] - result.start_ns, &hint);
           result.est_x_m.push_back(est.x);
@@ -267,14 +306,12 @@ void SimulateBudgetedCrowd(const CrowdContext& ctx, int n_walks, int64_t budget,
         }
       }
     }
-    // Merge in walk order: the reservoirs see the rows in the unbudgeted order.
+    // Merge in walk order: the crowd sample sees the rows in walk / row order.
     for (int k = 0; k < n; ++k) {
       const int w = w0 + k;
       const WalkSamples& samples = walks[static_cast<size_t>(k)];
       const WalkResult& result = results[static_cast<size_t>(k)];
-      for (size_t i = 0; i < result.rows.size(); ++i) {
-        reservoir.Offer(row_index++, w, result.rows, i, result.est_x_m[i], result.est_y_m[i]);
-      }
+      sample.Add(w, result.rows, result.est_x_m, result.est_y_m, &obs, &truth);
       obs.walks.device.push_back(result.device);
       obs.walks.start_ns.push_back(result.start_ns);
       obs.walks.switch_ns.push_back(samples.switch_ns < 0 ? -1
@@ -294,8 +331,8 @@ void SimulateBudgetedCrowd(const CrowdContext& ctx, int n_walks, int64_t budget,
     }
   }
   if (keep) {
-    reservoir.Emit(&obs, &truth);
-    stats->crowd_rows_per_ap = reservoir.seen();
+    sample.Emit(&obs, &truth);
+    stats->crowd_rows_per_ap = sample.seen();
   }
   stats->crowd_rows_kept = static_cast<int64_t>(obs.crowd.size());
 }
@@ -304,21 +341,17 @@ void SimulateBudgetedCrowd(const CrowdContext& ctx, int n_walks, int64_t budget,
 
 Result<Dataset> Simulate(const Scenario& scenario, const SimulateOptions& options,
                          SimulateStats* stats) {
-  if (Status valid = ValidateScenario(scenario); !valid.ok()) return valid.error();
   const uint64_t seed = options.seed.value_or(scenario.seed);
   const int threads = std::max(1, options.threads);
-
-  Result<Building> building_result = BuildBuilding(scenario);
-  if (!building_result.ok()) return building_result.error();
-  const Building& building = building_result.value();
-  Result<std::vector<SimAp>> aps_result = PlaceAps(scenario, building, seed);
-  if (!aps_result.ok()) return aps_result.error();
-  const std::vector<SimAp>& aps = aps_result.value();
+  World world;
+  if (Status built = BuildWorld(scenario, seed, &world); !built.ok()) return built.error();
+  const Building& building = world.building;
+  const std::vector<SimAp>& aps = world.aps;
   if (aps.size() > 65535) {
     return Error{scenario.source_file, 0, 0, "aps", "more than 65535 APs"};
   }
-  const RadioModel radio(scenario, building.walls, aps, seed);
-  const ProtocolConfig protocol = ProtocolConfig::FromScenario(scenario);
+  const RadioModel& radio = *world.radio;
+  const ProtocolConfig& protocol = world.protocol;
 
   auto devices = ResolveClientDevices(scenario);
   if (!devices.ok()) return devices.error();
@@ -354,174 +387,10 @@ Result<Dataset> Simulate(const Scenario& scenario, const SimulateOptions& option
 
   // ---- crowd ----------------------------------------------------------------
   const int n_walks = std::max(0, scenario.crowd.walks);
-  if (scenario.crowd.max_samples_per_ap > 0) {
-    const CrowdContext context{scenario, building, seed, protocol, radio, aps,
-                               devices->crowd, device_offsets_ns, threads};
-    SimulateBudgetedCrowd(context, n_walks, scenario.crowd.max_samples_per_ap,
-                          std::max(1, options.chunk_walks), options.keep_crowd_rows, &dataset,
-                          &local_stats);
-  } else {
-    std::vector<WalkSamples> walks(static_cast<size_t>(n_walks));
-  #pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
-    for (int w = 0; w < n_walks; ++w) {
-      walks[static_cast<size_t>(w)] = SimulateWalk(scenario, building, seed, w);
-    }
-    std::vector<WalkResult> walk_results(static_cast<size_t>(n_walks));
-    int64_t next_start_ns = 0;
-    for (int w = 0; w < n_walks; ++w) {
-      WalkResult& result = walk_results[static_cast<size_t>(w)];
-      result.start_ns = next_start_ns;
-      result.device = PickDevice(devices->crowd, seed, EntityKind::kWalk,
-                                 static_cast<uint64_t>(w));
-      next_start_ns += walks[static_cast<size_t>(w)].end_ns + kWalkGapNs;
-    }
-
-    // One walk's protocol run, appending its rows (and the phone's estimates) to
-    // the given columns.
-    auto run_walk = [&](ProtocolSimulator& simulator, int w, MeasurementRows* rows,
-                        std::vector<double>* est_x_m, std::vector<double>* est_y_m) {
-      const WalkSamples& samples = walks[static_cast<size_t>(w)];
-      WalkResult& result = walk_results[static_cast<size_t>(w)];
-      WalkTrajectory phone(samples, result.start_ns);
-      RandomStream beacon_rng(seed, EntityKind::kWalk, static_cast<uint64_t>(w), Purpose::kBeacon);
-      RandomStream ranging_rng(seed, EntityKind::kWalk, static_cast<uint64_t>(w), Purpose::kRanging);
-      const size_t first = rows != nullptr ? rows->size() : 0;
-      simulator.Run(phone, result.start_ns, result.start_ns + samples.end_ns,
-                    device_offsets_ns[static_cast<size_t>(result.device)], beacon_rng, ranging_rng,
-                    rows, &result.counters);
-      if (rows == nullptr) return;
-      // The phone tags each reading with where it believes it is (GPS fusion or
-      // PDR), never the truth (Section 4.2).
-      size_t hint = 0;
-      for (size_t i = first; i < rows->size(); ++i) {
-        const Vec2 est = samples.EstimateAt(rows->time_ns[i] - result.start_ns, &hint);
-        est_x_m->push_back(est.x);
-        est_y_m->push_back(est.y);
-      }
-    };
-
-    // Crowd columns, filled in walk order. With one thread the walks append
-    // straight to them; with more, each walk fills its own buffer (reserved for
-    // the most its window can produce, so a run never reallocates) and the
-    // buffers are appended in walk order afterwards: the same rows either way.
-    MeasurementRows crowd_rows;
-    std::vector<double> crowd_est_x_m, crowd_est_y_m;
-    std::vector<int32_t> crowd_walk;
-    const bool keep = options.keep_crowd_rows;
-    if (threads == 1) {
-      ProtocolSimulator simulator(protocol, radio, aps);
-      if (keep) {
-        // Reserved once for the most all walks can produce: no column is ever
-        // regrown and copied (geometric growth copied every row about once
-        // more and touched up to three times the rows' memory while copying).
-        // The bound (every AP table slot at the rate cap for the whole walk)
-        // is about 2.5x the delivered rows for floorplan A; the pages past the
-        // rows are never written, so they cost address space, not memory.
-        size_t most = 0;
-        for (int w = 0; w < n_walks; ++w) {
-          most += simulator.MaxRows(walks[static_cast<size_t>(w)].end_ns);
-        }
-        crowd_rows.Reserve(most);
-        crowd_est_x_m.reserve(most);
-        crowd_est_y_m.reserve(most);
-        crowd_walk.reserve(most);
-      }
-      for (int w = 0; w < n_walks; ++w) {
-        const size_t before = crowd_rows.size();
-        run_walk(simulator, w, keep ? &crowd_rows : nullptr, &crowd_est_x_m, &crowd_est_y_m);
-        crowd_walk.insert(crowd_walk.end(), crowd_rows.size() - before, w);
-      }
-    } else {
-  #pragma omp parallel num_threads(threads)
-      {
-        ProtocolSimulator simulator(protocol, radio, aps);
-  #pragma omp for schedule(dynamic, 1)
-        for (int w = 0; w < n_walks; ++w) {
-          WalkResult& result = walk_results[static_cast<size_t>(w)];
-          if (keep) {
-            const size_t most = simulator.MaxRows(walks[static_cast<size_t>(w)].end_ns);
-            result.rows.Reserve(most);
-            result.est_x_m.reserve(most);
-            result.est_y_m.reserve(most);
-          }
-          run_walk(simulator, w, keep ? &result.rows : nullptr, &result.est_x_m, &result.est_y_m);
-        }
-      }
-      size_t total = 0;
-      for (const WalkResult& result : walk_results) total += result.rows.size();
-      crowd_rows.Reserve(total);
-      crowd_est_x_m.reserve(total);
-      crowd_est_y_m.reserve(total);
-      crowd_walk.reserve(total);
-      for (int w = 0; w < n_walks; ++w) {
-        WalkResult& result = walk_results[static_cast<size_t>(w)];
-        const MeasurementRows& rows = result.rows;
-        Append(crowd_rows.time_ns, rows.time_ns);
-        Append(crowd_rows.ap, rows.ap);
-        Append(crowd_rows.rtt_cycles, rows.rtt_cycles);
-        Append(crowd_rows.rtt_ns, rows.rtt_ns);
-        Append(crowd_rows.rssi_dbm, rows.rssi_dbm);
-        Append(crowd_rows.true_x_m, rows.true_x_m);
-        Append(crowd_rows.true_y_m, rows.true_y_m);
-        Append(crowd_rows.walls, rows.walls);
-        Append(crowd_rows.los, rows.los);
-        Append(crowd_est_x_m, result.est_x_m);
-        Append(crowd_est_y_m, result.est_y_m);
-        crowd_walk.insert(crowd_walk.end(), rows.size(), w);
-        result.rows = MeasurementRows{};  // release as we go
-        result.est_x_m = {};
-        result.est_y_m = {};
-      }
-    }
-    obs.crowd.time_ns = std::move(crowd_rows.time_ns);
-    obs.crowd.walk = std::move(crowd_walk);
-    obs.crowd.est_x_m = std::move(crowd_est_x_m);
-    obs.crowd.est_y_m = std::move(crowd_est_y_m);
-    obs.crowd.ap = std::move(crowd_rows.ap);
-    obs.crowd.rtt_cycles = std::move(crowd_rows.rtt_cycles);
-    obs.crowd.rtt_ns = std::move(crowd_rows.rtt_ns);
-    obs.crowd.rssi_dbm = std::move(crowd_rows.rssi_dbm);
-    truth.crowd_x_m = std::move(crowd_rows.true_x_m);
-    truth.crowd_y_m = std::move(crowd_rows.true_y_m);
-    truth.crowd_walls = std::move(crowd_rows.walls);
-    truth.crowd_los = std::move(crowd_rows.los);
-
-    size_t trajectory_rows = 0;
-    for (const WalkSamples& samples : walks) trajectory_rows += samples.time_ns.size();
-    obs.trajectory.walk.reserve(trajectory_rows);
-    obs.trajectory.time_ns.reserve(trajectory_rows);
-    obs.trajectory.est_x_m.reserve(trajectory_rows);
-    obs.trajectory.est_y_m.reserve(trajectory_rows);
-    obs.trajectory.source.reserve(trajectory_rows);
-    truth.trajectory_x_m.reserve(trajectory_rows);
-    truth.trajectory_y_m.reserve(trajectory_rows);
-    for (int w = 0; w < n_walks; ++w) {
-      const WalkResult& result = walk_results[static_cast<size_t>(w)];
-      const WalkSamples& samples = walks[static_cast<size_t>(w)];
-      obs.walks.device.push_back(result.device);
-      obs.walks.start_ns.push_back(result.start_ns);
-      obs.walks.switch_ns.push_back(samples.switch_ns < 0 ? -1 : result.start_ns + samples.switch_ns);
-      obs.walks.end_ns.push_back(result.start_ns + samples.end_ns);
-      for (size_t i = 0; i < samples.time_ns.size(); ++i) {
-        obs.trajectory.walk.push_back(w);
-        obs.trajectory.time_ns.push_back(result.start_ns + samples.time_ns[i]);
-        obs.trajectory.est_x_m.push_back(samples.est_position[i].x);
-        obs.trajectory.est_y_m.push_back(samples.est_position[i].y);
-        obs.trajectory.source.push_back(i < samples.source.size() ? samples.source[i] : 0);
-        truth.trajectory_x_m.push_back(samples.true_position[i].x);
-        truth.trajectory_y_m.push_back(samples.true_position[i].y);
-      }
-      local_stats.crowd_measurements += result.counters.measurements;
-      AddCounters(result.counters, &local_stats);
-    }
-    walks.clear();
-    walk_results.clear();
-    if (keep) {
-      local_stats.crowd_rows_per_ap.assign(aps.size(), 0);
-      for (int32_t ap : obs.crowd.ap) ++local_stats.crowd_rows_per_ap[static_cast<size_t>(ap)];
-    }
-    local_stats.crowd_rows_kept = static_cast<int64_t>(obs.crowd.size());
-  }
+  const CrowdContext context{scenario, building, seed, protocol, radio, aps,
+                             devices->crowd, device_offsets_ns, threads};
+  SimulateCrowd(context, n_walks, scenario.crowd.max_samples_per_ap,
+                std::max(1, options.chunk_walks), options.keep_crowd_rows, &dataset, &local_stats);
 
   // ---- test points ------------------------------------------------------------
   const int wanted = std::max(0, scenario.test_points.count);

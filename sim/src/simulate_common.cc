@@ -2,6 +2,8 @@
 // sim/src/firmware_loop.cc had a copy.
 #include "simulate_common.h"
 
+#include "peeploc/sim/scenario_loader.h"
+
 #include <cstdio>
 #include <utility>
 
@@ -84,6 +86,19 @@ Result<ClientDevices> ResolveClientDevices(const Scenario& scenario) {
   devices.crowd = std::move(crowd).value();
   devices.test = std::move(test).value();
   return devices;
+}
+
+Status BuildWorld(const Scenario& scenario, uint64_t seed, World* world) {
+  if (Status valid = ValidateScenario(scenario); !valid.ok()) return valid.error();
+  Result<Building> building = BuildBuilding(scenario);
+  if (!building.ok()) return building.error();
+  world->building = std::move(building).value();
+  Result<std::vector<SimAp>> aps = PlaceAps(scenario, world->building, seed);
+  if (!aps.ok()) return aps.error();
+  world->aps = std::move(aps).value();
+  world->radio.emplace(scenario, world->building.walls, world->aps, seed);
+  world->protocol = ProtocolConfig::FromScenario(scenario);
+  return Status::Ok();
 }
 
 }  // namespace peeploc::sim::internal

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,7 +16,10 @@
 #include "peeploc/core/random.h"
 #include "peeploc/core/status.h"
 #include "peeploc/core/units.h"
+#include "peeploc/sim/aps.h"
 #include "peeploc/sim/building.h"
+#include "peeploc/sim/protocol.h"
+#include "peeploc/sim/radio.h"
 #include "peeploc/sim/scenario.h"
 
 namespace peeploc::sim::internal {
@@ -74,5 +78,23 @@ struct ClientDevices {
   std::vector<int32_t> test;
 };
 Result<ClientDevices> ResolveClientDevices(const Scenario& scenario);
+
+// The simulated world of a validated scenario and seed: building, APs, radio
+// and protocol, built in place (the radio refers to the building's walls and
+// the APs, so the world does not move).
+struct World {
+  Building building;
+  std::vector<SimAp> aps;
+  std::optional<RadioModel> radio;
+  ProtocolConfig protocol;
+};
+// Validates the scenario, then builds `world` (empty on entry).
+Status BuildWorld(const Scenario& scenario, uint64_t seed, World* world);
+
+// to.*m += from.*m for each counter member m: run counters into totals.
+template <typename T, typename... Members>
+void AddMembers(const T& from, T* to, Members... members) {
+  ((to->*members += from.*members), ...);
+}
 
 }  // namespace peeploc::sim::internal

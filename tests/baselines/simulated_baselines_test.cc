@@ -38,7 +38,7 @@ Dataset Sim(const sim::Scenario& s) {
 
 TEST(BaselineData, SurveyGridHasEveryPointAtItsTruePosition) {
   sim::Scenario s = Small();
-  s.fingerprints.training = "survey";
+  s.fingerprints.training = sim::FingerprintTraining::kSurvey;
   s.fingerprints.survey_spacing_m = 4.0;
   s.fingerprints.scans_per_point = 2;
   s.fingerprints.sensitivity_dbm = -150.0;  // every AP listed (the valid minimum)
@@ -59,7 +59,7 @@ TEST(BaselineData, SurveyGridHasEveryPointAtItsTruePosition) {
 
 TEST(BaselineData, CrowdScansAreLabelledWithTheEstimatedTrajectory) {
   sim::Scenario s = Small();
-  s.fingerprints.training = "crowd";
+  s.fingerprints.training = sim::FingerprintTraining::kCrowd;
   s.fingerprints.crowd_scan_interval_s = 2.0;
   const Dataset d = Sim(s);
   const FingerprintTable& f = d.obs.fingerprints;
@@ -77,7 +77,7 @@ TEST(BaselineData, CrowdScansAreLabelledWithTheEstimatedTrajectory) {
 
 TEST(BaselineData, FtmRangesAndReportedApsFollowTheirModels) {
   sim::Scenario s = Small();
-  s.radio.nlos.model = "none";
+  s.radio.nlos.model = sim::NlosModelKind::kNone;
   s.ftm.range_sigma_m = 0.0;
   s.ftm.pair_offset_sigma_m = 0.0;
   s.ftm.pair_offset_mean_m = 0.75;

@@ -136,7 +136,7 @@ TEST(Aps, ImpossibleSpacingIsAnError) {
 
 TEST(Aps, ExplicitPlacement) {
   Scenario s = ScenarioA();
-  s.aps.placement = "explicit";
+  s.aps.placement = ApPlacementKind::kExplicit;
   s.aps.list = {{{10.0, 5.0}, 2.0, "asus_rt_ac86u"}, {{50.0, 30.0}, 3.0, "netgear_r6300v2"}};
   const Building b = BuildBuilding(s).value();
   Result<std::vector<SimAp>> r = PlaceAps(s, b, 1);

@@ -62,7 +62,7 @@ SimAp MakeAp(Vec2 position, double z_m, double processing_ns) {
   return ap;
 }
 
-Scenario BaseScenario(const char* nlos_model) {
+Scenario BaseScenario(NlosModelKind nlos_model) {
   Scenario s = DefaultScenario();
   s.building.length_m = 100.0;
   s.building.width_m = 100.0;
@@ -97,7 +97,7 @@ std::vector<Wall> Room(Vec2 c, int32_t material) {
 }
 
 TEST(RadioModel, LosMeanRttIsEq1) {
-  Scenario s = BaseScenario("none");
+  Scenario s = BaseScenario(NlosModelKind::kNone);
   const WallIndex walls({}, Materials(s), {{0, 0}, {100, 100}});
   const std::vector<SimAp> aps = {MakeAp({50, 50}, 2.5, 10250.0)};
   const RadioModel radio(s, walls, aps, 1);
@@ -122,7 +122,7 @@ TEST(RadioModel, LosMeanRttIsEq1) {
 }
 
 TEST(RadioModel, ClientOffsetAddsToProcessingDelay) {
-  Scenario s = BaseScenario("none");
+  Scenario s = BaseScenario(NlosModelKind::kNone);
   const WallIndex walls({}, Materials(s), {{0, 0}, {100, 100}});
   const std::vector<SimAp> aps = {MakeAp({50, 50}, 1.3, 9000.0)};
   const RadioModel radio(s, walls, aps, 1);
@@ -132,7 +132,7 @@ TEST(RadioModel, ClientOffsetAddsToProcessingDelay) {
 }
 
 TEST(RadioModel, RttSitsOnCycleGrid) {
-  Scenario s = BaseScenario("physical");
+  Scenario s = BaseScenario(NlosModelKind::kPhysical);
   const WallIndex walls({}, Materials(s), {{0, 0}, {100, 100}});
   const std::vector<SimAp> aps = {MakeAp({50, 50}, 2.5, 10250.0)};
   const RadioModel radio(s, walls, aps, 1);
@@ -148,7 +148,7 @@ TEST(RadioModel, RttSitsOnCycleGrid) {
 }
 
 TEST(RadioModel, CycleQuantisationIsUnbiasedWithRandomPhase) {
-  Scenario s = BaseScenario("none");
+  Scenario s = BaseScenario(NlosModelKind::kNone);
   s.radio.noise.sigma_ns = 0.0;
   s.radio.noise.outlier_fraction = 0.0;
   const WallIndex walls({}, Materials(s), {{0, 0}, {100, 100}});
@@ -172,7 +172,7 @@ TEST(RadioModel, CycleQuantisationIsUnbiasedWithRandomPhase) {
 }
 
 TEST(RadioModel, OutliersOnlyAddDelay) {
-  Scenario s = BaseScenario("none");
+  Scenario s = BaseScenario(NlosModelKind::kNone);
   s.radio.noise.sigma_ns = 0.0;
   s.radio.noise.outlier_fraction = 0.3;
   s.radio.noise.outlier_scale_ns = 150.0;
@@ -201,7 +201,7 @@ TEST(RadioModel, OutliersOnlyAddDelay) {
 }
 
 TEST(RadioModel, TurnaroundJitterAddsVariance) {
-  Scenario s = BaseScenario("none");
+  Scenario s = BaseScenario(NlosModelKind::kNone);
   s.radio.noise.sigma_ns = 0.0;
   s.radio.noise.outlier_fraction = 0.0;
   s.ap_models["netgear_r6300v2"].proc_jitter_ns = 30.0;
@@ -237,7 +237,7 @@ void SampleAround(const RadioModel& radio, int32_t ap, Vec2 centre, double r_min
 TEST(RadioModel, PerApSlopeEmergesFromWallsAroundAp) {
   // Same model, same parameters; AP 0 sits in a closed drywall room, AP 1 in
   // open space. AP height = phone height so that planar range = slant range.
-  Scenario s = BaseScenario("physical");
+  Scenario s = BaseScenario(NlosModelKind::kPhysical);
   const int32_t drywall = MaterialIndex(s, "drywall");
   ASSERT_GE(drywall, 0);
   const Vec2 enclosed{50, 150};
@@ -265,7 +265,7 @@ TEST(RadioModel, PerApSlopeEmergesFromWallsAroundAp) {
 }
 
 TEST(RadioModel, LossProbabilityIsHalfAtRssi50) {
-  Scenario s = BaseScenario("none");
+  Scenario s = BaseScenario(NlosModelKind::kNone);
   const WallIndex walls({}, Materials(s), {{0, 0}, {100, 100}});
   const std::vector<SimAp> aps = {MakeAp({0, 0}, 1.3, 10000.0)};
   const RadioModel radio(s, walls, aps, 1);
@@ -282,7 +282,7 @@ TEST(RadioModel, LossProbabilityIsHalfAtRssi50) {
 }
 
 TEST(RadioModel, RssiFollowsPathLossLaw) {
-  Scenario s = BaseScenario("none");
+  Scenario s = BaseScenario(NlosModelKind::kNone);
   s.radio.path_loss.shadowing_sigma_db = 0.0;
   const int32_t concrete = MaterialIndex(s, "concrete");
   const WallIndex walls({{{{70, 0}, {70, 100}}, concrete, false}}, Materials(s), {{0, 0}, {100, 100}});
@@ -309,7 +309,7 @@ TEST(RadioModel, RssiFollowsPathLossLaw) {
 }
 
 TEST(RadioModel, ShadowingHasMarginalSigmaEverywhere) {
-  Scenario s = BaseScenario("none");
+  Scenario s = BaseScenario(NlosModelKind::kNone);
   const double sigma = s.radio.path_loss.shadowing_sigma_db;
   const double cell = s.radio.path_loss.shadowing_cell_m;
   const WallIndex walls({}, Materials(s), {{0, 0}, {100, 100}});
@@ -336,7 +336,7 @@ TEST(RadioModel, ShadowingHasMarginalSigmaEverywhere) {
 }
 
 TEST(RadioModel, ShadowingIsDeterministicAndSmooth) {
-  Scenario s = BaseScenario("none");
+  Scenario s = BaseScenario(NlosModelKind::kNone);
   const WallIndex walls({}, Materials(s), {{0, 0}, {100, 100}});
   const std::vector<SimAp> aps = {MakeAp({50, 50}, 1.3, 10000.0), MakeAp({50, 50}, 1.3, 10000.0)};
   const RadioModel a(s, walls, aps, 1);
@@ -359,7 +359,7 @@ TEST(RadioModel, ShadowingIsDeterministicAndSmooth) {
 // AddWalls must complete it into exactly Path() (walls from the AP's WallFan,
 // the same as WallIndex::Cross from the AP).
 TEST(RadioModel, PathWithoutWallsBoundsAndCompletesToPath) {
-  Scenario s = BaseScenario("physical");
+  Scenario s = BaseScenario(NlosModelKind::kPhysical);
   std::vector<Wall> list;
   for (double cx : {20.0, 35.0, 50.0, 65.0, 80.0}) {
     for (double cy : {20.0, 50.0, 80.0}) {

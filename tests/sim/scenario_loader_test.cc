@@ -63,7 +63,7 @@ TEST(ScenarioLoader, PaperScenariosCarryTable2) {
     EXPECT_EQ(s.building.layout, LayoutKind::kCorridorRooms);
     EXPECT_EQ(s.crowd.walks, row.trajectories);
     EXPECT_EQ(s.test_points.count, row.test_points);
-    EXPECT_EQ(s.aps.placement, "generated");
+    EXPECT_EQ(s.aps.placement, ApPlacementKind::kGenerated);
     std::map<std::string, int> expected_counts;
     if (row.netgear > 0) expected_counts["netgear_r6300v2"] = row.netgear;
     if (row.asus > 0) expected_counts["asus_rt_ac86u"] = row.asus;

@@ -31,7 +31,7 @@ Scenario StreamScenario() {
   scenario.crowd.pdr_limit_m = 30.0;
   scenario.test_points.count = 3;
   scenario.test_points.duration_s = 2.0;
-  scenario.fingerprints.training = "none";
+  scenario.fingerprints.training = FingerprintTraining::kNone;
   return scenario;
 }
 

@@ -276,7 +276,7 @@ TEST(Simulate, DiscardedCandidatesAreCountedWhenFewApsAreHeard) {
   Scenario scenario = SmallScenario();
   scenario.building.length_m = 120.0;
   scenario.crowd.walks = 1;
-  scenario.aps.placement = "explicit";
+  scenario.aps.placement = ApPlacementKind::kExplicit;
   scenario.aps.counts.clear();
   scenario.aps.list = {{{3.0, 4.0}, 2.5, "netgear_r6300v2"},
                        {{10.0, 16.0}, 2.5, "netgear_r6300v2"},

@@ -29,6 +29,16 @@ enum class Purpose : uint32_t {
   kTestReadings = 12,
   kDevice = 13,
   kEstimator = 14,
+  // Baseline data (sim/src/baseline_data.cc). The values jump to 101 because
+  // they were first assigned outside this enum; the numbers are part of every
+  // stream key, so they stay.
+  kSurveyScans = 101,
+  kCrowdScans = 102,
+  kFtmRanges = 103,
+  kOpenLocate = 104,
+  kTestScans = 105,
+  // The crowd row budget's reservoir (sim/src/simulate.cc).
+  kCrowdSample = 106,
 };
 
 enum class EntityKind : uint32_t {

@@ -20,8 +20,7 @@
 // One ProtocolSimulator per thread: it owns its event calendar and reuses it,
 // and appends rows to caller-provided columns, so a run allocates nothing per
 // event once the columns are reserved (MeasurementRows::Reserve). The calendar
-// is the DES event queue specialised to this protocol (protocol.cc): the same
-// (time, FIFO) order as sim::EventQueue, at a fraction of the cost.
+// (des.h) is the one firmware in the loop uses too.
 #pragma once
 
 #include <cstdint>
@@ -129,19 +128,10 @@ class ProtocolSimulator {
     Vec2 walls_position;     // where `walls` are exact (NaN: none yet)
     Crossings walls;         // the walls between the AP and walls_position
   };
-  // A pending event of the protocol's own calendar (see protocol.cc): ordered
-  // by (time_ns, sequence) exactly like EventQueue, sequence numbers assigned
-  // in push order.
-  struct Pending {
-    int64_t time_ns = 0;
-    uint64_t sequence = 0;
-    uint32_t target = 0;      // AP (beacons) or plan slot (frames)
-    int64_t generation = 0;   // frames: the plan they belong to
-  };
   std::vector<uint8_t> bssid_octets_;  // 6 per AP, parsed once
   std::vector<PathMemo> memo_;         // last path per AP (reset per run)
-  std::vector<Pending> beacons_;       // FIFO ring of the next beacon of every AP
-  std::vector<Pending> frames_;        // pending dummy frames (one, two across a re-plan)
+  PhoneCalendar calendar_;             // boundaries and beacons (des.h)
+  std::vector<CalendarEvent> frames_;  // pending dummy frames (one, two across a re-plan)
 };
 
 }  // namespace peeploc::sim

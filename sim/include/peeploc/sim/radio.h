@@ -49,7 +49,7 @@ class NlosModel {
   virtual double DoExcessNs(const PathGeometry& path, double rssi_dbm) const = 0;
 };
 
-// "physical" or "none" (NlosConfig::model); unknown names are a validation error.
+// The model NlosConfig::model names; never null.
 std::unique_ptr<NlosModel> MakeNlosModel(const NlosConfig& config);
 
 class RadioModel {
@@ -159,7 +159,6 @@ class RadioModel {
   uint64_t seed_;
   double phone_height_m_;
   std::unique_ptr<NlosModel> nlos_;
-  const NlosModel* physical_nlos_ = nullptr;  // nlos_ when "physical" (called without the virtual call)
   std::vector<ApConstants> ap_constants_;
   // Per AP: the walls as seen from the AP (exactly WallIndex::Cross from it).
   std::vector<WallFan> fans_;

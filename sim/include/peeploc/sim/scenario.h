@@ -30,7 +30,7 @@ struct WallConfig {  // explicit wall list entry
   std::string material;
 };
 
-enum class LayoutKind { kCorridorRooms, kExplicit };
+enum class LayoutKind { kCorridorRooms, kExplicit };  // YAML: corridor_rooms | explicit
 
 struct BuildingConfig {
   double length_m = 0.0;   // required: extent along x
@@ -68,8 +68,12 @@ struct ClientModelConfig {
   double offset_ns = 0.0;  // client-side offset (device heterogeneity, Section 1)
 };
 
+// The YAML names of every enum below are the scenario_schema.cc tables'
+// (docs/scenarios.md); an enumerator's value is its name's index there.
+enum class ApPlacementKind { kExplicit, kGenerated };
+
 struct ApPlacementConfig {
-  std::string placement = "generated";  // "generated" | "explicit"
+  ApPlacementKind placement = ApPlacementKind::kGenerated;
   std::map<std::string, int> counts;     // model name -> number (generated)
   double min_spacing_m = 8.0;
   double height_m = 2.5;                 // mounting height
@@ -127,8 +131,10 @@ struct NoiseConfig {
 //   multipath       (2 d / c) * min(sum of material.multipath_excess, cap)
 //   low-RSSI delay  low_rssi_ns_per_db * max(0, low_rssi_ref_dbm - rssi_dbm)
 // "none" adds nothing (pure Eq. 1 data, for tests and contract checks).
+enum class NlosModelKind { kNone, kPhysical };
+
 struct NlosConfig {
-  std::string model = "physical";
+  NlosModelKind model = NlosModelKind::kPhysical;
   double multipath_cap = 0.6;
   double low_rssi_ns_per_db = 1.0;
   double low_rssi_ref_dbm = -55.0;
@@ -191,8 +197,10 @@ struct TestPointConfig {
 // way); "crowd": one scan every crowd_scan_interval_s along each walk, labelled
 // with the phone's own estimate (GPS, then PDR; zero effort, as Zee does);
 // "none": no fingerprints (the fingerprint baselines then use the crowd's ACK RSSI).
+enum class FingerprintTraining { kCrowd, kNone, kSurvey };
+
 struct FingerprintConfig {
-  std::string training = "survey";    // "survey" | "crowd" | "none"
+  FingerprintTraining training = FingerprintTraining::kSurvey;
   double survey_spacing_m = 2.0;      // grid spacing of the site survey
   int scans_per_point = 3;            // survey scans per grid point
   double crowd_scan_interval_s = 2.0; // one scan per this much walking time
@@ -204,7 +212,7 @@ struct FingerprintConfig {
 // removed, but each client-AP pair keeps a fixed range offset (device
 // heterogeneity, Fig. 2) and the NLOS excess of the same geometry stays.
 struct FtmConfig {
-  int enabled = 1;                     // 0 = no /ftm table
+  bool enabled = true;                 // false: no /ftm table
   int readings_per_ap = 10;            // ranges per AP per test point
   double range_sigma_m = 1.0;          // per-reading noise, 1-sigma
   double pair_offset_mean_m = 0.0;     // per client-AP pair offset: mean ...
@@ -218,7 +226,7 @@ struct OpenLocateConfig {
   double gps_bias_sigma_m = 5.0;
 };
 
-struct EstimatorSpec {  // handed on to the estimator registry (estimators issue)
+struct EstimatorSpec {  // handed on to the estimator registry (estimators/)
   std::string name;
   std::map<std::string, std::string> params;  // raw scalar values as written
   int line = 0;

@@ -6,8 +6,8 @@
 // Each walk and point draws from its own streams, so the result does not depend
 // on thread count: the same scenario and seed give identical datasets.
 //
-// Crowd row budget (scenario crowd.max_samples_per_ap = K > 0): the walks run in
-// chunks of SimulateOptions::chunk_walks and every delivered crowd row is offered,
+// The walks run in chunks of SimulateOptions::chunk_walks. Crowd row budget
+// (scenario crowd.max_samples_per_ap = K > 0): every delivered crowd row is offered,
 // in walk / row order, to a per-AP reservoir of K rows (Algorithm R on the stream
 // (seed, kAp, ap, crowd sample)); the crowd table then holds, per AP, a uniform
 // sample of min(K, N_ap) of its N_ap rows, in their original order. Walks, the
@@ -28,9 +28,9 @@ struct SimulateOptions {
   std::optional<uint64_t> seed;  // overrides scenario.seed
   int threads = 1;               // walks and test points run in parallel (OpenMP)
   bool keep_crowd_rows = true;   // false: count crowd measurements but keep no rows (benchmarks, scale runs)
-  // With a crowd row budget (scenario crowd.max_samples_per_ap > 0) the walks
-  // are simulated this many at a time, so that only one chunk's trajectories and
-  // rows are in memory. The dataset does not depend on it (nor on threads).
+  // The walks are simulated this many at a time, so that only one chunk's
+  // trajectories and rows (beyond the kept crowd rows) are in memory. The
+  // dataset does not depend on it (nor on threads).
   int chunk_walks = 64;
 };
 

@@ -1,4 +1,4 @@
-// Serial capture with a report of how it ended (issue 8, docs/reliability.md).
+// Serial capture with a report of how it ended (docs/reliability.md).
 // SerialOptions, OpenSerial and the plain CaptureSerial are in decoder.h; this
 // overload also says why the capture stopped, so that a device that goes away
 // mid-capture (USB unplugged, board reset, pty master closed) is reported by

@@ -1,0 +1,511 @@
+// Scenario YAML -> Scenario (docs/scenarios.md), phase 1 of the loader: shape
+// and type (unknown/duplicate/missing keys, wrong types, bad enum values), read
+// through the field tables of scenario_schema.h, recording the YAML mark of
+// every key path. Phase 2 (scenario_validate.cc) then checks ranges and
+// cross-field constraints on the typed scenario, located through those marks.
+// The first error in document order of the first phase that has errors is
+// returned.
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "peeploc/sim/scenario_loader.h"
+#include "scenario_schema.h"
+
+namespace peeploc::sim {
+namespace {
+
+using internal::ErrorSink;
+using internal::ExplicitAp;
+using internal::Field;
+using internal::Join;
+using internal::JoinPath;
+using internal::Kind;
+using internal::Location;
+using internal::Locations;
+using internal::ToLocation;
+
+std::string Describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Null:
+      return "null";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    case YAML::NodeType::Sequence:
+      return "a sequence of " + std::to_string(node.size()) + (node.size() == 1 ? " item" : " items");
+    case YAML::NodeType::Scalar:
+      return "\"" + node.Scalar() + "\"";
+    default:
+      return "nothing";
+  }
+}
+
+// ---- scalar parsing -----------------------------------------------------------
+
+std::optional<double> ParseDouble(const YAML::Node& node) {
+  if (!node.IsScalar()) return std::nullopt;
+  std::string_view text = node.Scalar();
+  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+  if (text.empty()) return std::nullopt;
+  double value = 0.0;
+  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(value)) {
+    return std::nullopt;
+  }
+  return value;
+}
+
+template <typename Int>
+std::optional<Int> ParseInteger(const YAML::Node& node) {
+  if (!node.IsScalar()) return std::nullopt;
+  std::string_view text = node.Scalar();
+  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+  if (text.empty()) return std::nullopt;
+  Int value = 0;
+  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || ptr != text.data() + text.size()) return std::nullopt;
+  return value;
+}
+
+// ---- phase 1: shape and types ---------------------------------------------------
+
+class Parser {
+ public:
+  Parser(ErrorSink* errors, Locations* locations) : errors_(errors), locations_(locations) {}
+
+  // Calls visit(name, key_node, value_node, full_path) for each entry of a
+  // mapping, reporting non-scalar and duplicate keys, and recording marks.
+  template <typename Visit>
+  void ForEachEntry(const YAML::Node& map, const std::string& prefix, Visit&& visit) {
+    std::set<std::string> seen;
+    for (auto it = map.begin(); it != map.end(); ++it) {
+      const YAML::Node key = it->first;
+      const YAML::Node value = it->second;
+      if (!key.IsScalar()) {
+        errors_->At(key.Mark(), prefix, "expected a key, got " + Describe(key));
+        continue;
+      }
+      const std::string name = key.Scalar();
+      const std::string full = JoinPath(prefix, name);
+      if (!seen.insert(name).second) {
+        errors_->At(key.Mark(), full, "duplicate key");
+        continue;
+      }
+      Record(full, key, value);
+      visit(name, key, value, full);
+    }
+  }
+
+  void Record(const std::string& full, const YAML::Node& key, const YAML::Node& value) {
+    locations_->key[full] = ToLocation(key.Mark());
+    // A null value's mark points past it; use the key's.
+    locations_->value[full] = ToLocation(value.IsNull() ? key.Mark() : value.Mark());
+  }
+  void RecordItem(const std::string& full, const YAML::Node& item) {
+    locations_->key[full] = locations_->value[full] = ToLocation(item.Mark());
+  }
+
+  // Reads the mapping `node` at table-relative level `rel` of `table` into
+  // `root`; `custom(rel_path, key, value, full_path)` handles kCustom entries.
+  template <typename Root, typename Custom>
+  void ReadMapping(const YAML::Node& node, const std::string& full_prefix,
+                   const std::vector<Field<Root>>& table, const std::string& rel, Root& root,
+                   Custom&& custom) {
+    std::map<std::string, const Field<Root>*> leaves;
+    std::map<std::string, bool> children;  // name -> required
+    for (const Field<Root>& field : table) {
+      std::string_view path = field.path;
+      if (!rel.empty()) {
+        if (path.size() <= rel.size() || path.substr(0, rel.size()) != rel ||
+            path[rel.size()] != '.') {
+          continue;
+        }
+        path.remove_prefix(rel.size() + 1);
+      }
+      const size_t dot = path.find('.');
+      const std::string child(path.substr(0, dot));
+      if (dot == std::string_view::npos) leaves[child] = &field;
+      children[child] = children[child] || field.required;
+    }
+    std::set<std::string> present;
+    ForEachEntry(node, full_prefix, [&](const std::string& name, const YAML::Node& key,
+                                        const YAML::Node& value, const std::string& full) {
+      present.insert(name);
+      if (!children.contains(name)) {
+        std::vector<std::string> valid;
+        for (const auto& [child, required] : children) valid.push_back(child);
+        errors_->At(key.Mark(), full, "unknown key; valid keys: " + Join(valid));
+        return;
+      }
+      const std::string child_rel = JoinPath(rel, name);
+      if (auto leaf = leaves.find(name); leaf != leaves.end()) {
+        if (leaf->second->kind == Kind::kCustom) {
+          custom(child_rel, key, value, full);
+        } else {
+          ReadLeaf(*leaf->second, key, value, full, root);
+        }
+        return;
+      }
+      if (!value.IsMap()) {
+        errors_->At(MarkOf(key, value), full, "expected a mapping, got " + Describe(value));
+        return;
+      }
+      ReadMapping(value, full, table, child_rel, root, custom);
+    });
+    for (const auto& [child, required] : children) {
+      if (required && !present.contains(child)) {
+        errors_->At(node.Mark(), JoinPath(full_prefix, child), "missing required key");
+      }
+    }
+  }
+
+  template <typename Root>
+  void ReadMapping(const YAML::Node& node, const std::string& full_prefix,
+                   const std::vector<Field<Root>>& table, Root& root) {
+    ReadMapping(node, full_prefix, table, "", root,
+                [](const std::string&, const YAML::Node&, const YAML::Node&, const std::string&) {});
+  }
+
+  static YAML::Mark MarkOf(const YAML::Node& key, const YAML::Node& value) {
+    return value.IsNull() ? key.Mark() : value.Mark();
+  }
+
+  template <typename Root>
+  void ReadLeaf(const Field<Root>& field, const YAML::Node& key, const YAML::Node& value,
+                const std::string& full, Root& root) {
+    void* target = field.at != nullptr ? field.at(root) : nullptr;
+    const YAML::Mark mark = MarkOf(key, value);
+    switch (field.kind) {
+      case Kind::kNumber:
+        if (auto v = ParseDouble(value)) {
+          *static_cast<double*>(target) = *v;
+        } else {
+          errors_->At(mark, full, "expected a number, got " + Describe(value));
+        }
+        break;
+      case Kind::kInt:
+        if (auto v = ParseInteger<int>(value)) {
+          *static_cast<int*>(target) = *v;
+        } else {
+          errors_->At(mark, full, "expected an integer, got " + Describe(value));
+        }
+        break;
+      case Kind::kUint64:
+        if (auto v = ParseInteger<uint64_t>(value)) {
+          *static_cast<uint64_t*>(target) = *v;
+        } else {
+          errors_->At(mark, full, "expected a non-negative integer, got " + Describe(value));
+        }
+        break;
+      case Kind::kString:
+        if (value.IsScalar()) {
+          *static_cast<std::string*>(target) = value.Scalar();
+        } else {
+          errors_->At(mark, full, "expected a string, got " + Describe(value));
+        }
+        break;
+      case Kind::kBool: {
+        const std::string text = value.IsScalar() ? value.Scalar() : std::string();
+        if (text == "1" || text == "true") {
+          *static_cast<bool*>(target) = true;
+        } else if (text == "0" || text == "false") {
+          *static_cast<bool*>(target) = false;
+        } else {
+          errors_->At(mark, full, "expected 0, 1, false or true, got " + Describe(value));
+        }
+        break;
+      }
+      case Kind::kEnum: {
+        if (!value.IsScalar()) {
+          errors_->At(mark, full, "expected one of " + Join(field.values) + ", got " + Describe(value));
+          break;
+        }
+        auto it = std::find(field.values.begin(), field.values.end(), value.Scalar());
+        if (it == field.values.end()) {
+          errors_->At(mark, full,
+                      "unknown value \"" + value.Scalar() + "\"; valid values: " + Join(field.values));
+          break;
+        }
+        field.set_index(root, static_cast<int>(it - field.values.begin()));
+        break;
+      }
+      case Kind::kStringList: {
+        if (!value.IsSequence()) {
+          errors_->At(mark, full, "expected a list of strings, got " + Describe(value));
+          break;
+        }
+        std::vector<std::string> items;
+        for (size_t i = 0; i < value.size(); ++i) {
+          const YAML::Node item = value[i];
+          const std::string item_path = full + "[" + std::to_string(i) + "]";
+          RecordItem(item_path, item);
+          if (!item.IsScalar()) {
+            errors_->At(item.Mark(), item_path, "expected a string, got " + Describe(item));
+          } else {
+            items.push_back(item.Scalar());
+          }
+        }
+        *static_cast<std::vector<std::string>*>(target) = std::move(items);
+        break;
+      }
+      case Kind::kVec2:
+        if (auto v = ReadVec2(value, mark, full)) *static_cast<Vec2*>(target) = *v;
+        break;
+      case Kind::kCustom:
+        break;
+    }
+  }
+
+  std::optional<Vec2> ReadVec2(const YAML::Node& value, const YAML::Mark& mark,
+                               const std::string& full) {
+    if (!value.IsSequence() || value.size() != 2) {
+      errors_->At(mark, full, "expected [x, y], got " + Describe(value));
+      return std::nullopt;
+    }
+    double xy[2] = {0.0, 0.0};
+    bool ok = true;
+    for (size_t i = 0; i < 2; ++i) {
+      const YAML::Node item = value[i];
+      if (auto v = ParseDouble(item)) {
+        xy[i] = *v;
+      } else {
+        errors_->At(item.Mark(), full + "[" + std::to_string(i) + "]",
+                    "expected a number, got " + Describe(item));
+        ok = false;
+      }
+    }
+    if (!ok) return std::nullopt;
+    return Vec2{xy[0], xy[1]};
+  }
+
+  // materials / ap_models / client_models: name -> fields, merged over what the
+  // map already holds (the defaults).
+  template <typename Config>
+  void ReadNamedTable(const YAML::Node& value, const YAML::Mark& mark, const std::string& full,
+                      const std::vector<Field<Config>>& fields, std::map<std::string, Config>& out) {
+    if (!value.IsMap()) {
+      errors_->At(mark, full, "expected a mapping of names, got " + Describe(value));
+      return;
+    }
+    ForEachEntry(value, full, [&](const std::string& name, const YAML::Node& key,
+                                  const YAML::Node& entry, const std::string& entry_path) {
+      if (!entry.IsMap()) {
+        errors_->At(MarkOf(key, entry), entry_path, "expected a mapping, got " + Describe(entry));
+        return;
+      }
+      Config& config = out[name];  // default entry, or a new one with struct defaults
+      ReadMapping(entry, entry_path, fields, config);
+    });
+  }
+
+  void ReadScenario(const YAML::Node& root, Scenario& scenario) {
+    std::vector<bool> ap_z_given;
+    std::vector<bool> wall_material_given;
+    auto custom = [&](const std::string& rel, const YAML::Node& key, const YAML::Node& value,
+                      const std::string& full) {
+      const YAML::Mark mark = MarkOf(key, value);
+      if (rel == "description") {
+        if (!value.IsScalar() && !value.IsNull()) {
+          errors_->At(mark, full, "expected a string, got " + Describe(value));
+        }
+      } else if (rel == "materials") {
+        ReadNamedTable(value, mark, full, internal::MaterialFields(), scenario.materials);
+      } else if (rel == "ap_models") {
+        ReadNamedTable(value, mark, full, internal::ApModelFields(), scenario.ap_models);
+      } else if (rel == "client_models") {
+        ReadNamedTable(value, mark, full, internal::ClientModelFields(), scenario.client_models);
+      } else if (rel == "aps.counts") {
+        ReadCounts(value, mark, full, scenario.aps.counts);
+      } else if (rel == "aps.list") {
+        ReadItems(value, mark, full, "a list of APs", internal::ExplicitApFields(), "z_m",
+                  scenario.aps.list, ap_z_given);
+      } else if (rel == "building.walls") {
+        ReadItems(value, mark, full, "a list of walls", internal::WallFields(), "material",
+                  scenario.building.walls, wall_material_given);
+      } else if (rel == "building.entrance_points") {
+        if (!value.IsSequence()) {
+          errors_->At(mark, full, "expected a list of [x, y], got " + Describe(value));
+          return;
+        }
+        for (size_t i = 0; i < value.size(); ++i) {
+          const YAML::Node item = value[i];
+          const std::string path = full + "[" + std::to_string(i) + "]";
+          RecordItem(path, item);
+          if (auto point = ReadVec2(item, item.Mark(), path)) {
+            scenario.building.entrance_points.push_back(*point);
+          }
+        }
+      } else if (rel == "estimators") {
+        ReadEstimators(value, mark, full, scenario.estimators);
+      }
+    };
+    ReadMapping(root, "", internal::ScenarioFields(), "", scenario, custom);
+    // Defaults that depend on other keys, applied after the whole file is read so
+    // key order does not matter.
+    for (size_t i = 0; i < scenario.aps.list.size(); ++i) {
+      if (i < ap_z_given.size() && !ap_z_given[i]) scenario.aps.list[i].z_m = scenario.aps.height_m;
+    }
+    for (size_t i = 0; i < scenario.building.walls.size(); ++i) {
+      if (i < wall_material_given.size() && !wall_material_given[i]) {
+        scenario.building.walls[i].material = scenario.building.interior_material;
+      }
+    }
+  }
+
+  // A list of mappings read through `fields`; given[i] says whether item i
+  // wrote `defaulted` (whose default depends on other keys).
+  template <typename Item>
+  void ReadItems(const YAML::Node& value, const YAML::Mark& mark, const std::string& full,
+                 const char* what, const std::vector<Field<Item>>& fields, const char* defaulted,
+                 std::vector<Item>& out, std::vector<bool>& given) {
+    ReadList(value, mark, full, what, [&](const YAML::Node& item, const std::string& path) {
+      Item parsed;
+      ReadMapping(item, path, fields, parsed);
+      given.push_back(locations_->key.contains(path + "." + defaulted));
+      out.push_back(parsed);
+    });
+  }
+
+  template <typename ItemFn>
+  void ReadList(const YAML::Node& value, const YAML::Mark& mark, const std::string& full,
+                const char* what, ItemFn&& item_fn) {
+    if (!value.IsSequence()) {
+      errors_->At(mark, full, std::string("expected ") + what + ", got " + Describe(value));
+      return;
+    }
+    for (size_t i = 0; i < value.size(); ++i) {
+      const YAML::Node item = value[i];
+      const std::string path = full + "[" + std::to_string(i) + "]";
+      RecordItem(path, item);
+      if (!item.IsMap()) {
+        errors_->At(item.Mark(), path, "expected a mapping, got " + Describe(item));
+        continue;
+      }
+      item_fn(item, path);
+    }
+  }
+
+  void ReadCounts(const YAML::Node& value, const YAML::Mark& mark, const std::string& full,
+                  std::map<std::string, int>& counts) {
+    if (!value.IsMap()) {
+      errors_->At(mark, full, "expected a mapping of AP model names to counts, got " + Describe(value));
+      return;
+    }
+    counts.clear();
+    ForEachEntry(value, full, [&](const std::string& name, const YAML::Node& key,
+                                  const YAML::Node& count, const std::string& path) {
+      if (auto v = ParseInteger<int>(count)) {
+        counts[name] = *v;
+      } else {
+        errors_->At(MarkOf(key, count), path, "expected an integer, got " + Describe(count));
+      }
+    });
+  }
+
+  void ReadEstimators(const YAML::Node& value, const YAML::Mark& mark, const std::string& full,
+                      std::vector<EstimatorSpec>& out) {
+    ReadList(value, mark, full, "a list of estimators", [&](const YAML::Node& item, const std::string& path) {
+      EstimatorSpec spec;
+      const Location where = ToLocation(item.Mark());
+      spec.line = where.line;
+      spec.column = where.column;
+      bool has_name = false;
+      ForEachEntry(item, path, [&](const std::string& name, const YAML::Node& key,
+                                   const YAML::Node& entry, const std::string& entry_path) {
+        if (name == "name") {
+          has_name = true;
+          if (entry.IsScalar()) {
+            spec.name = entry.Scalar();
+          } else {
+            errors_->At(MarkOf(key, entry), entry_path, "expected a string, got " + Describe(entry));
+          }
+        } else if (name == "params") {
+          if (!entry.IsMap()) {
+            errors_->At(MarkOf(key, entry), entry_path, "expected a mapping, got " + Describe(entry));
+            return;
+          }
+          ForEachEntry(entry, entry_path, [&](const std::string& param, const YAML::Node& param_key,
+                                              const YAML::Node& param_value, const std::string& param_path) {
+            if (param_value.IsScalar()) {
+              spec.params[param] = param_value.Scalar();
+            } else {
+              errors_->At(MarkOf(param_key, param_value), param_path,
+                          "expected a scalar, got " + Describe(param_value));
+            }
+          });
+        } else {
+          errors_->At(key.Mark(), entry_path, "unknown key; valid keys: name, params");
+        }
+      });
+      if (!has_name) errors_->At(item.Mark(), path + ".name", "missing required key");
+      out.push_back(std::move(spec));
+    });
+  }
+
+ private:
+  ErrorSink* errors_;
+  Locations* locations_;
+};
+
+Result<Scenario> LoadImpl(const std::string& text, const std::string& file_name) {
+  Locations locations;
+  ErrorSink parse_errors(file_name, nullptr);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    const Location where = ToLocation(e.mark);
+    return Error{file_name, where.line, where.column, "", e.msg};
+  }
+  if (root.IsNull()) {
+    return Error{file_name, 0, 0, "", "empty scenario: expected a mapping with at least name and building"};
+  }
+  if (!root.IsMap()) {
+    const Location where = ToLocation(root.Mark());
+    return Error{file_name, where.line, where.column, "",
+                 "expected a mapping at the top level, got " + Describe(root)};
+  }
+  Scenario scenario = DefaultScenario();
+  scenario.source_file = file_name;
+  scenario.text = text;
+  Parser parser(&parse_errors, &locations);
+  parser.ReadScenario(root, scenario);
+  if (!parse_errors.empty()) return parse_errors.First();
+
+  ErrorSink check_errors(file_name, &locations);
+  internal::Validate(scenario, check_errors);
+  if (!check_errors.empty()) return check_errors.First();
+  return scenario;
+}
+
+}  // namespace
+
+Result<Scenario> LoadScenarioText(const std::string& text, const std::string& file_name) {
+  try {
+    return LoadImpl(text, file_name);
+  } catch (const YAML::Exception& e) {  // should not happen: the parser checks types first
+    const Location where = ToLocation(e.mark);
+    return Error{file_name, where.line, where.column, "", e.msg};
+  } catch (const std::exception& e) {
+    return Error{file_name, 0, 0, "", std::string("internal error while loading: ") + e.what()};
+  }
+}
+
+Result<Scenario> LoadScenarioFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{path, 0, 0, "", std::string("cannot open file: ") + std::strerror(errno)};
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) return Error{path, 0, 0, "", "cannot read file"};
+  return LoadScenarioText(buffer.str(), path);
+}
+
+}  // namespace peeploc::sim

@@ -1,0 +1,229 @@
+// Phase 2 of the scenario loader: ranges (from the field tables of
+// scenario_schema.h) and cross-field checks on the typed scenario. The loader
+// locates each error through the marks its reader recorded; ValidateScenario
+// runs the same checks on a scenario built in code (no locations).
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "peeploc/sim/scenario_loader.h"
+#include "scenario_schema.h"
+
+namespace peeploc::sim {
+namespace internal {
+namespace {
+
+template <typename Root>
+void CheckRanges(const Root& root, const std::vector<Field<Root>>& table, const std::string& prefix,
+                 ErrorSink& errors) {
+  Root& mutable_root = const_cast<Root&>(root);  // the accessors are shared with the reader; read only
+  for (const Field<Root>& field : table) {
+    const std::string key = JoinPath(prefix, field.path);
+    if (field.kind == Kind::kNumber || field.kind == Kind::kInt) {
+      void* target = field.at(mutable_root);
+      const double value = field.kind == Kind::kNumber ? *static_cast<const double*>(target)
+                                                       : *static_cast<const int*>(target);
+      std::string message = RangeViolation(value, field.range);
+      if (!message.empty()) errors.Key(key, message);
+    } else if (field.kind == Kind::kEnum) {
+      // Only a scenario built in code can hold an enumerator without a name.
+      const int index = field.get_index(root);
+      if (index < 0 || static_cast<size_t>(index) >= field.values.size()) {
+        errors.Key(key, "unknown value " + std::to_string(index) + "; valid values: " +
+                            Join(field.values));
+      }
+    }
+  }
+}
+
+std::string PointText(Vec2 p) {
+  // Appended rather than "(" + ...: GCC 12 warns -Wrestrict on that (a false positive).
+  std::string text = "(";
+  text += FormatNumber(p.x);
+  text += ", ";
+  text += FormatNumber(p.y);
+  text += ")";
+  return text;
+}
+
+}  // namespace
+
+void Validate(const Scenario& s, ErrorSink& errors) {
+  if (s.name.empty()) errors.Key("name", "must not be empty");
+  CheckRanges(s, ScenarioFields(), "", errors);
+  for (const auto& [name, material] : s.materials) {
+    CheckRanges(material, MaterialFields(), "materials." + name, errors);
+  }
+  for (const auto& [name, model] : s.ap_models) {
+    const std::string prefix = "ap_models." + name;
+    CheckRanges(model, ApModelFields(), prefix, errors);
+    if (model.proc_max_ns < model.proc_min_ns) {
+      errors.Key(prefix + ".proc_max_ns", "must be >= proc_min_ns (" + FormatNumber(model.proc_min_ns) +
+                                              "), got " + FormatNumber(model.proc_max_ns));
+    } else if (model.proc_mean_ns < model.proc_min_ns || model.proc_mean_ns > model.proc_max_ns) {
+      errors.Key(prefix + ".proc_mean_ns",
+                 "must be in [proc_min_ns, proc_max_ns] = [" + FormatNumber(model.proc_min_ns) + ", " +
+                     FormatNumber(model.proc_max_ns) + "], got " + FormatNumber(model.proc_mean_ns));
+    }
+  }
+  for (const auto& [name, model] : s.client_models) {
+    CheckRanges(model, ClientModelFields(), "client_models." + name, errors);
+  }
+
+  // Building.
+  const BuildingConfig& b = s.building;
+  const Rect outline{{0.0, 0.0}, {b.length_m, b.width_m}};
+  const std::string outline_text = "[0, " + FormatNumber(b.length_m) + "] x [0, " +
+                                   FormatNumber(b.width_m) + "]";
+  auto check_material = [&](const std::string& key, const std::string& material) {
+    if (!s.materials.contains(material)) {
+      errors.Key(key, "unknown material \"" + material + "\"; defined materials: " + JoinKeys(s.materials));
+    }
+  };
+  check_material("building.interior_material", b.interior_material);
+  check_material("building.exterior_material", b.exterior_material);
+  if (b.layout == LayoutKind::kCorridorRooms) {
+    const double short_m = std::min(b.length_m, b.width_m);
+    const double long_m = std::max(b.length_m, b.width_m);
+    const double needed_m = b.corridor_width_m + 2.0 * kMinRoomDepthM;
+    if (short_m > 0.0 && short_m < needed_m) {
+      errors.Key("building", "too small for the corridor_rooms layout: the shorter side is " +
+                                 FormatNumber(short_m) + " m, it needs corridor_width_m + 2 x " +
+                                 FormatNumber(kMinRoomDepthM) + " m of rooms = " +
+                                 FormatNumber(needed_m) + " m");
+    }
+    if (long_m > 0.0 && b.room_width_m > long_m) {
+      errors.Key("building.room_width_m", "must be <= the longer side (" + FormatNumber(long_m) +
+                                              "), got " + FormatNumber(b.room_width_m));
+    }
+    if (b.door_width_m >= b.room_width_m) {
+      errors.Key("building.door_width_m", "must be < building.room_width_m (" +
+                                              FormatNumber(b.room_width_m) + "), got " +
+                                              FormatNumber(b.door_width_m));
+    }
+    if (b.entrance_width_m > b.corridor_width_m) {
+      errors.Key("building.entrance_width_m", "must be <= building.corridor_width_m (" +
+                                                  FormatNumber(b.corridor_width_m) + "), got " +
+                                                  FormatNumber(b.entrance_width_m));
+    }
+    if (!b.walls.empty()) {
+      errors.Key("building.walls", "only used by layout: explicit");
+    }
+    if (!b.entrance_points.empty()) {
+      errors.Key("building.entrance_points", "only used by layout: explicit");
+    }
+  } else {
+    for (size_t i = 0; i < b.walls.size(); ++i) {
+      const WallConfig& wall = b.walls[i];
+      const std::string key = "building.walls[" + std::to_string(i) + "]";
+      if (!outline.Expanded(1e-9).Contains(wall.from)) {
+        errors.Key(key + ".from", PointText(wall.from) + " is outside the outline " + outline_text);
+      }
+      if (!outline.Expanded(1e-9).Contains(wall.to)) {
+        errors.Key(key + ".to", PointText(wall.to) + " is outside the outline " + outline_text);
+      }
+      if (wall.from == wall.to) errors.Key(key, "wall has zero length");
+      check_material(key + ".material", wall.material);
+    }
+    if (b.entrance_points.empty()) {
+      errors.Key("building.entrance_points", "the explicit layout needs at least one entrance point");
+    }
+    for (size_t i = 0; i < b.entrance_points.size(); ++i) {
+      const Vec2 p = b.entrance_points[i];
+      const double inside_m = std::min({p.x, b.length_m - p.x, p.y, b.width_m - p.y});
+      const double dx = std::max({0.0, -p.x, p.x - b.length_m});
+      const double dy = std::max({0.0, -p.y, p.y - b.width_m});
+      const double off_m = inside_m >= 0.0 ? inside_m : std::hypot(dx, dy);
+      if (off_m > kOnOutlineToleranceM) {
+        errors.Key("building.entrance_points[" + std::to_string(i) + "]",
+                   "must lie on the outline, " + PointText(p) + " is " + FormatNumber(off_m) +
+                       " m from it");
+      }
+    }
+  }
+  if (s.crowd.start_distance_m > b.apron_m) {
+    errors.Key("crowd.start_distance_m", "must be <= building.apron_m (" + FormatNumber(b.apron_m) +
+                                             "), got " + FormatNumber(s.crowd.start_distance_m));
+  }
+
+  // APs.
+  int ap_total = 0;
+  if (s.aps.placement == ApPlacementKind::kGenerated) {
+    for (const auto& [model, count] : s.aps.counts) {
+      const std::string key = "aps.counts." + model;
+      if (!s.ap_models.contains(model)) {
+        errors.Key(key, "unknown AP model \"" + model + "\"; defined models: " + JoinKeys(s.ap_models),
+                   /*at_key=*/true);
+      }
+      std::string message = RangeViolation(count, kApCountRange);
+      if (!message.empty()) errors.Key(key, message);
+      ap_total += std::max(count, 0);
+    }
+    if (ap_total == 0) errors.Key("aps.counts", "generated placement needs at least one AP");
+    if (!s.aps.list.empty()) errors.Key("aps.list", "only used by placement: explicit");
+  } else if (s.aps.placement == ApPlacementKind::kExplicit) {
+    ap_total = static_cast<int>(s.aps.list.size());
+    if (s.aps.list.empty()) errors.Key("aps.list", "explicit placement needs at least one AP");
+    for (size_t i = 0; i < s.aps.list.size(); ++i) {
+      const ExplicitAp& ap = s.aps.list[i];
+      const std::string key = "aps.list[" + std::to_string(i) + "]";
+      CheckRanges(ap, ExplicitApFields(), key, errors);
+      if (!s.ap_models.contains(ap.model)) {
+        errors.Key(key + ".model",
+                   "unknown AP model \"" + ap.model + "\"; defined models: " + JoinKeys(s.ap_models));
+      }
+      if (!outline.Expanded(1e-9).Contains(ap.position)) {
+        errors.Key(key, PointText(ap.position) + " is outside the outline " + outline_text);
+      }
+    }
+    if (!s.aps.counts.empty()) errors.Key("aps.counts", "only used by placement: generated");
+  }
+  if (ap_total > 0 && s.test_points.min_aps > ap_total) {
+    errors.Key("test_points.min_aps", "must be <= the number of APs (" + std::to_string(ap_total) +
+                                          "), got " + std::to_string(s.test_points.min_aps));
+  }
+
+  // Client devices.
+  auto check_devices = [&](const std::string& key, const std::vector<std::string>& devices) {
+    if (devices.empty()) errors.Key(key, "must name at least one client model");
+    for (size_t i = 0; i < devices.size(); ++i) {
+      if (!s.client_models.contains(devices[i])) {
+        errors.Key(key + "[" + std::to_string(i) + "]", "unknown client model \"" + devices[i] +
+                                                            "\"; defined models: " +
+                                                            JoinKeys(s.client_models));
+      }
+    }
+  };
+  check_devices("client.crowd_devices", s.client.crowd_devices);
+  check_devices("client.test_devices", s.client.test_devices);
+
+  // Radio and GPS consistency.
+  if (s.radio.ranging.ack_timeout_us >= s.radio.ranging.frame_spacing_us) {
+    errors.Key("radio.ranging.ack_timeout_us",
+               "must be < radio.ranging.frame_spacing_us (" +
+                   FormatNumber(s.radio.ranging.frame_spacing_us) + "), got " +
+                   FormatNumber(s.radio.ranging.ack_timeout_us));
+  }
+  if (s.gps.switch_accuracy_m <= s.gps.accuracy_outdoor_m) {
+    errors.Key("gps.switch_accuracy_m", "must be > gps.accuracy_outdoor_m (" +
+                                            FormatNumber(s.gps.accuracy_outdoor_m) + "), got " +
+                                            FormatNumber(s.gps.switch_accuracy_m));
+  }
+
+  for (size_t i = 0; i < s.estimators.size(); ++i) {
+    if (s.estimators[i].name.empty()) {
+      errors.Key("estimators[" + std::to_string(i) + "].name", "must not be empty");
+    }
+  }
+}
+
+}  // namespace internal
+
+Status ValidateScenario(const Scenario& scenario) {
+  internal::ErrorSink errors(scenario.source_file, nullptr);
+  internal::Validate(scenario, errors);
+  if (!errors.empty()) return errors.First();
+  return Status::Ok();
+}
+
+}  // namespace peeploc::sim
