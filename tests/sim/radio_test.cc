@@ -395,7 +395,7 @@ TEST(RadioModel, PathWithoutWallsBoundsAndCompletesToPath) {
 
 TEST(NlosModel, PhysicalExcessEquations) {
   NlosConfig config;
-  config.model = "physical";
+  config.model = NlosModelKind::kPhysical;
   config.multipath_cap = 0.3;
   config.low_rssi_ns_per_db = 1.5;
   config.low_rssi_ref_dbm = -55.0;
@@ -413,17 +413,16 @@ TEST(NlosModel, PhysicalExcessEquations) {
   EXPECT_EQ(model->ExcessNs(path, -40.0), 0.0);  // LOS at high RSSI: none
 }
 
-TEST(NlosModel, NoneAndUnknownNames) {
+// (An unknown model name is the loader's error: ScenarioLoader tests.)
+TEST(NlosModel, NoneAddsNothing) {
   NlosConfig config;
-  config.model = "none";
+  config.model = NlosModelKind::kNone;
   const auto none = MakeNlosModel(config);
   ASSERT_NE(none, nullptr);
   PathGeometry path;
   path.slant_range_m = 50.0;
   path.crossings = {.count = 3, .attenuation_db = 30.0, .excess_delay_ns = 2.0, .multipath_excess = 0.5};
   EXPECT_EQ(none->ExcessNs(path, -90.0), 0.0);
-  config.model = "per_ap_random_slope";
-  EXPECT_EQ(MakeNlosModel(config), nullptr);
 }
 
 }  // namespace

@@ -155,7 +155,9 @@ TEST_F(SimulateSmall, TablesAreAlignedAndMetaIsFilled) {
     const auto w = static_cast<size_t>(obs.crowd.walk[i]);
     EXPECT_GE(obs.crowd.time_ns[i], obs.walks.start_ns[w]);
     EXPECT_LT(obs.crowd.time_ns[i], obs.walks.end_ns[w]);
-    if (i > 0) EXPECT_GE(obs.crowd.time_ns[i], obs.crowd.time_ns[i - 1]);
+    if (i > 0) {
+      EXPECT_GE(obs.crowd.time_ns[i], obs.crowd.time_ns[i - 1]);
+    }
     EXPECT_EQ(obs.crowd.rtt_ns[i], CyclesToNs(obs.crowd.rtt_cycles[i]));
     EXPECT_EQ(truth.crowd_los[i], truth.crowd_walls[i] == 0 ? 1 : 0);
   }
