@@ -16,6 +16,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 #include "peeploc/sim/scenario_loader.h"
 #include "scenario_schema.h"
@@ -50,30 +51,23 @@ std::string Describe(const YAML::Node& node) {
 
 // ---- scalar parsing -----------------------------------------------------------
 
-std::optional<double> ParseDouble(const YAML::Node& node) {
+// A scalar that is entirely a number of type T (an optional leading '+'
+// allowed; for double, finite only).
+template <typename T>
+std::optional<T> ParseNumber(const YAML::Node& node) {
   if (!node.IsScalar()) return std::nullopt;
   std::string_view text = node.Scalar();
   if (!text.empty() && text.front() == '+') text.remove_prefix(1);
   if (text.empty()) return std::nullopt;
-  double value = 0.0;
+  T value = 0;
   auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(value)) {
-    return std::nullopt;
+  if (ec != std::errc() || ptr != text.data() + text.size()) return std::nullopt;
+  if constexpr (std::is_floating_point_v<T>) {
+    if (!std::isfinite(value)) return std::nullopt;
   }
   return value;
 }
 
-template <typename Int>
-std::optional<Int> ParseInteger(const YAML::Node& node) {
-  if (!node.IsScalar()) return std::nullopt;
-  std::string_view text = node.Scalar();
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-  if (text.empty()) return std::nullopt;
-  Int value = 0;
-  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || ptr != text.data() + text.size()) return std::nullopt;
-  return value;
-}
 
 // ---- phase 1: shape and types ---------------------------------------------------
 
@@ -178,6 +172,16 @@ class Parser {
     return value.IsNull() ? key.Mark() : value.Mark();
   }
 
+  template <typename T>
+  void ReadNumber(const YAML::Node& value, const YAML::Mark& mark, const std::string& full,
+                  const char* what, void* target) {
+    if (auto v = ParseNumber<T>(value)) {
+      *static_cast<T*>(target) = *v;
+    } else {
+      errors_->At(mark, full, std::string("expected ") + what + ", got " + Describe(value));
+    }
+  }
+
   template <typename Root>
   void ReadLeaf(const Field<Root>& field, const YAML::Node& key, const YAML::Node& value,
                 const std::string& full, Root& root) {
@@ -185,25 +189,13 @@ class Parser {
     const YAML::Mark mark = MarkOf(key, value);
     switch (field.kind) {
       case Kind::kNumber:
-        if (auto v = ParseDouble(value)) {
-          *static_cast<double*>(target) = *v;
-        } else {
-          errors_->At(mark, full, "expected a number, got " + Describe(value));
-        }
+        ReadNumber<double>(value, mark, full, "a number", target);
         break;
       case Kind::kInt:
-        if (auto v = ParseInteger<int>(value)) {
-          *static_cast<int*>(target) = *v;
-        } else {
-          errors_->At(mark, full, "expected an integer, got " + Describe(value));
-        }
+        ReadNumber<int>(value, mark, full, "an integer", target);
         break;
       case Kind::kUint64:
-        if (auto v = ParseInteger<uint64_t>(value)) {
-          *static_cast<uint64_t*>(target) = *v;
-        } else {
-          errors_->At(mark, full, "expected a non-negative integer, got " + Describe(value));
-        }
+        ReadNumber<uint64_t>(value, mark, full, "a non-negative integer", target);
         break;
       case Kind::kString:
         if (value.IsScalar()) {
@@ -274,7 +266,7 @@ class Parser {
     bool ok = true;
     for (size_t i = 0; i < 2; ++i) {
       const YAML::Node item = value[i];
-      if (auto v = ParseDouble(item)) {
+      if (auto v = ParseNumber<double>(item)) {
         xy[i] = *v;
       } else {
         errors_->At(item.Mark(), full + "[" + std::to_string(i) + "]",
@@ -402,7 +394,7 @@ class Parser {
     counts.clear();
     ForEachEntry(value, full, [&](const std::string& name, const YAML::Node& key,
                                   const YAML::Node& count, const std::string& path) {
-      if (auto v = ParseInteger<int>(count)) {
+      if (auto v = ParseNumber<int>(count)) {
         counts[name] = *v;
       } else {
         errors_->At(MarkOf(key, count), path, "expected an integer, got " + Describe(count));

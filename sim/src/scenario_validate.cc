@@ -37,12 +37,9 @@ void CheckRanges(const Root& root, const std::vector<Field<Root>>& table, const 
 }
 
 std::string PointText(Vec2 p) {
-  // Appended rather than "(" + ...: GCC 12 warns -Wrestrict on that (a false positive).
+  // Not "(" + ...: GCC 12 warns -Wrestrict on that (a false positive).
   std::string text = "(";
-  text += FormatNumber(p.x);
-  text += ", ";
-  text += FormatNumber(p.y);
-  text += ")";
+  text += FormatNumber(p.x) + ", " + FormatNumber(p.y) + ")";
   return text;
 }
 

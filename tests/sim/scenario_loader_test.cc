@@ -176,6 +176,74 @@ TEST(ScenarioLoader, UserTablesMergeOverDefaults) {
   EXPECT_EQ(s.client.test_devices, std::vector<std::string>{"esp32s3_pair"});
 }
 
+// Each YAML name of a typed enum gives its own enumerator (the table's order
+// is the enumerators'), and the defaults are the documented ones.
+TEST(ScenarioLoader, EnumNamesGiveTheirEnumerators) {
+  Result<Scenario> defaults = LoadScenarioText(kBase, "base.yaml");
+  ASSERT_TRUE(defaults.ok()) << defaults.error().ToString();
+  EXPECT_EQ(defaults->aps.placement, ApPlacementKind::kGenerated);
+  EXPECT_EQ(defaults->radio.nlos.model, NlosModelKind::kPhysical);
+  EXPECT_EQ(defaults->fingerprints.training, FingerprintTraining::kSurvey);
+  EXPECT_EQ(defaults->building.layout, LayoutKind::kCorridorRooms);
+  EXPECT_TRUE(defaults->ftm.enabled);
+
+  const struct {
+    const char* yaml;
+    NlosModelKind nlos;
+    FingerprintTraining training;
+  } cases[] = {
+      {"radio: {nlos: {model: none}}\nfingerprints: {training: crowd}\n", NlosModelKind::kNone,
+       FingerprintTraining::kCrowd},
+      {"radio: {nlos: {model: physical}}\nfingerprints: {training: none}\n",
+       NlosModelKind::kPhysical, FingerprintTraining::kNone},
+      {"fingerprints: {training: survey}\n", NlosModelKind::kPhysical, FingerprintTraining::kSurvey},
+  };
+  for (const auto& c : cases) {
+    Result<Scenario> s = LoadScenarioText(std::string(kBase) + c.yaml, "enum.yaml");
+    ASSERT_TRUE(s.ok()) << c.yaml << s.error().ToString();
+    EXPECT_EQ(s->radio.nlos.model, c.nlos) << c.yaml;
+    EXPECT_EQ(s->fingerprints.training, c.training) << c.yaml;
+  }
+  Result<Scenario> listed = LoadScenarioText(
+      "name: e\nbuilding: {length_m: 40, width_m: 20}\n"
+      "aps: {placement: explicit, list: [{x_m: 5, y_m: 5, model: asus_rt_ac86u}]}\n"
+      "test_points: {min_aps: 1}\n",
+      "explicit.yaml");
+  ASSERT_TRUE(listed.ok()) << listed.error().ToString();
+  EXPECT_EQ(listed->aps.placement, ApPlacementKind::kExplicit);
+}
+
+// ftm.enabled is a bool written as 0/1 (as the scenarios always have) or
+// false/true; anything else names the key and the accepted spellings.
+TEST(ScenarioLoader, FtmEnabledIsABool) {
+  for (const char* off : {"0", "false"}) {
+    Result<Scenario> s = LoadScenarioText(std::string(kBase) + "ftm: {enabled: " + off + "}\n", "f.yaml");
+    ASSERT_TRUE(s.ok()) << off;
+    EXPECT_FALSE(s->ftm.enabled) << off;
+  }
+  for (const char* on : {"1", "true"}) {
+    Result<Scenario> s = LoadScenarioText(std::string(kBase) + "ftm: {enabled: " + on + "}\n", "f.yaml");
+    ASSERT_TRUE(s.ok()) << on;
+    EXPECT_TRUE(s->ftm.enabled) << on;
+  }
+  EXPECT_EQ(LoadError(std::string(kBase) + "ftm: {enabled: 2}\n"),
+            "bad.yaml:8:16: ftm.enabled: expected 0, 1, false or true, got \"2\"");
+}
+
+// A scenario built in code can hold an enumerator without a YAML name; the
+// validation names the key rather than simulating something undefined.
+TEST(ScenarioLoader, ValidationRejectsAnEnumeratorWithoutAName) {
+  Scenario s = DefaultScenario();
+  s.name = "in code";
+  s.building.length_m = 40.0;
+  s.building.width_m = 20.0;
+  s.aps.counts["netgear_r6300v2"] = 4;
+  ASSERT_TRUE(ValidateScenario(s).ok()) << ValidateScenario(s).error().ToString();
+  s.radio.nlos.model = static_cast<NlosModelKind>(7);
+  EXPECT_EQ(ValidateScenario(s).error().ToString(),
+            "radio.nlos.model: unknown value 7; valid values: none, physical");
+}
+
 TEST(ScenarioLoader, EstimatorsAreHandedOnRawWithTheirPosition) {
   const std::string yaml = std::string(kBase) +
                            "estimators:\n"                                  // 8
