@@ -159,6 +159,20 @@ class CrowdSample {
     Append(truth->crowd_los, rows.los);
   }
 
+  // Without a budget, room for `more` rows before a chunk is added: exactly
+  // what the first chunk needs (a crowd of one chunk, the paper scenarios,
+  // allocates its columns once), geometric growth after that.
+  void Reserve(size_t more, Observations* obs, Truth* truth) {
+    if (limited()) return;
+    CrowdTable& c = obs->crowd;
+    const size_t need = c.size() + more;
+    if (need <= c.time_ns.capacity()) return;
+    const size_t capacity = std::max(need, 2 * c.time_ns.capacity());
+    const auto grow = [capacity](auto&... columns) { (columns.reserve(capacity), ...); };
+    grow(c.time_ns, c.walk, c.est_x_m, c.est_y_m, c.ap, c.rtt_cycles, c.rtt_ns, c.rssi_dbm,
+         truth->crowd_x_m, truth->crowd_y_m, truth->crowd_walls, truth->crowd_los);
+  }
+
   // Rows offered per AP, before any budget.
   const std::vector<int64_t>& seen() const { return seen_; }
 
@@ -307,6 +321,9 @@ void SimulateCrowd(const CrowdContext& ctx, int n_walks, int64_t budget, int chu
       }
     }
     // Merge in walk order: the crowd sample sees the rows in walk / row order.
+    size_t chunk_rows = 0;
+    for (int k = 0; k < n; ++k) chunk_rows += results[static_cast<size_t>(k)].rows.size();
+    sample.Reserve(chunk_rows, &obs, &truth);
     for (int k = 0; k < n; ++k) {
       const int w = w0 + k;
       const WalkSamples& samples = walks[static_cast<size_t>(k)];
