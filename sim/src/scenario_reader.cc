@@ -230,22 +230,16 @@ class Parser {
         break;
       }
       case Kind::kStringList: {
-        if (!value.IsSequence()) {
-          errors_->At(mark, full, "expected a list of strings, got " + Describe(value));
-          break;
-        }
         std::vector<std::string> items;
-        for (size_t i = 0; i < value.size(); ++i) {
-          const YAML::Node item = value[i];
-          const std::string item_path = full + "[" + std::to_string(i) + "]";
-          RecordItem(item_path, item);
-          if (!item.IsScalar()) {
-            errors_->At(item.Mark(), item_path, "expected a string, got " + Describe(item));
-          } else {
-            items.push_back(item.Scalar());
-          }
-        }
-        *static_cast<std::vector<std::string>*>(target) = std::move(items);
+        const bool is_list = ForEachItem(
+            value, mark, full, "a list of strings", [&](const YAML::Node& item, const std::string& path) {
+              if (!item.IsScalar()) {
+                errors_->At(item.Mark(), path, "expected a string, got " + Describe(item));
+              } else {
+                items.push_back(item.Scalar());
+              }
+            });
+        if (is_list) *static_cast<std::vector<std::string>*>(target) = std::move(items);
         break;
       }
       case Kind::kVec2:
@@ -323,18 +317,12 @@ class Parser {
         ReadItems(value, mark, full, "a list of walls", internal::WallFields(), "material",
                   scenario.building.walls, wall_material_given);
       } else if (rel == "building.entrance_points") {
-        if (!value.IsSequence()) {
-          errors_->At(mark, full, "expected a list of [x, y], got " + Describe(value));
-          return;
-        }
-        for (size_t i = 0; i < value.size(); ++i) {
-          const YAML::Node item = value[i];
-          const std::string path = full + "[" + std::to_string(i) + "]";
-          RecordItem(path, item);
-          if (auto point = ReadVec2(item, item.Mark(), path)) {
-            scenario.building.entrance_points.push_back(*point);
-          }
-        }
+        ForEachItem(value, mark, full, "a list of [x, y]",
+                    [&](const YAML::Node& item, const std::string& path) {
+                      if (auto point = ReadVec2(item, item.Mark(), path)) {
+                        scenario.building.entrance_points.push_back(*point);
+                      }
+                    });
       } else if (rel == "estimators") {
         ReadEstimators(value, mark, full, scenario.estimators);
       }
@@ -369,20 +357,31 @@ class Parser {
   template <typename ItemFn>
   void ReadList(const YAML::Node& value, const YAML::Mark& mark, const std::string& full,
                 const char* what, ItemFn&& item_fn) {
+    ForEachItem(value, mark, full, what, [&](const YAML::Node& item, const std::string& path) {
+      if (!item.IsMap()) {
+        errors_->At(item.Mark(), path, "expected a mapping, got " + Describe(item));
+        return;
+      }
+      item_fn(item, path);
+    });
+  }
+
+  // Calls item_fn(item, path) for each item of the sequence `value`, recording
+  // its mark; false (and an error) when `value` is not a sequence.
+  template <typename ItemFn>
+  bool ForEachItem(const YAML::Node& value, const YAML::Mark& mark, const std::string& full,
+                   const char* what, ItemFn&& item_fn) {
     if (!value.IsSequence()) {
       errors_->At(mark, full, std::string("expected ") + what + ", got " + Describe(value));
-      return;
+      return false;
     }
     for (size_t i = 0; i < value.size(); ++i) {
       const YAML::Node item = value[i];
       const std::string path = full + "[" + std::to_string(i) + "]";
       RecordItem(path, item);
-      if (!item.IsMap()) {
-        errors_->At(item.Mark(), path, "expected a mapping, got " + Describe(item));
-        continue;
-      }
       item_fn(item, path);
     }
+    return true;
   }
 
   void ReadCounts(const YAML::Node& value, const YAML::Mark& mark, const std::string& full,
