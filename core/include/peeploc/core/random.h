@@ -29,9 +29,9 @@ enum class Purpose : uint32_t {
   kTestReadings = 12,
   kDevice = 13,
   kEstimator = 14,
-  // Baseline data (sim/src/baseline_data.cc). The values jump to 101 because
-  // they were first assigned outside this enum; the numbers are part of every
-  // stream key, so they stay.
+  // Baseline data (sim/src/baseline_data.cc), numbered from 101. A value is
+  // part of every stream key of its purpose: renumbering one would change
+  // every simulated dataset.
   kSurveyScans = 101,
   kCrowdScans = 102,
   kFtmRanges = 103,
