@@ -28,7 +28,7 @@ Scenario StreamScenario() {
   scenario.crowd.walks = 12;
   scenario.test_points.count = 3;
   scenario.test_points.duration_s = 2.0;
-  scenario.fingerprints.training = "none";
+  scenario.fingerprints.training = FingerprintTraining::kNone;
   return scenario;
 }
 
