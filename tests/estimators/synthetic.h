@@ -34,6 +34,7 @@ struct SyntheticSpec {
   std::vector<int32_t> crowd_devices = {0};       // one walk per entry, samples round-robin
   std::vector<double> device_offset_ns = {0.0};   // absolute offset per device index
   std::vector<int32_t> test_devices = {0};        // test points round-robin
+  double test_grid_m = 0.0;  // > 0: test points snapped to nodes of this grid from bounds.min
 };
 
 struct Synthetic {
@@ -108,8 +109,12 @@ inline Synthetic MakeSynthetic(const SyntheticSpec& spec) {
     RandomStream r(spec.seed, EntityKind::kTestPoint, static_cast<uint64_t>(p), Purpose::kTestPoint);
     const int32_t device = spec.test_devices[static_cast<size_t>(p) % spec.test_devices.size()];
     obs.test_points.device.push_back(device);
-    const double x = r.Uniform(b.min.x + 1.0, b.max.x - 1.0);
-    const double y = r.Uniform(b.min.y + 1.0, b.max.y - 1.0);
+    double x = r.Uniform(b.min.x + 1.0, b.max.x - 1.0);
+    double y = r.Uniform(b.min.y + 1.0, b.max.y - 1.0);
+    if (spec.test_grid_m > 0.0) {
+      x = b.min.x + std::round((x - b.min.x) / spec.test_grid_m) * spec.test_grid_m;
+      y = b.min.y + std::round((y - b.min.y) / spec.test_grid_m) * spec.test_grid_m;
+    }
     truth.test_x_m.push_back(x);
     truth.test_y_m.push_back(y);
     RandomStream rr(spec.seed, EntityKind::kTestPoint, static_cast<uint64_t>(p), Purpose::kTestReadings);
