@@ -418,6 +418,45 @@ constexpr int kMaxStarts = 64;
 
 }  // namespace
 
+namespace {
+template <int N>
+NormalEquations<N> ToNormalEquations(double cost, const Mat<N>& jtj, const Vec<N>& jtr,
+                                     const Mat<N>& hessian) {
+  NormalEquations<N> out;
+  out.cost = cost;
+  for (int r = 0; r < N; ++r) {
+    out.jtr[r] = jtr[r];
+    for (int c = 0; c < N; ++c) {
+      out.jtj[r * N + c] = jtj(r, c);
+      out.hessian[r * N + c] = hessian(r, c);
+    }
+  }
+  return out;
+}
+}  // namespace
+
+NormalEquations<3> ApFitNormalEquations(std::span<const double> x_m, std::span<const double> y_m,
+                                        std::span<const double> rtt_ns, double ap_x_m,
+                                        double ap_y_m, double offset_ns, double slope_ns_per_m,
+                                        Loss loss, double loss_scale) {
+  const ApProblem problem{x_m.data(), y_m.data(), rtt_ns.data(),
+                          std::min({x_m.size(), y_m.size(), rtt_ns.size()}),
+                          slope_ns_per_m, loss, loss_scale};
+  Mat<3> jtj, hessian;
+  Vec<3> jtr;
+  const double cost = problem.Normal(Vec<3>(ap_x_m, ap_y_m, offset_ns), &jtj, &jtr, &hessian);
+  return ToNormalEquations<3>(cost, jtj, jtr, hessian);
+}
+
+NormalEquations<2> ClientFitNormalEquations(std::span<const ClientAp> aps, double x_m,
+                                            double y_m) {
+  const ClientProblem problem{aps};
+  Mat<2> jtj, hessian;
+  Vec<2> jtr;
+  const double cost = problem.Normal(Vec<2>(x_m, y_m), &jtj, &jtr, &hessian);
+  return ToNormalEquations<2>(cost, jtj, jtr, hessian);
+}
+
 void ApResidualAndJacobian(double sample_x_m, double sample_y_m, double rtt_ns,
                            double ap_x_m, double ap_y_m, double offset_ns,
                            double slope_ns_per_m, double* residual, double jacobian[3]) {

@@ -68,6 +68,98 @@ TEST(ApResidual, JacobianMatchesCentralDifferences) {
   }
 }
 
+// The solver's own model (ApFitNormalEquations runs ApProblem::Normal, the
+// code inside FitApLocation's LM): jtr = -gradient(cost) / 2 and the Hessian
+// of cost / 2 (squared loss) against central differences of the cost and of
+// jtr, and jtj = sum_i J_i J_i^T from the checked ApResidualAndJacobian.
+TEST(ApFitNormalEquations, GradientAndHessianMatchCentralDifferences) {
+  RandomStream r(9, EntityKind::kRun, 0, Purpose::kEstimator);
+  for (int trial = 0; trial < 50; ++trial) {
+    const double ax = r.Uniform(5, 35), ay = r.Uniform(5, 20), c = r.Uniform(9000, 11000);
+    const double slope = r.Uniform(6.0, 12.0);
+    const Samples s = Draw(100 + trial, kBox, 30, ax, ay, c, 5.0, slope);
+    // An iterate off the minimum, so residuals and curvature terms are not small.
+    const double th[3] = {ax + r.Uniform(-3, 3), ay + r.Uniform(-3, 3), c + r.Uniform(-20, 20)};
+    auto at = [&](const double* p) {
+      return ApFitNormalEquations(s.x, s.y, s.t, p[0], p[1], p[2], slope);
+    };
+    const NormalEquations<3> ne = at(th);
+    double cost = 0.0, jtj[9] = {};
+    for (size_t i = 0; i < s.x.size(); ++i) {
+      const double res =
+          s.t[i] - PredictRttNs(PlanarDistanceM(s.x[i], s.y[i], th[0], th[1]), th[2], slope);
+      cost += res * res;
+      double unused, jac[3];
+      ApResidualAndJacobian(s.x[i], s.y[i], s.t[i], th[0], th[1], th[2], slope, &unused, jac);
+      for (int a = 0; a < 3; ++a) {
+        for (int b = 0; b < 3; ++b) jtj[a * 3 + b] += jac[a] * jac[b];
+      }
+    }
+    EXPECT_NEAR(ne.cost, cost, 1e-9 * cost);
+    for (int k = 0; k < 9; ++k) EXPECT_NEAR(ne.jtj[k], jtj[k], 1e-9 * (1.0 + std::abs(jtj[k])));
+    for (int k = 0; k < 3; ++k) {
+      double p[3] = {th[0], th[1], th[2]}, m[3] = {th[0], th[1], th[2]};
+      // h = 1e-5: truncation ~h^2 times the third derivative (~slope / d^2
+      // for a sample at d from the iterate) and rounding ~eps * cost / h, both
+      // below 1e-6 of the gradient and of the Hessian here.
+      const double h = 1e-5;
+      p[k] += h;
+      m[k] -= h;
+      const NormalEquations<3> np = at(p), nm = at(m);
+      const double grad_half = (np.cost - nm.cost) / (4 * h);
+      EXPECT_NEAR(ne.jtr[k], -grad_half, 1e-6 * (1.0 + std::abs(grad_half))) << "k=" << k;
+      for (int row = 0; row < 3; ++row) {
+        // Hessian of cost / 2 = d(-jtr) / d theta, column k.
+        const double numeric = -(np.jtr[row] - nm.jtr[row]) / (2 * h);
+        EXPECT_NEAR(ne.hessian[row * 3 + k], numeric, 1e-6 * (1.0 + std::abs(numeric)))
+            << "row=" << row << " k=" << k;
+      }
+    }
+  }
+}
+
+// The same for the client fit's model (ClientProblem::Normal, inside
+// FitClientPosition's LM).
+TEST(ClientFitNormalEquations, GradientAndHessianMatchCentralDifferences) {
+  RandomStream r(10, EntityKind::kRun, 0, Purpose::kEstimator);
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<ClientAp> aps;
+    const double qx = r.Uniform(5, 35), qy = r.Uniform(5, 20);
+    for (int j = 0; j < 6; ++j) {
+      ClientAp a{r.Uniform(0, 40), r.Uniform(0, 25), r.Uniform(8000, 12000), r.Uniform(6.0, 12.0),
+                 0.0};
+      a.rtt_ns = PredictRttNs(PlanarDistanceM(qx, qy, a.x_m, a.y_m), a.offset_ns,
+                              a.slope_ns_per_m) +
+                 r.Normal(0.0, 20.0);
+      aps.push_back(a);
+    }
+    const double q[2] = {qx + r.Uniform(-3, 3), qy + r.Uniform(-3, 3)};
+    const NormalEquations<2> ne = ClientFitNormalEquations(aps, q[0], q[1]);
+    double cost = 0.0;
+    for (const ClientAp& a : aps) {
+      const double res = a.rtt_ns - PredictRttNs(PlanarDistanceM(q[0], q[1], a.x_m, a.y_m),
+                                                 a.offset_ns, a.slope_ns_per_m);
+      cost += res * res;
+    }
+    EXPECT_NEAR(ne.cost, cost, 1e-9 * (1.0 + cost));
+    for (int k = 0; k < 2; ++k) {
+      double p[2] = {q[0], q[1]}, m[2] = {q[0], q[1]};
+      const double h = 1e-5;
+      p[k] += h;
+      m[k] -= h;
+      const NormalEquations<2> np = ClientFitNormalEquations(aps, p[0], p[1]);
+      const NormalEquations<2> nm = ClientFitNormalEquations(aps, m[0], m[1]);
+      const double grad_half = (np.cost - nm.cost) / (4 * h);
+      EXPECT_NEAR(ne.jtr[k], -grad_half, 1e-6 * (1.0 + std::abs(grad_half))) << "k=" << k;
+      for (int row = 0; row < 2; ++row) {
+        const double numeric = -(np.jtr[row] - nm.jtr[row]) / (2 * h);
+        EXPECT_NEAR(ne.hessian[row * 2 + k], numeric, 1e-6 * (1.0 + std::abs(numeric)))
+            << "row=" << row << " k=" << k;
+      }
+    }
+  }
+}
+
 TEST(ClientResidual, JacobianMatchesCentralDifferences) {
   RandomStream r(8, EntityKind::kRun, 0, Purpose::kEstimator);
   for (int trial = 0; trial < 200; ++trial) {

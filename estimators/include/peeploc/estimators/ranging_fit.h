@@ -18,6 +18,7 @@
 // enter through IRLS weights.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -135,5 +136,27 @@ void ApResidualAndJacobian(double sample_x_m, double sample_y_m, double rtt_ns,
 // respect to the client position (x, y).
 void ClientResidualAndJacobian(const ClientAp& ap, double x_m, double y_m,
                                double* residual, double jacobian[2]);
+
+// The model the Levenberg-Marquardt solver builds at one iterate, computed by
+// the solver's own problem code (ranging_fit.cc), exposed so that the
+// derivative tests check what the solver runs: the cost, J^T W J and J^T W r
+// (J the Jacobian of the prediction, r = observation - prediction, so
+// J^T W r = -gradient(cost) / 2) and the Hessian of cost / 2 with the IRLS
+// weights held fixed (exact for Loss::kSquared). Row-major.
+template <int N>
+struct NormalEquations {
+  double cost = 0.0;
+  std::array<double, N * N> jtj{};
+  std::array<double, N> jtr{};
+  std::array<double, N * N> hessian{};
+};
+// Eq. 6 over one AP's samples at theta = (ap_x_m, ap_y_m, offset_ns).
+NormalEquations<3> ApFitNormalEquations(std::span<const double> x_m, std::span<const double> y_m,
+                                        std::span<const double> rtt_ns, double ap_x_m,
+                                        double ap_y_m, double offset_ns, double slope_ns_per_m,
+                                        Loss loss = Loss::kSquared, double loss_scale = 1.0);
+// Eq. 8 over the APs heard at one test point, at the client position (x, y).
+NormalEquations<2> ClientFitNormalEquations(std::span<const ClientAp> aps, double x_m,
+                                            double y_m);
 
 }  // namespace peeploc::est
