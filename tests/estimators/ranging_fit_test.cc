@@ -68,6 +68,32 @@ TEST(ApResidual, JacobianMatchesCentralDifferences) {
   }
 }
 
+// Checks the solver's model `at(theta)` at theta against central differences:
+// jtr = -gradient(cost) / 2 and the Hessian of cost / 2 = d(-jtr) / d theta.
+// h = 1e-5: truncation ~h^2 times the third derivative (~slope / d^2 for a
+// sample at d from the iterate) and rounding ~eps * cost / h, both below 1e-6
+// of the gradient and of the Hessian here.
+template <int N, typename At>
+void ExpectModelMatchesCentralDifferences(const At& at, const double (&theta)[N]) {
+  const NormalEquations<N> ne = at(theta);
+  for (int k = 0; k < N; ++k) {
+    double p[N], m[N];
+    std::copy(theta, theta + N, p);
+    std::copy(theta, theta + N, m);
+    const double h = 1e-5;
+    p[k] += h;
+    m[k] -= h;
+    const NormalEquations<N> np = at(p), nm = at(m);
+    const double grad_half = (np.cost - nm.cost) / (4 * h);
+    EXPECT_NEAR(ne.jtr[k], -grad_half, 1e-6 * (1.0 + std::abs(grad_half))) << "k=" << k;
+    for (int row = 0; row < N; ++row) {
+      const double numeric = -(np.jtr[row] - nm.jtr[row]) / (2 * h);
+      EXPECT_NEAR(ne.hessian[row * N + k], numeric, 1e-6 * (1.0 + std::abs(numeric)))
+          << "row=" << row << " k=" << k;
+    }
+  }
+}
+
 // The solver's own model (ApFitNormalEquations runs ApProblem::Normal, the
 // code inside FitApLocation's LM): jtr = -gradient(cost) / 2 and the Hessian
 // of cost / 2 (squared loss) against central differences of the cost and of
@@ -97,24 +123,7 @@ TEST(ApFitNormalEquations, GradientAndHessianMatchCentralDifferences) {
     }
     EXPECT_NEAR(ne.cost, cost, 1e-9 * cost);
     for (int k = 0; k < 9; ++k) EXPECT_NEAR(ne.jtj[k], jtj[k], 1e-9 * (1.0 + std::abs(jtj[k])));
-    for (int k = 0; k < 3; ++k) {
-      double p[3] = {th[0], th[1], th[2]}, m[3] = {th[0], th[1], th[2]};
-      // h = 1e-5: truncation ~h^2 times the third derivative (~slope / d^2
-      // for a sample at d from the iterate) and rounding ~eps * cost / h, both
-      // below 1e-6 of the gradient and of the Hessian here.
-      const double h = 1e-5;
-      p[k] += h;
-      m[k] -= h;
-      const NormalEquations<3> np = at(p), nm = at(m);
-      const double grad_half = (np.cost - nm.cost) / (4 * h);
-      EXPECT_NEAR(ne.jtr[k], -grad_half, 1e-6 * (1.0 + std::abs(grad_half))) << "k=" << k;
-      for (int row = 0; row < 3; ++row) {
-        // Hessian of cost / 2 = d(-jtr) / d theta, column k.
-        const double numeric = -(np.jtr[row] - nm.jtr[row]) / (2 * h);
-        EXPECT_NEAR(ne.hessian[row * 3 + k], numeric, 1e-6 * (1.0 + std::abs(numeric)))
-            << "row=" << row << " k=" << k;
-      }
-    }
+    ExpectModelMatchesCentralDifferences<3>(at, th);
   }
 }
 
@@ -142,21 +151,8 @@ TEST(ClientFitNormalEquations, GradientAndHessianMatchCentralDifferences) {
       cost += res * res;
     }
     EXPECT_NEAR(ne.cost, cost, 1e-9 * (1.0 + cost));
-    for (int k = 0; k < 2; ++k) {
-      double p[2] = {q[0], q[1]}, m[2] = {q[0], q[1]};
-      const double h = 1e-5;
-      p[k] += h;
-      m[k] -= h;
-      const NormalEquations<2> np = ClientFitNormalEquations(aps, p[0], p[1]);
-      const NormalEquations<2> nm = ClientFitNormalEquations(aps, m[0], m[1]);
-      const double grad_half = (np.cost - nm.cost) / (4 * h);
-      EXPECT_NEAR(ne.jtr[k], -grad_half, 1e-6 * (1.0 + std::abs(grad_half))) << "k=" << k;
-      for (int row = 0; row < 2; ++row) {
-        const double numeric = -(np.jtr[row] - nm.jtr[row]) / (2 * h);
-        EXPECT_NEAR(ne.hessian[row * 2 + k], numeric, 1e-6 * (1.0 + std::abs(numeric)))
-            << "row=" << row << " k=" << k;
-      }
-    }
+    ExpectModelMatchesCentralDifferences<2>(
+        [&](const double* p) { return ClientFitNormalEquations(aps, p[0], p[1]); }, q);
   }
 }
 
