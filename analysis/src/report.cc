@@ -23,11 +23,19 @@ ErrorStats CountsOnly(int64_t count, int64_t discarded) {
 // One estimator's errors gathered over several runs.
 struct Pool {
   std::string name;
-  bool maps_aps = false;
-  std::vector<double> client_errors_m, ap_errors_m;
-  int64_t client_fixed = 0, client_discarded = 0, ap_resolved = 0, ap_unresolved = 0;
-  // Per seed (sorted), the errors of every floorplan in this pool for that seed.
-  std::map<uint64_t, std::vector<double>> client_by_seed, ap_by_seed;
+  // Per block (StatBlocks() order): whether any run's result has it, the
+  // pooled errors (with truth), the counted and discarded items.
+  std::array<bool, kNumStatBlocks> present{};
+  std::array<std::vector<double>, kNumStatBlocks> errors_m;
+  std::array<int64_t, kNumStatBlocks> count{}, discarded{};
+  // Per block and seed (sorted), the errors of every floorplan in this pool
+  // for that seed.
+  std::array<std::map<uint64_t, std::vector<double>>, kNumStatBlocks> by_seed;
+
+  ErrorStats Stats(size_t b, bool has_truth) const {
+    return has_truth ? ComputeErrorStats(errors_m[b], discarded[b])
+                     : CountsOnly(count[b], discarded[b]);
+  }
 };
 
 struct Group {
@@ -49,19 +57,17 @@ struct Group {
         it = pools.end() - 1;
         it->name = e.name;
       }
-      it->maps_aps = it->maps_aps || e.maps_aps;
-      it->client_fixed += e.client_fixed;
-      it->client_discarded += e.client_discarded;
-      it->ap_resolved += e.ap_resolved;
-      it->ap_unresolved += e.ap_unresolved;
-      if (!run.has_truth) continue;
-      it->client_errors_m.insert(it->client_errors_m.end(), e.client_errors_m.begin(),
-                                 e.client_errors_m.end());
-      it->ap_errors_m.insert(it->ap_errors_m.end(), e.ap_errors_m.begin(), e.ap_errors_m.end());
-      auto& cs = it->client_by_seed[run.seed];
-      cs.insert(cs.end(), e.client_errors_m.begin(), e.client_errors_m.end());
-      auto& as = it->ap_by_seed[run.seed];
-      as.insert(as.end(), e.ap_errors_m.begin(), e.ap_errors_m.end());
+      for (size_t b = 0; b < kNumStatBlocks; ++b) {
+        const StatBlock& block = StatBlocks()[b];
+        it->present[b] = it->present[b] || block.present(e);
+        it->count[b] += block.count(e);
+        it->discarded[b] += block.discarded(e);
+        if (!run.has_truth) continue;
+        const std::vector<double>& errors = block.errors_m(e);
+        it->errors_m[b].insert(it->errors_m[b].end(), errors.begin(), errors.end());
+        auto& seed_errors = it->by_seed[b][run.seed];
+        seed_errors.insert(seed_errors.end(), errors.begin(), errors.end());
+      }
     }
   }
 };
@@ -86,12 +92,12 @@ void WriteAcrossSeeds(JsonWriter& w, const std::map<uint64_t, std::vector<double
   w.Key("ci95_high_m").Number(ci.high);
 }
 
-// The "client" or "ap" object (ap_block) of an estimator: the statistics,
+// The object of one block of an estimator ("client", "ap"): the statistics,
 // then what `more` writes (the across-seeds members of the paper JSON).
 template <typename More>
-void WriteStatsBlock(JsonWriter& w, const ErrorStats& s, bool ap_block, More more) {
-  w.Key(ap_block ? "ap" : "client").BeginObject();
-  WriteStatsMembers(w, s, ap_block);
+void WriteStatsBlock(JsonWriter& w, const StatBlock& block, const ErrorStats& s, More more) {
+  w.Key(block.name).BeginObject();
+  WriteStatsMembers(w, s, block.ap_names);
   more();
   w.EndObject();
 }
@@ -107,13 +113,10 @@ void WriteGroupEstimators(JsonWriter& w, const Group& g) {
   w.Key("estimators").BeginObject();
   for (const Pool& p : g.pools) {
     w.Key(p.name).BeginObject();
-    const ErrorStats client = g.has_truth ? ComputeErrorStats(p.client_errors_m, p.client_discarded)
-                                          : CountsOnly(p.client_fixed, p.client_discarded);
-    WriteStatsBlock(w, client, /*ap_block=*/false, [&] { WriteAcrossSeeds(w, p.client_by_seed); });
-    if (p.maps_aps) {
-      const ErrorStats ap = g.has_truth ? ComputeErrorStats(p.ap_errors_m, p.ap_unresolved)
-                                        : CountsOnly(p.ap_resolved, p.ap_unresolved);
-      WriteStatsBlock(w, ap, /*ap_block=*/true, [&] { WriteAcrossSeeds(w, p.ap_by_seed); });
+    for (size_t b = 0; b < kNumStatBlocks; ++b) {
+      if (!p.present[b]) continue;
+      WriteStatsBlock(w, StatBlocks()[b], p.Stats(b, g.has_truth),
+                      [&] { WriteAcrossSeeds(w, p.by_seed[b]); });
     }
     w.EndObject();
   }
@@ -175,6 +178,22 @@ size_t NameWidth(const std::vector<std::string>& names) {
 
 }  // namespace
 
+const std::array<StatBlock, kNumStatBlocks>& StatBlocks() {
+  static const std::array<StatBlock, kNumStatBlocks> kBlocks = {{
+      {"client", /*ap_names=*/false, "client error (m)", 9,
+       [](const EstimatorErrors&) { return true; }, &ClientStats,
+       [](const EstimatorErrors& e) -> const std::vector<double>& { return e.client_errors_m; },
+       [](const EstimatorErrors& e) { return e.client_fixed; },
+       [](const EstimatorErrors& e) { return e.client_discarded; }},
+      {"ap", /*ap_names=*/true, "AP error (m)", 10,
+       [](const EstimatorErrors& e) { return e.maps_aps; }, &ApStats,
+       [](const EstimatorErrors& e) -> const std::vector<double>& { return e.ap_errors_m; },
+       [](const EstimatorErrors& e) { return e.ap_resolved; },
+       [](const EstimatorErrors& e) { return e.ap_unresolved; }},
+  }};
+  return kBlocks;
+}
+
 ErrorStats ClientStats(const EstimatorErrors& e, bool has_truth) {
   if (!has_truth) return CountsOnly(e.client_fixed, e.client_discarded);
   return ComputeErrorStats(e.client_errors_m, e.client_discarded);
@@ -207,8 +226,9 @@ std::string RunJson(const RunErrors& run) {
   w.Key("estimators").BeginObject();
   for (const EstimatorErrors& e : run.estimators) {
     w.Key(e.name).BeginObject();
-    WriteStatsBlock(w, ClientStats(e, run.has_truth), /*ap_block=*/false, [] {});
-    if (e.maps_aps) WriteStatsBlock(w, ApStats(e, run.has_truth), /*ap_block=*/true, [] {});
+    for (const StatBlock& block : StatBlocks()) {
+      if (block.present(e)) WriteStatsBlock(w, block, block.stats(e, run.has_truth), [] {});
+    }
     w.EndObject();
   }
   w.EndObject();
@@ -290,21 +310,20 @@ std::string RunTable(const RunErrors& run) {
       "scenario " + run.scenario + ", seed " + std::to_string(run.seed) +
       ", test points discarded (< 3 APs): " + std::to_string(run.test_points_discarded_lt3_aps) +
       (run.has_truth ? "" : "  [no ground truth: counts only]") + "\n";
-  out += "client error (m)\n";
-  out += StatsRow("estimator", nw, 9, [](const StatField& f) { return std::string(f.name); });
-  for (const auto& e : run.estimators) {
-    const ErrorStats s = ClientStats(e, run.has_truth);
-    out += StatsRow(e.name, nw, 9, [&](const StatField& f) { return StatText(s, f); });
-  }
-  bool any_ap = false;
-  for (const auto& e : run.estimators) any_ap = any_ap || e.maps_aps;
-  if (any_ap) {
-    out += "AP error (m)\n";
-    out += StatsRow("estimator", nw, 10, [](const StatField& f) { return std::string(StatName(f, true)); });
+  // One section per block that some estimator has (the client block always).
+  for (const StatBlock& block : StatBlocks()) {
+    const bool any = std::any_of(run.estimators.begin(), run.estimators.end(),
+                                 [&](const EstimatorErrors& e) { return block.present(e); });
+    if (!any) continue;
+    out += std::string(block.table_title) + "\n";
+    out += StatsRow("estimator", nw, block.table_width, [&](const StatField& f) {
+      return std::string(StatName(f, block.ap_names));
+    });
     for (const auto& e : run.estimators) {
-      if (!e.maps_aps) continue;
-      const ErrorStats s = ApStats(e, run.has_truth);
-      out += StatsRow(e.name, nw, 10, [&](const StatField& f) { return StatText(s, f); });
+      if (!block.present(e)) continue;
+      const ErrorStats s = block.stats(e, run.has_truth);
+      out += StatsRow(e.name, nw, block.table_width,
+                      [&](const StatField& f) { return StatText(s, f); });
     }
   }
   return out;
@@ -327,10 +346,9 @@ std::string PaperTableText(std::span<const RunErrors> runs) {
          Pad("mean 95% CI (seeds)", 21) + " | " + Pad("paper mean", 10) + " " + Pad("median", 7) +
          " " + Pad("std", 7) + "\n";
   for (const Pool& p : pooled.pools) {
-    const ErrorStats s = pooled.has_truth ? ComputeErrorStats(p.client_errors_m, p.client_discarded)
-                                          : CountsOnly(p.client_fixed, p.client_discarded);
+    const ErrorStats s = p.Stats(kClientBlock, pooled.has_truth);
     std::vector<double> means;
-    for (const auto& [seed, errors] : p.client_by_seed) {
+    for (const auto& [seed, errors] : p.by_seed[kClientBlock]) {
       if (errors.empty()) continue;
       double sum = 0.0;
       for (double e : errors) sum += e;
@@ -364,16 +382,15 @@ std::string PaperTableText(std::span<const RunErrors> runs) {
            Pad("-", 21) + " | " + Pad(Fixed2(f.mean_m), 10) + " " + Pad(Fixed2(f.median_m), 7) +
            " " + Pad(Fixed2(f.std_m), 7) + "  (paper only)\n";
   }
-  bool any_ap = false;
-  for (const Pool& p : pooled.pools) any_ap = any_ap || p.maps_aps;
+  const bool any_ap = std::any_of(pooled.pools.begin(), pooled.pools.end(),
+                                  [](const Pool& p) { return p.present[kApBlock]; });
   if (any_ap) {
     out += "AP error (m); paper median " + Fixed2(kPaperApMedianM) + "\n";
     out += Pad("estimator", nw, true) + " " + Pad("count", 6) + " " + Pad("unres", 5) + " " +
            Pad("mean", 7) + " " + Pad("median", 7) + " " + Pad("p90", 7) + "\n";
     for (const Pool& p : pooled.pools) {
-      if (!p.maps_aps) continue;
-      const ErrorStats s = pooled.has_truth ? ComputeErrorStats(p.ap_errors_m, p.ap_unresolved)
-                                            : CountsOnly(p.ap_resolved, p.ap_unresolved);
+      if (!p.present[kApBlock]) continue;
+      const ErrorStats s = p.Stats(kApBlock, pooled.has_truth);
       out += Pad(p.name, nw, true) + " " + Pad(std::to_string(s.count), 6) + " " +
              Pad(std::to_string(s.discarded), 5) + " " + Pad(Fixed2(s.mean_m), 7) + " " +
              Pad(Fixed2(s.median_m), 7) + " " + Pad(Fixed2(s.p90_m), 7) + "\n";

@@ -202,12 +202,12 @@ Status WriteEstimator(io::H5Writer& w, const NamedOutput& named, const RowErrors
     }
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "device_model", model, ""));
   }
-  ANALYSIS_RETURN_IF_ERROR(
-      WriteStats(w, base + "/stats/client", ClientStats(errors, has_truth), false));
-  ANALYSIS_RETURN_IF_ERROR(WriteCdf(w, base + "/cdf/client", errors.client_errors_m));
-  if (errors.maps_aps) {
-    ANALYSIS_RETURN_IF_ERROR(WriteStats(w, base + "/stats/ap", ApStats(errors, has_truth), true));
-    ANALYSIS_RETURN_IF_ERROR(WriteCdf(w, base + "/cdf/ap", errors.ap_errors_m));
+  for (const StatBlock& block : StatBlocks()) {  // stats/<block>, cdf/<block>
+    if (!block.present(errors)) continue;
+    const std::string name(block.name);
+    ANALYSIS_RETURN_IF_ERROR(
+        WriteStats(w, base + "/stats/" + name, block.stats(errors, has_truth), block.ap_names));
+    ANALYSIS_RETURN_IF_ERROR(WriteCdf(w, base + "/cdf/" + name, block.errors_m(errors)));
   }
   return Status::Ok();
 }

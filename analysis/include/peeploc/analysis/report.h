@@ -25,6 +25,8 @@
 // order of first appearance, seeds sorted ascending.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -65,6 +67,37 @@ struct RunErrors {
 // statistics, has_errors false) without.
 ErrorStats ClientStats(const EstimatorErrors& e, bool has_truth);
 ErrorStats ApStats(const EstimatorErrors& e, bool has_truth);
+
+// The statistics blocks of an estimator's result, declared once: today
+// `client` (test-point fixes, Fig. 9b) and `ap` (AP positions, Fig. 9a; only
+// for estimators that map APs). The run and paper JSON documents, RunTable,
+// results.h5 (`stats/<block>`, `cdf/<block>`), the gate rows and the sweep
+// columns (eval/blocks.h re-exports this table) iterate it, so a block a later
+// issue adds (an efficiency block, tracking, floors) is one row here.
+struct StatBlock {
+  std::string_view name;  // "client", "ap": JSON key, results.h5 group
+  // The discarded count is called "unresolved" (analysis::StatName).
+  bool ap_names = false;
+  std::string_view table_title;  // heading of its RunTable section
+  size_t table_width = 9;        // RunTable column width
+  // Whether an estimator's result has the block at all (ap: it maps APs).
+  bool (*present)(const EstimatorErrors& errors) = nullptr;
+  // The block's statistics (counts only without truth).
+  ErrorStats (*stats)(const EstimatorErrors& errors, bool has_truth) = nullptr;
+  // Its per-point errors (with truth), counted and discarded items.
+  const std::vector<double>& (*errors_m)(const EstimatorErrors& errors) = nullptr;
+  int64_t (*count)(const EstimatorErrors& errors) = nullptr;
+  int64_t (*discarded)(const EstimatorErrors& errors) = nullptr;
+};
+
+inline constexpr size_t kNumStatBlocks = 2;
+// Indices of the blocks the paper table compares with the paper's figures.
+inline constexpr size_t kClientBlock = 0;
+inline constexpr size_t kApBlock = 1;
+
+// The blocks in their fixed order (JSON members, h5 groups, gate rows, sweep
+// columns).
+const std::array<StatBlock, kNumStatBlocks>& StatBlocks();
 
 // Writes the ten statistics as members of the currently open JSON object
 // (names from StatFields(); "unresolved" for "discarded" when ap_block).
