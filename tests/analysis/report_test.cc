@@ -22,6 +22,58 @@ EstimatorErrors Make(std::string name, bool maps_aps, std::vector<double> client
   return e;
 }
 
+// The one block table every writer iterates: its rows select exactly the
+// EstimatorErrors members each block is made of (a row wired to the wrong
+// member would move a number in every document at once).
+TEST(StatBlocks, DeclaresClientThenApWithTheirMembers) {
+  ASSERT_EQ(StatBlocks().size(), kNumStatBlocks);
+  const StatBlock& client = StatBlocks()[kClientBlock];
+  const StatBlock& ap = StatBlocks()[kApBlock];
+  EXPECT_EQ(client.name, "client");
+  EXPECT_EQ(ap.name, "ap");
+  EXPECT_FALSE(client.ap_names);
+  EXPECT_TRUE(ap.ap_names);
+  EXPECT_EQ(client.table_title, "client error (m)");
+  EXPECT_EQ(ap.table_title, "AP error (m)");
+  EXPECT_EQ(client.table_width, 9u);
+  EXPECT_EQ(ap.table_width, 10u);
+  const EstimatorErrors e = Make("peeploc", false, {1.0, 2.0}, 3, {4.0}, 5);
+  EXPECT_TRUE(client.present(e));
+  EXPECT_FALSE(ap.present(e));
+  EXPECT_EQ(client.errors_m(e), (std::vector<double>{1.0, 2.0}));
+  EXPECT_EQ(ap.errors_m(e), (std::vector<double>{4.0}));
+  EXPECT_EQ(client.count(e), 2);
+  EXPECT_EQ(client.discarded(e), 3);
+  EXPECT_EQ(ap.count(e), 1);
+  EXPECT_EQ(ap.discarded(e), 5);
+  EXPECT_EQ(client.stats(e, true).mean_m, 1.5);
+  EXPECT_EQ(ap.stats(e, true).mean_m, 4.0);
+}
+
+// An estimator without an AP map has no "ap" member in either document; one
+// with a map has "client" then "ap".
+TEST(StatBlocks, DocumentsWriteOnlyPresentBlocksInTableOrder) {
+  RunErrors run;
+  run.scenario = "A";
+  run.estimators.push_back(Make("fingerprint_knn", false, {1.0}, 0, {}, 0));
+  run.estimators.push_back(Make("peeploc", true, {1.0}, 0, {2.0}, 0));
+  for (const std::string& json : {RunJson(run), PaperJson(std::vector<RunErrors>{run})}) {
+    const size_t knn = json.find("\"fingerprint_knn\": {");
+    const size_t peeploc = json.find("\"peeploc\": {");
+    ASSERT_NE(knn, std::string::npos) << json;
+    ASSERT_NE(peeploc, std::string::npos) << json;
+    ASSERT_LT(knn, peeploc);
+    const std::string knn_part = json.substr(knn, peeploc - knn);
+    EXPECT_NE(knn_part.find("\"client\": {"), std::string::npos) << json;
+    EXPECT_EQ(knn_part.find("\"ap\": {"), std::string::npos) << json;
+    const size_t client = json.find("\"client\": {", peeploc);
+    const size_t ap = json.find("\"ap\": {", peeploc);
+    ASSERT_NE(client, std::string::npos) << json;
+    ASSERT_NE(ap, std::string::npos) << json;
+    EXPECT_LT(client, ap);
+  }
+}
+
 TEST(RunJson, ExactDocumentForOneRun) {
   RunErrors run;
   run.scenario = "A";
