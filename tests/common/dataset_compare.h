@@ -17,6 +17,10 @@ struct Column {
   const char* name;
   Value Table::*member;
 };
+// Explicit guide: GCC 12 deduces aggregates (C++20 P1816) without it, clang 14
+// (the tsan and fuzz presets) does not.
+template <typename Table, typename Value>
+Column(const char*, Value Table::*) -> Column<Table, Value>;
 
 // EXPECT_EQ on one member of two tables (or records); a failure names the
 // table and the member.
