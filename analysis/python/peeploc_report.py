@@ -1,46 +1,66 @@
 #!/usr/bin/python3
-"""Plots and a Markdown summary from one or more PeepLoc results.h5 files.
+"""Figures, tables and a Markdown summary from one or more PeepLoc results.h5 files.
 
     /usr/bin/python3 analysis/python/peeploc_report.py results.h5 [more.h5 ...] -o DIR
+        [--format png|pdf|svg ...] [--dpi N] [--paper-overlay | --no-paper-overlay]
 
-Reads the results files only (layout: docs/results-schema.md, section
-"results.h5", and docs/hdf5-schema.md for the dataset groups) and writes to DIR:
+Reads results files only (docs/results-schema.md, section "results.h5"; the loaders
+of analysis/python/peeploc_data.py) and writes to DIR, each figure in every --format
+(default png; repeatable or comma-separated):
 
-  fig9a_ap_error_cdf.png        CDF of AP localization error per AP-mapping
-                                estimator (paper Fig. 9a; paper median 1.43 m)
-  fig9b_client_error_cdf.png    CDF of client error per estimator (Fig. 9b)
-  fig9c_slope_ablation_cdf.png  client error CDF: per-AP slope (peeploc) vs the
-                                naive 2/c model, and their oracles (Fig. 9c)
-  floorplan_<scenario>_seed<seed>.png  per file: walls with (a) the crowd's
-                                estimated vs true walks, (b) true vs estimated
-                                APs, (c) true vs estimated clients (Figs. 8, 10, 11)
-  summary.md                    statistics per estimator, pooled over the files
-                                (concatenated per-point errors), beside the
-                                paper's Table 3
+  ap_error_cdf.<fmt>        CDF of AP localization error per AP-mapping estimator
+  client_error_cdf.<fmt>    CDF of client localization error per estimator
+  slope_ablation_cdf.<fmt>  client error CDF of peeploc (per-AP slope), naive (2/c)
+                            and their oracles, when any of them ran
+  client_error_intervals.<fmt>  per estimator, the mean over files of each file's
+                            client median and mean with its 95% interval (Student t)
+  floorplan_<scenario>_seed<seed>.<fmt>  per file: walls with (a) the crowd's estimated
+                            vs true walks, (b) true vs estimated APs, (c) true vs
+                            estimated clients
+  summary.md, summary.csv, summary.tex  statistics per estimator and block, pooled over
+                            the files (concatenated per-point errors), with 95%
+                            intervals of the mean of the per-file mean, median and p90
+                            (LaTeX: a booktabs tabular)
 
-Statistics follow analysis/include/peeploc/analysis/stats.h: percentiles by
-numpy's default 'linear' method, std with ddof=1, rmse = sqrt(mean(e^2)); the
-count and discarded columns are the sums of the files' counts. Recorded data
-without /truth has no errors: truth overlays and error plots are skipped and the
-summary says so. Uses only numpy, h5py and matplotlib (Agg backend).
+Every figure uses one colour per estimator label (analysis/python/peeploc_style.py) and
+draws oracles (given the true AP map) dashed. Curves that coincide (identical errors,
+e.g. naive's AP map is peeploc's) are drawn so both stay visible (the later one dotted
+with offset markers over the first) and the legend says which coincide.
+
+The paper's numbers (the 1.43 m AP median, Table 3) and figure numbers ("Fig. 9a") are
+overlaid only when every file is one of the paper's scenarios (the resolved scenario
+kept in the file, /meta scenario_text, equals scenarios/paper/<name>.yaml as YAML), or
+with --paper-overlay; --no-paper-overlay turns them off.
+
+Statistics follow analysis/include/peeploc/analysis/stats.h: percentiles by numpy's
+'linear' method, std with ddof=1, rmse = sqrt(mean(e^2)); count and discarded are sums
+of the files' counts. Recorded data without /truth has no errors: truth overlays and
+error figures are skipped and the summary says so.
 """
 
 import argparse
+import csv
 import math
 import os
 import sys
 
-import h5py
-import matplotlib
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import h5py  # noqa: E402
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.lines  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-STAT_NAMES = ["count", "discarded", "mean_m", "median_m", "std_m", "p75_m", "p90_m",
-              "p95_m", "rmse_m", "max_m"]
+import peeploc_data  # noqa: E402
+import peeploc_style  # noqa: E402
+
+STAT_NAMES = peeploc_data.STAT_NAMES
+FORMATS = ("png", "pdf", "svg")
 PAPER_AP_MEDIAN_M = 1.43
+PAPER_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scenarios", "paper")
 # Table 3 of the paper: system, closest registry name (None: no counterpart),
 # mean, median, std (metres).
 PAPER_TABLE3 = [
@@ -53,9 +73,11 @@ ABLATION = ["peeploc", "naive", "oracle_slope", "oracle_naive"]
 ABLATION_LABELS = {
     "peeploc": "peeploc (per-AP slope, Eq. 7)",
     "naive": "naive (slope 2/c)",
-    "oracle_slope": "oracle: true APs + per-AP slope",
-    "oracle_naive": "oracle: true APs + 2/c",
+    "oracle_slope": "oracle_slope (true APs + per-AP slope)",
+    "oracle_naive": "oracle_naive (true APs + 2/c)",
 }
+# Statistics with a 95% interval over files in the tables.
+INTERVAL_STATS = ["mean_m", "median_m", "p90_m"]
 
 
 def column(f, path):
@@ -78,25 +100,6 @@ def attr(f, path, name, default=None):
     return value
 
 
-def error_stats(errors, count, discarded):
-    """The ten statistics of stats.h for errors (metres)."""
-    e = np.sort(np.asarray(errors, dtype=float))
-    s = {"count": int(count), "discarded": int(discarded)}
-    if e.size == 0:
-        for n in STAT_NAMES[2:]:
-            s[n] = math.nan
-        return s
-    s["mean_m"] = float(np.mean(e))
-    s["median_m"] = float(np.percentile(e, 50))
-    s["std_m"] = float(np.std(e, ddof=1)) if e.size > 1 else math.nan
-    s["p75_m"] = float(np.percentile(e, 75))
-    s["p90_m"] = float(np.percentile(e, 90))
-    s["p95_m"] = float(np.percentile(e, 95))
-    s["rmse_m"] = float(np.sqrt(np.mean(e * e)))
-    s["max_m"] = float(e[-1])
-    return s
-
-
 def fmt(v):
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "-"
@@ -105,31 +108,59 @@ def fmt(v):
     return "%.2f" % v
 
 
+def fmt_ci(lo, hi):
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        return "-"
+    return "[%.2f, %.2f]" % (lo, hi)
+
+
+# ---- inputs --------------------------------------------------------------------
+
+def _normalise_scenario(text):
+    """The scenario as a comparable value: parsed YAML when python3-yaml is there, else the
+    text without comments and blank lines."""
+    try:
+        import yaml
+        return yaml.safe_load(text)
+    except ImportError:
+        lines = [l.split(" #")[0].rstrip() for l in text.splitlines()]
+        return "\n".join(l for l in lines if l.strip() and not l.lstrip().startswith("#"))
+    except Exception:  # noqa: BLE001 - unparsable text is simply not the paper's scenario
+        return None
+
+
+def paper_scenario(meta):
+    """True when the file's resolved scenario is scenarios/paper/<scenario>.yaml."""
+    name = str(meta["scenario"])
+    path = os.path.join(PAPER_DIR, name + ".yaml")
+    if not meta["scenario_text"] or os.path.sep in name or not os.path.isfile(path):
+        return False
+    with open(path, encoding="utf-8") as f:
+        ref = _normalise_scenario(f.read())
+    return ref is not None and _normalise_scenario(meta["scenario_text"]) == ref
+
+
 class Run:
-    """One results.h5, reduced to what the report needs."""
+    """One results.h5: its meta, statistics rows (peeploc_data) and the geometry the
+    floorplan needs."""
 
     def __init__(self, path):
         self.path = path
         self.notes = []
+        self.meta = peeploc_data.results_meta(path)
+        self.scenario = str(self.meta["scenario"])
+        self.seed = self.meta["seed"]
+        self.has_truth = self.meta["has_truth"]
+        self.discarded_lt3 = self.meta["discarded_lt3_aps"]
+        self.is_paper = paper_scenario(self.meta)
+        self.table = peeploc_data.results_estimators(path)
+        self.errors = peeploc_data.results_errors(path)
+        if not self.has_truth:
+            self.notes.append("%s: no /truth group (recorded data): truth overlays and "
+                              "errors are skipped" % path)
+        if self.table.empty:
+            self.notes.append("%s: no estimators in /estimators" % path)
         with h5py.File(path, "r") as f:
-            self.scenario = attr(f, "/estimators", "scenario") or attr(f, "/meta", "scenario_name") or "?"
-            seed = attr(f, "/estimators", "seed", attr(f, "/meta", "seed", 0))
-            self.seed = int(seed)
-            self.has_truth = "truth" in f
-            if not self.has_truth:
-                self.notes.append("%s: no /truth group (recorded data): truth overlays and "
-                                  "errors are skipped" % path)
-            self.discarded_lt3 = int(attr(f, "/estimators", "test_points_discarded_lt3_aps",
-                                          attr(f, "/test_points", "discarded", 0)))
-            order = attr(f, "/estimators", "order", "")
-            present = sorted(f["estimators"].keys()) if "estimators" in f else []
-            if not present:
-                self.notes.append("%s: no /estimators group" % path)
-            names = [n for n in order.split(",") if n in present] if order else []
-            names += [n for n in present if n not in names]
-            self.estimators = {}
-            for name in names:
-                self.estimators[name] = self._read_estimator(f, name)
             self.walls = self._read_walls(f)
             self.bounds = self._read_bounds(f)
             self.true_aps = self._xy(f, "/truth/aps")
@@ -137,8 +168,17 @@ class Run:
             self.walk = column(f, "/trajectory/walk")
             self.est_traj = (column(f, "/trajectory/est_x_m"), column(f, "/trajectory/est_y_m"))
             self.true_traj = self._xy(f, "/truth/trajectory")
-            if self.walk is None:
-                self.notes.append("%s: no /trajectory: the walks are not drawn" % path)
+            self.estimates = {}
+            for label in self.table["estimator"] if not self.table.empty else []:
+                base = "/estimators/" + label
+                self.estimates[label] = {
+                    "maps_aps": bool(attr(f, base, "has_ap_map", 0)),
+                    "fix_xy": (column(f, base + "/fixes/x_m"), column(f, base + "/fixes/y_m"),
+                               column(f, base + "/fixes/point"), column(f, base + "/fixes/status")),
+                    "ap_xy": (column(f, base + "/aps/x_m"), column(f, base + "/aps/y_m"),
+                              column(f, base + "/aps/ap"), column(f, base + "/aps/status"))}
+        if self.walk is None:
+            self.notes.append("%s: no /trajectory: the walks are not drawn" % path)
 
     @staticmethod
     def _xy(f, group):
@@ -162,94 +202,164 @@ class Run:
             return None
         return [float(v) for v in vals]
 
-    def _read_estimator(self, f, name):
-        base = "/estimators/" + name
-        e = {"name": name, "maps_aps": bool(attr(f, base, "has_ap_map", 0))}
-        for block, group in (("client", "fixes"), ("ap", "aps")):
-            err = column(f, "%s/%s/error_m" % (base, group))
-            status = column(f, "%s/%s/status" % (base, group))
-            stats_path = "%s/stats/%s" % (base, block)
-            disc_name = "unresolved" if block == "ap" else "discarded"
-            count = attr(f, stats_path, "count")
-            disc = attr(f, stats_path, disc_name)
-            if count is None and status is not None:
-                count = int(np.sum(status == 0))
-                disc = int(status.size - count)
-            e[block + "_count"] = int(count or 0)
-            e[block + "_discarded"] = int(disc or 0)
-            if err is None:
-                e[block + "_errors"] = np.zeros(0)
-            else:
-                err = np.asarray(err, dtype=float)
-                e[block + "_errors"] = err[np.isfinite(err)]
-        e["fix_xy"] = (column(f, base + "/fixes/x_m"), column(f, base + "/fixes/y_m"),
-                       column(f, base + "/fixes/point"), column(f, base + "/fixes/status"))
-        e["ap_xy"] = (column(f, base + "/aps/x_m"), column(f, base + "/aps/y_m"),
-                      column(f, base + "/aps/ap"), column(f, base + "/aps/status"))
-        return e
-
 
 def pooled(runs):
-    """Per estimator (order of first appearance): concatenated errors and summed counts."""
+    """Per label (order of first appearance): pooled errors per block, summed counts,
+    per-file statistics (for the intervals), whether it maps APs and is an oracle."""
     out = {}
     for run in runs:
-        for name, e in run.estimators.items():
-            p = out.setdefault(name, {"maps_aps": False, "client_errors": [], "ap_errors": [],
-                                      "client_count": 0, "client_discarded": 0,
-                                      "ap_count": 0, "ap_discarded": 0, "seed_means": {}})
-            p["maps_aps"] = p["maps_aps"] or e["maps_aps"]
-            for k in ("client_count", "client_discarded", "ap_count", "ap_discarded"):
-                p[k] += e[k]
-            p["client_errors"].append(e["client_errors"])
-            p["ap_errors"].append(e["ap_errors"])
-            p["seed_means"].setdefault(run.seed, []).append(e["client_errors"])
+        for _, row in run.table.iterrows():
+            label = row["estimator"]
+            p = out.setdefault(label, {"maps_aps": False, "oracle": bool(row["oracle"]),
+                                       "files": 0, "client": [], "ap": [],
+                                       "per_file": {"client": [], "ap": []},
+                                       "client_count": 0, "client_discarded": 0,
+                                       "ap_count": 0, "ap_discarded": 0})
+            p["files"] += 1
+            p["maps_aps"] = p["maps_aps"] or bool(row["has_ap_map"])
+            e = run.errors[run.errors["estimator"] == label]
+            for block, disc in (("client", "client_discarded"), ("ap", "ap_unresolved")):
+                if block == "ap" and not row["has_ap_map"]:
+                    continue
+                be = e[e["block"] == block]
+                count, discarded = row[block + "_count"], row[disc]
+                if not (isinstance(count, (int, np.integer)) or
+                        (isinstance(count, float) and math.isfinite(count))):
+                    # No stats/<block> group: count from the statuses.
+                    count = int((be["status"] == 0).sum())
+                    discarded = int(be.shape[0] - count)
+                p[block + "_count"] += int(count)
+                p[block + "_discarded"] += int(discarded)
+                errors = be["error_m"].to_numpy(dtype=float)
+                errors = errors[np.isfinite(errors)]
+                p[block].append(errors)
+                if errors.size:
+                    p["per_file"][block].append(peeploc_data.error_stats(errors))
     for p in out.values():
-        p["client_errors"] = np.concatenate(p["client_errors"]) if p["client_errors"] else np.zeros(0)
-        p["ap_errors"] = np.concatenate(p["ap_errors"]) if p["ap_errors"] else np.zeros(0)
+        for block in ("client", "ap"):
+            p[block] = np.concatenate(p[block]) if p[block] else np.zeros(0)
     return out
 
 
-def plot_cdf(ax, errors, label, **kw):
-    e = np.sort(errors)
-    if e.size == 0:
-        return False
-    prob = np.arange(1, e.size + 1) / e.size
-    ax.step(np.concatenate([[0.0], e]), np.concatenate([[0.0], prob]), where="post",
-            label="%s (n=%d, median %.2f m)" % (label, e.size, np.median(e)), **kw)
-    return True
+def block_rows(pools):
+    """Table rows: one per label and block with pooled statistics and, per interval
+    statistic, the mean of the per-file statistic and its Student-t 95% interval."""
+    rows = []
+    for block in ("client", "ap"):
+        for label, p in pools.items():
+            if block == "ap" and not p["maps_aps"]:
+                continue
+            s = peeploc_data.error_stats(p[block])
+            row = {"estimator": label, "block": block, "oracle": p["oracle"], "files": p["files"],
+                   "count": p[block + "_count"],
+                   ("unresolved" if block == "ap" else "discarded"): p[block + "_discarded"]}
+            row.update(s)
+            for stat in INTERVAL_STATS:
+                mean, lo, hi, _ = peeploc_data.ci95([f[stat] for f in p["per_file"][block]])
+                row[stat + "_files_mean"] = mean
+                row[stat + "_ci95_lo"], row[stat + "_ci95_hi"] = lo, hi
+            rows.append(row)
+    return rows
 
 
-def cdf_figure(path, title, curves, xlabel, vline=None):
-    """curves: list of (label, errors). Returns False when nothing could be drawn."""
+# ---- figures -------------------------------------------------------------------
+
+def save(fig, out_dir, stem, formats, dpi):
+    names = []
+    for ext in formats:
+        name = "%s.%s" % (stem, ext)
+        fig.savefig(os.path.join(out_dir, name), dpi=dpi)
+        names.append(name)
+    plt.close(fig)
+    return names
+
+
+def coincide(a, b):
+    return a.size == b.size and a.size > 0 and np.allclose(np.sort(a), np.sort(b), rtol=0, atol=1e-9)
+
+
+def cdf_figure(out, stem, title, curves, xlabel, vline=None):
+    """curves: list of (label, display name, errors, oracle). Returns the file names written
+    (none when nothing could be drawn)."""
+    curves = [c for c in curves if c[2].size]
+    if not curves:
+        return []
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    drawn = False
-    for label, errors in curves:
-        drawn = plot_cdf(ax, errors, label) or drawn
-    if not drawn:
-        plt.close(fig)
-        return False
+    drawn = []  # (label, sorted errors)
+    for k, (label, shown, errors, oracle) in enumerate(curves):
+        e = np.sort(errors)
+        prob = np.arange(1, e.size + 1) / e.size
+        same = [d for d, de in drawn if coincide(de, e)]
+        text = "%s (n=%d, median %.2f m)" % (shown, e.size, np.median(e))
+        style = {"color": out["palette"][label], "linestyle": peeploc_style.linestyle(oracle),
+                 "linewidth": 2.2}
+        if same:
+            # Drawn over an identical curve: thinner, dotted, with markers offset along the
+            # curve, so the colour of both shows; the legend says they coincide.
+            text += "; coincides with %s" % ", ".join(same)
+            step = max(e.size // 8, 1)
+            style.update({"linestyle": (0, (1.5, 2.5)), "linewidth": 1.6, "marker": "o",
+                          "markersize": 4, "markevery": (1 + (len(same) * step) // 2, step),
+                          "markerfacecolor": "none"})
+        for line in ax.step(np.concatenate([[0.0], e]), np.concatenate([[0.0], prob]),
+                            where="post", label=text, zorder=3 + k, **style):
+            line.set_gid(label)  # the estimator label: tests check its colour per figure
+        drawn.append((label, e))
     if vline is not None:
-        ax.axvline(vline[0], color="grey", linestyle="--", linewidth=1, label=vline[1])
+        ax.axvline(vline[0], color="grey", linestyle=(0, (6, 3)), linewidth=1, label=vline[1])
     ax.set_xlabel(xlabel)
     ax.set_ylabel("CDF")
     ax.set_ylim(0, 1.02)
     ax.set_xlim(left=0)
     ax.grid(True, alpha=0.3)
-    ax.set_title(title)
-    ax.legend(loc="lower right", fontsize=8)
+    ax.set_title(title, fontsize=10)
+    ax.legend(loc="lower right", fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return True
+    return save(fig, out["dir"], stem, out["formats"], out["dpi"])
 
 
-def draw_estimates(ax, xy, truth, marker, color, label):
+def interval_figure(out, stem, title, rows):
+    """Per label: the mean over files of each file's median and mean (markers) with its 95%
+    interval (whiskers, Student t; none for one file)."""
+    rows = [r for r in rows if r["block"] == "client" and math.isfinite(r["median_m_files_mean"])]
+    if not rows:
+        return []
+    fig, ax = plt.subplots(figsize=(max(4.0, 1.1 * len(rows) + 2.0), 4.2))
+    for i, r in enumerate(rows):
+        colour = out["palette"][r["estimator"]]
+        for dx, stat, marker in ((-0.12, "median_m", "o"), (0.12, "mean_m", "s")):
+            mean, lo, hi = r[stat + "_files_mean"], r[stat + "_ci95_lo"], r[stat + "_ci95_hi"]
+            if not math.isfinite(mean):
+                continue
+            yerr = None
+            if math.isfinite(lo) and math.isfinite(hi):
+                yerr = [[mean - lo], [hi - mean]]
+            bars = ax.errorbar([i + dx], [mean], yerr=yerr, fmt=marker, color=colour, capsize=4,
+                               linestyle="none", markerfacecolor="none" if r["oracle"] else colour)
+            bars.lines[0].set_gid(r["estimator"])
+    ax.set_xticks(range(len(rows)))
+    ax.set_xticklabels([r["estimator"] for r in rows], rotation=20, ha="right")
+    ax.set_ylabel("client error (m)")
+    handles = [matplotlib.lines.Line2D([], [], color="0.3", marker="o", linestyle="none",
+                                       label="mean of per-file medians, 95% CI"),
+               matplotlib.lines.Line2D([], [], color="0.3", marker="s", linestyle="none",
+                                       label="mean of per-file means, 95% CI"),
+               matplotlib.lines.Line2D([], [], color="0.3", marker="o", markerfacecolor="none",
+                                       linestyle="none", label="hollow: oracle (true AP map)")]
+    ax.legend(handles=handles, fontsize=7)
+    ax.grid(True, axis="y", alpha=0.3)
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return save(fig, out["dir"], stem, out["formats"], out["dpi"])
+
+
+def draw_estimates(ax, xy, truth, marker, color, label, gid):
     """Scatters the estimates that converged (status 0) of `xy` = (x, y, index,
     status) and, where there is `truth` = (x, y), joins each to the true
     position of its AP or test point (the index)."""
     x, y, index, status = xy
     ok = status == 0
-    ax.scatter(x[ok], y[ok], marker=marker, s=60, color=color, label=label, zorder=4)
+    ax.scatter(x[ok], y[ok], marker=marker, s=60, color=color, label=label, zorder=4).set_gid(gid)
     if truth is not None:
         for xi, yi, i in zip(x[ok], y[ok], index[ok]):
             ax.plot([xi, truth[0][i]], [yi, truth[1][i]], color=color, linewidth=0.8, alpha=0.6)
@@ -268,22 +378,24 @@ def draw_world(ax, run):
 
 
 def main_mapper(run):
-    """The estimator whose map and fixes the floorplan shows: peeploc if present."""
-    if "peeploc" in run.estimators:
-        return run.estimators["peeploc"]
-    for e in run.estimators.values():
+    """The label whose map and fixes the floorplan shows: peeploc if present, else the
+    first estimator that maps APs, else the first."""
+    if "peeploc" in run.estimates:
+        return "peeploc"
+    for label, e in run.estimates.items():
         if e["maps_aps"]:
-            return e
-    return next(iter(run.estimators.values()), None)
+            return label
+    return next(iter(run.estimates), None)
 
 
-def floorplan_figure(path, run):
+def floorplan_figure(out, stem, run):
     aspect = 0.5
     if run.bounds is not None and run.bounds[2] > run.bounds[0]:
         aspect = (run.bounds[3] - run.bounds[1]) / (run.bounds[2] - run.bounds[0])
     fig, axes = plt.subplots(1, 3, figsize=(16, min(5.0 * aspect + 1.6, 14.0)))
-    est = main_mapper(run)
-    who = est["name"] if est else "none"
+    who = main_mapper(run)
+    est = run.estimates.get(who) if who else None
+    colour = out["palette"].get(who, "tab:red")
     # (a) walks: estimated (solid) vs true (dashed), one colour per walk.
     ax = axes[0]
     draw_world(ax, run)
@@ -303,105 +415,187 @@ def floorplan_figure(path, run):
             handles.append(matplotlib.lines.Line2D([], [], color="0.3", linestyle="--",
                                                    label="true"))
         ax.legend(handles=handles, fontsize=8, loc="upper right")
-    ax.set_title("(a) crowd walks: estimated (solid) vs true (dashed)")
+    ax.set_title("(a) crowd walks: estimated (solid) vs true (dashed)", fontsize=10)
     # (b) APs
     ax = axes[1]
     draw_world(ax, run)
     if run.true_aps is not None:
         ax.scatter(run.true_aps[0], run.true_aps[1], marker="^", s=70, facecolors="none",
-                   edgecolors="tab:green", linewidths=1.5, label="true AP", zorder=3)
+                   edgecolors="black", linewidths=1.5, label="true AP", zorder=3)
     if est is not None and est["maps_aps"] and est["ap_xy"][0] is not None:
-        draw_estimates(ax, est["ap_xy"], run.true_aps, "x", "tab:red", "%s estimate" % who)
+        draw_estimates(ax, est["ap_xy"], run.true_aps, "x", colour, "%s estimate" % who, who)
     ax.legend(fontsize=8, loc="upper right")
-    ax.set_title("(b) APs: true vs estimated (%s)" % who)
+    ax.set_title("(b) APs: true vs estimated (%s)" % who, fontsize=10)
     # (c) clients
     ax = axes[2]
     draw_world(ax, run)
     if run.true_points is not None:
         ax.scatter(run.true_points[0], run.true_points[1], marker="o", s=40, facecolors="none",
-                   edgecolors="tab:blue", linewidths=1.5, label="true test point", zorder=3)
+                   edgecolors="black", linewidths=1.5, label="true test point", zorder=3)
     if est is not None and est["fix_xy"][0] is not None:
-        draw_estimates(ax, est["fix_xy"], run.true_points, "+", "tab:orange", "%s fix" % who)
+        draw_estimates(ax, est["fix_xy"], run.true_points, "+", colour, "%s fix" % who, who)
     ax.legend(fontsize=8, loc="upper right")
-    ax.set_title("(c) clients: true vs estimated (%s)" % who)
+    ax.set_title("(c) clients: true vs estimated (%s)" % who, fontsize=10)
+    title = "%s seed %d: walks, AP map and fixes of %s" % (run.scenario, run.seed, who)
     if not run.has_truth:
-        fig.suptitle("%s seed %d (no ground truth: estimates only)" % (run.scenario, run.seed))
-    else:
-        fig.suptitle("%s seed %d" % (run.scenario, run.seed))
+        title += " (no ground truth: estimates only)"
+    if out["paper"]:
+        title += " (cf. paper Figs. 8, 10, 11)"
+    fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return save(fig, out["dir"], stem, out["formats"], out["dpi"])
 
 
-def mean_ci95(values):
-    """Mean and Student-t 95% interval of per-seed means (None when < 2 seeds)."""
-    v = np.asarray(values, dtype=float)
-    if v.size < 2:
-        return (float(v.mean()) if v.size else math.nan), None
-    try:
-        from scipy import stats as sstats  # optional; Debian ships python3-scipy
-        t = float(sstats.t.ppf(0.975, v.size - 1))
-    except ImportError:
-        return float(v.mean()), None
-    half = t * float(np.std(v, ddof=1)) / math.sqrt(v.size)
-    return float(v.mean()), (float(v.mean()) - half, float(v.mean()) + half)
+# ---- tables --------------------------------------------------------------------
+
+def describe_inputs(runs):
+    """'5 files: A (seeds 1, 2); B (seed 3)'."""
+    by = {}
+    for r in runs:
+        by.setdefault(r.scenario, []).append(r.seed)
+    parts = ["%s (seed%s %s)" % (s, "s" if len(v) > 1 else "", ", ".join(str(x) for x in v))
+             for s, v in by.items()]
+    return "%d file%s: %s" % (len(runs), "s" if len(runs) > 1 else "", "; ".join(parts))
 
 
-def write_summary(path, runs, pools, figures, notes):
+CSV_COLUMNS = (["estimator", "block", "oracle", "files", "count", "discarded"] + STAT_NAMES[2:] +
+               [s + suffix for s in INTERVAL_STATS
+                for suffix in ("_files_mean", "_ci95_lo", "_ci95_hi")])
+
+
+def write_csv(path, rows):
+    """Every statistic and interval, shortest round-trip floats, `nan` where undefined
+    (`discarded` holds the AP block's unresolved count)."""
+    with open(path, "w", encoding="utf-8", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(CSV_COLUMNS)
+        for r in rows:
+            r = dict(r)
+            r["discarded"] = r.get("discarded", r.get("unresolved"))
+            r["oracle"] = int(r["oracle"])
+            w.writerow(["nan" if isinstance(r[c], float) and not math.isfinite(r[c])
+                        else (repr(float(r[c])) if isinstance(r[c], float) else r[c])
+                        for c in CSV_COLUMNS])
+
+
+def latex_escape(text):
+    out = []
+    for c in str(text):
+        if c in "&%$#_{}":
+            out.append("\\" + c)
+        elif c == "~":
+            out.append("\\textasciitilde{}")
+        elif c == "^":
+            out.append("\\textasciicircum{}")
+        elif c == "\\":
+            out.append("\\textbackslash{}")
+        else:
+            out.append(c)
+    return "".join(out)
+
+
+def write_latex(path, rows, caption):
+    """A booktabs table (needs \\usepackage{booktabs}): per estimator and block the pooled
+    count, discarded, mean, median and p90, each with the 95% interval of the mean of the
+    per-file statistic in brackets."""
+    def cell(r, stat):
+        v = r[stat]
+        if not math.isfinite(v):
+            return "--"
+        lo, hi = r[stat + "_ci95_lo"], r[stat + "_ci95_hi"]
+        if math.isfinite(lo) and math.isfinite(hi):
+            return "%.2f [%.2f, %.2f]" % (v, lo, hi)
+        return "%.2f" % v
+
+    lines = ["% peeploc_report.py: " + latex_escape(caption).replace("\n", " "),
+             "% needs \\usepackage{booktabs}",
+             "\\begin{table}[t]", "\\centering",
+             "\\caption{%s}" % latex_escape(caption),
+             "\\begin{tabular}{llrrlll}", "\\toprule",
+             "Estimator & Block & $n$ & Discarded & Mean (m) & Median (m) & P90 (m) \\\\",
+             "\\midrule"]
+    for i, block in enumerate(("client", "ap")):
+        these = [r for r in rows if r["block"] == block]
+        if not these:
+            continue
+        if i and any(r["block"] == "client" for r in rows):
+            lines.append("\\midrule")
+        for r in these:
+            disc = r.get("discarded", r.get("unresolved"))
+            lines.append("%s & %s & %d & %d & %s & %s & %s \\\\" % (
+                latex_escape(r["estimator"]), block, r["count"], disc, cell(r, "mean_m"),
+                cell(r, "median_m"), cell(r, "p90_m")))
+    lines += ["\\bottomrule", "\\end{tabular}", "\\end{table}", ""]
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("\n".join(lines))
+
+
+def write_summary(path, runs, rows, figures, notes, paper):
     lines = ["# PeepLoc report", ""]
-    lines.append("Inputs: " + ", ".join("`%s` (%s, seed %d)" % (os.path.basename(r.path),
-                                                                   r.scenario, r.seed)
-                                         for r in runs))
+    lines.append("Inputs: " + ", ".join("`%s` (%s, seed %d%s)" % (
+        os.path.basename(r.path), r.scenario, r.seed, ", the paper's scenario" if r.is_paper else "")
+        for r in runs))
     lines.append("")
     lines.append("Test points discarded by the simulator for hearing fewer than 3 APs "
                  "(not in any estimator's counts, as in the paper): %d"
                  % sum(r.discarded_lt3 for r in runs))
     lines.append("")
     any_truth = any(r.has_truth for r in runs)
-    lines.append("## Client error (m), pooled over %d run(s)" % len(runs))
+    lines.append("## Client error (m), pooled over %s" % describe_inputs(runs))
     lines.append("")
     lines.append("Statistics over the concatenated per-point errors; percentiles by numpy's "
-                 "'linear' method, std with ddof=1. Paper: Table 3 of the PeepLoc paper.")
+                 "'linear' method, std with ddof=1. Intervals: 95%, Student t, of the mean of "
+                 "the files' own mean / median (at least 2 files)." +
+                 (" Paper: Table 3 of the PeepLoc paper." if paper else ""))
     lines.append("")
-    header = "| estimator | " + " | ".join(STAT_NAMES) + " | mean 95% CI (seeds) | paper mean | paper median | paper std |"
-    lines.append(header)
-    lines.append("|" + "---|" * (len(STAT_NAMES) + 5))
+    extra = ["mean 95% CI (files)", "median 95% CI (files)"]
+    if paper:
+        extra += ["paper mean", "paper median", "paper std"]
+    lines.append("| estimator | " + " | ".join(STAT_NAMES + extra) + " |")
+    lines.append("|" + "---|" * (len(STAT_NAMES) + len(extra) + 1))
     paper_by_est = {row[1]: row for row in PAPER_TABLE3 if row[1]}
-    for name, p in pools.items():
-        s = error_stats(p["client_errors"], p["client_count"], p["client_discarded"])
-        seed_means = [float(np.mean(np.concatenate(v))) for _, v in sorted(p["seed_means"].items())
-                      if np.concatenate(v).size]
-        _, ci = mean_ci95(seed_means)
-        ci_text = "[%.2f, %.2f]" % ci if ci else "-"
-        row = paper_by_est.get(name)
-        paper = [fmt(row[2]), fmt(row[3]), fmt(row[4])] if row else ["-", "-", "-"]
-        lines.append("| %s | %s | %s | %s |" % (name, " | ".join(fmt(s[n]) for n in STAT_NAMES),
-                                                 ci_text, " | ".join(paper)))
-    for system, est, mean, median, std in PAPER_TABLE3:
-        if est in pools:
+    for r in rows:
+        if r["block"] != "client":
             continue
-        lines.append("| %s (paper only) | %s | - | %s | %s | %s |"
-                     % (system, " | ".join("-" for _ in STAT_NAMES), fmt(mean), fmt(median), fmt(std)))
+        cells = [fmt(r[n]) for n in STAT_NAMES]
+        cells += [fmt_ci(r["mean_m_ci95_lo"], r["mean_m_ci95_hi"]),
+                  fmt_ci(r["median_m_ci95_lo"], r["median_m_ci95_hi"])]
+        if paper:
+            p = paper_by_est.get(r["estimator"])
+            cells += [fmt(p[2]), fmt(p[3]), fmt(p[4])] if p else ["-", "-", "-"]
+        lines.append("| %s | %s |" % (r["estimator"], " | ".join(cells)))
+    if paper:
+        labels = {r["estimator"] for r in rows}
+        for system, est, mean, median, std in PAPER_TABLE3:
+            if est in labels:
+                continue
+            lines.append("| %s (paper only) | %s | - | - | %s | %s | %s |"
+                         % (system, " | ".join("-" for _ in STAT_NAMES), fmt(mean), fmt(median),
+                            fmt(std)))
     lines.append("")
-    mappers = [(n, p) for n, p in pools.items() if p["maps_aps"]]
-    if mappers:
-        lines.append("## AP error (m), pooled (paper: median %.2f m)" % PAPER_AP_MEDIAN_M)
+    ap_rows = [r for r in rows if r["block"] == "ap"]
+    if ap_rows:
+        lines.append("## AP error (m), pooled" +
+                     (" (paper: median %.2f m)" % PAPER_AP_MEDIAN_M if paper else ""))
         lines.append("")
         names = ["count", "unresolved"] + STAT_NAMES[2:]
-        lines.append("| estimator | " + " | ".join(names) + " |")
-        lines.append("|" + "---|" * (len(names) + 1))
-        for name, p in mappers:
-            s = error_stats(p["ap_errors"], p["ap_count"], p["ap_discarded"])
-            lines.append("| %s | %s |" % (name, " | ".join(fmt(s[n]) for n in STAT_NAMES)))
+        lines.append("| estimator | " + " | ".join(names) + " | median 95% CI (files) |")
+        lines.append("|" + "---|" * (len(names) + 2))
+        for r in ap_rows:
+            lines.append("| %s | %s | %s |" % (r["estimator"], " | ".join(fmt(r[n]) for n in names),
+                                              fmt_ci(r["median_m_ci95_lo"], r["median_m_ci95_hi"])))
         lines.append("")
     if not any_truth:
         lines.append("No input has ground truth (/truth): error statistics are undefined (-); "
                      "only counts are shown.")
         lines.append("")
+    lines.append("Tables: [summary.csv](summary.csv) (every statistic and interval), "
+                 "[summary.tex](summary.tex) (LaTeX, booktabs).")
+    lines.append("")
     lines.append("## Figures")
     lines.append("")
-    for fname, caption in figures:
-        lines.append("- [%s](%s): %s" % (fname, fname, caption))
+    for names, caption in figures:
+        lines.append("- %s: %s" % (", ".join("[%s](%s)" % (n, n) for n in names), caption))
     lines.append("")
     if notes:
         lines.append("## Notes")
@@ -413,60 +607,123 @@ def write_summary(path, runs, pools, figures, notes):
         f.write("\n".join(lines))
 
 
+# ---- main ----------------------------------------------------------------------
+
+def parse_formats(values):
+    formats = []
+    for v in values or ["png"]:
+        for item in v.split(","):
+            item = item.strip().lower()
+            if item not in FORMATS:
+                raise ValueError("--format %s: unknown; valid: %s" % (item, ", ".join(FORMATS)))
+            if item not in formats:
+                formats.append(item)
+    return formats
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("results", nargs="+", help="results.h5 file(s); several are pooled")
     parser.add_argument("-o", "--output", required=True, help="output directory")
+    parser.add_argument("--format", action="append", metavar="png|pdf|svg",
+                        help="figure format (repeatable or comma-separated; default png)")
+    parser.add_argument("--dpi", type=int, default=120, help="raster resolution (default 120)")
+    overlay = parser.add_mutually_exclusive_group()
+    overlay.add_argument("--paper-overlay", dest="paper", action="store_const", const=True,
+                         help="overlay the paper's figures and numbers whatever the scenarios")
+    overlay.add_argument("--no-paper-overlay", dest="paper", action="store_const", const=False,
+                         help="never overlay the paper's figures and numbers")
     args = parser.parse_args(argv)
-    os.makedirs(args.output, exist_ok=True)
+    try:
+        formats = parse_formats(args.format)
+    except ValueError as exc:
+        print("peeploc_report: %s" % exc, file=sys.stderr)
+        return 2
+    if args.dpi <= 0:
+        print("peeploc_report: --dpi %d: must be positive" % args.dpi, file=sys.stderr)
+        return 2
     runs = []
     for path in args.results:
         try:
             runs.append(Run(path))
+        except ValueError as exc:  # the message names the file
+            print("peeploc_report: %s" % exc, file=sys.stderr)
+            return 2
         except (OSError, KeyError) as exc:
             print("peeploc_report: %s: %s" % (path, exc), file=sys.stderr)
             return 2
+    os.makedirs(args.output, exist_ok=True)
+    paper = all(r.is_paper for r in runs) if args.paper is None else args.paper
     notes = [n for r in runs for n in r.notes]
+    if paper and args.paper is None:
+        notes.append("every input is one of the paper's scenarios: the paper's numbers are "
+                     "overlaid (--no-paper-overlay turns them off)")
     pools = pooled(runs)
+    rows = block_rows(pools)
+    out = {"dir": args.output, "formats": formats, "dpi": args.dpi, "paper": paper,
+           "palette": peeploc_style.palette(list(pools))}
+    inputs = describe_inputs(runs)
     figures = []
 
-    ap_curves = [(n, p["ap_errors"]) for n, p in pools.items() if p["maps_aps"]]
-    if cdf_figure(os.path.join(args.output, "fig9a_ap_error_cdf.png"),
-                  "AP localization error (Fig. 9a)", ap_curves, "AP error (m)",
-                  vline=(PAPER_AP_MEDIAN_M, "paper median %.2f m" % PAPER_AP_MEDIAN_M)):
-        figures.append(("fig9a_ap_error_cdf.png", "CDF of AP localization error per AP-mapping "
-                        "estimator, paper median dashed (Fig. 9a)"))
+    ap_curves = [(n, n, p["ap"], p["oracle"]) for n, p in pools.items() if p["maps_aps"]]
+    names = cdf_figure(out, "ap_error_cdf",
+                       "AP localization error CDF per AP-mapping estimator\npooled over " + inputs +
+                       (" (paper Fig. 9a)" if paper else ""), ap_curves, "AP error (m)",
+                       vline=(PAPER_AP_MEDIAN_M, "paper median %.2f m" % PAPER_AP_MEDIAN_M)
+                       if paper else None)
+    if names:
+        figures.append((names, "CDF of AP localization error per AP-mapping estimator" +
+                        (", the paper's median dashed (Fig. 9a)" if paper else "")))
     else:
-        notes.append("fig9a skipped: no AP errors (no AP-mapping estimator or no truth)")
+        notes.append("AP error CDF skipped: no AP errors (no AP-mapping estimator or no truth)")
 
-    client_curves = [(n, p["client_errors"]) for n, p in pools.items()]
-    if cdf_figure(os.path.join(args.output, "fig9b_client_error_cdf.png"),
-                  "Client localization error (Fig. 9b)", client_curves, "client error (m)"):
-        figures.append(("fig9b_client_error_cdf.png",
-                        "CDF of client localization error per estimator (Fig. 9b)"))
+    client_curves = [(n, n, p["client"], p["oracle"]) for n, p in pools.items()]
+    names = cdf_figure(out, "client_error_cdf",
+                       "Client localization error CDF per estimator\npooled over " + inputs +
+                       (" (paper Fig. 9b)" if paper else ""), client_curves, "client error (m)")
+    if names:
+        figures.append((names, "CDF of client localization error per estimator" +
+                        (" (Fig. 9b)" if paper else "")))
     else:
-        notes.append("fig9b skipped: no client errors (no truth)")
+        notes.append("client error CDF skipped: no client errors (no truth)")
 
-    ablation = [(ABLATION_LABELS[n], pools[n]["client_errors"]) for n in ABLATION if n in pools]
-    if ablation and cdf_figure(os.path.join(args.output, "fig9c_slope_ablation_cdf.png"),
-                               "Per-AP slope ablation (Fig. 9c)", ablation, "client error (m)"):
-        figures.append(("fig9c_slope_ablation_cdf.png", "client error CDF, per-AP slope vs "
-                        "naive 2/c and their oracles (Fig. 9c)"))
+    ablation = [(n, ABLATION_LABELS[n], pools[n]["client"], pools[n]["oracle"])
+                for n in ABLATION if n in pools]
+    names = cdf_figure(out, "slope_ablation_cdf",
+                       "Client error CDF: per-AP slope vs 2/c, estimated vs true AP map\npooled over "
+                       + inputs + (" (paper Fig. 9c)" if paper else ""), ablation,
+                       "client error (m)") if ablation else []
+    if names:
+        figures.append((names, "client error CDF, per-AP slope vs naive 2/c and their oracles" +
+                        (" (Fig. 9c)" if paper else "")))
     else:
-        notes.append("fig9c skipped: none of %s has client errors" % ", ".join(ABLATION))
+        notes.append("slope ablation skipped: none of %s has client errors" % ", ".join(ABLATION))
+
+    names = interval_figure(out, "client_error_intervals",
+                            "Client error per estimator: per-file median and mean,\n"
+                            "mean over %s with 95%% CI (Student t)" % inputs, rows)
+    if names:
+        figures.append((names, "per estimator, the mean over files of each file's client median "
+                        "and mean, with its 95% interval (Student t; none for one file)"))
 
     for run in runs:
-        fname = "floorplan_%s_seed%d.png" % ("".join(c if c.isalnum() or c in "-_" else "_"
-                                                     for c in run.scenario), run.seed)
-        floorplan_figure(os.path.join(args.output, fname), run)
-        figures.append((fname, "%s seed %d: walls with (a) the crowd's estimated vs true walks, "
-                        "(b) true vs estimated APs, (c) true vs estimated clients (Figs. 8, 10, 11)"
-                        % (run.scenario, run.seed)))
+        stem = "floorplan_%s_seed%d" % ("".join(c if c.isalnum() or c in "-_" else "_"
+                                                for c in run.scenario), run.seed)
+        names = floorplan_figure(out, stem, run)
+        figures.append((names, "%s seed %d: walls with (a) the crowd's estimated vs true walks, "
+                        "(b) true vs estimated APs, (c) true vs estimated clients%s"
+                        % (run.scenario, run.seed, " (Figs. 8, 10, 11)" if paper else "")))
 
-    write_summary(os.path.join(args.output, "summary.md"), runs, pools, figures, notes)
+    write_csv(os.path.join(args.output, "summary.csv"), rows)
+    write_latex(os.path.join(args.output, "summary.tex"), rows,
+                "Localization error per estimator, pooled over %s (statistics of the "
+                "concatenated per-point errors); brackets: 95%% confidence interval of the mean "
+                "of the per-file statistic (Student t)" % inputs)
+    write_summary(os.path.join(args.output, "summary.md"), runs, rows, figures, notes, paper)
     for n in notes:
         print("peeploc_report: " + n, file=sys.stderr)
-    print("peeploc_report: wrote %d figure(s) and summary.md to %s" % (len(figures), args.output))
+    print("peeploc_report: wrote %d figure(s) (%s), summary.md, summary.csv and summary.tex to %s"
+          % (len(figures), ", ".join(formats), args.output))
     return 0
 
 
