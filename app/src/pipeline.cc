@@ -423,14 +423,28 @@ int RunEstimators(const ParsedArgs&) {
 
 // ---- report -------------------------------------------------------------------
 
+constexpr int kMaxReportFiles = 4096;
+
 CommandSpec ReportSpec() {
-  return {"report", "write PNG figures and a Markdown summary from results.h5", "RESULTS -o DIR",
-          "Runs analysis/python/peeploc_report.py with Debian's /usr/bin/python3\n"
-          "(numpy, h5py, matplotlib): CDFs of AP and client errors (paper Figs. 9a,\n"
-          "9b), the per-AP slope ablation (Fig. 9c), floorplans with walls, true and\n"
-          "estimated APs, clients and walks (Figs. 8, 10, 11), and summary.md.",
-          {"RESULTS"},
-          {{"output", 'o', "DIR", "output directory (required)"}}};
+  CommandSpec spec{
+      "report", "write figures and tables from one or more results.h5",
+      "RESULTS [RESULTS ...] -o DIR [--format png,pdf,svg] [--dpi N] [--paper-overlay]",
+      "Runs analysis/python/peeploc_report.py with Debian's /usr/bin/python3\n"
+      "(numpy, scipy, pandas, h5py, matplotlib): several files are pooled, with\n"
+      "95% intervals over the files. CDFs of AP and client errors, the per-AP\n"
+      "slope ablation, per-file intervals, floorplans with walls, true and\n"
+      "estimated APs, clients and walks; summary.md, summary.csv and summary.tex\n"
+      "(booktabs). One colour per estimator label in every figure. The paper's\n"
+      "numbers and figure numbers are overlaid only when every file is one of\n"
+      "scenarios/paper/ (or with --paper-overlay).",
+      {"RESULTS"},
+      {{"output", 'o', "DIR", "output directory (required)"},
+       {"format", 0, "LIST", "figure formats, comma-separated: png, pdf, svg (default png)"},
+       {"dpi", 0, "N", "raster resolution (default 120)"},
+       {"paper-overlay", 0, "", "overlay the paper's numbers whatever the scenarios"},
+       {"no-paper-overlay", 0, "", "never overlay the paper's numbers"}}};
+  for (int i = 1; i < kMaxReportFiles; ++i) spec.optional_positionals.push_back("RESULTS");
+  return spec;
 }
 
 std::string ShellQuote(const std::string& s) {
@@ -448,8 +462,27 @@ int RunReport(const ParsedArgs& args) {
     return FailCommand("report", UsageError("missing -o DIR (see `peeploc report --help`)"), 2);
   }
   const std::string script = std::string(PEEPLOC_SOURCE_DIR) + "/analysis/python/peeploc_report.py";
-  const std::string command = "/usr/bin/python3 " + ShellQuote(script) + " " +
-                              ShellQuote(args.positionals[0]) + " -o " + ShellQuote(*out);
+  std::string command = "/usr/bin/python3 " + ShellQuote(script);
+  for (const auto& results : args.positionals) {
+    command += ' ';
+    command += ShellQuote(results);
+  }
+  command += " -o ";
+  command += ShellQuote(*out);
+  for (const std::string option : {"format", "dpi"}) {
+    if (const auto value = args.Get(option)) {
+      command += " --";
+      command += option;
+      command += " ";
+      command += ShellQuote(*value);
+    }
+  }
+  for (const std::string flag : {"paper-overlay", "no-paper-overlay"}) {
+    if (args.Has(flag)) {
+      command += " --";
+      command += flag;
+    }
+  }
   const int status = std::system(command.c_str());
   if (status == -1) return 1;
   return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
