@@ -181,7 +181,10 @@ def results_errors(paths):
     if not frames:
         return pd.DataFrame(columns=["file", "scenario", "seed", "estimator", "oracle", "block",
                                      "index", "status", "error_m"])
-    return pd.concat(frames, ignore_index=True)
+    out = pd.concat(frames, ignore_index=True)
+    if "samples" in out:
+        out["samples"] = out["samples"].astype("Int64")  # <NA> on client rows
+    return out
 
 
 # ---- sweep.h5 ------------------------------------------------------------------
