@@ -97,7 +97,10 @@ def check_dimensions(df, args):
 
 
 def valid_stats(df):
-    return [c[len("client_"):] for c in df.columns if c.startswith("client_")]
+    """The statistics of /runs, in the order of analysis/stats.h."""
+    have = [c[len("client_"):] for c in df.columns if c.startswith("client_")]
+    order = {n: i for i, n in enumerate(peeploc_data.STAT_NAMES)}
+    return sorted(have, key=lambda n: (order.get(n, len(order)), n))
 
 
 def summarise(df, x, hue, facet, group, blocks, stat):

@@ -14,3 +14,13 @@ if(PEEPLOC_SYSTEM_PYTHON3)
       ${PROJECT_SOURCE_DIR}/analysis/python ${CMAKE_CURRENT_BINARY_DIR}/report_py_test)
   set_tests_properties(analysis_python_report PROPERTIES TIMEOUT 300)
 endif()
+
+# The sweep plot and peeploc_data.py on synthetic sweep.h5 files (docs/sweeps.md), the
+# worked example of docs/notebooks.md, and a small real `peeploc sweep --keep-errors`.
+if(PEEPLOC_SYSTEM_PYTHON3)
+  add_test(NAME analysis_python_sweep_plot
+    COMMAND ${PEEPLOC_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/analysis/sweep_plot_py_test.py
+      ${PROJECT_SOURCE_DIR}/analysis/python ${CMAKE_CURRENT_BINARY_DIR}/sweep_plot_py_test
+      $<TARGET_FILE:peeploc>)
+  set_tests_properties(analysis_python_sweep_plot PROPERTIES TIMEOUT 300)
+endif()
