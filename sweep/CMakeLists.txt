@@ -7,7 +7,7 @@
 # (the sweep command) because mpi.h exists only then.
 option(PEEPLOC_WITH_MPI "Distribute sweeps over MPI ranks (mpirun; needs an MPI library)" OFF)
 
-set(peeploc_sweep_sources src/spec.cc src/table.cc src/runner.cc)
+set(peeploc_sweep_sources src/spec.cc src/table.cc src/runner.cc src/errors.cc)
 if(PEEPLOC_WITH_MPI)
   list(APPEND peeploc_sweep_sources src/mpi.cc)
 endif()

@@ -230,8 +230,8 @@ def sweep_runs(path):
 
 def sweep_errors(path):
     """Per-point errors kept by `peeploc sweep --keep-errors` (/errors, docs/sweeps.md), joined
-    with their run's key paths: run, point, replicate, estimator, <key paths>, block, index,
-    status, error_m."""
+    with their run's key paths: run, point, replicate, estimator, <key paths>, block, error_m
+    (one row per fixed test point / resolved AP: the errors the run's statistics came from)."""
     with _sweep_file(path) as f:
         if "errors" not in f:
             raise ValueError(f"{path}: no /errors group: the sweep was run without "

@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "peeploc/app/pipeline.h"
+#include "peeploc/sweep/errors.h"
 #include "peeploc/sweep/runner.h"
 #include "peeploc/sweep/spec.h"
 #include "peeploc/sweep/table.h"
@@ -68,7 +69,7 @@ Result<std::pair<int64_t, int64_t>> ParseShard(const std::string& text) {
 CommandSpec SweepSpec() {
   return {"sweep",
           "run a parameter sweep (grid x replicates) into one sweep.h5",
-          "SPEC -o sweep.h5 [--threads N] [--resume] [--csv FILE] [--quiet] [--shard I/N]",
+          "SPEC -o sweep.h5 [--threads N] [--resume] [--csv FILE] [--quiet] [--shard I/N] [--keep-errors]",
           "Expands the sweep YAML SPEC (docs/sweeps.md: a base scenario, a grid of\n"
           "scenario key paths -> values and/or explicit cases, replicates, estimators),\n"
           "validates every point like a scenario file, and runs every (point x\n"
@@ -86,7 +87,8 @@ CommandSpec SweepSpec() {
            {"resume", 'r', "", "keep the finished runs in FILE.parts/ and run only the rest"},
            {"csv", 0, "FILE", "also write the table as CSV"},
            {"quiet", 'q', "", "no progress on stderr"},
-           {"shard", 0, "I/N", "run only runs with run % N == I into FILE (join with `peeploc merge`)"}}};
+           {"shard", 0, "I/N", "run only runs with run % N == I into FILE (join with `peeploc merge`)"},
+           {"keep-errors", 0, "", "also keep every run's per-point errors in FILE (/errors)"}}};
 }
 
 int RunSweepCommand(const ParsedArgs& args) {
@@ -122,6 +124,7 @@ int RunSweepCommand(const ParsedArgs& args) {
   int64_t resumed = -1;
   sweep::RunnerOptions options;
   options.threads = threads.value();
+  options.keep_errors = args.Has("keep-errors");
   options.progress = [&](int64_t done, int64_t total) {
     if (resumed < 0) resumed = done - 1;
     progress.Report(done, total, resumed);
@@ -142,6 +145,9 @@ int RunSweepCommand(const ParsedArgs& args) {
   }
   if (!runs.ok()) return FailCommand("sweep", runs.error(), 1);
   if (!writer) return 0;
+  // Resumed parts must match the option (sweep/errors.h).
+  if (auto s = sweep::MatchKeptErrors(runs.value(), options.keep_errors); !s.ok())
+    return FailCommand("sweep", s.error(), 2);
   if (auto s = sweep::WriteSweepH5(*output, plan.value(), runs.value(), shard_index, shard_count); !s.ok())
     return FailCommand("sweep", s.error(), 1);
   if (auto csv = args.Get("csv")) {

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "peeploc/eval/run.h"
+#include "peeploc/sweep/errors.h"
 
 namespace peeploc::sweep {
 namespace {
@@ -166,7 +167,8 @@ Result<std::vector<RunResult>> RunTasks(const SweepPlan& plan, const est::Regist
   loop.task_label = [&](size_t k) { return "run " + std::to_string(todo[k]); };
   auto status = eval::RunScenarioSeeds(
       registry, plan.scenarios, tasks, loop, [&](size_t k, eval::ScenarioRun& finished) -> Status {
-        const RunResult r = Reduce(plan, todo[k], finished.evaluation);
+        RunResult r = Reduce(plan, todo[k], finished.evaluation);
+        if (options.keep_errors) AttachErrors(r, finished.evaluation.errors);
         if (auto written = WritePart(parts_dir, r, plan.fingerprint); !written.ok()) return written;
         // The returned result is the part's text read back, so a resumed sweep
         // (which reads parts) and an uninterrupted one agree bit for bit.

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "peeploc/io/h5.h"
+#include "peeploc/sweep/errors.h"
 
 namespace peeploc::sweep {
 namespace {
@@ -120,6 +121,7 @@ std::string SerializeRun(const RunResult& run, const std::string& fingerprint) {
     }
     out += '\n';
   }
+  AppendErrorsText(run, out);  // nothing without --keep-errors
   out += "end\n";
   return out;
 }
@@ -167,7 +169,9 @@ Result<RunResult> ParseRun(const std::string& text, const std::string& file,
       StatsFromValues(v, b * analysis::kNumStatFields, row.blocks[b]);
     r.rows.push_back(std::move(row));
   }
-  if (!std::getline(in, line) || line != "end") return bad("truncated (no end marker)");
+  if (!std::getline(in, line)) return bad("truncated (no end marker)");
+  if (auto kept = ParseErrorsText(in, line, r, file); !kept.ok()) return kept.error();
+  if (line != "end") return bad("truncated (no end marker)");
   return r;
 }
 
@@ -273,6 +277,7 @@ Status WriteSweepH5(const std::string& path, const SweepPlan& plan, std::span<co
         PEEPLOC_TRY(w.WriteColumn("/runs", name, std::span<const double>(metres[k]), "m"));
     }
   }
+  PEEPLOC_TRY(WriteErrorsGroup(w, path, runs));  // --keep-errors only
 #undef PEEPLOC_TRY
   return w.Commit();
 }
@@ -364,6 +369,7 @@ Result<SweepFile> ReadSweepH5(const std::string& path) {
       StatsFromValues(v, b * analysis::kNumStatFields, row.blocks[b]);
     out.runs.back().rows.push_back(std::move(row));
   }
+  if (auto kept = ReadErrorsGroup(r, out.runs); !kept.ok()) return kept.error();
 #undef PEEPLOC_READ
   return out;
 }

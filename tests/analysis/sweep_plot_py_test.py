@@ -66,7 +66,7 @@ def make_sweep(path, grid, replicates=3, estimators=("peeploc", "naive", "oracle
             strings(pts, k, [p[i] for p in points])
         rows = {c: [] for c in ["run", "point", "replicate", "seed", "estimator"] + keys +
                 ["client_count", "client_median_m", "client_mean_m", "ap_count", "ap_median_m"]}
-        errors = {"run": [], "estimator": [], "block": [], "index": [], "status": [], "error_m": []}
+        errors = {"run": [], "estimator": [], "block": [], "error_m": []}
         for p, values in enumerate(points):
             v = dict(zip(keys, values))
             for r in range(replicates):
@@ -93,8 +93,6 @@ def make_sweep(path, grid, replicates=3, estimators=("peeploc", "naive", "oracle
                         errors["run"].append(run)
                         errors["estimator"].append(e)
                         errors["block"].append("client")
-                        errors["index"].append(i)
-                        errors["status"].append(0)
                         errors["error_m"].append(m + (i - 2) * 0.1)
         g = f.create_group("runs")
         for c, values in rows.items():

@@ -1,6 +1,6 @@
 # Sweep tests: the spec, the runner (thread / shard identity, parts) and the CLI
 # (kill and resume: fork/exec of the peeploc binary).
-foreach(unit spec runner)
+foreach(unit spec runner errors)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${unit}_test.cc)
     peeploc_add_test(sweep_${unit}_test SOURCES ${unit}_test.cc LIBS peeploc::app_lib)
   endif()

@@ -44,6 +44,7 @@ Status WritePart(const std::string& parts_dir, const RunResult& run, const std::
 
 struct RunnerOptions {
   int threads = 1;
+  bool keep_errors = false;  // keep every run's per-point errors (errors.h)
   // Called after each finished run (serialized; from worker threads).
   std::function<void(int64_t done, int64_t total)> progress;
 };

@@ -19,6 +19,7 @@
 // sharding.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -42,6 +43,9 @@ struct RunResult {
   int64_t replicate = 0;
   uint64_t seed = 0;
   std::vector<EstimatorRow> rows;  // in the configured estimator order
+  // Per-point errors, per row and block, kept by `sweep --keep-errors` (errors.h).
+  bool has_errors = false;
+  std::vector<std::array<std::vector<double>, eval::kNumStatBlocks>> errors_m;
 };
 
 // The text of one part file: exact (doubles as C99 hex floats), with the plan's
