@@ -69,14 +69,20 @@ def dataset_table(path, group):
 
 # ---- results.h5 ----------------------------------------------------------------
 
-def _results_file(path):
+def _open_checked(path, group, schema, what):
+    """The file open for reading when `group` has attribute schema == `schema`; else a
+    ValueError naming the file and the command that writes one."""
     f = h5py.File(path, "r")
-    est = f.get("estimators")
-    if est is None or _attr(est, "schema") != RESULTS_SCHEMA:
+    if _attr(f.get(group), "schema") != schema:
         f.close()
-        raise ValueError(f"{path}: not a results file (no /estimators with schema "
-                         f"{RESULTS_SCHEMA!r}; `peeploc run SCENARIO -o results.h5` writes one)")
+        raise ValueError(f"{path}: not a {what}")
     return f
+
+
+def _results_file(path):
+    return _open_checked(path, "estimators", RESULTS_SCHEMA,
+                         f"results file (no /estimators with schema {RESULTS_SCHEMA!r}; "
+                         f"`peeploc run SCENARIO -o results.h5` writes one)")
 
 
 def results_labels(path):
@@ -190,12 +196,8 @@ def results_errors(paths):
 # ---- sweep.h5 ------------------------------------------------------------------
 
 def _sweep_file(path):
-    f = h5py.File(path, "r")
-    if _attr(f, "schema") != SWEEP_SCHEMA:
-        f.close()
-        raise ValueError(f"{path}: not a {SWEEP_SCHEMA} file (`peeploc sweep SPEC -o sweep.h5` "
-                         f"writes one)")
-    return f
+    return _open_checked(path, "/", SWEEP_SCHEMA,
+                         f"{SWEEP_SCHEMA} file (`peeploc sweep SPEC -o sweep.h5` writes one)")
 
 
 def sweep_params(path):

@@ -14,13 +14,6 @@ namespace {
 
 constexpr const char* kErrorsTag = "errors";
 
-Error FileError(const std::string& file, const std::string& message) {
-  Error e;
-  e.file = file;
-  e.message = message;
-  return e;
-}
-
 // The block's index in eval::StatBlocks(), or kNumStatBlocks.
 size_t BlockIndex(const std::string& name) {
   const auto& blocks = eval::StatBlocks();
@@ -64,7 +57,7 @@ void AppendErrorsText(const RunResult& run, std::string& out) {
 
 Status ParseErrorsText(std::istream& in, std::string& line, RunResult& run, const std::string& file) {
   if (line != kErrorsTag) return Status::Ok();
-  auto bad = [&](const std::string& what) { return FileError(file, "malformed part file: " + what); };
+  auto bad = [&](const std::string& what) { return MakeError("malformed part file: " + what, "", file); };
   run.errors_m.assign(run.rows.size(), {});
   for (size_t row = 0; row < run.rows.size(); ++row) {
     for (size_t b = 0; b < eval::kNumStatBlocks; ++b) {
@@ -100,17 +93,19 @@ Status WriteErrorsGroup(io::H5Writer& w, const std::string& path, std::span<cons
   }
   if (!with) return Status::Ok();
   if (without)
-    return FileError(path, "run " + std::to_string(with->run) + " keeps per-point errors and run " +
-                               std::to_string(without->run) +
-                               " does not: sweep every shard with --keep-errors or none");
+    return MakeError("run " + std::to_string(with->run) + " keeps per-point errors and run " +
+                         std::to_string(without->run) +
+                         " does not: sweep every shard with --keep-errors or none",
+                     "", path);
   std::vector<int64_t> run;
   std::vector<std::string> estimator, block;
   std::vector<double> error_m;
   for (const auto& r : runs) {
     if (r.errors_m.size() != r.rows.size())
-      return FileError(path, "run " + std::to_string(r.run) + ": errors of " +
-                                 std::to_string(r.errors_m.size()) + " rows for " +
-                                 std::to_string(r.rows.size()) + " estimators");
+      return MakeError("run " + std::to_string(r.run) + ": errors of " +
+                           std::to_string(r.errors_m.size()) + " rows for " +
+                           std::to_string(r.rows.size()) + " estimators",
+                       "", path);
     for (size_t i = 0; i < r.rows.size(); ++i) {
       for (size_t b = 0; b < eval::kNumStatBlocks; ++b) {
         for (double v : r.errors_m[i][b]) {
@@ -173,10 +168,8 @@ Status ReadErrorsGroup(const io::H5Reader& r, std::vector<RunResult>& runs) {
 Status MatchKeptErrors(std::vector<RunResult>& runs, bool keep) {
   for (auto& r : runs) {
     if (keep && !r.has_errors) {
-      Error e;
-      e.message = "run " + std::to_string(r.run) +
-                  " was resumed from a part written without --keep-errors; rerun without --resume";
-      return e;
+      return MakeError("run " + std::to_string(r.run) +
+                       " was resumed from a part written without --keep-errors; rerun without --resume");
     }
     if (!keep) {
       r.has_errors = false;

@@ -20,20 +20,22 @@ namespace {
 
 const std::string kBase = std::string(PEEPLOC_SOURCE_DIR) + "/scenarios/examples/minimal.yaml";
 
-// 2 points x 2 replicates of the small example; peeploc maps APs, oracle_naive does not.
-SweepPlan TinyPlan() {
-  auto plan = LoadSweepText("name: tiny\nbase: " + kBase +
-                                "\nreplicates: 2\nestimators: [peeploc, oracle_naive]\n"
-                                "grid:\n  crowd.walks: [2, 4]\n",
-                            "tiny.yaml", "");
-  EXPECT_TRUE(plan.ok()) << plan.error().ToString();
-  return std::move(plan).value();
-}
-
 using peeploc::testing::ReadBytes;
 
+// 2 points x 2 replicates of the small example; peeploc maps APs, oracle_naive does not.
 class SweepErrorsTest : public peeploc::testing::TempDirTest {
  protected:
+  void SetUp() override {
+    TempDirTest::SetUp();
+    const std::string spec = "name: tiny\nbase: " + kBase +
+                             "\nreplicates: 2\nestimators: [peeploc, oracle_naive]\n"
+                             "grid:\n  crowd.walks: [2, 4]\n";
+    auto loaded = LoadSweepText(spec, "tiny.yaml", "");
+    ASSERT_TRUE(loaded.ok()) << loaded.error().ToString();
+    plan_ = std::move(loaded).value();
+  }
+  SweepPlan plan_;
+
   std::vector<RunResult> Run(const SweepPlan& plan, const std::string& name, int threads, bool keep) {
     RunnerOptions options;
     options.threads = threads;
@@ -50,7 +52,7 @@ class SweepErrorsTest : public peeploc::testing::TempDirTest {
 };
 
 TEST_F(SweepErrorsTest, KeptErrorsAreTheOnesTheStatisticsCameFrom) {
-  const SweepPlan plan = TinyPlan();
+  const SweepPlan& plan = plan_;
   const auto runs = Run(plan, "k.h5", 1, true);
   ASSERT_EQ(runs.size(), 4u);
   size_t ap_blocks = 0;
@@ -77,7 +79,7 @@ TEST_F(SweepErrorsTest, KeptErrorsAreTheOnesTheStatisticsCameFrom) {
 }
 
 TEST_F(SweepErrorsTest, OneAndTwoThreadsGiveIdenticalBytesAndTheFileReadsBack) {
-  const SweepPlan plan = TinyPlan();
+  const SweepPlan& plan = plan_;
   const std::string one = Write(plan, "one.h5", Run(plan, "one.h5", 1, true));
   const std::string two = Write(plan, "two.h5", Run(plan, "two.h5", 2, true));
   ASSERT_FALSE(one.empty());
@@ -90,7 +92,7 @@ TEST_F(SweepErrorsTest, OneAndTwoThreadsGiveIdenticalBytesAndTheFileReadsBack) {
 }
 
 TEST_F(SweepErrorsTest, WithoutTheOptionTheFileIsUnchanged) {
-  const SweepPlan plan = TinyPlan();
+  const SweepPlan& plan = plan_;
   const std::string plain = Write(plan, "plain.h5", Run(plan, "plain.h5", 1, false));
   auto kept = Run(plan, "kept.h5", 1, true);
   const std::string with = Write(plan, "kept.h5", kept);
@@ -132,7 +134,7 @@ TEST_F(SweepErrorsTest, PartTextKeepsErrorsExactly) {
 }
 
 TEST_F(SweepErrorsTest, MixedRunsAreRefused) {
-  const SweepPlan plan = TinyPlan();
+  const SweepPlan& plan = plan_;
   auto runs = Run(plan, "m.h5", 1, true);
   ASSERT_EQ(runs.size(), 4u);
   runs[2].has_errors = false;
