@@ -11,7 +11,8 @@ find_program(PEEPLOC_SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH
 if(PEEPLOC_SYSTEM_PYTHON3)
   add_test(NAME analysis_python_report
     COMMAND ${PEEPLOC_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/analysis/report_py_test.py
-      ${PROJECT_SOURCE_DIR}/analysis/python ${CMAKE_CURRENT_BINARY_DIR}/report_py_test)
+      ${PROJECT_SOURCE_DIR}/analysis/python ${CMAKE_CURRENT_BINARY_DIR}/report_py_test
+      $<TARGET_FILE:peeploc>)
   set_tests_properties(analysis_python_report PROPERTIES TIMEOUT 300)
 endif()
 

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Test of analysis/python/peeploc_report.py (run by ctest: analysis_python_report).
 
-    /usr/bin/python3 tests/analysis/report_py_test.py <analysis/python dir> <work dir>
+    /usr/bin/python3 tests/analysis/report_py_test.py <analysis/python dir> <work dir> [peeploc]
 
 Builds small synthetic results.h5 files with h5py in the layout of
 docs/results-schema.md and runs the report on them: five files pooled into PDF
@@ -11,7 +11,8 @@ named in the legend, no paper overlay on a scenario that is not the paper's and
 one on scenarios/paper/A.yaml's text, pooled statistics and Student-t
 intervals in summary.md/.csv equal to numpy's, and a LaTeX table that a small
 booktabs parser (and pdflatex, when installed) accepts; a recorded-style file
-without /truth, and bad options.
+without /truth, and bad options. With the path of a peeploc binary, `peeploc
+report` passes several files, --format, --dpi and --paper-overlay through.
 """
 
 import csv
@@ -242,6 +243,7 @@ def run_in_process(python_dir, argv):
 
 def main():
     python_dir, work = sys.argv[1], sys.argv[2]
+    peeploc = sys.argv[3] if len(sys.argv) > 3 else None
     os.makedirs(work, exist_ok=True)
     script = os.path.join(python_dir, "peeploc_report.py")
 
@@ -409,6 +411,25 @@ def main():
     s2 = open(os.path.join(out2, "summary.md"), encoding="utf-8").read()
     check("no /truth group" in s2, "no-truth note missing")
     check("| peeploc | 11 | 1 | - |" in s2, "no-truth counts row missing:\n" + s2)
+
+    # `peeploc report` passes several files and the options through (app/src/pipeline.cc).
+    if peeploc:
+        out4 = os.path.join(work, "report_cli")
+        proc = subprocess.run([peeploc, "report", paths[0], paths[1], paths[2], "-o", out4,
+                               "--format", "pdf,svg", "--dpi", "50", "--paper-overlay"],
+                              capture_output=True, text=True)
+        check(proc.returncode == 0, "peeploc report exit %d: %s" % (proc.returncode, proc.stderr))
+        check(all(os.path.isfile(os.path.join(out4, "client_error_cdf." + e)) for e in ("pdf", "svg"))
+              and not os.path.exists(os.path.join(out4, "client_error_cdf.png")),
+              "peeploc report --format pdf,svg: %s" % (os.listdir(out4) if os.path.isdir(out4) else "-"))
+        s4 = open(os.path.join(out4, "summary.md"), encoding="utf-8").read() \
+            if os.path.isfile(os.path.join(out4, "summary.md")) else ""
+        check("pooled over 3 files" in s4 and "paper: median 1.43 m" in s4,
+              "peeploc report did not pass the files or --paper-overlay")
+        proc = subprocess.run([peeploc, "report", paths[0], "-o", out4, "--format", "tiff"],
+                              capture_output=True, text=True)
+        check(proc.returncode == 2 and "--format tiff: unknown; valid: png, pdf, svg" in proc.stderr,
+              "peeploc report --format tiff: %d %r" % (proc.returncode, proc.stderr))
 
     # A file without /trajectory or /world still reports.
     with h5py.File(c, "a") as f:
