@@ -234,8 +234,12 @@ def main(argv=None):
                     pos += (li - (len(lines) - 1) / 2) * min(0.6 / max(len(lines), 1), 0.12)
                     yerr = np.vstack([mean - lo, hi - mean])
                     yerr = np.where(np.isfinite(yerr), yerr, 0.0)
-                    ax.errorbar(pos, mean, yerr=yerr, fmt=marker, capsize=4, color=colour,
-                                label=label)
+                    bars = ax.errorbar(pos, mean, yerr=yerr, fmt=marker, capsize=4, color=colour,
+                                       label=label,
+                                       markerfacecolor="none" if oracle.get(e) else colour)
+                    if oracle.get(e):  # oracles dashed here too (hollow marker, dashed bar)
+                        for bar in bars[2]:
+                            bar.set_linestyle("--")
             if not x_numeric:
                 ax.set_xticks(range(len(x_values)))
                 ax.set_xticklabels([_fmt_value(v) if x else "base" for v in x_values])
@@ -254,7 +258,10 @@ def main(argv=None):
     fig.tight_layout()
     fig.savefig(args.output, dpi=args.dpi)
     plt.close(fig)
-    print("\n".join(table))
+    try:
+        print("\n".join(table))
+    except BrokenPipeError:  # `| head`: the figure and --csv are still written
+        sys.stdout = None
     if args.csv:
         with open(args.csv, "w", encoding="utf-8") as f:
             f.write("\n".join(line.replace("\t", ",") for line in table) + "\n")
