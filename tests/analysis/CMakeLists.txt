@@ -4,24 +4,20 @@ foreach(unit stats json report errors results_h5)
   endif()
 endforeach()
 
-# The Python report (analysis/python/peeploc_report.py) on a small synthetic
-# results.h5 built with h5py: Debian's /usr/bin/python3 with numpy, h5py and
-# matplotlib (scripts/setup.sh installs them).
+# The Python tests, on Debian's /usr/bin/python3 with numpy, scipy, pandas, h5py and
+# matplotlib (scripts/setup.sh installs them), each given the peeploc binary too:
+# - analysis_python_report: analysis/python/peeploc_report.py on synthetic results.h5
+#   files built with h5py, and `peeploc report` passing its options through;
+# - analysis_python_sweep_plot: the sweep plot and peeploc_data.py on synthetic sweep.h5
+#   files (docs/sweeps.md), the worked example of docs/notebooks.md, and a small real
+#   `peeploc sweep --keep-errors`.
 find_program(PEEPLOC_SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(PEEPLOC_SYSTEM_PYTHON3)
-  add_test(NAME analysis_python_report
-    COMMAND ${PEEPLOC_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/analysis/report_py_test.py
-      ${PROJECT_SOURCE_DIR}/analysis/python ${CMAKE_CURRENT_BINARY_DIR}/report_py_test
-      $<TARGET_FILE:peeploc>)
-  set_tests_properties(analysis_python_report PROPERTIES TIMEOUT 300)
-endif()
-
-# The sweep plot and peeploc_data.py on synthetic sweep.h5 files (docs/sweeps.md), the
-# worked example of docs/notebooks.md, and a small real `peeploc sweep --keep-errors`.
-if(PEEPLOC_SYSTEM_PYTHON3)
-  add_test(NAME analysis_python_sweep_plot
-    COMMAND ${PEEPLOC_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/analysis/sweep_plot_py_test.py
-      ${PROJECT_SOURCE_DIR}/analysis/python ${CMAKE_CURRENT_BINARY_DIR}/sweep_plot_py_test
-      $<TARGET_FILE:peeploc>)
-  set_tests_properties(analysis_python_sweep_plot PROPERTIES TIMEOUT 300)
+  foreach(py report sweep_plot)
+    add_test(NAME analysis_python_${py}
+      COMMAND ${PEEPLOC_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/analysis/${py}_py_test.py
+        ${PROJECT_SOURCE_DIR}/analysis/python ${CMAKE_CURRENT_BINARY_DIR}/${py}_py_test
+        $<TARGET_FILE:peeploc>)
+    set_tests_properties(analysis_python_${py} PROPERTIES TIMEOUT 300)
+  endforeach()
 endif()
