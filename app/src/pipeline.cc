@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <mutex>
 #include <set>
+#include <span>
 
 #include "commands.h"
 #include "peeploc/analysis/results_h5.h"
@@ -77,7 +78,7 @@ Result<std::pair<double, double>> ParseOffsetBounds(const std::string& text) {
 std::optional<std::string> InapplicableReason(const eval::ConfiguredEstimator& estimator,
                                               const Dataset& dataset) {
   // Decided from what the registry entry declares it reads (est::DataNeed).
-  auto needs = BuiltinRegistry().needs(estimator.name);
+  auto needs = BuiltinRegistry().needs(estimator.registry_name);
   if (!needs.ok()) return needs.error().message;
   if (auto why = est::UnmetDataNeed(needs.value(), dataset.obs,
                                     dataset.truth ? &*dataset.truth : nullptr)) {
@@ -93,15 +94,24 @@ namespace {
 CommandSpec RunSpec() {
   return {"run",
           "simulate a scenario (or read a dataset) and evaluate estimators",
-          "[SCENARIO | --data FILE [--config YAML]] [-o results.h5] [--estimators a,b]\n"
-          "       [--offset-bounds-ns LO,HI] [--seed N] [--json]",
+          "[SCENARIO | --data FILE] [--config YAML] [-o results.h5] [-e LIST]\n"
+          "       [--offset-bounds-ns LO,HI] [--seed N | --seeds N | --seed-list LIST] [--json]",
           "Simulates SCENARIO (or reads the dataset FILE given with --data), runs the\n"
           "estimators on it and scores them against the ground truth: a table of\n"
           "client (and AP) error statistics per estimator on stdout, or with --json\n"
           "the 'peeploc-results/1' document (docs/results-schema.md). With -o the\n"
           "dataset, every estimate, per-point errors, statistics and CDFs go to an\n"
-          "HDF5 file. Estimators: --estimators, else the scenario's `estimators:`\n"
-          "section, else every registered one (`peeploc estimators` lists them).\n"
+          "HDF5 file. Estimators: --estimators, else --config's `estimators:` section,\n"
+          "else the scenario's, else every registered one (`peeploc estimators` lists\n"
+          "them). An entry is [LABEL=]NAME[(KEY=VALUE,...)], e.g.\n"
+          "-e 'peeploc,peeploc_huber=peeploc(loss=huber)'; results are keyed by label\n"
+          "(docs/estimators.md, variants and labels).\n"
+          "With --seeds N (seeds 1..N) or --seed-list LIST, SCENARIO is run at every\n"
+          "seed and pooled as `peeploc paper` pools: the pooled statistics, per-seed\n"
+          "means and their 95% confidence interval, as a table or the 'peeploc-paper/1'\n"
+          "JSON; -o then names a directory with one results.h5 per seed\n"
+          "(SCENARIO_seedN.h5: each holds its own simulated dataset, which a pooled\n"
+          "file could not).\n"
           "Estimators the data cannot feed (ranging ones on RSS-only data, fingerprint\n"
           "ones without RSSI, ftm_openlocate without /ftm, oracles without a complete\n"
           "truth) are skipped with a notice on stderr; one named with --estimators is\n"
@@ -109,17 +119,67 @@ CommandSpec RunSpec() {
           {},
           {{"data", 'd', "FILE", "evaluate this dataset (HDF5) instead of simulating"},
            {"config", 'c', "YAML",
-            "with --data: a scenario file whose `estimators:` section configures them"},
+            "a file with an `estimators:` section (alone, or a whole scenario): configures them"},
            {"offset-bounds-ns", 0, "LO,HI",
             "offset bounds of peeploc/naive in ns (FTM ranges ~-50,50; one-way 8000,12000)"},
            {"output", 'o', "FILE", "write results.h5 (via a temporary file)"},
-           {"estimators", 'e', "LIST", "comma-separated registry names (default: all)"},
+           {"estimators", 'e', "LIST", "entries [LABEL=]NAME[(K=V,...)], comma-separated (default: all)"},
            {"seed", 's', "N", "random seed (default: the scenario's seed)"},
-           {"threads", 'j', "N", "simulation threads (default 1)"},
+           {"seeds", 'n', "N", "run seeds 1..N and pool them (95% intervals); -o is a directory"},
+           {"seed-list", 0, "LIST", "run these comma-separated seeds and pool them (as --seeds)"},
+           {"threads", 'j', "N", "simulation threads (default 1); with --seeds: runs in parallel"},
            {"json", 0, "", "print the results as JSON instead of a table"},
            {"no-measurements", 0, "", "leave raw /crowd and /test rows out of results.h5"}},
           {"SCENARIO"}};
 }
+
+// The estimator selection of `run` and `paper`: -e entries, --config's section.
+Result<eval::EstimatorSelection> ParseSelection(const ParsedArgs& args) {
+  eval::EstimatorSelection selection;
+  if (auto list = args.Get("estimators")) {
+    auto v = eval::ParseEstimatorList("option --estimators", *list);
+    if (!v.ok()) return v.error();
+    selection.entries = std::move(v).value();
+  }
+  if (auto config = args.Get("config")) {
+    auto specs = sim::LoadEstimatorsFile(*config);
+    if (!specs.ok()) return specs.error();
+    selection.config = eval::EntriesFromSpecs(specs.value(), *config);
+  }
+  if (auto bounds = args.Get("offset-bounds-ns")) {
+    auto b = ParseOffsetBounds(*bounds);
+    if (!b.ok()) return b.error();
+    selection.overrides.offset_bounds_ns = b.value();
+  }
+  return selection;
+}
+
+// --seeds N (1..N) or --seed-list LIST; empty when neither is given.
+Result<std::vector<uint64_t>> ParseSeedsOption(const ParsedArgs& args,
+                                               unsigned long long default_count) {
+  std::vector<uint64_t> seeds;
+  if (auto list = args.Get("seed-list")) {
+    auto items = SplitList("seed-list", *list);
+    if (!items.ok()) return items.error();
+    for (const auto& item : items.value()) {
+      auto v = ParseUnsigned("seed-list", item);
+      if (!v.ok()) return v.error();
+      seeds.push_back(v.value());
+    }
+    return seeds;
+  }
+  unsigned long long n = default_count;
+  if (auto text = args.Get("seeds")) {
+    auto v = ParseUnsignedIn("seeds", *text, 1, 100000);
+    if (!v.ok()) return v.error();
+    n = v.value();
+  }
+  for (unsigned long long s = 1; s <= n; ++s) seeds.push_back(s);
+  return seeds;
+}
+
+int RunRunSeeds(const ParsedArgs& args, const sim::Scenario& scenario,
+                const eval::EstimatorSelection& selection, std::span<const uint64_t> seeds);
 
 int RunRun(const ParsedArgs& args) {
   const auto data = args.Get("data");
@@ -128,36 +188,33 @@ int RunRun(const ParsedArgs& args) {
         "run", UsageError("give exactly one of SCENARIO or --data FILE (see `peeploc run --help`)"),
         2);
   }
-  if (args.Has("config") && !data) {
-    return FailCommand(
-        "run",
-        UsageError("option --config: only with --data (a SCENARIO configures its own estimators)"),
-        2);
+  const bool many_seeds = args.Has("seeds") || args.Has("seed-list");
+  if (many_seeds && (data || args.Has("seed"))) {
+    return FailCommand("run",
+                       UsageError(std::string("option --") +
+                                  (args.Has("seeds") ? "seeds" : "seed-list") + ": only with a SCENARIO and without --seed"),
+                       2);
   }
   auto threads = ParseThreadsOption(args, 1);
   if (!threads.ok()) return FailCommand("run", threads.error(), 2);
-  std::vector<std::string> names;
-  if (auto list = args.Get("estimators")) {
-    auto v = SplitList("estimators", *list);
-    if (!v.ok()) return FailCommand("run", v.error(), 2);
-    names = v.value();
-  }
-  eval::EstimatorOverrides overrides;
-  if (auto bounds = args.Get("offset-bounds-ns")) {
-    auto b = ParseOffsetBounds(*bounds);
-    if (!b.ok()) return FailCommand("run", b.error(), 2);
-    overrides.offset_bounds_ns = b.value();
-  }
+  auto parsed_selection = ParseSelection(args);
+  if (!parsed_selection.ok()) return FailCommand("run", parsed_selection.error(), 2);
+  const eval::EstimatorSelection& selection = parsed_selection.value();
   std::optional<sim::Scenario> scenario;
-  if (!args.positionals.empty() || args.Has("config")) {
-    auto s = sim::LoadScenarioFile(args.positionals.empty() ? *args.Get("config")
-                                                            : args.positionals[0]);
+  if (!args.positionals.empty()) {
+    auto s = sim::LoadScenarioFile(args.positionals[0]);
     if (!s.ok()) return FailCommand("run", s.error(), 2);
     scenario = std::move(s).value();
   }
-  auto configured = eval::ConfigureEstimators(BuiltinRegistry(), scenario ? &*scenario : nullptr,
-                                              names, overrides);
+  if (many_seeds) {
+    auto seeds = ParseSeedsOption(args, 0);
+    if (!seeds.ok()) return FailCommand("run", seeds.error(), 2);
+    return RunRunSeeds(args, *scenario, selection, seeds.value());
+  }
+  auto configured =
+      eval::ConfigureEstimators(BuiltinRegistry(), scenario ? &*scenario : nullptr, selection);
   if (!configured.ok()) return FailCommand("run", configured.error(), 2);
+  const bool named = !selection.entries.empty();
 
   Dataset dataset;
   if (!data) {
@@ -182,7 +239,7 @@ int RunRun(const ParsedArgs& args) {
   std::vector<eval::ConfiguredEstimator> estimators;
   for (auto& e : configured.value()) {
     if (auto why = InapplicableReason(e, dataset)) {
-      if (!names.empty()) {
+      if (named) {
         return FailCommand(
             "run", UsageError("estimator " + e.name + " cannot run on this dataset: " + *why), 2);
       }
@@ -230,7 +287,7 @@ CommandSpec PaperSpec() {
            {"seed-list", 0, "LIST", "explicit comma-separated seeds (overrides --seeds)"},
            {"scenarios", 0, "DIR", "directory with A.yaml ... D2.yaml (default scenarios/paper)"},
            {"floorplans", 'f', "LIST", "floorplans to run (default A,B,C,D1,D2)"},
-           {"estimators", 'e', "LIST", "comma-separated registry names (default: all)"},
+           {"estimators", 'e', "LIST", "entries [LABEL=]NAME[(K=V,...)], comma-separated (default: all)"},
            {"threads", 'j', "N", "runs in parallel (default: all cores)"},
            {"output", 'o', "DIR", "write one results.h5 per floorplan and seed into DIR"},
            {"json", 0, "", "print the 'peeploc-paper/1' JSON document instead of tables"},
@@ -243,43 +300,18 @@ std::string DefaultScenarioDir() {
   return std::string(PEEPLOC_SOURCE_DIR) + "/scenarios/paper";
 }
 
-int RunPaper(const ParsedArgs& args) {
-  std::vector<uint64_t> seeds;
-  if (auto list = args.Get("seed-list")) {
-    auto items = SplitList("seed-list", *list);
-    if (!items.ok()) return FailCommand("paper", items.error(), 2);
-    for (const auto& item : items.value()) {
-      auto v = ParseUnsigned("seed-list", item);
-      if (!v.ok()) return FailCommand("paper", v.error(), 2);
-      seeds.push_back(v.value());
-    }
-  } else {
-    unsigned long long n = 10;
-    if (auto text = args.Get("seeds")) {
-      auto v = ParseUnsignedIn("seeds", *text, 1, 100000);
-      if (!v.ok()) return FailCommand("paper", v.error(), 2);
-      n = v.value();
-    }
-    for (unsigned long long s = 1; s <= n; ++s) seeds.push_back(s);
-  }
-  std::vector<std::string> floorplans = {"A", "B", "C", "D1", "D2"};
-  if (auto list = args.Get("floorplans")) {
-    auto v = SplitList("floorplans", *list);
-    if (!v.ok()) return FailCommand("paper", v.error(), 2);
-    floorplans = v.value();
-  }
-  std::vector<std::string> names;
-  if (auto list = args.Get("estimators")) {
-    auto v = SplitList("estimators", *list);
-    if (!v.ok()) return FailCommand("paper", v.error(), 2);
-    names = v.value();
-  }
-  auto threads_option =
-      ParseThreadsOption(args, static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN))));
-  if (!threads_option.ok()) return FailCommand("paper", threads_option.error(), 2);
-  const int threads = threads_option.value();
-  const std::string dir = args.Get("scenarios").value_or(DefaultScenarioDir());
-  const auto output_dir = args.Get("output");
+// The scenario x seed runs of `paper` and `run --seeds` (eval::RunScenarioSeeds,
+// scenario-major), each run's errors under `stems[scenario]`, by task index so
+// nothing depends on `threads`; with `output_dir`, one results.h5 per run
+// (STEM_seedN.h5). Progress on stderr unless `quiet`.
+Result<std::vector<analysis::RunErrors>> RunPooled(const char* command,
+                                                   const std::vector<sim::Scenario>& scenarios,
+                                                   const std::vector<std::string>& stems,
+                                                   std::span<const uint64_t> seeds,
+                                                   const eval::EstimatorSelection& selection,
+                                                   int threads,
+                                                   const std::optional<std::string>& output_dir,
+                                                   bool quiet) {
   if (output_dir) {
     std::error_code ec;
     std::filesystem::create_directories(*output_dir, ec);
@@ -287,30 +319,14 @@ int RunPaper(const ParsedArgs& args) {
       Error e;
       e.file = *output_dir;
       e.message = "cannot create output directory: " + ec.message();
-      return FailCommand("paper", e, 1);
+      return e;
     }
   }
-
-  // Load and validate everything before any work.
-  std::vector<sim::Scenario> scenarios;
-  for (const auto& f : floorplans) {
-    auto s = sim::LoadScenarioFile(dir + "/" + f + ".yaml");
-    if (!s.ok()) return FailCommand("paper", s.error(), 2);
-    scenarios.push_back(std::move(s).value());
-  }
-  // The estimators of every floorplan are configured before any work; each
-  // run then configures its own (eval/run.h).
-  eval::EstimatorSelection selection;
-  selection.names = names;
-  if (auto s = eval::CheckSelection(BuiltinRegistry(), scenarios, selection); !s.ok())
-    return FailCommand("paper", s.error(), 2);
-
   const std::vector<eval::RunTask> tasks = eval::ScenarioSeedTasks(scenarios.size(), seeds);
   const size_t n_runs = tasks.size();
   std::vector<analysis::RunErrors> runs(n_runs);
   std::atomic<size_t> done{0};
-  const bool quiet = args.Has("quiet");
-  const bool tty = isatty(fileno(stderr)) != 0;
+    const bool tty = isatty(fileno(stderr)) != 0;
   std::mutex progress_mutex;
   const auto start = std::chrono::steady_clock::now();
   auto report_progress = [&]() {
@@ -321,10 +337,10 @@ int RunPaper(const ParsedArgs& args) {
     const double rate = elapsed > 0 ? static_cast<double>(d) / elapsed : 0.0;
     const double eta = rate > 0 ? static_cast<double>(n_runs - d) / rate : 0.0;
     if (tty) {
-      std::fprintf(stderr, "\rpaper: %zu/%zu runs, %.1f runs/s, ETA %.0f s   ", d, n_runs, rate, eta);
+      std::fprintf(stderr, "\r%s: %zu/%zu runs, %.1f runs/s, ETA %.0f s   ", command, d, n_runs, rate, eta);
       if (d == n_runs) std::fputc('\n', stderr);
     } else if (d == n_runs || d % std::max<size_t>(1, n_runs / 10) == 0) {
-      std::fprintf(stderr, "paper: %zu/%zu runs, %.1f runs/s, ETA %.0f s\n", d, n_runs, rate, eta);
+      std::fprintf(stderr, "%s: %zu/%zu runs, %.1f runs/s, ETA %.0f s\n", command, d, n_runs, rate, eta);
     }
   };
 
@@ -333,7 +349,7 @@ int RunPaper(const ParsedArgs& args) {
   loop.estimators = selection;
   auto status = eval::RunScenarioSeeds(
       BuiltinRegistry(), scenarios, tasks, loop, [&](size_t i, eval::ScenarioRun& run) -> Status {
-        const std::string& floorplan = floorplans[tasks[i].scenario];
+        const std::string& floorplan = stems[tasks[i].scenario];
         runs[i] = std::move(run.evaluation.errors);
         runs[i].scenario = floorplan;
         Status written = Status::Ok();
@@ -349,7 +365,68 @@ int RunPaper(const ParsedArgs& args) {
         report_progress();
         return written;
       });
-  if (!status.ok()) return FailCommand("paper", status.error(), 1);
+  if (!status.ok()) return status.error();
+  return runs;
+}
+
+// `run SCENARIO --seeds N | --seed-list LIST`: the runs of `paper` for one
+// scenario, pooled by the same code (analysis::PaperJson, PaperTableText).
+int RunRunSeeds(const ParsedArgs& args, const sim::Scenario& scenario,
+                const eval::EstimatorSelection& selection, std::span<const uint64_t> seeds) {
+  const std::vector<sim::Scenario> scenarios = {scenario};
+  if (auto s = eval::CheckSelection(BuiltinRegistry(), scenarios, selection); !s.ok())
+    return FailCommand("run", s.error(), 2);
+  auto threads = ParseThreadsOption(args, 1);
+  if (!threads.ok()) return FailCommand("run", threads.error(), 2);
+  auto pooled = RunPooled("run", scenarios, {scenario.name}, seeds, selection, threads.value(),
+                          args.Get("output"), true);
+  if (!pooled.ok()) return FailCommand("run", pooled.error(), 1);
+  if (args.Has("json")) {
+    std::fputs(analysis::PaperJson(pooled.value()).c_str(), stdout);
+    std::fputc('\n', stdout);
+  } else {
+    std::printf("== %s, %zu seeds\n%s", scenario.name.c_str(), seeds.size(),
+                analysis::PaperTableText(pooled.value()).c_str());
+  }
+  return 0;
+}
+
+int RunPaper(const ParsedArgs& args) {
+  auto seeds_option = ParseSeedsOption(args, 10);
+  if (!seeds_option.ok()) return FailCommand("paper", seeds_option.error(), 2);
+  const std::vector<uint64_t>& seeds = seeds_option.value();
+  std::vector<std::string> floorplans = {"A", "B", "C", "D1", "D2"};
+  if (auto list = args.Get("floorplans")) {
+    auto v = SplitList("floorplans", *list);
+    if (!v.ok()) return FailCommand("paper", v.error(), 2);
+    floorplans = v.value();
+  }
+  auto parsed_selection = ParseSelection(args);
+  if (!parsed_selection.ok()) return FailCommand("paper", parsed_selection.error(), 2);
+  const eval::EstimatorSelection& selection = parsed_selection.value();
+  auto threads_option =
+      ParseThreadsOption(args, static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN))));
+  if (!threads_option.ok()) return FailCommand("paper", threads_option.error(), 2);
+  const int threads = threads_option.value();
+  const std::string dir = args.Get("scenarios").value_or(DefaultScenarioDir());
+  const auto output_dir = args.Get("output");
+
+  // Load and validate everything before any work.
+  std::vector<sim::Scenario> scenarios;
+  for (const auto& f : floorplans) {
+    auto s = sim::LoadScenarioFile(dir + "/" + f + ".yaml");
+    if (!s.ok()) return FailCommand("paper", s.error(), 2);
+    scenarios.push_back(std::move(s).value());
+  }
+  // The estimators of every floorplan are configured before any work; each
+  // run then configures its own (eval/run.h).
+  if (auto s = eval::CheckSelection(BuiltinRegistry(), scenarios, selection); !s.ok())
+    return FailCommand("paper", s.error(), 2);
+  auto pooled = RunPooled("paper", scenarios, floorplans, seeds, selection, threads, output_dir,
+                          args.Has("quiet"));
+  if (!pooled.ok()) return FailCommand("paper", pooled.error(), 1);
+  const std::vector<analysis::RunErrors>& runs = pooled.value();
+
 
   if (args.Has("json")) {
     std::fputs(analysis::PaperJson(runs).c_str(), stdout);

@@ -114,7 +114,7 @@ int RunSweepCommand(const ParsedArgs& args) {
   auto threads = ParseThreadsOption(
       args, std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)) / std::max(1, ranks_here)));
   if (!threads.ok()) return fail_input(threads.error());
-  auto plan = sweep::LoadSweepFile(args.positionals[0]);
+  auto plan = sweep::LoadSweepFile(args.positionals[0], &BuiltinRegistry());
   if (!plan.ok()) return fail_input(plan.error());
   if (auto s = sweep::CheckEstimators(plan.value(), BuiltinRegistry()); !s.ok()) return fail_input(s.error());
 

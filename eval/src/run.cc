@@ -50,7 +50,7 @@ Result<ScenarioRun> RunScenario(const est::Registry& registry, const sim::Scenar
                                 uint64_t seed, const EstimatorSelection& selection) {
   // Configured for this run alone, so that no estimator is shared across runs
   // (or threads).
-  auto estimators = ConfigureEstimators(registry, &scenario, selection.names, selection.overrides);
+  auto estimators = ConfigureEstimators(registry, &scenario, selection);
   if (!estimators.ok()) return estimators.error();
   sim::SimulateOptions options;
   options.seed = seed;
@@ -66,7 +66,7 @@ Status CheckSelection(const est::Registry& registry, std::span<const sim::Scenar
                       const EstimatorSelection& selection,
                       const std::function<std::string(size_t scenario)>& label) {
   for (size_t i = 0; i < scenarios.size(); ++i) {
-    auto e = ConfigureEstimators(registry, &scenarios[i], selection.names, selection.overrides);
+    auto e = ConfigureEstimators(registry, &scenarios[i], selection);
     if (!e.ok()) {
       Error err = e.error();
       if (label) err.message = label(i) + ": " + err.message;
@@ -99,7 +99,9 @@ Status RunScenarioSeeds(const est::Registry& registry, std::span<const sim::Scen
       if (k < 0 || k >= n) break;
       const RunTask& task = tasks[static_cast<size_t>(k)];
       Status status = Status::Ok();
-      auto run = RunScenario(registry, scenarios[task.scenario], task.seed, options.estimators);
+      auto run = RunScenario(registry, scenarios[task.scenario], task.seed,
+                             options.estimators_of ? options.estimators_of(task.scenario)
+                                                   : options.estimators);
       if (!run.ok()) {
         Error e = run.error();
         if (options.task_label)

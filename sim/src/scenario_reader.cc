@@ -418,6 +418,12 @@ class Parser {
           } else {
             errors_->At(MarkOf(key, entry), entry_path, "expected a string, got " + Describe(entry));
           }
+        } else if (name == "label") {
+          if (entry.IsScalar()) {
+            spec.label = entry.Scalar();
+          } else {
+            errors_->At(MarkOf(key, entry), entry_path, "expected a string, got " + Describe(entry));
+          }
         } else if (name == "params") {
           if (!entry.IsMap()) {
             errors_->At(MarkOf(key, entry), entry_path, "expected a mapping, got " + Describe(entry));
@@ -433,7 +439,7 @@ class Parser {
             }
           });
         } else {
-          errors_->At(key.Mark(), entry_path, "unknown key; valid keys: name, params");
+          errors_->At(key.Mark(), entry_path, "unknown key; valid keys: name, label, params");
         }
       });
       if (!has_name) errors_->At(item.Mark(), path + ".name", "missing required key");
@@ -497,6 +503,34 @@ Result<Scenario> LoadScenarioFile(const std::string& path) {
   buffer << in.rdbuf();
   if (in.bad()) return Error{path, 0, 0, "", "cannot read file"};
   return LoadScenarioText(buffer.str(), path);
+}
+
+Result<std::vector<EstimatorSpec>> LoadEstimatorsFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{path, 0, 0, "", std::string("cannot open file: ") + std::strerror(errno)};
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) return Error{path, 0, 0, "", "cannot read file"};
+  try {
+    const YAML::Node root = YAML::Load(buffer.str());
+    // A file holding nothing but an `estimators:` section is read as that
+    // section alone; anything else must be a whole scenario.
+    if (root.IsMap() && root.size() == 1 && root["estimators"].IsDefined()) {
+      Locations locations;
+      ErrorSink errors(path, nullptr);
+      Parser parser(&errors, &locations);
+      std::vector<EstimatorSpec> out;
+      const YAML::Node section = root["estimators"];
+      parser.ReadEstimators(section, section.Mark(), "estimators", out);
+      if (!errors.empty()) return errors.First();
+      return out;
+    }
+  } catch (const YAML::Exception&) {
+    // LoadScenarioText reports the syntax error with its location.
+  }
+  auto scenario = LoadScenarioText(buffer.str(), path);
+  if (!scenario.ok()) return scenario.error();
+  return scenario->estimators;
 }
 
 }  // namespace peeploc::sim

@@ -127,7 +127,7 @@ const std::vector<Field<Scenario>>& ScenarioFields() {
       PEEPLOC_F(S, kNumber, ftm.min_rssi_dbm, Closed(-150, 30)),
       PEEPLOC_F(S, kNumber, openlocate.gps_bias_sigma_m, Closed(0, 1000)),
       // estimators (validated by the estimator registry)
-      PEEPLOC_CUSTOM(S, "estimators", "list of {name, params}"),
+      PEEPLOC_CUSTOM(S, "estimators", "list of {name, label, params}"),
   };
   return fields;
 }
@@ -302,6 +302,7 @@ std::vector<ScenarioKeyInfo> AllScenarioKeys() {
   AppendKeys(WallFields(), "building.walls[]", keys);
   keys.push_back({"building.entrance_points[]", "[x, y]", "on the outline", false});
   keys.push_back({"estimators[].name", "string", "a registered estimator", true});
+  keys.push_back({"estimators[].label", "string", "[A-Za-z0-9_:-]+, unique", false});
   keys.push_back({"estimators[].params", "mapping of scalars", "estimator-specific", false});
   return keys;
 }

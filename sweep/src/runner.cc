@@ -48,12 +48,6 @@ RunResult Reduce(const SweepPlan& plan, int64_t run, const eval::Evaluation& eva
   return result;
 }
 
-eval::EstimatorSelection Selection(const SweepPlan& plan) {
-  eval::EstimatorSelection selection;
-  selection.names = plan.estimators;
-  return selection;
-}
-
 eval::RunTask TaskOf(const SweepPlan& plan, int64_t run) {
   const int64_t point = plan.PointOf(run);
   return {static_cast<size_t>(point), RunSeed(plan.base_seed, point, plan.ReplicateOf(run))};
@@ -63,15 +57,22 @@ eval::RunTask TaskOf(const SweepPlan& plan, int64_t run) {
 
 Result<RunResult> RunOne(const SweepPlan& plan, const est::Registry& registry, int64_t run) {
   const eval::RunTask task = TaskOf(plan, run);
-  auto done =
-      eval::RunScenario(registry, plan.scenarios[task.scenario], task.seed, Selection(plan));
+  auto done = eval::RunScenario(registry, plan.scenarios[task.scenario], task.seed,
+                                PointSelection(plan, task.scenario));
   if (!done.ok()) return done.error();
   return Reduce(plan, run, done->evaluation);
 }
 
 Status CheckEstimators(const SweepPlan& plan, const est::Registry& registry) {
-  return eval::CheckSelection(registry, plan.scenarios, Selection(plan),
-                              [](size_t p) { return "point " + std::to_string(p); });
+  // Point by point: each has its own `estimators.<label>.<param>` values.
+  for (size_t p = 0; p < plan.scenarios.size(); ++p) {
+    if (Status s = eval::CheckSelection(registry, std::span(&plan.scenarios[p], 1),
+                                        PointSelection(plan, p),
+                                        [p](size_t) { return "point " + std::to_string(p); });
+        !s.ok())
+      return s;
+  }
+  return Status::Ok();
 }
 
 std::vector<int64_t> ShardRuns(const SweepPlan& plan, int64_t index, int64_t count) {
@@ -156,7 +157,7 @@ Result<std::vector<RunResult>> RunTasks(const SweepPlan& plan, const est::Regist
   for (int64_t run : todo) tasks.push_back(TaskOf(plan, run));
   eval::RunLoopOptions loop;
   loop.threads = options.threads;
-  loop.estimators = Selection(plan);
+  loop.estimators_of = [&plan](size_t point) { return PointSelection(plan, point); };
   if (next) {
     loop.next = [&] {
       std::lock_guard<std::mutex> lock(mutex);

@@ -116,7 +116,114 @@ Result<int64_t> ParseInteger(const std::string& file, const YAML::Node& node, co
   return v;
 }
 
+constexpr const char* kEstimatorKeyPrefix = "estimators.";
+
+bool IsEstimatorKey(const std::string& path) { return path.rfind(kEstimatorKeyPrefix, 0) == 0; }
+
+// One item of the spec's `estimators:` list: an entry in -e syntax or a mapping
+// {name, label, params} as in a scenario.
+Result<eval::EstimatorEntry> ReadEntry(const std::string& file, const YAML::Node& item,
+                                       const std::string& key) {
+  if (item.IsScalar() && !item.Scalar().empty()) {
+    auto entry = eval::ParseEstimatorEntry("", item.Scalar());
+    if (!entry.ok()) return At(file, item, key, entry.error().message);
+    return entry;
+  }
+  if (!item.IsMap()) return At(file, item, key, "expected an estimator entry: NAME, LABEL=NAME(K=V,...) or {name, label, params}");
+  eval::EstimatorEntry entry;
+  for (const auto& kv : item) {
+    const std::string k = kv.first.as<std::string>("");
+    const YAML::Node& v = kv.second;
+    if (k == "name" || k == "label") {
+      if (!v.IsScalar() || v.Scalar().empty()) return At(file, v, key + "." + k, "expected a string");
+      (k == "name" ? entry.name : entry.label) = v.Scalar();
+    } else if (k == "params") {
+      if (!v.IsMap()) return At(file, v, key + ".params", "expected a mapping of scalars");
+      for (const auto& p : v) {
+        const std::string name = p.first.as<std::string>("");
+        if (!p.second.IsScalar())
+          return At(file, p.second, key + ".params." + name, "expected a scalar");
+        entry.params[name] = p.second.Scalar();
+      }
+    } else {
+      return At(file, kv.first, key + "." + k, "unknown key; valid keys: name, label, params");
+    }
+  }
+  if (entry.name.empty()) return At(file, item, key + ".name", "missing required key");
+  if (entry.label.empty()) entry.label = entry.name;
+  if (Status st = eval::CheckLabel(entry.label); !st.ok())
+    return At(file, item, key + ".label", st.error().message);
+  return entry;
+}
+
+// `estimators.<label>.<param>` against the labels a point runs (the spec's
+// entries, else the base scenario's section, else the registry) and their
+// parameters; the error lists them. Without a registry only the shape is
+// checked (the runner's configuration checks the rest).
+Status CheckEstimatorKey(const std::string& path, const est::Registry* registry,
+                         const sim::Scenario& base, const std::vector<eval::EstimatorEntry>& entries) {
+  const auto segs = SplitPath(path);
+  std::string valid;
+  std::vector<eval::EstimatorEntry> resolved;
+  if (registry != nullptr) {
+    eval::EstimatorSelection selection;
+    selection.entries = entries;
+    auto r = eval::ResolveEstimatorEntries(*registry, &base, selection);
+    if (!r.ok()) return r.error();
+    resolved = std::move(r).value();
+    for (const auto& e : resolved) {
+      std::string params;
+      if (auto specs = registry->specs(e.name); specs.ok()) {
+        for (const auto& p : specs.value()) params += (params.empty() ? "" : ", ") + p.name;
+      }
+      valid += (valid.empty() ? "" : "; ") + e.label + " (" + params + ")";
+    }
+  }
+  Error e;
+  e.key = path;
+  const std::string tail = valid.empty() ? "" : "; labels and their parameters: " + valid;
+  if (segs.size() != 3 || segs[1].empty() || segs[2].empty()) {
+    e.message = "an estimator key is estimators.<label>.<param>" + tail;
+    return e;
+  }
+  if (registry == nullptr) return Status::Ok();
+  for (const auto& entry : resolved) {
+    if (entry.label != segs[1]) continue;
+    auto specs = registry->specs(entry.name);
+    if (!specs.ok()) return specs.error();
+    for (const auto& p : specs.value())
+      if (p.name == segs[2]) return Status::Ok();
+    e.message = "estimator \"" + segs[1] + "\" has no parameter \"" + segs[2] + "\"" + tail;
+    return e;
+  }
+  e.message = "no estimator is labelled \"" + segs[1] + "\"" + tail;
+  return e;
+}
+
 }  // namespace
+
+std::vector<eval::EstimatorEntry> EstimatorEntries(const SweepPlan& plan) {
+  std::vector<eval::EstimatorEntry> out;
+  for (const auto& text : plan.estimators) {
+    auto entry = eval::ParseEstimatorEntry("", text);
+    if (entry.ok()) out.push_back(std::move(entry).value());  // written by EntryText
+  }
+  return out;
+}
+
+eval::EstimatorSelection PointSelection(const SweepPlan& plan, size_t point) {
+  eval::EstimatorSelection selection;
+  selection.entries = EstimatorEntries(plan);
+  for (size_t i = 0; i < plan.params.size(); ++i) {
+    const std::string& path = plan.params[i];
+    if (!IsEstimatorKey(path) || point >= plan.points.size()) continue;
+    const std::string& value = plan.points[point].values[i];
+    if (value.empty()) continue;  // the point does not set it
+    const auto segs = SplitPath(path);
+    if (segs.size() == 3) selection.label_params[segs[1]][segs[2]] = value;
+  }
+  return selection;
+}
 
 uint64_t RunSeed(uint64_t base_seed, int64_t point, int64_t replicate) {
   uint64_t state = base_seed;
@@ -169,7 +276,7 @@ Status CheckKeyPath(const std::string& path) {
   return e;
 }
 
-Result<SweepPlan> LoadSweepFile(const std::string& path) {
+Result<SweepPlan> LoadSweepFile(const std::string& path, const est::Registry* registry) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     Error e;
@@ -180,11 +287,11 @@ Result<SweepPlan> LoadSweepFile(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string dir = std::filesystem::path(path).parent_path().string();
-  return LoadSweepText(ss.str(), path, dir);
+  return LoadSweepText(ss.str(), path, dir, registry);
 }
 
 Result<SweepPlan> LoadSweepText(const std::string& text, const std::string& file,
-                                const std::string& base_dir) {
+                                const std::string& base_dir, const est::Registry* registry) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -248,15 +355,31 @@ Result<SweepPlan> LoadSweepText(const std::string& text, const std::string& file
     if (!v.ok()) return v.error();
     plan.replicates = v.value();
   }
+  std::vector<eval::EstimatorEntry> entries;
   if (const YAML::Node est = root["estimators"]; est.IsDefined()) {
     if (!est.IsSequence() || est.size() == 0)
-      return At(file, est, "estimators", "expected a non-empty list of estimator names");
+      return At(file, est, "estimators", "expected a non-empty list of estimator entries");
     for (size_t i = 0; i < est.size(); ++i) {
-      if (!est[i].IsScalar() || est[i].Scalar().empty())
-        return At(file, est[i], "estimators[" + std::to_string(i) + "]", "expected an estimator name");
-      plan.estimators.push_back(est[i].Scalar());
+      auto entry = ReadEntry(file, est[i], "estimators[" + std::to_string(i) + "]");
+      if (!entry.ok()) return entry.error();
+      entry->file = file;
+      entry->line = est[i].Mark().line + 1;
+      entry->column = est[i].Mark().column + 1;
+      plan.estimators.push_back(eval::EntryText(entry.value()));
+      entries.push_back(std::move(entry).value());
+    }
+    // Two entries with one label are an error naming both (as anywhere else).
+    eval::EstimatorSelection selection;
+    selection.entries = entries;
+    if (registry != nullptr) {
+      if (auto r = eval::ResolveEstimatorEntries(*registry, &base_scenario.value(), selection); !r.ok())
+        return r.error();
     }
   }
+  auto check_key = [&](const std::string& path) {
+    return IsEstimatorKey(path) ? CheckEstimatorKey(path, registry, base_scenario.value(), entries)
+                                : CheckKeyPath(path);
+  };
 
   // Points: (param index -> value node) per point, plus the spec node of each
   // value for error locations.
@@ -281,7 +404,7 @@ Result<SweepPlan> LoadSweepText(const std::string& text, const std::string& file
     if (!grid.IsMap()) return At(file, grid, "grid", "expected a mapping of key path -> list of values");
     for (const auto& kv : grid) {
       const std::string path = kv.first.as<std::string>("");
-      if (auto s = CheckKeyPath(path); !s.ok())
+      if (auto s = check_key(path); !s.ok())
         return At(file, kv.first, "grid." + path, s.error().message);
       if (!kv.second.IsSequence() || kv.second.size() == 0)
         return At(file, kv.second, "grid." + path, "expected a non-empty list of values");
@@ -320,7 +443,7 @@ Result<SweepPlan> LoadSweepText(const std::string& text, const std::string& file
       RawPoint rp;
       for (const auto& kv : cases[c]) {
         const std::string path = kv.first.as<std::string>("");
-        if (auto s = CheckKeyPath(path); !s.ok())
+        if (auto s = check_key(path); !s.ok())
           return At(file, kv.first, where + "." + path, s.error().message);
         const size_t i = param(path);
         if (rp.values.size() <= i) rp.values.resize(i + 1);
@@ -342,7 +465,14 @@ Result<SweepPlan> LoadSweepText(const std::string& text, const std::string& file
     std::string label;
     for (size_t i = 0; i < plan.params.size(); ++i) {
       const auto segs = SplitPath(plan.params[i]);
-      if (!rp.spec_keys[i].empty()) {
+      if (!rp.spec_keys[i].empty() && IsEstimatorKey(plan.params[i])) {
+        if (!rp.values[i].IsScalar())
+          return At(file, rp.values[i], rp.spec_keys[i], "expected a scalar parameter value");
+        point.values.push_back(ValueText(rp.values[i]));
+        label += (label.empty() ? "" : ", ") + plan.params[i] + "=" + point.values.back();
+      } else if (IsEstimatorKey(plan.params[i])) {
+        point.values.push_back("");  // the entry's own value
+      } else if (!rp.spec_keys[i].empty()) {
         SetAt(tree, segs, 0, rp.values[i]);
         point.values.push_back(ValueText(rp.values[i]));
         label += (label.empty() ? "" : ", ") + plan.params[i] + "=" + point.values.back();

@@ -305,11 +305,10 @@ Result<SweepFile> ReadSweepH5(const std::string& path) {
   plan.base_seed = base_seed;
   plan.replicates = replicates;
   plan.params = params;
-  for (size_t start = 0; !estimators.empty() && start <= estimators.size();) {
-    const size_t comma = estimators.find(',', start);
-    plan.estimators.push_back(estimators.substr(start, comma == std::string::npos ? comma : comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
+  if (!estimators.empty()) {  // entries in -e syntax: commas inside parentheses are theirs
+    auto entries = eval::SplitEstimatorList("", estimators);
+    if (!entries.ok()) return r.MakeError("/", "attribute estimators: " + entries.error().message);
+    plan.estimators = std::move(entries).value();
   }
   plan.points.resize(scenarios.size());
   for (size_t p = 0; p < scenarios.size(); ++p) plan.points[p].scenario_text = scenarios[p];

@@ -40,12 +40,8 @@ Result<Evaluation> EvaluateDataset(const Dataset& dataset,
                                    std::span<const ConfiguredEstimator> estimators,
                                    const std::string& run_name);
 
-// Which estimators a run configures (ConfigureEstimators' names and overrides;
-// the scenario's own `estimators:` section configures them).
-struct EstimatorSelection {
-  std::vector<std::string> names;
-  EstimatorOverrides overrides;
-};
+// Which estimators a run configures: EstimatorSelection (configure.h; the
+// scenario's own `estimators:` section is one of its levels).
 
 // One run: `scenario` simulated at `seed` with one thread, its estimators
 // configured for this run, evaluated under the scenario's name.
@@ -72,6 +68,9 @@ struct RunTask {
 struct RunLoopOptions {
   int threads = 1;  // runs in parallel
   EstimatorSelection estimators;
+  // The selection of the runs of scenario i, when they differ (a sweep point's
+  // `estimators.<label>.<param>` values); nullptr: `estimators` for all.
+  std::function<EstimatorSelection(size_t scenario)> estimators_of;
   // The next task to start (an index into `tasks`; negative or >= tasks.size()
   // when there is none), called serialized; nullptr: the tasks in order. The
   // MPI work queue of the sweep plugs in here.

@@ -228,6 +228,7 @@ struct OpenLocateConfig {
 
 struct EstimatorSpec {  // handed on to the estimator registry (estimators/)
   std::string name;
+  std::string label;  // as written; empty: the name (checked by eval/configure.h)
   std::map<std::string, std::string> params;  // raw scalar values as written
   int line = 0;
   int column = 0;

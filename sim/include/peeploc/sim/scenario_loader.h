@@ -22,6 +22,11 @@ Result<Scenario> LoadScenarioFile(const std::string& path);
 // Same, from text; `file_name` is used in messages.
 Result<Scenario> LoadScenarioText(const std::string& text, const std::string& file_name);
 
+// The `estimators:` section of the file at `path`: a file with only that
+// section (`peeploc run --config`), or else a whole scenario (loaded and
+// validated as such). Errors name the file, line, column and key.
+Result<std::vector<EstimatorSpec>> LoadEstimatorsFile(const std::string& path);
+
 // Cross-field checks on an already-typed scenario (also run by the loaders):
 // e.g. AP models named in aps.counts exist, the outline is large enough for the
 // corridor layout. Errors carry the key path (and no line when not from YAML).

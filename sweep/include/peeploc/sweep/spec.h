@@ -6,15 +6,21 @@
 //   base: ../paper/A.yaml          # relative to this file
 //   seed: 7                        # optional; default the base scenario's seed
 //   replicates: 5                  # runs per point, each with its own seed
-//   estimators: [peeploc, naive]   # optional; default the scenario's / all
+//   estimators:                    # optional; default the scenario's / all
+//     - peeploc                    # an entry as with -e: [LABEL=]NAME[(K=V,...)]
+//     - {name: peeploc, label: peeploc_huber, params: {loss: huber}}
 //   grid:                          # every combination, first key slowest
 //     crowd.walks: [2, 5, 10, 20]
+//     estimators.peeploc.loss: [squared, huber]   # estimators.<label>.<param>
 //   cases:                         # optional extra points, after the grid
 //     - {crowd.walks: 3, gps.sigma_m: 1}
 //
 // A point is the base scenario's YAML tree with the point's values set at their
 // key paths, emitted as text and loaded with sim::LoadScenarioText, so it gets
-// every check a scenario file gets. A key path must name a scenario key
+// every check a scenario file gets; `estimators.<label>.<param>` keys are not
+// written into the scenario but set the parameter of the estimator with that
+// label at that point (eval::EstimatorSelection::label_params). A key path must
+// name a scenario key or an estimator label and parameter
 // (sim::ScenarioKeys(), `<name>` placeholders matching any one segment, list
 // items not addressable); an unknown one is an error naming it, e.g.
 //   s.yaml:7:3: grid.crowd.walkz: unknown scenario key path; valid under crowd: walks, ...
@@ -26,6 +32,8 @@
 #include <vector>
 
 #include "peeploc/core/status.h"
+#include "peeploc/estimators/registry.h"
+#include "peeploc/eval/configure.h"
 #include "peeploc/sim/scenario.h"
 
 namespace peeploc::sweep {
@@ -46,7 +54,9 @@ struct SweepPlan {
   std::string spec_text;  // the sweep YAML as read
   uint64_t base_seed = 1;
   int64_t replicates = 1;
-  std::vector<std::string> estimators;  // as requested; empty: scenario's / all
+  // The entries as requested, each as EntryText (-e syntax); empty: the
+  // scenario's / all.
+  std::vector<std::string> estimators;
   std::vector<std::string> params;      // key paths, in order of first appearance
   std::vector<SweepPoint> points;
   // FNV-1a 64 (hex) of everything that determines the results (not comments or
@@ -62,11 +72,20 @@ struct SweepPlan {
 };
 
 // Reads, validates and expands a sweep file; the base path is relative to the
-// directory of `path`.
-Result<SweepPlan> LoadSweepFile(const std::string& path);
+// directory of `path`. With `registry`, `estimators.<label>.<param>` keys are
+// checked against the labels the points run and their parameters (else when
+// the runner configures them).
+Result<SweepPlan> LoadSweepFile(const std::string& path, const est::Registry* registry = nullptr);
 // Same from text; `base_dir` resolves a relative `base:`.
 Result<SweepPlan> LoadSweepText(const std::string& text, const std::string& file_name,
-                                const std::string& base_dir);
+                                const std::string& base_dir,
+                                const est::Registry* registry = nullptr);
+
+// The plan's estimator entries (parsed from SweepPlan::estimators).
+std::vector<eval::EstimatorEntry> EstimatorEntries(const SweepPlan& plan);
+// The estimator selection of point `point`: the plan's entries and the point's
+// `estimators.<label>.<param>` values.
+eval::EstimatorSelection PointSelection(const SweepPlan& plan, size_t point);
 
 // The seed of run (point, replicate): a SplitMix64 chain over (base seed, point,
 // replicate), 63 bits so it is a non-negative int64 in every table. It depends
