@@ -24,14 +24,15 @@ sim::Scenario Minimal() {
 
 TEST(EvalConfigure, NamesThenSectionThenRegistryAndOverrides) {
   const auto& registry = app::BuiltinRegistry();
-  // Explicit names win, in their order; a repeated name runs once.
-  auto named = ConfigureEstimators(registry, nullptr, {"naive", "peeploc", "naive"});
+  // Explicit names win, in their order (a repeated one is an error:
+  // configure_test.cc).
+  auto named = ConfigureEstimators(registry, nullptr, {"naive", "peeploc"});
   ASSERT_TRUE(named.ok()) << named.error().ToString();
   ASSERT_EQ(named->size(), 2u);
   EXPECT_EQ(named.value()[0].name, "naive");
   EXPECT_EQ(named.value()[1].name, "peeploc");
   // Nothing named, no scenario: the whole registry in its order.
-  auto all = ConfigureEstimators(registry, nullptr, {});
+  auto all = ConfigureEstimators(registry, nullptr, EstimatorSelection{});
   ASSERT_TRUE(all.ok());
   ASSERT_EQ(all->size(), registry.names().size());
   for (size_t i = 0; i < all->size(); ++i) EXPECT_EQ(all.value()[i].name, registry.names()[i]);
@@ -62,7 +63,8 @@ TEST(EvalRunLoop, ResultsByTaskIndexWhateverTheThreadCount) {
     std::vector<std::string> text(tasks.size());
     RunLoopOptions options;
     options.threads = threads;
-    options.estimators.names = {"peeploc", "naive"};
+    options.estimators.entries =
+        ParseEstimatorList("", "peeploc,peeploc_huber=peeploc(loss=huber),naive").value();
     auto status = RunScenarioSeeds(app::BuiltinRegistry(), scenarios, tasks, options,
                                    [&](size_t i, ScenarioRun& run) {
                                      text[i] = analysis::RunJson(run.evaluation.errors);
@@ -89,7 +91,7 @@ TEST(EvalRunLoop, FailureReportsTheLowestFailedTask) {
     std::atomic<int> consumed{0};
     RunLoopOptions options;
     options.threads = threads;
-    options.estimators.names = {"peeploc"};
+    options.estimators.entries = ParseEstimatorList("", "peeploc").value();
     auto status = RunScenarioSeeds(app::BuiltinRegistry(), scenarios, tasks, options,
                                    [&](size_t i, ScenarioRun&) -> Status {
                                      ++consumed;
@@ -104,7 +106,7 @@ TEST(EvalRunLoop, FailureReportsTheLowestFailedTask) {
   }
   // A failed run (not its consumer) carries the task label.
   RunLoopOptions options;
-  options.estimators.names = {"no_such_estimator"};
+  options.estimators.entries = ParseEstimatorList("", "no_such_estimator").value();
   options.task_label = [](size_t k) { return "run " + std::to_string(k); };
   auto status = RunScenarioSeeds(app::BuiltinRegistry(), scenarios, tasks, options, nullptr);
   ASSERT_FALSE(status.ok());
