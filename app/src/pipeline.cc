@@ -303,7 +303,8 @@ std::string DefaultScenarioDir() {
 // The scenario x seed runs of `paper` and `run --seeds` (eval::RunScenarioSeeds,
 // scenario-major), each run's errors under `stems[scenario]`, by task index so
 // nothing depends on `threads`; with `output_dir`, one results.h5 per run
-// (STEM_seedN.h5). Progress on stderr unless `quiet`.
+// (STEM_seedN.h5, raw /crowd and /test rows only with `include_measurements`).
+// Progress on stderr unless `quiet`.
 Result<std::vector<analysis::RunErrors>> RunPooled(const char* command,
                                                    const std::vector<sim::Scenario>& scenarios,
                                                    const std::vector<std::string>& stems,
@@ -311,7 +312,7 @@ Result<std::vector<analysis::RunErrors>> RunPooled(const char* command,
                                                    const eval::EstimatorSelection& selection,
                                                    int threads,
                                                    const std::optional<std::string>& output_dir,
-                                                   bool quiet) {
+                                                   bool include_measurements, bool quiet) {
   if (output_dir) {
     std::error_code ec;
     std::filesystem::create_directories(*output_dir, ec);
@@ -357,7 +358,7 @@ Result<std::vector<analysis::RunErrors>> RunPooled(const char* command,
           const std::string path =
               *output_dir + "/" + floorplan + "_seed" + std::to_string(tasks[i].seed) + ".h5";
           analysis::ResultsWriteOptions write_options;
-          write_options.include_measurements = false;
+          write_options.include_measurements = include_measurements;
           written =
               analysis::WriteResults(path, run.dataset, run.evaluation.outputs, write_options);
         }
@@ -379,7 +380,7 @@ int RunRunSeeds(const ParsedArgs& args, const sim::Scenario& scenario,
   auto threads = ParseThreadsOption(args, 1);
   if (!threads.ok()) return FailCommand("run", threads.error(), 2);
   auto pooled = RunPooled("run", scenarios, {scenario.name}, seeds, selection, threads.value(),
-                          args.Get("output"), true);
+                          args.Get("output"), !args.Has("no-measurements"), true);
   if (!pooled.ok()) return FailCommand("run", pooled.error(), 1);
   if (args.Has("json")) {
     std::fputs(analysis::PaperJson(pooled.value()).c_str(), stdout);
@@ -423,7 +424,7 @@ int RunPaper(const ParsedArgs& args) {
   if (auto s = eval::CheckSelection(BuiltinRegistry(), scenarios, selection); !s.ok())
     return FailCommand("paper", s.error(), 2);
   auto pooled = RunPooled("paper", scenarios, floorplans, seeds, selection, threads, output_dir,
-                          args.Has("quiet"));
+                          false, args.Has("quiet"));
   if (!pooled.ok()) return FailCommand("paper", pooled.error(), 1);
   const std::vector<analysis::RunErrors>& runs = pooled.value();
 

@@ -3,3 +3,7 @@
 peeploc_add_test(eval_run_test SOURCES run_test.cc LIBS peeploc::eval peeploc::app_lib)
 # Estimator entries: -e syntax, labels, precedence, duplicates.
 peeploc_add_test(eval_configure_test SOURCES configure_test.cc LIBS peeploc::eval peeploc::app_lib)
+# `peeploc run` through the binary: labels, --config, --seeds pooling.
+peeploc_add_test(eval_run_cli_test SOURCES run_cli_test.cc LIBS peeploc::core)
+target_compile_definitions(eval_run_cli_test PRIVATE PEEPLOC_CLI="$<TARGET_FILE:peeploc>")
+add_dependencies(eval_run_cli_test peeploc)

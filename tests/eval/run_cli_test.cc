@@ -1,0 +1,107 @@
+// `peeploc run` through the binary: labelled -e entries, --config with a
+// scenario (a file holding only an `estimators:` section), the duplicate entry
+// error, and `run --seeds` pooling (the JSON keys, intervals, one results.h5
+// per seed, the same bytes whatever the thread count).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "common/cli_runner.h"
+#include "common/temp_dir.h"
+
+namespace {
+
+using peeploc::testing::CommandResult;
+using peeploc::testing::RunPeeploc;
+
+const std::string kMinimal = std::string(PEEPLOC_SOURCE_DIR) + "/scenarios/examples/minimal.yaml";
+const std::string kVariants = "-e 'peeploc,peeploc_huber=peeploc(loss=huber)'";
+
+class RunCliTest : public peeploc::testing::TempDirTest {
+ protected:
+  std::string Write(const std::string& name, const std::string& text) {
+    const std::string path = Path(name);
+    std::ofstream(path) << text;
+    return path;
+  }
+};
+
+// Members are checked by their order in the document: an estimator's object
+// follows its key, its statistics follow it.
+size_t Find(const std::string& text, const std::string& needle, size_t from = 0) {
+  return text.find(needle, from);
+}
+
+TEST_F(RunCliTest, SeedsPoolBothLabelsWithIntervalsWhateverTheThreads) {
+  const CommandResult one =
+      RunPeeploc("run " + kMinimal + " --seeds 3 " + kVariants + " --json -j 1 -o " + Path("out"));
+  ASSERT_EQ(one.status, 0) << one.out;
+  const std::string& j = one.out;
+  EXPECT_NE(Find(j, "\"schema\": \"peeploc-paper/1\""), std::string::npos) << j;
+  EXPECT_NE(Find(j, "\"seeds\": [1, 2, 3]"), std::string::npos) << j;
+  // Both labels, pooled, each with per-seed means and a 95% interval.
+  const size_t pooled = Find(j, "\"pooled\": {");
+  ASSERT_NE(pooled, std::string::npos);
+  for (const std::string label : {"peeploc", "peeploc_huber"}) {
+    const size_t at = Find(j, "\"" + label + "\": {", pooled);
+    ASSERT_NE(at, std::string::npos) << label;
+    for (const std::string key : {"\"seeds\": 3", "\"seed_means_m\": [", "\"ci95_low_m\": ",
+                                  "\"ci95_high_m\": "}) {
+      EXPECT_NE(Find(j, key, at), std::string::npos) << label << " " << key;
+    }
+  }
+  // The two variants are different estimators: their pooled means differ.
+  const size_t a = Find(j, "\"mean_m\": ", Find(j, "\"peeploc\": {", pooled));
+  const size_t b = Find(j, "\"mean_m\": ", Find(j, "\"peeploc_huber\": {", pooled));
+  EXPECT_NE(j.substr(a, 30), j.substr(b, 30));
+  // One results file per seed.
+  for (int seed = 1; seed <= 3; ++seed) {
+    EXPECT_TRUE(std::filesystem::exists(Path("out/minimal_seed" + std::to_string(seed) + ".h5")))
+        << seed;
+  }
+  const CommandResult two =
+      RunPeeploc("run " + kMinimal + " --seed-list 1,2,3 " + kVariants + " --json -j 2");
+  ASSERT_EQ(two.status, 0) << two.out;
+  EXPECT_EQ(one.out, two.out);
+}
+
+TEST_F(RunCliTest, SeedsNeedAScenarioAndNoSingleSeed) {
+  const CommandResult r = RunPeeploc("run " + kMinimal + " --seeds 2 --seed 4");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.out, "peeploc run: option --seeds: only with a SCENARIO and without --seed\n");
+}
+
+TEST_F(RunCliTest, ConfigWithAScenarioAndDuplicateEntries) {
+  const std::string two = Write("two.yaml",
+                                "estimators:\n"
+                                "  - {name: naive}\n"
+                                "  - {name: naive, label: naive_wide, params: {margin_m: 5}}\n");
+  CommandResult r = RunPeeploc("run " + kMinimal + " --config " + two + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("\"naive\": {"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"naive_wide\": {"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("\"peeploc\": {"), std::string::npos) << r.out;  // --config beats all
+  // -e beats --config.
+  r = RunPeeploc("run " + kMinimal + " --config " + two + " -e peeploc --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(r.out.find("\"naive\": {"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"peeploc\": {"), std::string::npos) << r.out;
+
+  const std::string dup = Write("dup.yaml",
+                                "estimators:\n"
+                                "  - {name: naive}\n"
+                                "  - {name: naive, params: {margin_m: 5}}\n");
+  r = RunPeeploc("run " + kMinimal + " --config " + dup);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.out, "peeploc run: " + dup + ":3:5: estimators.naive: two estimator entries are "
+                   "labelled \"naive\": naive (" + dup + ":2:5) and naive(margin_m=5) (" + dup +
+                   ":3:5); give one its own label (`label:` in YAML, LABEL=NAME(...) with -e)\n");
+  r = RunPeeploc("run " + kMinimal + " -e 'peeploc,x.y=naive'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.out, "peeploc run: option --estimators: estimator label \"x.y\": use only letters, "
+                   "digits, '_', ':' and '-' (at least one)\n");
+}
+
+}  // namespace
