@@ -191,9 +191,13 @@ Status CheckEstimatorKey(const std::string& path, const est::Registry* registry,
     if (entry.label != segs[1]) continue;
     auto specs = registry->specs(entry.name);
     if (!specs.ok()) return specs.error();
-    for (const auto& p : specs.value())
+    std::string params;
+    for (const auto& p : specs.value()) {
       if (p.name == segs[2]) return Status::Ok();
-    e.message = "estimator \"" + segs[1] + "\" has no parameter \"" + segs[2] + "\"" + tail;
+      params += (params.empty() ? "" : ", ") + p.name;
+    }
+    e.message = "estimator \"" + segs[1] + "\" (" + entry.name + ") has no parameter \"" +
+                segs[2] + "\"; valid: " + params;
     return e;
   }
   e.message = "no estimator is labelled \"" + segs[1] + "\"" + tail;
@@ -503,6 +507,22 @@ Result<SweepPlan> LoadSweepText(const std::string& text, const std::string& file
     }
     plan.points.push_back(std::move(point));
     plan.scenarios.push_back(std::move(scenario).value());
+    // A swept estimator value is checked here, located at the value.
+    if (registry != nullptr) {
+      auto configured = eval::ConfigureEstimators(*registry, &plan.scenarios.back(),
+                                                  PointSelection(plan, plan.points.size() - 1));
+      if (!configured.ok()) {
+        const Error& ce = configured.error();
+        for (size_t i = 0; i < plan.params.size(); ++i) {
+          if (!rp.spec_keys[i].empty() && IsEstimatorKey(plan.params[i]) &&
+              plan.params[i].rfind(ce.key + ".", 0) == 0) {
+            return At(file, rp.values[i], rp.spec_keys[i],
+                      "point " + std::to_string(p) + " (" + label + "): " + ce.message);
+          }
+        }
+        return ce;
+      }
+    }
   }
   plan.fingerprint = Fingerprint(plan);
   return plan;

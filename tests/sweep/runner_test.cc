@@ -12,6 +12,8 @@
 
 #include "common/temp_dir.h"
 #include "peeploc/app/pipeline.h"
+#include "peeploc/eval/blocks.h"
+#include "peeploc/eval/run.h"
 #include "peeploc/sweep/table.h"
 
 namespace peeploc::sweep {
@@ -170,6 +172,44 @@ TEST_F(SweepRunnerTest, ResumeSkipsFinishedPartsAndRefusesStaleOnes) {
   auto stale = RunSweep(plan, app::BuiltinRegistry(), out, true, 0, 1, options);
   ASSERT_FALSE(stale.ok());
   EXPECT_NE(stale.error().message.find("part file of another sweep"), std::string::npos);
+}
+
+
+// A swept estimator parameter reaches the estimator of its label: the run of a
+// point equals a direct run with that parameter; entries whose parameters hold
+// commas survive sweep.h5's round trip.
+TEST_F(SweepRunnerTest, SweptEstimatorParameterReachesItsLabel) {
+  auto plan = LoadSweepText("name: est\nbase: " + kBase +
+                                "\nestimators: [peeploc, 'wide=naive(margin_m=5,aggregate=mean)']\n"
+                                "grid:\n  estimators.peeploc.loss: [squared, huber]\n",
+                            "est.yaml", "", &app::BuiltinRegistry());
+  ASSERT_TRUE(plan.ok()) << plan.error().ToString();
+  ASSERT_TRUE(CheckEstimators(plan.value(), app::BuiltinRegistry()).ok());
+  auto swept = RunOne(plan.value(), app::BuiltinRegistry(), 1);  // point 1: loss=huber
+  ASSERT_TRUE(swept.ok()) << swept.error().ToString();
+  ASSERT_EQ(swept->rows.size(), 2u);
+  EXPECT_EQ(swept->rows[1].estimator, "wide");
+  eval::EstimatorSelection direct;
+  direct.entries =
+      eval::ParseEstimatorList("", "peeploc(loss=huber),wide=naive(margin_m=5,aggregate=mean)").value();
+  auto run = eval::RunScenario(app::BuiltinRegistry(), plan->scenarios[1], swept->seed, direct);
+  ASSERT_TRUE(run.ok()) << run.error().ToString();
+  const auto& e = run->evaluation.errors.estimators;
+  ASSERT_EQ(e.size(), 2u);
+  const auto stats = eval::ComputeBlockStats(e[0], run->evaluation.errors.has_truth);
+  EXPECT_EQ(stats[0].mean_m, swept->rows[0].blocks[0].mean_m);
+  EXPECT_EQ(stats[1].mean_m, swept->rows[0].blocks[1].mean_m);
+  // And the default loss gives another result on the same seed.
+  direct.entries[0].params.clear();
+  auto plain = eval::RunScenario(app::BuiltinRegistry(), plan->scenarios[1], swept->seed, direct);
+  ASSERT_TRUE(plain.ok());
+  EXPECT_NE(eval::ComputeBlockStats(plain->evaluation.errors.estimators[0], true)[0].mean_m,
+            swept->rows[0].blocks[0].mean_m);
+
+  Sweep(plan.value(), "est.h5", 2);
+  auto file = ReadSweepH5(Path("est.h5"));
+  ASSERT_TRUE(file.ok()) << file.error().ToString();
+  EXPECT_EQ(file->plan.estimators, plan->estimators);
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 #include <set>
 #include <string>
 
+#include "peeploc/app/pipeline.h"
+
 namespace peeploc::sweep {
 namespace {
 
@@ -105,6 +107,95 @@ TEST(SweepSpec, FingerprintTracksResultsNotComments) {
   ASSERT_TRUE(a.ok() && b.ok() && c.ok());
   EXPECT_EQ(a->fingerprint, b->fingerprint);
   EXPECT_NE(a->fingerprint, c->fingerprint);
+}
+
+
+// Estimator parameters as sweep keys: estimators.<label>.<param>, checked
+// against the labels the points run and their parameters.
+Result<SweepPlan> LoadWithRegistry(const std::string& body) {
+  return LoadSweepText("name: t\nbase: " + kBase + "\n" + body, "s.yaml", "",
+                       &app::BuiltinRegistry());
+}
+
+// The parameters of the naive pair (its builder's, then its locator's).
+const std::string kNaiveParams =
+    "offset_min_ns, offset_max_ns, grid_cell_m, max_grid_cells, grid_samples, starts, loss, "
+    "loss_scale_ns, min_samples, min_spread_m, device_iterations, slope_min_ns_per_m, "
+    "slope_max_ns_per_m, margin_m, aggregate, client_grid_cells, client_starts, max_iterations";
+
+TEST(SweepSpec, EstimatorKeysAreValidatedNamingLabelsAndParameters) {
+  const std::string entries = "estimators: [naive, 'wide=naive(margin_m=5)']\n";
+  auto label = LoadWithRegistry(entries + "grid:\n  estimators.nave.margin_m: [1, 2]\n");
+  ASSERT_FALSE(label.ok());
+  EXPECT_EQ(label.error().ToString(),
+            "s.yaml:5:3: grid.estimators.nave.margin_m: no estimator is labelled \"nave\"; labels "
+            "and their parameters: naive (" + kNaiveParams + "); wide (" + kNaiveParams + ")");
+  auto param = LoadWithRegistry(entries + "cases:\n  - {estimators.wide.margin: 1}\n");
+  ASSERT_FALSE(param.ok());
+  EXPECT_EQ(param.error().ToString(),
+            "s.yaml:5:6: cases[0].estimators.wide.margin: estimator \"wide\" (naive) has no "
+            "parameter \"margin\"; valid: " + kNaiveParams);
+  auto shape = LoadWithRegistry(entries + "grid:\n  estimators.wide: [1]\n");
+  ASSERT_FALSE(shape.ok());
+  EXPECT_EQ(shape.error().message.rfind("an estimator key is estimators.<label>.<param>; labels "
+                                        "and their parameters: naive (", 0),
+            0u)
+      << shape.error().message;
+  // A value the parameter does not accept is located at the value.
+  auto value = LoadWithRegistry(entries + "grid:\n  estimators.wide.margin_m: [1, -4]\n");
+  ASSERT_FALSE(value.ok());
+  EXPECT_EQ(value.error().ToString(),
+            "s.yaml:5:33: grid.estimators.wide.margin_m[1]: point 1 "
+            "(estimators.wide.margin_m=-4): estimator wide=naive(margin_m=-4): parameter "
+            "\"margin_m\" of estimator \"naive\": -4 is out of range [0, 1000]");
+  // Without estimators in the spec, the labels are the registry's.
+  auto registry_labels = LoadWithRegistry("grid:\n  estimators.peeploc.loss: [squared, huber]\n");
+  ASSERT_TRUE(registry_labels.ok()) << registry_labels.error().ToString();
+}
+
+TEST(SweepSpec, EstimatorKeysSetTheLabelledParameterAtTheirPoint) {
+  auto plan = LoadWithRegistry(
+      "estimators:\n  - peeploc\n  - {name: peeploc, label: peeploc_huber, params: {loss: huber}}\n"
+      "grid:\n  crowd.walks: [2, 3]\n  estimators.peeploc.loss: [squared, cauchy]\n");
+  ASSERT_TRUE(plan.ok()) << plan.error().ToString();
+  EXPECT_EQ(plan->estimators, (std::vector<std::string>{"peeploc", "peeploc_huber=peeploc(loss=huber)"}));
+  ASSERT_EQ(plan->points.size(), 4u);
+  EXPECT_EQ(plan->points[1].values, (std::vector<std::string>{"2", "cauchy"}));
+  // Not written into the scenario: the point's estimators section is the base's.
+  EXPECT_EQ(plan->points[1].scenario_text.find("cauchy"), std::string::npos);
+  const eval::EstimatorSelection selection = PointSelection(plan.value(), 1);
+  ASSERT_EQ(selection.entries.size(), 2u);
+  EXPECT_EQ(selection.entries[1].label, "peeploc_huber");
+  EXPECT_EQ(selection.label_params.at("peeploc").at("loss"), "cauchy");
+  auto configured =
+      eval::ConfigureEstimators(app::BuiltinRegistry(), &plan->scenarios[1], selection);
+  ASSERT_TRUE(configured.ok()) << configured.error().ToString();
+  EXPECT_EQ(configured.value()[0].params.at("loss"), "cauchy");
+  EXPECT_EQ(configured.value()[1].params.at("loss"), "huber");
+  // The value is part of what the fingerprint covers.
+  auto other = LoadWithRegistry(
+      "estimators:\n  - peeploc\n  - {name: peeploc, label: peeploc_huber, params: {loss: huber}}\n"
+      "grid:\n  crowd.walks: [2, 3]\n  estimators.peeploc.loss: [squared, huber]\n");
+  ASSERT_TRUE(other.ok());
+  EXPECT_NE(plan->fingerprint, other->fingerprint);
+}
+
+TEST(SweepSpec, EstimatorEntriesWithLabelsAndTheirErrors) {
+  auto dup = LoadWithRegistry("estimators: [naive, 'naive(margin_m=5)']\n");
+  ASSERT_FALSE(dup.ok());
+  EXPECT_EQ(dup.error().ToString(),
+            "s.yaml:3:21: estimators.naive: two estimator entries are labelled \"naive\": naive "
+            "(s.yaml:3:14) and naive(margin_m=5) (s.yaml:3:21); give one its own label (`label:` in "
+            "YAML, LABEL=NAME(...) with -e)");
+  auto bad = LoadWithRegistry("estimators: ['a.b=naive']\n");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().ToString(),
+            "s.yaml:3:14: estimators[0]: estimator label \"a.b\": use only letters, digits, '_', "
+            "':' and '-' (at least one)");
+  auto key = LoadWithRegistry("estimators: [{name: naive, lable: x}]\n");
+  ASSERT_FALSE(key.ok());
+  EXPECT_EQ(key.error().ToString(),
+            "s.yaml:3:28: estimators[0].lable: unknown key; valid keys: name, label, params");
 }
 
 }  // namespace
