@@ -3,6 +3,7 @@
 // locates each error through the marks its reader recorded; ValidateScenario
 // runs the same checks on a scenario built in code (no locations).
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <string>
 
@@ -210,6 +211,15 @@ void Validate(const Scenario& s, ErrorSink& errors) {
   for (size_t i = 0; i < s.estimators.size(); ++i) {
     if (s.estimators[i].name.empty()) {
       errors.Key("estimators[" + std::to_string(i) + "].name", "must not be empty");
+    }
+    // Labels sit in dotted sweep keys and comma-separated lists (eval/configure.h).
+    const std::string& label = s.estimators[i].label;
+    const bool label_ok = std::all_of(label.begin(), label.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == ':' || c == '-';
+    });
+    if (!label_ok) {
+      errors.Key("estimators[" + std::to_string(i) + "].label",
+                 "use only letters, digits, '_', ':' and '-', got " + QuoteValue(label));
     }
   }
 }
