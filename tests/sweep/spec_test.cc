@@ -123,16 +123,18 @@ const std::string kNaiveParams =
     "loss_scale_ns, min_samples, min_spread_m, device_iterations, slope_min_ns_per_m, "
     "slope_max_ns_per_m, margin_m, aggregate, client_grid_cells, client_starts, max_iterations";
 
+// The error of loading `body`, as printed ("(loaded)" when there is none).
+std::string ErrorText(const std::string& body) {
+  auto plan = LoadWithRegistry(body);
+  return plan.ok() ? "(loaded)" : plan.error().ToString();
+}
+
 TEST(SweepSpec, EstimatorKeysAreValidatedNamingLabelsAndParameters) {
   const std::string entries = "estimators: [naive, 'wide=naive(margin_m=5)']\n";
-  auto label = LoadWithRegistry(entries + "grid:\n  estimators.nave.margin_m: [1, 2]\n");
-  ASSERT_FALSE(label.ok());
-  EXPECT_EQ(label.error().ToString(),
+  EXPECT_EQ(ErrorText(entries + "grid:\n  estimators.nave.margin_m: [1, 2]\n"),
             "s.yaml:5:3: grid.estimators.nave.margin_m: no estimator is labelled \"nave\"; labels "
             "and their parameters: naive (" + kNaiveParams + "); wide (" + kNaiveParams + ")");
-  auto param = LoadWithRegistry(entries + "cases:\n  - {estimators.wide.margin: 1}\n");
-  ASSERT_FALSE(param.ok());
-  EXPECT_EQ(param.error().ToString(),
+  EXPECT_EQ(ErrorText(entries + "cases:\n  - {estimators.wide.margin: 1}\n"),
             "s.yaml:5:6: cases[0].estimators.wide.margin: estimator \"wide\" (naive) has no "
             "parameter \"margin\"; valid: " + kNaiveParams);
   auto shape = LoadWithRegistry(entries + "grid:\n  estimators.wide: [1]\n");
@@ -142,9 +144,7 @@ TEST(SweepSpec, EstimatorKeysAreValidatedNamingLabelsAndParameters) {
             0u)
       << shape.error().message;
   // A value the parameter does not accept is located at the value.
-  auto value = LoadWithRegistry(entries + "grid:\n  estimators.wide.margin_m: [1, -4]\n");
-  ASSERT_FALSE(value.ok());
-  EXPECT_EQ(value.error().ToString(),
+  EXPECT_EQ(ErrorText(entries + "grid:\n  estimators.wide.margin_m: [1, -4]\n"),
             "s.yaml:5:33: grid.estimators.wide.margin_m[1]: point 1 "
             "(estimators.wide.margin_m=-4): estimator wide=naive(margin_m=-4): parameter "
             "\"margin_m\" of estimator \"naive\": -4 is out of range [0, 1000]");
@@ -153,10 +153,15 @@ TEST(SweepSpec, EstimatorKeysAreValidatedNamingLabelsAndParameters) {
   ASSERT_TRUE(registry_labels.ok()) << registry_labels.error().ToString();
 }
 
-TEST(SweepSpec, EstimatorKeysSetTheLabelledParameterAtTheirPoint) {
-  auto plan = LoadWithRegistry(
+// Two peeploc variants and a grid over walks and the plain one's loss.
+Result<SweepPlan> LossSweep(const std::string& losses) {
+  return LoadWithRegistry(
       "estimators:\n  - peeploc\n  - {name: peeploc, label: peeploc_huber, params: {loss: huber}}\n"
-      "grid:\n  crowd.walks: [2, 3]\n  estimators.peeploc.loss: [squared, cauchy]\n");
+      "grid:\n  crowd.walks: [2, 3]\n  estimators.peeploc.loss: " + losses + "\n");
+}
+
+TEST(SweepSpec, EstimatorKeysSetTheLabelledParameterAtTheirPoint) {
+  auto plan = LossSweep("[squared, cauchy]");
   ASSERT_TRUE(plan.ok()) << plan.error().ToString();
   EXPECT_EQ(plan->estimators, (std::vector<std::string>{"peeploc", "peeploc_huber=peeploc(loss=huber)"}));
   ASSERT_EQ(plan->points.size(), 4u);
@@ -173,28 +178,20 @@ TEST(SweepSpec, EstimatorKeysSetTheLabelledParameterAtTheirPoint) {
   EXPECT_EQ(configured.value()[0].params.at("loss"), "cauchy");
   EXPECT_EQ(configured.value()[1].params.at("loss"), "huber");
   // The value is part of what the fingerprint covers.
-  auto other = LoadWithRegistry(
-      "estimators:\n  - peeploc\n  - {name: peeploc, label: peeploc_huber, params: {loss: huber}}\n"
-      "grid:\n  crowd.walks: [2, 3]\n  estimators.peeploc.loss: [squared, huber]\n");
+  auto other = LossSweep("[squared, huber]");
   ASSERT_TRUE(other.ok());
   EXPECT_NE(plan->fingerprint, other->fingerprint);
 }
 
 TEST(SweepSpec, EstimatorEntriesWithLabelsAndTheirErrors) {
-  auto dup = LoadWithRegistry("estimators: [naive, 'naive(margin_m=5)']\n");
-  ASSERT_FALSE(dup.ok());
-  EXPECT_EQ(dup.error().ToString(),
+  EXPECT_EQ(ErrorText("estimators: [naive, 'naive(margin_m=5)']\n"),
             "s.yaml:3:21: estimators.naive: two estimator entries are labelled \"naive\": naive "
             "(s.yaml:3:14) and naive(margin_m=5) (s.yaml:3:21); give one its own label (`label:` in "
             "YAML, LABEL=NAME(...) with -e)");
-  auto bad = LoadWithRegistry("estimators: ['a.b=naive']\n");
-  ASSERT_FALSE(bad.ok());
-  EXPECT_EQ(bad.error().ToString(),
+  EXPECT_EQ(ErrorText("estimators: ['a.b=naive']\n"),
             "s.yaml:3:14: estimators[0]: estimator label \"a.b\": use only letters, digits, '_', "
             "':' and '-' (at least one)");
-  auto key = LoadWithRegistry("estimators: [{name: naive, lable: x}]\n");
-  ASSERT_FALSE(key.ok());
-  EXPECT_EQ(key.error().ToString(),
+  EXPECT_EQ(ErrorText("estimators: [{name: naive, lable: x}]\n"),
             "s.yaml:3:28: estimators[0].lable: unknown key; valid keys: name, label, params");
 }
 
