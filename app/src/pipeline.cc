@@ -452,7 +452,9 @@ CommandSpec EstimatorsSpec() {
           "Lists every registered estimator (the names used in scenarios' `estimators:`\n"
           "sections, --estimators, tables and JSON) with its parameters: default, unit,\n"
           "valid range and help; then the map builders and locators, which\n"
-          "--estimators MAP:LOCATOR composes (parameters map.NAME and locate.NAME).",
+          "--estimators MAP:LOCATOR composes (parameters map.NAME and locate.NAME).\n"
+          "An entry of --estimators is [LABEL=]NAME[(KEY=VALUE,...)]: one estimator\n"
+          "under several labels with different parameters (docs/estimators.md).",
           {}, {}};
 }
 

@@ -71,7 +71,8 @@ CommandSpec SweepSpec() {
           "SPEC -o sweep.h5 [--threads N] [--resume] [--csv FILE] [--quiet] [--shard I/N]",
           "Expands the sweep YAML SPEC (docs/sweeps.md: a base scenario, a grid of\n"
           "scenario key paths -> values and/or explicit cases, replicates, estimators),\n"
-          "validates every point like a scenario file, and runs every (point x\n"
+          "validates every point like a scenario file (keys estimators.LABEL.PARAM set\n"
+          "an estimator entry's parameter), and runs every (point x\n"
           "replicate) in parallel. Each run's seed derives from (base seed, point,\n"
           "replicate) only, so the output is identical byte for byte whatever the\n"
           "thread count, rank count or sharding. The output holds one row per run and\n"
