@@ -10,6 +10,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "peeploc/core/random.h"
 #include "peeploc/core/text.h"
@@ -120,6 +121,15 @@ constexpr const char* kEstimatorKeyPrefix = "estimators.";
 
 bool IsEstimatorKey(const std::string& path) { return path.rfind(kEstimatorKeyPrefix, 0) == 0; }
 
+// estimators.<label>.<param> -> (label, param); a label has no dots, a
+// composition's parameter does (map.loss). Empty parts: not a valid key.
+std::pair<std::string, std::string> LabelAndParam(const std::string& path) {
+  const std::string rest = path.substr(std::string(kEstimatorKeyPrefix).size());
+  const size_t dot = rest.find('.');
+  if (dot == std::string::npos) return {rest, ""};
+  return {rest.substr(0, dot), rest.substr(dot + 1)};
+}
+
 // One item of the spec's `estimators:` list: an entry in -e syntax or a mapping
 // {name, label, params} as in a scenario.
 Result<eval::EstimatorEntry> ReadEntry(const std::string& file, const YAML::Node& item,
@@ -162,7 +172,7 @@ Result<eval::EstimatorEntry> ReadEntry(const std::string& file, const YAML::Node
 // checked (the runner's configuration checks the rest).
 Status CheckEstimatorKey(const std::string& path, const est::Registry* registry,
                          const sim::Scenario& base, const std::vector<eval::EstimatorEntry>& entries) {
-  const auto segs = SplitPath(path);
+  const auto [label, param] = LabelAndParam(path);
   std::string valid;
   std::vector<eval::EstimatorEntry> resolved;
   if (registry != nullptr) {
@@ -182,25 +192,25 @@ Status CheckEstimatorKey(const std::string& path, const est::Registry* registry,
   Error e;
   e.key = path;
   const std::string tail = valid.empty() ? "" : "; labels and their parameters: " + valid;
-  if (segs.size() != 3 || segs[1].empty() || segs[2].empty()) {
+  if (label.empty() || param.empty()) {
     e.message = "an estimator key is estimators.<label>.<param>" + tail;
     return e;
   }
   if (registry == nullptr) return Status::Ok();
   for (const auto& entry : resolved) {
-    if (entry.label != segs[1]) continue;
+    if (entry.label != label) continue;
     auto specs = registry->specs(entry.name);
     if (!specs.ok()) return specs.error();
     std::string params;
     for (const auto& p : specs.value()) {
-      if (p.name == segs[2]) return Status::Ok();
+      if (p.name == param) return Status::Ok();
       params += (params.empty() ? "" : ", ") + p.name;
     }
-    e.message = "estimator \"" + segs[1] + "\" (" + entry.name + ") has no parameter \"" +
-                segs[2] + "\"; valid: " + params;
+    e.message = "estimator \"" + label + "\" (" + entry.name + ") has no parameter \"" + param +
+                "\"; valid: " + params;
     return e;
   }
-  e.message = "no estimator is labelled \"" + segs[1] + "\"" + tail;
+  e.message = "no estimator is labelled \"" + label + "\"" + tail;
   return e;
 }
 
@@ -223,8 +233,8 @@ eval::EstimatorSelection PointSelection(const SweepPlan& plan, size_t point) {
     if (!IsEstimatorKey(path) || point >= plan.points.size()) continue;
     const std::string& value = plan.points[point].values[i];
     if (value.empty()) continue;  // the point does not set it
-    const auto segs = SplitPath(path);
-    if (segs.size() == 3) selection.label_params[segs[1]][segs[2]] = value;
+    const auto [label, param] = LabelAndParam(path);
+    if (!label.empty() && !param.empty()) selection.label_params[label][param] = value;
   }
   return selection;
 }

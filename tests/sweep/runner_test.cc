@@ -206,7 +206,8 @@ TEST_F(SweepRunnerTest, SweptEstimatorParameterReachesItsLabel) {
   EXPECT_NE(eval::ComputeBlockStats(plain->evaluation.errors.estimators[0], true)[0].mean_m,
             swept->rows[0].blocks[0].mean_m);
 
-  Sweep(plan.value(), "est.h5", 2);
+  // The same bytes whatever the thread count, and a round trip through sweep.h5.
+  EXPECT_EQ(Sweep(plan.value(), "est1.h5", 1), Sweep(plan.value(), "est.h5", 2));
   auto file = ReadSweepH5(Path("est.h5"));
   ASSERT_TRUE(file.ok()) << file.error().ToString();
   EXPECT_EQ(file->plan.estimators, plan->estimators);

@@ -183,6 +183,21 @@ TEST(SweepSpec, EstimatorKeysSetTheLabelledParameterAtTheirPoint) {
   EXPECT_NE(plan->fingerprint, other->fingerprint);
 }
 
+// A composition's parameters hold a dot (map.loss): the label ends at the
+// first dot after `estimators.`, the parameter is the rest.
+TEST(SweepSpec, CompositionParametersAreSweepKeysToo) {
+  auto plan = LoadWithRegistry("estimators: ['ablate=peeploc:naive']\n"
+                               "grid:\n  estimators.ablate.map.loss: [squared, huber]\n");
+  ASSERT_TRUE(plan.ok()) << plan.error().ToString();
+  EXPECT_EQ(PointSelection(plan.value(), 1).label_params.at("ablate").at("map.loss"), "huber");
+  EXPECT_EQ(ErrorText("estimators: ['ablate=peeploc:naive']\n"
+                      "grid:\n  estimators.ablate.loss: [huber]\n")
+                .rfind("s.yaml:5:3: grid.estimators.ablate.loss: estimator \"ablate\" "
+                       "(peeploc:naive) has no parameter \"loss\"; valid: map.offset_min_ns, ",
+                       0),
+            0u);
+}
+
 TEST(SweepSpec, EstimatorEntriesWithLabelsAndTheirErrors) {
   EXPECT_EQ(ErrorText("estimators: [naive, 'naive(margin_m=5)']\n"),
             "s.yaml:3:21: estimators.naive: two estimator entries are labelled \"naive\": naive "
