@@ -190,10 +190,9 @@ int RunRun(const ParsedArgs& args) {
   }
   const bool many_seeds = args.Has("seeds") || args.Has("seed-list");
   if (many_seeds && (data || args.Has("seed"))) {
-    return FailCommand("run",
-                       UsageError(std::string("option --") +
-                                  (args.Has("seeds") ? "seeds" : "seed-list") + ": only with a SCENARIO and without --seed"),
-                       2);
+    const std::string option = args.Has("seeds") ? "seeds" : "seed-list";
+    return FailCommand(
+        "run", UsageError("option --" + option + ": only with a SCENARIO and without --seed"), 2);
   }
   auto threads = ParseThreadsOption(args, 1);
   if (!threads.ok()) return FailCommand("run", threads.error(), 2);
