@@ -123,7 +123,8 @@ CommandSpec RunSpec() {
            {"offset-bounds-ns", 0, "LO,HI",
             "offset bounds of peeploc/naive in ns (FTM ranges ~-50,50; one-way 8000,12000)"},
            {"output", 'o', "FILE", "write results.h5 (via a temporary file)"},
-           {"estimators", 'e', "LIST", "entries [LABEL=]NAME[(K=V,...)], comma-separated (default: all)"},
+           {"estimators", 'e', "LIST",
+            "entries [LABEL=]NAME[(K=V,...)], comma-separated (default: all)"},
            {"seed", 's', "N", "random seed (default: the scenario's seed)"},
            {"seeds", 'n', "N", "run seeds 1..N and pool them (95% intervals); -o is a directory"},
            {"seed-list", 0, "LIST", "run these comma-separated seeds and pool them (as --seeds)"},
@@ -286,7 +287,8 @@ CommandSpec PaperSpec() {
            {"seed-list", 0, "LIST", "explicit comma-separated seeds (overrides --seeds)"},
            {"scenarios", 0, "DIR", "directory with A.yaml ... D2.yaml (default scenarios/paper)"},
            {"floorplans", 'f', "LIST", "floorplans to run (default A,B,C,D1,D2)"},
-           {"estimators", 'e', "LIST", "entries [LABEL=]NAME[(K=V,...)], comma-separated (default: all)"},
+           {"estimators", 'e', "LIST",
+            "entries [LABEL=]NAME[(K=V,...)], comma-separated (default: all)"},
            {"threads", 'j', "N", "runs in parallel (default: all cores)"},
            {"output", 'o', "DIR", "write one results.h5 per floorplan and seed into DIR"},
            {"json", 0, "", "print the 'peeploc-paper/1' JSON document instead of tables"},
@@ -304,14 +306,11 @@ std::string DefaultScenarioDir() {
 // nothing depends on `threads`; with `output_dir`, one results.h5 per run
 // (STEM_seedN.h5, raw /crowd and /test rows only with `include_measurements`).
 // Progress on stderr unless `quiet`.
-Result<std::vector<analysis::RunErrors>> RunPooled(const char* command,
-                                                   const std::vector<sim::Scenario>& scenarios,
-                                                   const std::vector<std::string>& stems,
-                                                   std::span<const uint64_t> seeds,
-                                                   const eval::EstimatorSelection& selection,
-                                                   int threads,
-                                                   const std::optional<std::string>& output_dir,
-                                                   bool include_measurements, bool quiet) {
+Result<std::vector<analysis::RunErrors>> RunPooled(
+    const char* command, const std::vector<sim::Scenario>& scenarios,
+    const std::vector<std::string>& stems, std::span<const uint64_t> seeds,
+    const eval::EstimatorSelection& selection, int threads,
+    const std::optional<std::string>& output_dir, bool include_measurements, bool quiet) {
   if (output_dir) {
     std::error_code ec;
     std::filesystem::create_directories(*output_dir, ec);
@@ -326,7 +325,7 @@ Result<std::vector<analysis::RunErrors>> RunPooled(const char* command,
   const size_t n_runs = tasks.size();
   std::vector<analysis::RunErrors> runs(n_runs);
   std::atomic<size_t> done{0};
-    const bool tty = isatty(fileno(stderr)) != 0;
+  const bool tty = isatty(fileno(stderr)) != 0;
   std::mutex progress_mutex;
   const auto start = std::chrono::steady_clock::now();
   auto report_progress = [&]() {
@@ -337,10 +336,12 @@ Result<std::vector<analysis::RunErrors>> RunPooled(const char* command,
     const double rate = elapsed > 0 ? static_cast<double>(d) / elapsed : 0.0;
     const double eta = rate > 0 ? static_cast<double>(n_runs - d) / rate : 0.0;
     if (tty) {
-      std::fprintf(stderr, "\r%s: %zu/%zu runs, %.1f runs/s, ETA %.0f s   ", command, d, n_runs, rate, eta);
+      std::fprintf(stderr, "\r%s: %zu/%zu runs, %.1f runs/s, ETA %.0f s   ", command, d, n_runs,
+                   rate, eta);
       if (d == n_runs) std::fputc('\n', stderr);
     } else if (d == n_runs || d % std::max<size_t>(1, n_runs / 10) == 0) {
-      std::fprintf(stderr, "%s: %zu/%zu runs, %.1f runs/s, ETA %.0f s\n", command, d, n_runs, rate, eta);
+      std::fprintf(stderr, "%s: %zu/%zu runs, %.1f runs/s, ETA %.0f s\n", command, d, n_runs, rate,
+                   eta);
     }
   };
 
@@ -426,7 +427,6 @@ int RunPaper(const ParsedArgs& args) {
                           false, args.Has("quiet"));
   if (!pooled.ok()) return FailCommand("paper", pooled.error(), 1);
   const std::vector<analysis::RunErrors>& runs = pooled.value();
-
 
   if (args.Has("json")) {
     std::fputs(analysis::PaperJson(runs).c_str(), stdout);

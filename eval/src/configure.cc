@@ -203,9 +203,9 @@ Result<std::vector<EstimatorEntry>> ResolveEstimatorEntries(const est::Registry&
       if (fresh) continue;
       const EstimatorEntry& first = *it->second;
       Error e;
-      e.message = "two estimator entries are labelled \"" + entry.label + "\": " +
-                  EntryText(first) + " (" + WhereOf(first) + ") and " + EntryText(entry) + " (" +
-                  WhereOf(entry) +
+      e.message = "two estimator entries are labelled \"" + entry.label +
+                  "\": " + EntryText(first) + " (" + WhereOf(first) + ") and " + EntryText(entry) +
+                  " (" + WhereOf(entry) +
                   "); give one its own label (`label:` in YAML, LABEL=NAME(...) with -e)";
       return Located(e, entry);
     }
@@ -281,9 +281,10 @@ Result<std::vector<ConfiguredEstimator>> ConfigureEstimators(const est::Registry
   return out;
 }
 
-Result<std::vector<ConfiguredEstimator>> ConfigureEstimators(
-    const est::Registry& registry, const sim::Scenario* scenario,
-    const std::vector<std::string>& names, const EstimatorOverrides& overrides) {
+Result<std::vector<ConfiguredEstimator>> ConfigureEstimators(const est::Registry& registry,
+                                                             const sim::Scenario* scenario,
+                                                             const std::vector<std::string>& names,
+                                                             const EstimatorOverrides& overrides) {
   EstimatorSelection selection;
   for (const auto& name : names) {
     EstimatorEntry e;

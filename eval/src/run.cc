@@ -99,9 +99,9 @@ Status RunScenarioSeeds(const est::Registry& registry, std::span<const sim::Scen
       if (k < 0 || k >= n) break;
       const RunTask& task = tasks[static_cast<size_t>(k)];
       Status status = Status::Ok();
-      auto run = RunScenario(registry, scenarios[task.scenario], task.seed,
-                             options.estimators_of ? options.estimators_of(task.scenario)
-                                                   : options.estimators);
+      auto run = RunScenario(
+          registry, scenarios[task.scenario], task.seed,
+          options.estimators_of ? options.estimators_of(task.scenario) : options.estimators);
       if (!run.ok()) {
         Error e = run.error();
         if (options.task_label)

@@ -422,7 +422,8 @@ class Parser {
           if (entry.IsScalar()) {
             spec.label = entry.Scalar();
           } else {
-            errors_->At(MarkOf(key, entry), entry_path, "expected a string, got " + Describe(entry));
+            errors_->At(MarkOf(key, entry), entry_path,
+                        "expected a string, got " + Describe(entry));
           }
         } else if (name == "params") {
           if (!entry.IsMap()) {

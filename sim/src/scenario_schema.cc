@@ -205,8 +205,14 @@ std::string RangeText(const Range& range) {
   const bool has_min = range.min > -kInf;
   const bool has_max = range.max < kInf;
   if (has_min && has_max) {
-    return std::string(range.min_open ? "(" : "[") + FormatNumber(range.min) + ", " +
-           FormatNumber(range.max) + (range.max_open ? ")" : "]");
+    // Appended piece by piece: GCC 12 flags `"..." + std::string&&` once this
+    // file's inlining changes (-Wrestrict false positive, GCC PR 105329).
+    std::string out = range.min_open ? "(" : "[";
+    out += FormatNumber(range.min);
+    out += ", ";
+    out += FormatNumber(range.max);
+    out += range.max_open ? ")" : "]";
+    return out;
   }
   if (has_min) return std::string(range.min_open ? "> " : ">= ") + FormatNumber(range.min);
   if (has_max) return std::string(range.max_open ? "< " : "<= ") + FormatNumber(range.max);

@@ -139,13 +139,16 @@ Result<eval::EstimatorEntry> ReadEntry(const std::string& file, const YAML::Node
     if (!entry.ok()) return At(file, item, key, entry.error().message);
     return entry;
   }
-  if (!item.IsMap()) return At(file, item, key, "expected an estimator entry: NAME, LABEL=NAME(K=V,...) or {name, label, params}");
+  if (!item.IsMap())
+    return At(file, item, key,
+              "expected an estimator entry: NAME, LABEL=NAME(K=V,...) or {name, label, params}");
   eval::EstimatorEntry entry;
   for (const auto& kv : item) {
     const std::string k = kv.first.as<std::string>("");
     const YAML::Node& v = kv.second;
     if (k == "name" || k == "label") {
-      if (!v.IsScalar() || v.Scalar().empty()) return At(file, v, key + "." + k, "expected a string");
+      if (!v.IsScalar() || v.Scalar().empty())
+        return At(file, v, key + "." + k, "expected a string");
       (k == "name" ? entry.name : entry.label) = v.Scalar();
     } else if (k == "params") {
       if (!v.IsMap()) return At(file, v, key + ".params", "expected a mapping of scalars");
@@ -171,7 +174,8 @@ Result<eval::EstimatorEntry> ReadEntry(const std::string& file, const YAML::Node
 // parameters; the error lists them. Without a registry only the shape is
 // checked (the runner's configuration checks the rest).
 Status CheckEstimatorKey(const std::string& path, const est::Registry* registry,
-                         const sim::Scenario& base, const std::vector<eval::EstimatorEntry>& entries) {
+                         const sim::Scenario& base,
+                         const std::vector<eval::EstimatorEntry>& entries) {
   const auto [label, param] = LabelAndParam(path);
   std::string valid;
   std::vector<eval::EstimatorEntry> resolved;
@@ -386,7 +390,8 @@ Result<SweepPlan> LoadSweepText(const std::string& text, const std::string& file
     eval::EstimatorSelection selection;
     selection.entries = entries;
     if (registry != nullptr) {
-      if (auto r = eval::ResolveEstimatorEntries(*registry, &base_scenario.value(), selection); !r.ok())
+      if (auto r = eval::ResolveEstimatorEntries(*registry, &base_scenario.value(), selection);
+          !r.ok())
         return r.error();
     }
   }

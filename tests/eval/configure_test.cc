@@ -35,9 +35,9 @@ EstimatorEntry Entry(const std::string& label, const std::string& name, Params p
 }
 
 TEST(EstimatorEntries, ParserRespectsParenthesesAndLabels) {
-  auto list = ParseEstimatorList(
-      "option --estimators",
-      "peeploc,peeploc_huber=peeploc(loss=huber,starts=5),ablate=peeploc:naive(map.loss=huber), naive");
+  auto list = ParseEstimatorList("option --estimators",
+                                 "peeploc,peeploc_huber=peeploc(loss=huber,starts=5),ablate="
+                                 "peeploc:naive(map.loss=huber), naive");
   ASSERT_TRUE(list.ok()) << list.error().ToString();
   ASSERT_EQ(list->size(), 4u);
   const auto& v = list.value();
@@ -91,7 +91,8 @@ TEST(EstimatorEntries, ParserErrorsAreExact) {
 TEST(EstimatorEntries, DuplicateLabelIsAnErrorNamingBoth) {
   const auto& registry = app::BuiltinRegistry();
   EstimatorSelection selection;
-  selection.entries = {Entry("peeploc", "peeploc"), Entry("peeploc", "peeploc", {{"loss", "huber"}})};
+  selection.entries = {Entry("peeploc", "peeploc"),
+                       Entry("peeploc", "peeploc", {{"loss", "huber"}})};
   auto r = ConfigureEstimators(registry, nullptr, selection);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().ToString(),
@@ -172,7 +173,8 @@ TEST(EstimatorEntries, PrecedenceCommandLineConfigScenarioRegistry) {
   selection.label_params["nope"]["starts"] = "2";
   r = ResolveEstimatorEntries(registry, &scenario, selection);
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().ToString(), "estimators.nope: no estimator is labelled \"nope\"; labels: peeploc");
+  EXPECT_EQ(r.error().ToString(),
+            "estimators.nope: no estimator is labelled \"nope\"; labels: peeploc");
   // No scenario and nothing given: every registered estimator, labelled by name.
   auto all = ResolveEstimatorEntries(registry, nullptr, EstimatorSelection{});
   ASSERT_TRUE(all.ok());
@@ -205,14 +207,17 @@ TEST_F(EstimatorConfigFile, DuplicateEntryIsAnErrorAndLabelledEntriesAreTwoRows)
   auto r = ConfigureEstimators(registry, nullptr, selection);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().ToString(),
-            dup + ":3:5: estimators.peeploc: two estimator entries are labelled \"peeploc\": "
-                  "peeploc (" + dup + ":2:5) and peeploc(loss=huber) (" + dup +
-                  ":3:5); give one its own label (`label:` in YAML, LABEL=NAME(...) with -e)");
+            dup +
+                ":3:5: estimators.peeploc: two estimator entries are labelled \"peeploc\": "
+                "peeploc (" +
+                dup + ":2:5) and peeploc(loss=huber) (" + dup +
+                ":3:5); give one its own label (`label:` in YAML, LABEL=NAME(...) with -e)");
 
-  const std::string two = Write("two.yaml",
-                                "estimators:\n"
-                                "  - {name: peeploc}\n"
-                                "  - {name: peeploc, label: peeploc_huber, params: {loss: huber}}\n");
+  const std::string two =
+      Write("two.yaml",
+            "estimators:\n"
+            "  - {name: peeploc}\n"
+            "  - {name: peeploc, label: peeploc_huber, params: {loss: huber}}\n");
   specs = sim::LoadEstimatorsFile(two);
   ASSERT_TRUE(specs.ok()) << specs.error().ToString();
   selection.config = EntriesFromSpecs(specs.value(), two);
@@ -232,8 +237,9 @@ TEST_F(EstimatorConfigFile, DuplicateEntryIsAnErrorAndLabelledEntriesAreTwoRows)
   r = ConfigureEstimators(registry, nullptr, selection);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().ToString(),
-            bad + ":2:5: estimators.a.b: estimator label \"a.b\": use only letters, digits, '_', "
-                  "':' and '-' (at least one)");
+            bad +
+                ":2:5: estimators.a.b: estimator label \"a.b\": use only letters, digits, '_', "
+                "':' and '-' (at least one)");
   // An unknown key of an entry lists the valid ones.
   const std::string odd = Write("odd.yaml", "estimators:\n  - {name: peeploc, labl: x}\n");
   auto odd_specs = sim::LoadEstimatorsFile(odd);

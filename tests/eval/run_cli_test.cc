@@ -47,8 +47,8 @@ TEST_F(RunCliTest, SeedsPoolBothLabelsWithIntervalsWhateverTheThreads) {
   for (const std::string label : {"peeploc", "peeploc_huber"}) {
     const size_t at = Find(j, "\"" + label + "\": {", pooled);
     ASSERT_NE(at, std::string::npos) << label;
-    for (const std::string key : {"\"seeds\": 3", "\"seed_means_m\": [", "\"ci95_low_m\": ",
-                                  "\"ci95_high_m\": "}) {
+    for (const std::string key :
+         {"\"seeds\": 3", "\"seed_means_m\": [", "\"ci95_low_m\": ", "\"ci95_high_m\": "}) {
       EXPECT_NE(Find(j, key, at), std::string::npos) << label << " " << key;
     }
   }
@@ -95,13 +95,17 @@ TEST_F(RunCliTest, ConfigWithAScenarioAndDuplicateEntries) {
                                 "  - {name: naive, params: {margin_m: 5}}\n");
   r = RunPeeploc("run " + kMinimal + " --config " + dup);
   EXPECT_EQ(r.status, 2);
-  EXPECT_EQ(r.out, "peeploc run: " + dup + ":3:5: estimators.naive: two estimator entries are "
-                   "labelled \"naive\": naive (" + dup + ":2:5) and naive(margin_m=5) (" + dup +
-                   ":3:5); give one its own label (`label:` in YAML, LABEL=NAME(...) with -e)\n");
+  EXPECT_EQ(r.out,
+            "peeploc run: " + dup +
+                ":3:5: estimators.naive: two estimator entries are "
+                "labelled \"naive\": naive (" +
+                dup + ":2:5) and naive(margin_m=5) (" + dup +
+                ":3:5); give one its own label (`label:` in YAML, LABEL=NAME(...) with -e)\n");
   r = RunPeeploc("run " + kMinimal + " -e 'peeploc,x.y=naive'");
   EXPECT_EQ(r.status, 2);
-  EXPECT_EQ(r.out, "peeploc run: option --estimators: estimator label \"x.y\": use only letters, "
-                   "digits, '_', ':' and '-' (at least one)\n");
+  EXPECT_EQ(r.out,
+            "peeploc run: option --estimators: estimator label \"x.y\": use only letters, "
+            "digits, '_', ':' and '-' (at least one)\n");
 }
 
 }  // namespace

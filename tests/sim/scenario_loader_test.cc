@@ -427,7 +427,8 @@ TEST(ScenarioLoaderErrors, EstimatorEntriesHaveTheirShape) {
   EXPECT_EQ(LoadError(std::string(kBase) + "estimators:\n  - name: peeploc\n    opts: {}\n"),
             "bad.yaml:10:5: estimators[0].opts: unknown key; valid keys: name, label, params");
   EXPECT_EQ(LoadError(std::string(kBase) + "estimators:\n  - name: peeploc\n    label: a.b\n"),
-            "bad.yaml:10:12: estimators[0].label: use only letters, digits, '_', ':' and '-', got \"a.b\"");
+            "bad.yaml:10:12: estimators[0].label: use only letters, digits, '_', ':' and '-', got "
+            "\"a.b\"");
   EXPECT_EQ(LoadError(std::string(kBase) + "estimators:\n  - name: peeploc\n    params: {starts: [1, 2]}\n"),
             "bad.yaml:10:22: estimators[0].params.starts: expected a scalar, got a sequence of 2 items");
   EXPECT_EQ(LoadError(std::string(kBase) + "estimators: {peeploc: {}}\n"),

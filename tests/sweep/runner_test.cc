@@ -174,7 +174,6 @@ TEST_F(SweepRunnerTest, ResumeSkipsFinishedPartsAndRefusesStaleOnes) {
   EXPECT_NE(stale.error().message.find("part file of another sweep"), std::string::npos);
 }
 
-
 // A swept estimator parameter reaches the estimator of its label: the run of a
 // point equals a direct run with that parameter; entries whose parameters hold
 // commas survive sweep.h5's round trip.
@@ -191,7 +190,8 @@ TEST_F(SweepRunnerTest, SweptEstimatorParameterReachesItsLabel) {
   EXPECT_EQ(swept->rows[1].estimator, "wide");
   eval::EstimatorSelection direct;
   direct.entries =
-      eval::ParseEstimatorList("", "peeploc(loss=huber),wide=naive(margin_m=5,aggregate=mean)").value();
+      eval::ParseEstimatorList("", "peeploc(loss=huber),wide=naive(margin_m=5,aggregate=mean)")
+          .value();
   auto run = eval::RunScenario(app::BuiltinRegistry(), plan->scenarios[1], swept->seed, direct);
   ASSERT_TRUE(run.ok()) << run.error().ToString();
   const auto& e = run->evaluation.errors.estimators;

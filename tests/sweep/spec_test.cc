@@ -109,7 +109,6 @@ TEST(SweepSpec, FingerprintTracksResultsNotComments) {
   EXPECT_NE(a->fingerprint, c->fingerprint);
 }
 
-
 // Estimator parameters as sweep keys: estimators.<label>.<param>, checked
 // against the labels the points run and their parameters.
 Result<SweepPlan> LoadWithRegistry(const std::string& body) {
@@ -133,14 +132,17 @@ TEST(SweepSpec, EstimatorKeysAreValidatedNamingLabelsAndParameters) {
   const std::string entries = "estimators: [naive, 'wide=naive(margin_m=5)']\n";
   EXPECT_EQ(ErrorText(entries + "grid:\n  estimators.nave.margin_m: [1, 2]\n"),
             "s.yaml:5:3: grid.estimators.nave.margin_m: no estimator is labelled \"nave\"; labels "
-            "and their parameters: naive (" + kNaiveParams + "); wide (" + kNaiveParams + ")");
+            "and their parameters: naive (" +
+                kNaiveParams + "); wide (" + kNaiveParams + ")");
   EXPECT_EQ(ErrorText(entries + "cases:\n  - {estimators.wide.margin: 1}\n"),
             "s.yaml:5:6: cases[0].estimators.wide.margin: estimator \"wide\" (naive) has no "
-            "parameter \"margin\"; valid: " + kNaiveParams);
+            "parameter \"margin\"; valid: " +
+                kNaiveParams);
   auto shape = LoadWithRegistry(entries + "grid:\n  estimators.wide: [1]\n");
   ASSERT_FALSE(shape.ok());
   EXPECT_EQ(shape.error().message.rfind("an estimator key is estimators.<label>.<param>; labels "
-                                        "and their parameters: naive (", 0),
+                                        "and their parameters: naive (",
+                                        0),
             0u)
       << shape.error().message;
   // A value the parameter does not accept is located at the value.
@@ -157,13 +159,15 @@ TEST(SweepSpec, EstimatorKeysAreValidatedNamingLabelsAndParameters) {
 Result<SweepPlan> LossSweep(const std::string& losses) {
   return LoadWithRegistry(
       "estimators:\n  - peeploc\n  - {name: peeploc, label: peeploc_huber, params: {loss: huber}}\n"
-      "grid:\n  crowd.walks: [2, 3]\n  estimators.peeploc.loss: " + losses + "\n");
+      "grid:\n  crowd.walks: [2, 3]\n  estimators.peeploc.loss: " +
+      losses + "\n");
 }
 
 TEST(SweepSpec, EstimatorKeysSetTheLabelledParameterAtTheirPoint) {
   auto plan = LossSweep("[squared, cauchy]");
   ASSERT_TRUE(plan.ok()) << plan.error().ToString();
-  EXPECT_EQ(plan->estimators, (std::vector<std::string>{"peeploc", "peeploc_huber=peeploc(loss=huber)"}));
+  EXPECT_EQ(plan->estimators,
+            (std::vector<std::string>{"peeploc", "peeploc_huber=peeploc(loss=huber)"}));
   ASSERT_EQ(plan->points.size(), 4u);
   EXPECT_EQ(plan->points[1].values, (std::vector<std::string>{"2", "cauchy"}));
   // Not written into the scenario: the point's estimators section is the base's.
@@ -186,8 +190,9 @@ TEST(SweepSpec, EstimatorKeysSetTheLabelledParameterAtTheirPoint) {
 // A composition's parameters hold a dot (map.loss): the label ends at the
 // first dot after `estimators.`, the parameter is the rest.
 TEST(SweepSpec, CompositionParametersAreSweepKeysToo) {
-  auto plan = LoadWithRegistry("estimators: ['ablate=peeploc:naive']\n"
-                               "grid:\n  estimators.ablate.map.loss: [squared, huber]\n");
+  auto plan = LoadWithRegistry(
+      "estimators: ['ablate=peeploc:naive']\n"
+      "grid:\n  estimators.ablate.map.loss: [squared, huber]\n");
   ASSERT_TRUE(plan.ok()) << plan.error().ToString();
   EXPECT_EQ(PointSelection(plan.value(), 1).label_params.at("ablate").at("map.loss"), "huber");
   EXPECT_EQ(ErrorText("estimators: ['ablate=peeploc:naive']\n"
@@ -199,10 +204,11 @@ TEST(SweepSpec, CompositionParametersAreSweepKeysToo) {
 }
 
 TEST(SweepSpec, EstimatorEntriesWithLabelsAndTheirErrors) {
-  EXPECT_EQ(ErrorText("estimators: [naive, 'naive(margin_m=5)']\n"),
-            "s.yaml:3:21: estimators.naive: two estimator entries are labelled \"naive\": naive "
-            "(s.yaml:3:14) and naive(margin_m=5) (s.yaml:3:21); give one its own label (`label:` in "
-            "YAML, LABEL=NAME(...) with -e)");
+  EXPECT_EQ(
+      ErrorText("estimators: [naive, 'naive(margin_m=5)']\n"),
+      "s.yaml:3:21: estimators.naive: two estimator entries are labelled \"naive\": naive "
+      "(s.yaml:3:14) and naive(margin_m=5) (s.yaml:3:21); give one its own label (`label:` in "
+      "YAML, LABEL=NAME(...) with -e)");
   EXPECT_EQ(ErrorText("estimators: ['a.b=naive']\n"),
             "s.yaml:3:14: estimators[0]: estimator label \"a.b\": use only letters, digits, '_', "
             "':' and '-' (at least one)");
