@@ -10,7 +10,9 @@
 #include <vector>
 
 #include "common/temp_dir.h"
+#include "peeploc/analysis/results_h5.h"
 #include "peeploc/app/pipeline.h"
+#include "peeploc/eval/run.h"
 #include "peeploc/sim/scenario_loader.h"
 
 namespace peeploc::eval {
@@ -249,6 +251,27 @@ TEST_F(EstimatorConfigFile, DuplicateEntryIsAnErrorAndLabelledEntriesAreTwoRows)
   // A whole scenario works as a --config file too (its section).
   auto whole = sim::LoadEstimatorsFile(kMinimal);
   ASSERT_TRUE(whole.ok()) << whole.error().ToString();
+}
+
+// results.h5 groups are the labels: a composition's plain label keeps its
+// ':' (HDF5 allows it), a labelled variant is its own group with its own map.
+TEST_F(EstimatorConfigFile, ResultsFileGroupsAreTheLabels) {
+  EstimatorSelection selection;
+  selection.entries = ParseEstimatorList("", "peeploc:naive,ablate=peeploc:naive(map.loss=huber)").value();
+  auto run = RunScenario(app::BuiltinRegistry(), Minimal(), 1, selection);
+  ASSERT_TRUE(run.ok()) << run.error().ToString();
+  const std::string path = Path("r.h5");
+  ASSERT_TRUE(analysis::WriteResults(path, run->dataset, run->evaluation.outputs).ok());
+  auto plain = analysis::ReadResultsMap(path, "peeploc:naive");
+  ASSERT_TRUE(plain.ok()) << plain.error().ToString();
+  auto ablate = analysis::ReadResultsMap(path, "ablate");
+  ASSERT_TRUE(ablate.ok()) << ablate.error().ToString();
+  ASSERT_EQ(plain->aps.size(), ablate->aps.size());
+  bool differs = false;  // the huber fit moves at least one AP
+  for (size_t j = 0; j < plain->aps.size(); ++j)
+    differs = differs || plain->aps[j].x_m != ablate->aps[j].x_m;
+  EXPECT_TRUE(differs);
+  EXPECT_FALSE(analysis::ReadResultsMap(path, "peeploc").ok());
 }
 
 }  // namespace
