@@ -329,22 +329,26 @@ std::string RunTable(const RunErrors& run) {
   return out;
 }
 
-std::string PaperTableText(std::span<const RunErrors> runs) {
+std::string PaperTableText(std::span<const RunErrors> runs, bool paper_figures) {
   Group pooled;
   const std::vector<Group> groups = GroupByScenario(runs, &pooled);
   std::vector<std::string> names;
   for (const Pool& p : pooled.pools) names.push_back(p.name);
-  for (const auto& f : PaperTable3()) names.emplace_back(f.system);
+  if (paper_figures)
+    for (const auto& f : PaperTable3()) names.emplace_back(f.system);
   const size_t nw = NameWidth(names);
 
   std::string out = "pooled over " + std::to_string(groups.size()) + " floorplan(s), " +
                     std::to_string(pooled.runs) + " run(s); test points discarded (< 3 APs): " +
                     std::to_string(pooled.test_points_discarded_lt3_aps) + "\n";
-  out += "client error (m); paper = Table 3 of the PeepLoc paper\n";
+  out += paper_figures ? "client error (m); paper = Table 3 of the PeepLoc paper\n"
+                       : "client error (m)\n";
   out += Pad("estimator", nw, true) + " " + Pad("count", 6) + " " + Pad("disc", 5) + " " +
          Pad("mean", 7) + " " + Pad("median", 7) + " " + Pad("std", 7) + " " + Pad("p90", 7) + " " +
-         Pad("mean 95% CI (seeds)", 21) + " | " + Pad("paper mean", 10) + " " + Pad("median", 7) +
-         " " + Pad("std", 7) + "\n";
+         Pad("mean 95% CI (seeds)", 21);
+  out += paper_figures ? " | " + Pad("paper mean", 10) + " " + Pad("median", 7) + " " +
+                             Pad("std", 7) + "\n"
+                       : "\n";
   for (const Pool& p : pooled.pools) {
     const ErrorStats s = p.Stats(kClientBlock, pooled.has_truth);
     std::vector<double> means;
@@ -360,7 +364,12 @@ std::string PaperTableText(std::span<const RunErrors> runs) {
     out += Pad(p.name, nw, true) + " " + Pad(std::to_string(s.count), 6) + " " +
            Pad(std::to_string(s.discarded), 5) + " " + Pad(Fixed2(s.mean_m), 7) + " " +
            Pad(Fixed2(s.median_m), 7) + " " + Pad(Fixed2(s.std_m), 7) + " " +
-           Pad(Fixed2(s.p90_m), 7) + " " + Pad(ci_text, 21) + " | ";
+           Pad(Fixed2(s.p90_m), 7) + " " + Pad(ci_text, 21);
+    if (!paper_figures) {
+      out += "\n";
+      continue;
+    }
+    out += " | ";
     const PaperClientFigure* paper = nullptr;
     for (const auto& f : PaperTable3()) {
       if (f.estimator == p.name) paper = &f;
@@ -376,7 +385,7 @@ std::string PaperTableText(std::span<const RunErrors> runs) {
   for (const auto& f : PaperTable3()) {
     const bool ours = std::any_of(pooled.pools.begin(), pooled.pools.end(),
                                   [&](const Pool& p) { return p.name == f.estimator; });
-    if (ours) continue;
+    if (ours || !paper_figures) continue;
     out += Pad(std::string(f.system), nw, true) + " " + Pad("-", 6) + " " + Pad("-", 5) + " " +
            Pad("-", 7) + " " + Pad("-", 7) + " " + Pad("-", 7) + " " + Pad("-", 7) + " " +
            Pad("-", 21) + " | " + Pad(Fixed2(f.mean_m), 10) + " " + Pad(Fixed2(f.median_m), 7) +
@@ -385,7 +394,8 @@ std::string PaperTableText(std::span<const RunErrors> runs) {
   const bool any_ap = std::any_of(pooled.pools.begin(), pooled.pools.end(),
                                   [](const Pool& p) { return p.present[kApBlock]; });
   if (any_ap) {
-    out += "AP error (m); paper median " + Fixed2(kPaperApMedianM) + "\n";
+    out += paper_figures ? "AP error (m); paper median " + Fixed2(kPaperApMedianM) + "\n"
+                         : "AP error (m)\n";
     out += Pad("estimator", nw, true) + " " + Pad("count", 6) + " " + Pad("unres", 5) + " " +
            Pad("mean", 7) + " " + Pad("median", 7) + " " + Pad("p90", 7) + "\n";
     for (const Pool& p : pooled.pools) {

@@ -371,7 +371,8 @@ Result<std::vector<analysis::RunErrors>> RunPooled(
 }
 
 // `run SCENARIO --seeds N | --seed-list LIST`: the runs of `paper` for one
-// scenario, pooled by the same code (analysis::PaperJson, PaperTableText).
+// scenario, pooled by the same code (analysis::PaperJson, PaperTableText; the
+// table without the paper's Table 3 columns, which belong to its floorplans).
 int RunRunSeeds(const ParsedArgs& args, const sim::Scenario& scenario,
                 const eval::EstimatorSelection& selection, std::span<const uint64_t> seeds) {
   const std::vector<sim::Scenario> scenarios = {scenario};
@@ -387,7 +388,7 @@ int RunRunSeeds(const ParsedArgs& args, const sim::Scenario& scenario,
     std::fputc('\n', stdout);
   } else {
     std::printf("== %s, %zu seeds\n%s", scenario.name.c_str(), seeds.size(),
-                analysis::PaperTableText(pooled.value()).c_str());
+                analysis::PaperTableText(pooled.value(), false).c_str());
   }
   return 0;
 }

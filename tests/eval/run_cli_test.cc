@@ -67,6 +67,16 @@ TEST_F(RunCliTest, SeedsPoolBothLabelsWithIntervalsWhateverTheThreads) {
   EXPECT_EQ(one.out, two.out);
 }
 
+// The pooled table of one's own scenario: intervals, no paper Table 3 columns
+// (they belong to the paper's floorplans, `peeploc paper`).
+TEST_F(RunCliTest, SeedsTableHasIntervalsAndNoPaperFigures) {
+  const CommandResult r = RunPeeploc("run " + kMinimal + " --seeds 2 -e peeploc");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(r.out.rfind("== minimal, 2 seeds\npooled over 1 floorplan(s), 2 run(s)", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("mean 95% CI (seeds)"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("paper"), std::string::npos) << r.out;
+}
+
 TEST_F(RunCliTest, SeedsNeedAScenarioAndNoSingleSeed) {
   const CommandResult r = RunPeeploc("run " + kMinimal + " --seeds 2 --seed 4");
   EXPECT_EQ(r.status, 2);

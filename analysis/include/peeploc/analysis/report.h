@@ -123,8 +123,9 @@ std::span<const PaperClientFigure> PaperTable3();
 // Text tables, one row per estimator, fixed-width, numbers to 2 decimals and
 // "-" where undefined.
 std::string RunTable(const RunErrors& run);
-// Pooled over all runs, with the across-seed CI of the mean and the paper's
-// Table 3 figures beside ours (and Table 3 rows we have no estimator for).
-std::string PaperTableText(std::span<const RunErrors> runs);
+// Pooled over all runs, with the across-seed CI of the mean and, with
+// `paper_figures`, the paper's Table 3 figures beside ours (and Table 3 rows we
+// have no estimator for); `run --seeds` on any scenario leaves them out.
+std::string PaperTableText(std::span<const RunErrors> runs, bool paper_figures = true);
 
 }  // namespace peeploc::analysis
