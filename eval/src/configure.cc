@@ -40,6 +40,13 @@ Error OptionError(const std::string& context, const std::string& message) {
   return e;
 }
 
+// A plain entry: the estimator under its own name.
+EstimatorEntry Plain(const std::string& name) {
+  EstimatorEntry e;
+  e.label = e.name = name;
+  return e;
+}
+
 // Where an entry was written, for the duplicate-label message.
 std::string WhereOf(const EstimatorEntry& e) {
   if (e.file.empty() || e.line == 0) return "on the command line";
@@ -185,9 +192,7 @@ Result<std::vector<EstimatorEntry>> ResolveEstimatorEntries(const est::Registry&
   }
   std::vector<EstimatorEntry> all;
   for (const auto& name : registry.names()) {
-    EstimatorEntry e;
-    e.label = e.name = name;
-    all.push_back(std::move(e));
+    all.push_back(Plain(name));
   }
   levels.push_back(std::move(all));
   size_t chosen = 0;
@@ -271,12 +276,7 @@ Result<std::vector<ConfiguredEstimator>> ConfigureEstimators(const est::Registry
       }
       return e;
     }
-    ConfiguredEstimator c;
-    c.name = entry.label;
-    c.estimator = std::move(created).value();
-    c.registry_name = entry.name;
-    c.params = entry.params;
-    out.push_back(std::move(c));
+    out.push_back({entry.label, std::move(created).value(), entry.name, entry.params});
   }
   return out;
 }
@@ -287,9 +287,7 @@ Result<std::vector<ConfiguredEstimator>> ConfigureEstimators(const est::Registry
                                                              const EstimatorOverrides& overrides) {
   EstimatorSelection selection;
   for (const auto& name : names) {
-    EstimatorEntry e;
-    e.label = e.name = name;
-    selection.entries.push_back(std::move(e));
+    selection.entries.push_back(Plain(name));
   }
   selection.overrides = overrides;
   return ConfigureEstimators(registry, scenario, selection);
