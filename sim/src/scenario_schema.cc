@@ -127,7 +127,7 @@ const std::vector<Field<Scenario>>& ScenarioFields() {
       PEEPLOC_F(S, kNumber, ftm.min_rssi_dbm, Closed(-150, 30)),
       PEEPLOC_F(S, kNumber, openlocate.gps_bias_sigma_m, Closed(0, 1000)),
       // estimators (validated by the estimator registry)
-      PEEPLOC_CUSTOM(S, "estimators", "list of {name, params}"),
+      PEEPLOC_CUSTOM(S, "estimators", "list of {name, label, params}"),
   };
   return fields;
 }
@@ -205,8 +205,14 @@ std::string RangeText(const Range& range) {
   const bool has_min = range.min > -kInf;
   const bool has_max = range.max < kInf;
   if (has_min && has_max) {
-    return std::string(range.min_open ? "(" : "[") + FormatNumber(range.min) + ", " +
-           FormatNumber(range.max) + (range.max_open ? ")" : "]");
+    // Appended piece by piece: GCC 12 flags `"..." + std::string&&` once this
+    // file's inlining changes (-Wrestrict false positive, GCC PR 105329).
+    std::string out = range.min_open ? "(" : "[";
+    out += FormatNumber(range.min);
+    out += ", ";
+    out += FormatNumber(range.max);
+    out += range.max_open ? ")" : "]";
+    return out;
   }
   if (has_min) return std::string(range.min_open ? "> " : ">= ") + FormatNumber(range.min);
   if (has_max) return std::string(range.max_open ? "< " : "<= ") + FormatNumber(range.max);
@@ -302,6 +308,7 @@ std::vector<ScenarioKeyInfo> AllScenarioKeys() {
   AppendKeys(WallFields(), "building.walls[]", keys);
   keys.push_back({"building.entrance_points[]", "[x, y]", "on the outline", false});
   keys.push_back({"estimators[].name", "string", "a registered estimator", true});
+  keys.push_back({"estimators[].label", "string", "[A-Za-z0-9_:-]+, unique", false});
   keys.push_back({"estimators[].params", "mapping of scalars", "estimator-specific", false});
   return keys;
 }

@@ -7,6 +7,8 @@
 #include <set>
 #include <string>
 
+#include "peeploc/app/pipeline.h"
+
 namespace peeploc::sweep {
 namespace {
 
@@ -105,6 +107,113 @@ TEST(SweepSpec, FingerprintTracksResultsNotComments) {
   ASSERT_TRUE(a.ok() && b.ok() && c.ok());
   EXPECT_EQ(a->fingerprint, b->fingerprint);
   EXPECT_NE(a->fingerprint, c->fingerprint);
+}
+
+// Estimator parameters as sweep keys: estimators.<label>.<param>, checked
+// against the labels the points run and their parameters.
+Result<SweepPlan> LoadWithRegistry(const std::string& body) {
+  return LoadSweepText("name: t\nbase: " + kBase + "\n" + body, "s.yaml", "",
+                       &app::BuiltinRegistry());
+}
+
+// The parameters of the naive pair (its builder's, then its locator's).
+const std::string kNaiveParams =
+    "offset_min_ns, offset_max_ns, grid_cell_m, max_grid_cells, grid_samples, starts, loss, "
+    "loss_scale_ns, min_samples, min_spread_m, device_iterations, slope_min_ns_per_m, "
+    "slope_max_ns_per_m, margin_m, aggregate, client_grid_cells, client_starts, max_iterations";
+
+// The error of loading `body`, as printed ("(loaded)" when there is none).
+std::string ErrorText(const std::string& body) {
+  auto plan = LoadWithRegistry(body);
+  return plan.ok() ? "(loaded)" : plan.error().ToString();
+}
+
+TEST(SweepSpec, EstimatorKeysAreValidatedNamingLabelsAndParameters) {
+  const std::string entries = "estimators: [naive, 'wide=naive(margin_m=5)']\n";
+  EXPECT_EQ(ErrorText(entries + "grid:\n  estimators.nave.margin_m: [1, 2]\n"),
+            "s.yaml:5:3: grid.estimators.nave.margin_m: no estimator is labelled \"nave\"; labels "
+            "and their parameters: naive (" +
+                kNaiveParams + "); wide (" + kNaiveParams + ")");
+  EXPECT_EQ(ErrorText(entries + "cases:\n  - {estimators.wide.margin: 1}\n"),
+            "s.yaml:5:6: cases[0].estimators.wide.margin: estimator \"wide\" (naive) has no "
+            "parameter \"margin\"; valid: " +
+                kNaiveParams);
+  auto shape = LoadWithRegistry(entries + "grid:\n  estimators.wide: [1]\n");
+  ASSERT_FALSE(shape.ok());
+  EXPECT_EQ(shape.error().message.rfind("an estimator key is estimators.<label>.<param>; labels "
+                                        "and their parameters: naive (",
+                                        0),
+            0u)
+      << shape.error().message;
+  // A value the parameter does not accept is located at the value.
+  EXPECT_EQ(ErrorText(entries + "grid:\n  estimators.wide.margin_m: [1, -4]\n"),
+            "s.yaml:5:33: grid.estimators.wide.margin_m[1]: point 1 "
+            "(estimators.wide.margin_m=-4): estimator wide=naive(margin_m=-4): parameter "
+            "\"margin_m\" of estimator \"naive\": -4 is out of range [0, 1000]");
+  // Without estimators in the spec, the labels are the registry's.
+  auto registry_labels = LoadWithRegistry("grid:\n  estimators.peeploc.loss: [squared, huber]\n");
+  ASSERT_TRUE(registry_labels.ok()) << registry_labels.error().ToString();
+}
+
+// Two peeploc variants and a grid over walks and the plain one's loss.
+Result<SweepPlan> LossSweep(const std::string& losses) {
+  return LoadWithRegistry(
+      "estimators:\n  - peeploc\n  - {name: peeploc, label: peeploc_huber, params: {loss: huber}}\n"
+      "grid:\n  crowd.walks: [2, 3]\n  estimators.peeploc.loss: " +
+      losses + "\n");
+}
+
+TEST(SweepSpec, EstimatorKeysSetTheLabelledParameterAtTheirPoint) {
+  auto plan = LossSweep("[squared, cauchy]");
+  ASSERT_TRUE(plan.ok()) << plan.error().ToString();
+  EXPECT_EQ(plan->estimators,
+            (std::vector<std::string>{"peeploc", "peeploc_huber=peeploc(loss=huber)"}));
+  ASSERT_EQ(plan->points.size(), 4u);
+  EXPECT_EQ(plan->points[1].values, (std::vector<std::string>{"2", "cauchy"}));
+  // Not written into the scenario: the point's estimators section is the base's.
+  EXPECT_EQ(plan->points[1].scenario_text.find("cauchy"), std::string::npos);
+  const eval::EstimatorSelection selection = PointSelection(plan.value(), 1);
+  ASSERT_EQ(selection.entries.size(), 2u);
+  EXPECT_EQ(selection.entries[1].label, "peeploc_huber");
+  EXPECT_EQ(selection.label_params.at("peeploc").at("loss"), "cauchy");
+  auto configured =
+      eval::ConfigureEstimators(app::BuiltinRegistry(), &plan->scenarios[1], selection);
+  ASSERT_TRUE(configured.ok()) << configured.error().ToString();
+  EXPECT_EQ(configured.value()[0].params.at("loss"), "cauchy");
+  EXPECT_EQ(configured.value()[1].params.at("loss"), "huber");
+  // The value is part of what the fingerprint covers.
+  auto other = LossSweep("[squared, huber]");
+  ASSERT_TRUE(other.ok());
+  EXPECT_NE(plan->fingerprint, other->fingerprint);
+}
+
+// A composition's parameters hold a dot (map.loss): the label ends at the
+// first dot after `estimators.`, the parameter is the rest.
+TEST(SweepSpec, CompositionParametersAreSweepKeysToo) {
+  auto plan = LoadWithRegistry(
+      "estimators: ['ablate=peeploc:naive']\n"
+      "grid:\n  estimators.ablate.map.loss: [squared, huber]\n");
+  ASSERT_TRUE(plan.ok()) << plan.error().ToString();
+  EXPECT_EQ(PointSelection(plan.value(), 1).label_params.at("ablate").at("map.loss"), "huber");
+  EXPECT_EQ(ErrorText("estimators: ['ablate=peeploc:naive']\n"
+                      "grid:\n  estimators.ablate.loss: [huber]\n")
+                .rfind("s.yaml:5:3: grid.estimators.ablate.loss: estimator \"ablate\" "
+                       "(peeploc:naive) has no parameter \"loss\"; valid: map.offset_min_ns, ",
+                       0),
+            0u);
+}
+
+TEST(SweepSpec, EstimatorEntriesWithLabelsAndTheirErrors) {
+  EXPECT_EQ(
+      ErrorText("estimators: [naive, 'naive(margin_m=5)']\n"),
+      "s.yaml:3:21: estimators.naive: two estimator entries are labelled \"naive\": naive "
+      "(s.yaml:3:14) and naive(margin_m=5) (s.yaml:3:21); give one its own label (`label:` in "
+      "YAML, LABEL=NAME(...) with -e)");
+  EXPECT_EQ(ErrorText("estimators: ['a.b=naive']\n"),
+            "s.yaml:3:14: estimators[0]: estimator label \"a.b\": use only letters, digits, '_', "
+            "':' and '-' (at least one)");
+  EXPECT_EQ(ErrorText("estimators: [{name: naive, lable: x}]\n"),
+            "s.yaml:3:28: estimators[0].lable: unknown key; valid keys: name, label, params");
 }
 
 }  // namespace
