@@ -6,7 +6,8 @@ peeploc_add_library(eval SOURCES
   src/blocks.cc
   src/configure.cc
   src/run.cc
-  src/gate.cc)
+  src/gate.cc
+  src/crlb.cc)
 target_link_libraries(peeploc_eval
   PUBLIC peeploc::core peeploc::sim peeploc::estimators peeploc::analysis
   PRIVATE OpenMP::OpenMP_CXX)

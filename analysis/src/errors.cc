@@ -91,7 +91,10 @@ Result<EstimatorErrors> ComputeEstimatorErrors(const std::string& name,
     if (f.status != est::FitStatus::kConverged) continue;
     if (!fixed_points.insert(f.point).second) continue;  // duplicate row: first wins
     // Recorded data may know some truths and not others (NaN): score what is known.
-    if (has_truth && std::isfinite(rows->fix_error_m[i])) out.client_errors_m.push_back(rows->fix_error_m[i]);
+    if (has_truth && std::isfinite(rows->fix_error_m[i])) {
+      out.client_errors_m.push_back(rows->fix_error_m[i]);
+      out.client_points.push_back(f.point);
+    }
   }
   out.client_fixed = static_cast<int64_t>(fixed_points.size());
   out.client_discarded = static_cast<int64_t>(dataset.obs.test_points.size()) - out.client_fixed;
@@ -102,7 +105,10 @@ Result<EstimatorErrors> ComputeEstimatorErrors(const std::string& name,
       const est::ApEstimate& a = output.aps[i];
       if (a.status != est::FitStatus::kConverged) continue;
       if (!resolved.insert(a.ap).second) continue;
-      if (has_truth && std::isfinite(rows->ap_error_m[i])) out.ap_errors_m.push_back(rows->ap_error_m[i]);
+      if (has_truth && std::isfinite(rows->ap_error_m[i])) {
+        out.ap_errors_m.push_back(rows->ap_error_m[i]);
+        out.ap_indices.push_back(a.ap);
+      }
     }
     out.ap_resolved = static_cast<int64_t>(resolved.size());
     out.ap_unresolved = static_cast<int64_t>(dataset.obs.aps.size()) - out.ap_resolved;

@@ -20,6 +20,41 @@ ErrorStats CountsOnly(int64_t count, int64_t discarded) {
   return s;
 }
 
+// The bound of each error of block b (aligned with its errors_m), NaN where
+// the run has no bound for that point.
+void AppendBlockBounds(size_t b, const EstimatorErrors& e, const CrlbBounds& crlb,
+                       std::vector<double>* out) {
+  if (b == kClientBlock) {
+    AppendBounds(e.client_points, crlb.client_m, out);
+  } else if (b == kApBlock) {
+    AppendBounds(e.ap_indices, crlb.ap_m, out);
+  }
+}
+
+// The "efficiency" member of an estimator (docs/crlb.md): per present block,
+// its RMSE over the RMS of the bounds of the same points. below_bound flags a
+// ratio under 1: an unbiased estimator cannot get there, so it points at a
+// bias or a prior the bound does not have.
+using BlockVectors = std::array<std::vector<double>, kNumStatBlocks>;
+void WriteEfficiency(JsonWriter& w, const std::string& basis,
+                     const std::array<bool, kNumStatBlocks>& present, const BlockVectors& errors_m,
+                     const BlockVectors& crlb_m) {
+  w.Key("efficiency").BeginObject();
+  w.Key("basis").String(basis);
+  for (size_t b = 0; b < kNumStatBlocks; ++b) {
+    if (!present[b]) continue;
+    const EfficiencyStats s = ComputeEfficiency(errors_m[b], crlb_m[b]);
+    w.Key(StatBlocks()[b].name).BeginObject();
+    w.Key("count").Int(s.count);
+    w.Key("rmse_m").Number(s.rmse_m);
+    w.Key("crlb_rms_m").Number(s.crlb_rms_m);
+    w.Key("rmse_over_crlb").Number(s.rmse_over_crlb);
+    w.Key("below_bound").Bool(s.rmse_over_crlb < 1.0);
+    w.EndObject();
+  }
+  w.EndObject();
+}
+
 // One estimator's errors gathered over several runs.
 struct Pool {
   std::string name;
@@ -31,6 +66,11 @@ struct Pool {
   // Per block and seed (sorted), the errors of every floorplan in this pool
   // for that seed.
   std::array<std::map<uint64_t, std::vector<double>>, kNumStatBlocks> by_seed;
+  // Per block, the Cramér-Rao bound of each error in errors_m (NaN where its
+  // run has none), and whether any run had bounds.
+  BlockVectors crlb_m;
+  bool has_crlb = false;
+  std::string crlb_basis;
 
   ErrorStats Stats(size_t b, bool has_truth) const {
     return has_truth ? ComputeErrorStats(errors_m[b], discarded[b])
@@ -67,6 +107,11 @@ struct Group {
         it->errors_m[b].insert(it->errors_m[b].end(), errors.begin(), errors.end());
         auto& seed_errors = it->by_seed[b][run.seed];
         seed_errors.insert(seed_errors.end(), errors.begin(), errors.end());
+        AppendBlockBounds(b, e, run.crlb, &it->crlb_m[b]);
+      }
+      if (!run.crlb.empty()) {
+        it->has_crlb = true;
+        if (it->crlb_basis.empty()) it->crlb_basis = run.crlb.basis;
       }
     }
   }
@@ -118,6 +163,7 @@ void WriteGroupEstimators(JsonWriter& w, const Group& g) {
       WriteStatsBlock(w, StatBlocks()[b], p.Stats(b, g.has_truth),
                       [&] { WriteAcrossSeeds(w, p.by_seed[b]); });
     }
+    if (p.has_crlb) WriteEfficiency(w, p.crlb_basis, p.present, p.errors_m, p.crlb_m);
     w.EndObject();
   }
   w.EndObject();
@@ -228,6 +274,16 @@ std::string RunJson(const RunErrors& run) {
     w.Key(e.name).BeginObject();
     for (const StatBlock& block : StatBlocks()) {
       if (block.present(e)) WriteStatsBlock(w, block, block.stats(e, run.has_truth), [] {});
+    }
+    if (!run.crlb.empty()) {
+      std::array<bool, kNumStatBlocks> present{};
+      BlockVectors errors_m, crlb_m;
+      for (size_t b = 0; b < kNumStatBlocks; ++b) {
+        present[b] = StatBlocks()[b].present(e);
+        errors_m[b] = StatBlocks()[b].errors_m(e);
+        AppendBlockBounds(b, e, run.crlb, &crlb_m[b]);
+      }
+      WriteEfficiency(w, run.crlb.basis, present, errors_m, crlb_m);
     }
     w.EndObject();
   }

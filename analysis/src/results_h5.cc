@@ -79,8 +79,43 @@ std::string JoinParams(const std::map<std::string, std::string>& params) {
   return out;
 }
 
+// The bound of each row's index (NaN outside the bounds or without them).
+template <typename Row, typename Index>
+std::vector<double> RowBounds(const std::vector<Row>& rows, Index index,
+                              const std::vector<double>& bounds) {
+  std::vector<int32_t> indices;
+  for (const Row& r : rows) indices.push_back(index(r));
+  std::vector<double> out;
+  AppendBounds(indices, bounds, &out);
+  return out;
+}
+
+// /crlb: the run's bounds (docs/crlb.md).
+Status WriteCrlb(io::H5Writer& w, const CrlbBounds& crlb) {
+  ANALYSIS_RETURN_IF_ERROR(w.CreateGroup("/crlb"));
+  ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute("/crlb", "basis", crlb.basis));
+  std::vector<int32_t> point(crlb.client_m.size()), ap(crlb.ap_m.size());
+  for (size_t i = 0; i < point.size(); ++i) point[i] = static_cast<int32_t>(i);
+  for (size_t i = 0; i < ap.size(); ++i) ap[i] = static_cast<int32_t>(i);
+  using D = std::span<const double>;
+  ANALYSIS_RETURN_IF_ERROR(w.WriteColumn("/crlb/client", "point", std::span<const int32_t>(point), ""));
+  ANALYSIS_RETURN_IF_ERROR(w.WriteColumn("/crlb/client", "crlb_m", D(crlb.client_m), "m"));
+  ANALYSIS_RETURN_IF_ERROR(w.WriteColumn("/crlb/aps", "ap", std::span<const int32_t>(ap), ""));
+  ANALYSIS_RETURN_IF_ERROR(w.WriteColumn("/crlb/aps", "crlb_m", D(crlb.ap_m), "m"));
+  const CrlbGrid& g = crlb.grid;
+  ANALYSIS_RETURN_IF_ERROR(w.WriteColumn("/crlb/grid", "crlb_m", D(g.crlb_m), "m"));
+  ANALYSIS_RETURN_IF_ERROR(w.SetDoubleAttribute("/crlb/grid", "x0_m", g.x0_m));
+  ANALYSIS_RETURN_IF_ERROR(w.SetDoubleAttribute("/crlb/grid", "y0_m", g.y0_m));
+  ANALYSIS_RETURN_IF_ERROR(w.SetDoubleAttribute("/crlb/grid", "step_m", g.step_m));
+  ANALYSIS_RETURN_IF_ERROR(w.SetInt64Attribute("/crlb/grid", "nx", g.nx));
+  ANALYSIS_RETURN_IF_ERROR(w.SetInt64Attribute("/crlb/grid", "ny", g.ny));
+  ANALYSIS_RETURN_IF_ERROR(w.SetInt64Attribute("/crlb/grid", "readings_per_ap", g.readings_per_ap));
+  return Status::Ok();
+}
+
 Status WriteEstimator(io::H5Writer& w, const NamedOutput& named, const RowErrors& rows,
-                      const EstimatorErrors& errors, bool has_truth, const Dataset& dataset) {
+                      const EstimatorErrors& errors, bool has_truth, const Dataset& dataset,
+                      const CrlbBounds& crlb) {
   const est::EstimatorOutput& out = named.output;
   const ApMap map = MapOf(named, dataset);
   const std::string base = "/estimators/" + named.name;
@@ -133,6 +168,8 @@ Status WriteEstimator(io::H5Writer& w, const NamedOutput& named, const RowErrors
     ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g + "/status", "names", status_names));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "status_name", status_name, ""));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "error_m", D(rows.ap_error_m), "m"));
+    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(
+        g, "crlb_m", D(RowBounds(out.aps, [](const est::ApEstimate& a) { return a.ap; }, crlb.ap_m)), "m"));
     // The ApMap fields beyond ApEstimate (schema version 2).
     std::vector<std::string> bssid(n), model(n);
     std::vector<double> ref_rssi(n, 0.0), exponent(n, 0.0);
@@ -180,6 +217,9 @@ Status WriteEstimator(io::H5Writer& w, const NamedOutput& named, const RowErrors
     ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g + "/status", "names", status_names));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "status_name", status_name, ""));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "error_m", D(rows.fix_error_m), "m"));
+    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(
+        g, "crlb_m",
+        D(RowBounds(out.fixes, [](const est::ClientFix& f) { return f.point; }, crlb.client_m)), "m"));
   }
   {  // device offsets
     const std::string g = base + "/device_offsets";
@@ -243,6 +283,7 @@ Status WriteResults(const std::string& path, const Dataset& dataset,
     e.file = path;
     return e;
   }
+  if (options.crlb != nullptr) run->crlb = *options.crlb;
   std::vector<RowErrors> rows;
   for (const NamedOutput& o : outputs) {
     Result<RowErrors> r = ComputeRowErrors(o.output, dataset);
@@ -275,8 +316,9 @@ Status WriteResults(const std::string& path, const Dataset& dataset,
   ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(root, "run_json", RunJson(run.value())));
   for (size_t i = 0; i < outputs.size(); ++i) {
     ANALYSIS_RETURN_IF_ERROR(
-        WriteEstimator(w, outputs[i], rows[i], run->estimators[i], run->has_truth, dataset));
+        WriteEstimator(w, outputs[i], rows[i], run->estimators[i], run->has_truth, dataset, run->crlb));
   }
+  if (!run->crlb.empty()) ANALYSIS_RETURN_IF_ERROR(WriteCrlb(w, run->crlb));
   return w.Commit();
 }
 

@@ -17,6 +17,7 @@
 #include "commands.h"
 #include "peeploc/analysis/results_h5.h"
 #include "peeploc/baselines/baselines.h"
+#include "peeploc/eval/crlb.h"
 #include "peeploc/eval/run.h"
 #include "peeploc/io/dataset_io.h"
 #include "peeploc/sim/scenario_loader.h"
@@ -197,9 +198,13 @@ int RunRun(const ParsedArgs& args) {
   const std::string run_name = dataset.obs.meta.scenario_name;
   auto outcome = eval::EvaluateDataset(dataset, estimators, run_name);
   if (!outcome.ok()) return FailCommand("run", outcome.error(), 1);
+  // Cramér-Rao bounds (docs/crlb.md) where the scenario is known.
+  if (auto s = eval::AttachCrlb(data ? nullptr : &*scenario, dataset, &outcome->errors); !s.ok())
+    return FailCommand("run", s.error(), 1);
   if (auto out = args.Get("output")) {
     analysis::ResultsWriteOptions options;
     options.include_measurements = !args.Has("no-measurements");
+    options.crlb = &outcome->errors.crlb;
     if (auto s = analysis::WriteResults(*out, dataset, outcome->outputs, options); !s.ok())
       return FailCommand("run", s.error(), 1);
   }
@@ -342,6 +347,7 @@ int RunPaper(const ParsedArgs& args) {
               *output_dir + "/" + floorplan + "_seed" + std::to_string(tasks[i].seed) + ".h5";
           analysis::ResultsWriteOptions write_options;
           write_options.include_measurements = false;
+          write_options.crlb = &runs[i].crlb;
           written =
               analysis::WriteResults(path, run.dataset, run.evaluation.outputs, write_options);
         }

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "peeploc/core/parallel.h"
+#include "peeploc/eval/crlb.h"
 #include "peeploc/sim/simulate.h"
 
 namespace peeploc::eval {
@@ -59,6 +60,8 @@ Result<ScenarioRun> RunScenario(const est::Registry& registry, const sim::Scenar
   if (!dataset.ok()) return dataset.error();
   auto evaluation = EvaluateDataset(dataset.value(), estimators.value(), scenario.name);
   if (!evaluation.ok()) return evaluation.error();
+  // The Cramér-Rao bounds from this run's truth, the same for every estimator.
+  if (auto s = AttachCrlb(&scenario, dataset.value(), &evaluation->errors); !s.ok()) return s.error();
   return ScenarioRun{std::move(dataset).value(), std::move(evaluation).value()};
 }
 

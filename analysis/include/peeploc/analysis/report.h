@@ -33,6 +33,7 @@
 #include <string_view>
 #include <vector>
 
+#include "peeploc/analysis/efficiency.h"
 #include "peeploc/analysis/json.h"
 #include "peeploc/analysis/stats.h"
 
@@ -53,6 +54,10 @@ struct EstimatorErrors {
   std::vector<double> ap_errors_m;
   int64_t ap_resolved = 0;    // APs placed
   int64_t ap_unresolved = 0;  // APs of the directory not placed
+  // Which test point / AP each error belongs to (aligned with client_errors_m
+  // / ap_errors_m), so that per-point bounds can be paired with them.
+  std::vector<int32_t> client_points;
+  std::vector<int32_t> ap_indices;
 };
 
 struct RunErrors {
@@ -61,6 +66,9 @@ struct RunErrors {
   bool has_truth = true;
   int64_t test_points_discarded_lt3_aps = 0;  // TestPointTable::discarded
   std::vector<EstimatorErrors> estimators;
+  // The run's Cramér-Rao bounds (eval/crlb.h), empty when none was computed;
+  // the documents then carry no `efficiency` block.
+  CrlbBounds crlb;
 };
 
 // Statistics of one block: from the errors with truth, counts only (NaN error

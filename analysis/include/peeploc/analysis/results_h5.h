@@ -11,15 +11,22 @@
 //   /estimators/<name>            attrs has_ap_map, note
 //     aps        ap, x_m, y_m, offset_ns, slope_ns_per_m, cov_xx_m2, cov_xy_m2,
 //                cov_xc_m_ns, cov_yy_m2, cov_yc_m_ns, cov_cc_ns2, samples,
-//                status, status_name, error_m, bssid, model, ref_rssi_dbm,
+//                status, status_name, error_m, crlb_m, bssid, model, ref_rssi_dbm,
 //                path_loss_exponent; attrs model, estimated, builder, params,
 //                data, bounds_m (the estimator's ApMap, core/ap_map.h)
-//     fixes      point, x_m, y_m, aps_used, status, status_name, error_m
+//     fixes      point, x_m, y_m, aps_used, status, status_name, error_m, crlb_m
 //     device_offsets  device, offset_ns, known, device_model
 //     stats/client, stats/ap   attributes named as StatFields() ("unresolved"
 //                              for "discarded" in stats/ap)
 //     cdf/client, cdf/ap       error_m, probability
 //
+//   /crlb                         the run's Cramér-Rao bounds (docs/crlb.md), when
+//                                 computed: attr basis; client (point, crlb_m),
+//                                 aps (ap, crlb_m), grid (crlb_m; attrs x0_m,
+//                                 y0_m, step_m, nx, ny, readings_per_ap)
+//
+// crlb_m (the bound of the row's test point / AP, the same in every
+// estimator's group) is NaN where no bound was computed.
 // error_m is NaN for unresolved APs, failed fixes and when there is no truth;
 // the stats/ap and cdf/ap groups exist only for estimators that map APs.
 // Written atomically (temporary file + rename): on error no file is left.
@@ -36,12 +43,15 @@
 namespace peeploc::analysis {
 
 inline constexpr const char* kResultsH5SchemaName = "peeploc-results-h5";
-inline constexpr int kResultsH5SchemaVersion = 2;  // 2: the ApMap fields
+inline constexpr int kResultsH5SchemaVersion = 3;  // 2: the ApMap fields; 3: crlb_m, /crlb
 
 struct ResultsWriteOptions {
   // false (--no-measurements): leave out the raw /crowd and /test rows (and
   // their /truth tables), which dominate the size of big runs.
   bool include_measurements = true;
+  // The run's Cramér-Rao bounds (eval/crlb.h): the crlb_m columns, /crlb and
+  // the run_json's efficiency blocks; nullptr or empty: crlb_m is NaN, no /crlb.
+  const CrlbBounds* crlb = nullptr;
 };
 
 Status WriteResults(const std::string& path, const Dataset& dataset,
