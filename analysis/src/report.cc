@@ -55,6 +55,16 @@ void WriteEfficiency(JsonWriter& w, const std::string& basis,
   w.EndObject();
 }
 
+// The efficiency section of a text table: per estimator and present block,
+// RMSE over the RMS bound of the same points; "< 1: bias or a prior" marks a
+// ratio an unbiased estimator cannot reach.
+struct EfficiencyRow {
+  std::string name;
+  std::array<bool, kNumStatBlocks> present{};
+  std::array<EfficiencyStats, kNumStatBlocks> stats{};
+};
+std::string EfficiencyTable(const std::vector<EfficiencyRow>& rows, size_t name_width);
+
 // One estimator's errors gathered over several runs.
 struct Pool {
   std::string name;
@@ -358,6 +368,49 @@ std::string PaperJson(std::span<const RunErrors> runs) {
   return Document(w);
 }
 
+namespace {
+std::string EfficiencyTable(const std::vector<EfficiencyRow>& rows, size_t name_width) {
+  if (rows.empty()) return "";
+  std::string out = "efficiency: RMSE / Cramer-Rao bound (docs/crlb.md; < 1: bias or a prior)\n";
+  // One space, then the text right-aligned in `width` (appended piecewise:
+  // GCC 12 warns (-Wrestrict, a false positive) on " " + std::string&&).
+  auto cell = [&out](const std::string& text, size_t width) {
+    out.push_back(' ');
+    out.append(Pad(text, width));
+  };
+  out.append(Pad("estimator", name_width, true));
+  for (size_t b = 0; b < kNumStatBlocks; ++b) {
+    std::string count_title(StatBlocks()[b].name);
+    count_title.append(" n");
+    cell(count_title, 9);
+    cell("rmse", 7);
+    cell("crlb", 7);
+    cell("ratio", 7);
+  }
+  out.push_back('\n');
+  for (const EfficiencyRow& r : rows) {
+    out.append(Pad(r.name, name_width, true));
+    std::string note;
+    for (size_t b = 0; b < kNumStatBlocks; ++b) {
+      const EfficiencyStats& s = r.stats[b];
+      const bool shown = r.present[b];
+      cell(shown ? std::to_string(s.count) : "-", 9);
+      cell(shown ? Fixed2(s.rmse_m) : "-", 7);
+      cell(shown ? Fixed2(s.crlb_rms_m) : "-", 7);
+      cell(shown ? Fixed2(s.rmse_over_crlb) : "-", 7);
+      if (shown && s.rmse_over_crlb < 1.0) {
+        note.append(note.empty() ? "  " : ", ");
+        note.append(StatBlocks()[b].name);
+        note.append(" below the bound: bias or a prior");
+      }
+    }
+    out.append(note);
+    out.push_back('\n');
+  }
+  return out;
+}
+}  // namespace
+
 std::string RunTable(const RunErrors& run) {
   std::vector<std::string> names;
   for (const auto& e : run.estimators) names.push_back(e.name);
@@ -381,6 +434,21 @@ std::string RunTable(const RunErrors& run) {
       out += StatsRow(e.name, nw, block.table_width,
                       [&](const StatField& f) { return StatText(s, f); });
     }
+  }
+  if (!run.crlb.empty()) {
+    std::vector<EfficiencyRow> rows;
+    for (const auto& e : run.estimators) {
+      EfficiencyRow row;
+      row.name = e.name;
+      for (size_t b = 0; b < kNumStatBlocks; ++b) {
+        row.present[b] = StatBlocks()[b].present(e);
+        std::vector<double> bounds;
+        AppendBlockBounds(b, e, run.crlb, &bounds);
+        row.stats[b] = ComputeEfficiency(StatBlocks()[b].errors_m(e), bounds);
+      }
+      rows.push_back(row);
+    }
+    out += EfficiencyTable(rows, nw);
   }
   return out;
 }
@@ -452,6 +520,16 @@ std::string PaperTableText(std::span<const RunErrors> runs) {
              Pad(Fixed2(s.median_m), 7) + " " + Pad(Fixed2(s.p90_m), 7) + "\n";
     }
   }
+  std::vector<EfficiencyRow> efficiency;
+  for (const Pool& p : pooled.pools) {
+    if (!p.has_crlb) continue;
+    EfficiencyRow row;
+    row.name = p.name;
+    row.present = p.present;
+    for (size_t b = 0; b < kNumStatBlocks; ++b) row.stats[b] = ComputeEfficiency(p.errors_m[b], p.crlb_m[b]);
+    efficiency.push_back(row);
+  }
+  out += EfficiencyTable(efficiency, nw);
   return out;
 }
 
