@@ -13,4 +13,9 @@ if(PEEPLOC_SYSTEM_PYTHON3)
     COMMAND ${PEEPLOC_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/analysis/report_py_test.py
       ${PROJECT_SOURCE_DIR}/analysis/python ${CMAKE_CURRENT_BINARY_DIR}/report_py_test)
   set_tests_properties(analysis_python_report PROPERTIES TIMEOUT 300)
+  # The Cramér-Rao figures (analysis/python/peeploc_crlb_plot.py, docs/crlb.md).
+  add_test(NAME analysis_python_crlb_plot
+    COMMAND ${PEEPLOC_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/analysis/crlb_plot_py_test.py
+      ${PROJECT_SOURCE_DIR}/analysis/python ${CMAKE_CURRENT_BINARY_DIR}/crlb_plot_py_test)
+  set_tests_properties(analysis_python_crlb_plot PROPERTIES TIMEOUT 300)
 endif()
