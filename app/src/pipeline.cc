@@ -106,7 +106,10 @@ CommandSpec RunSpec() {
           "Estimators the data cannot feed (ranging ones on RSS-only data, fingerprint\n"
           "ones without RSSI, ftm_openlocate without /ftm, oracles without a complete\n"
           "truth) are skipped with a notice on stderr; one named with --estimators is\n"
-          "an error instead (exit 2).",
+          "an error instead (exit 2). Where the scenario is known (SCENARIO, or a\n"
+          "simulated --data file) the Cramer-Rao bound of every fix and AP is added:\n"
+          "an `efficiency` block (rmse_over_crlb) per estimator and crlb_m columns\n"
+          "in the HDF5 file (docs/crlb.md).",
           {},
           {{"data", 'd', "FILE", "evaluate this dataset (HDF5) instead of simulating"},
            {"config", 'c', "YAML",
@@ -228,7 +231,8 @@ CommandSpec PaperSpec() {
           "and pooled (over the concatenated per-point errors of all floorplans and\n"
           "seeds, as the paper pools its floorplans into one CDF) the AP and client\n"
           "error statistics, the per-seed means with a 95% confidence interval across\n"
-          "seeds, and the paper's own figures beside ours (AP median 1.43 m; Table 3).\n"
+          "seeds, and the paper's own figures beside ours (AP median 1.43 m; Table 3),\n"
+          "and each estimator's efficiency against the Cramer-Rao bound (docs/crlb.md).\n"
           "Writes no file unless -o DIR is given (one results.h5 per floorplan and seed).",
           {},
           {{"seeds", 'n', "N", "number of seeds, 1..N (default 10)"},
