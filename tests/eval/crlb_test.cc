@@ -266,11 +266,9 @@ TEST(CrlbBound, GaussianClientBoundMatchesOracleMlError) {
   scenario.test_points.count = 40;
   constexpr double kMaxBoundM = 1.0;
   constexpr uint64_t seeds = 80;
-  double sum_e2 = 0.0;
-  double sum_b2 = 0.0;
-  double sum_normalised = 0.0;
-  int points = 0;
-  int left_out = 0;
+  // Over the points kept: sums of e^2, b^2 and e^2 / b^2.
+  double sum_e2 = 0.0, sum_b2 = 0.0, sum_normalised = 0.0;
+  int points = 0, left_out = 0;
   double crlb_seconds = 0.0;
   for (uint64_t seed = 1; seed <= seeds; ++seed) {
     sim::SimulateOptions options;

@@ -26,11 +26,9 @@ namespace peeploc::analysis {
 // layout): cell (ix, iy) at (x0_m + ix step_m, y0_m + iy step_m), values
 // row-major by iy, NaN where fewer than 3 APs are heard.
 struct CrlbGrid {
-  double x0_m = 0.0;
-  double y0_m = 0.0;
+  double x0_m = 0.0, y0_m = 0.0;  // centre of cell (0, 0)
   double step_m = 0.0;
-  int64_t nx = 0;
-  int64_t ny = 0;
+  int64_t nx = 0, ny = 0;
   int64_t readings_per_ap = 0;  // readings assumed per AP heard
   std::vector<double> crlb_m;
 };
