@@ -10,6 +10,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -253,6 +254,8 @@ class TruthModel {
     return link;
   }
   double Info(size_t j, double mean_ns) const { return ReadingFisherInfoTabulated(noise_[j], mean_ns); }
+  // Replaces the scenario's noise per AP (the fitted-noise bound of recorded data).
+  void SetNoise(std::vector<ReadingNoise> noise) { noise_ = std::move(noise); }
   const ReadingNoise& noise(size_t j) const { return noise_[j]; }
   double DeviceOffsetNs(int32_t device) const {
     return device >= 0 && static_cast<size_t>(device) < truth_.device_offset_ns.size()
@@ -295,6 +298,61 @@ Error Misaligned(const std::string& key, size_t have, size_t want) {
   return e;
 }
 
+// Index and alignment checks of the tables the bound reads; crowd_truth:
+// the crowd rows' true positions are required.
+Status CheckTables(const Dataset& dataset, bool crowd_truth) {
+  const Observations& obs = dataset.obs;
+  const Truth& truth = *dataset.truth;
+  const size_t n_aps = obs.aps.size();
+  if (truth.test_x_m.size() != obs.test_points.size() || truth.test_y_m.size() != obs.test_points.size())
+    return Misaligned("truth.test_points", truth.test_x_m.size(), obs.test_points.size());
+  if (crowd_truth && (truth.crowd_x_m.size() != obs.crowd.size() || truth.crowd_y_m.size() != obs.crowd.size()))
+    return Misaligned("truth.crowd", truth.crowd_x_m.size(), obs.crowd.size());
+  if (obs.test_points.device.size() != obs.test_points.size())
+    return Misaligned("test_points.device", obs.test_points.device.size(), obs.test_points.size());
+  for (size_t r = 0; r < obs.test.size(); ++r) {
+    if (obs.test.point[r] < 0 || static_cast<size_t>(obs.test.point[r]) >= obs.test_points.size() ||
+        obs.test.ap[r] < 0 || static_cast<size_t>(obs.test.ap[r]) >= n_aps) {
+      Error e;
+      e.key = "test[" + std::to_string(r) + "]";
+      e.message = "point or AP index outside its table";
+      return e;
+    }
+  }
+  for (size_t i = 0; i < obs.crowd.size(); ++i) {
+    if (obs.crowd.ap[i] < 0 || static_cast<size_t>(obs.crowd.ap[i]) >= n_aps || obs.crowd.walk[i] < 0) {
+      Error e;
+      e.key = "crowd[" + std::to_string(i) + "]";
+      e.message = "AP or walk index outside its table";
+      return e;
+    }
+  }
+  return Status::Ok();
+}
+
+// The wall index must cover every queried point: the outline, the APs, the
+// test points and the crowd rows (walks start in the apron); non-finite
+// positions are left out.
+Rect CoveringBox(const Dataset& dataset) {
+  const Truth& truth = *dataset.truth;
+  Rect box = dataset.obs.world.bounds;
+  auto cover = [&](double x, double y) {
+    if (!std::isfinite(x) || !std::isfinite(y)) return;
+    box.min.x = std::min(box.min.x, x);
+    box.min.y = std::min(box.min.y, y);
+    box.max.x = std::max(box.max.x, x);
+    box.max.y = std::max(box.max.y, y);
+  };
+  for (size_t j = 0; j < truth.aps.x_m.size(); ++j) cover(truth.aps.x_m[j], truth.aps.y_m[j]);
+  for (size_t k = 0; k < truth.test_x_m.size(); ++k) cover(truth.test_x_m[k], truth.test_y_m[k]);
+  for (size_t i = 0; i < truth.crowd_x_m.size(); ++i) cover(truth.crowd_x_m[i], truth.crowd_y_m[i]);
+  box.min.x -= 1.0;
+  box.min.y -= 1.0;
+  box.max.x += 1.0;
+  box.max.y += 1.0;
+  return box;
+}
+
 std::vector<double> ClientBounds(const TruthModel& model, const Dataset& dataset) {
   const Observations& obs = dataset.obs;
   const Truth& truth = *dataset.truth;
@@ -302,6 +360,7 @@ std::vector<double> ClientBounds(const TruthModel& model, const Dataset& dataset
   for (size_t r = 0; r < obs.test.size(); ++r) {
     const auto k = static_cast<size_t>(obs.test.point[r]);
     const auto j = static_cast<size_t>(obs.test.ap[r]);
+    if (!std::isfinite(truth.test_x_m[k]) || !std::isfinite(truth.test_y_m[k])) continue;  // recorded: unknown
     const auto link = model.At(j, {truth.test_x_m[k], truth.test_y_m[k]}, obs.test.rssi_dbm[r],
                                model.DeviceOffsetNs(obs.test_points.device[k]));
     info[k] += model.Info(j, link.mean_ns) * link.grad * link.grad.transpose();
@@ -324,7 +383,12 @@ std::vector<double> ApBounds(const TruthModel& model, const Dataset& dataset) {
   };
   std::vector<double> sum_sq(2 * obs.walks.size() + 2, 0.0);
   std::vector<int64_t> count(sum_sq.size(), 0);
+  auto known = [&](size_t i) {
+    return std::isfinite(truth.crowd_x_m[i]) && std::isfinite(truth.crowd_y_m[i]) &&
+           std::isfinite(crowd.est_x_m[i]) && std::isfinite(crowd.est_y_m[i]);
+  };
   for (size_t i = 0; i < crowd.size(); ++i) {
+    if (!known(i)) continue;
     const size_t s = std::min(source_of(i), sum_sq.size() - 1);
     const double ex = crowd.est_x_m[i] - truth.crowd_x_m[i];
     const double ey = crowd.est_y_m[i] - truth.crowd_y_m[i];
@@ -333,6 +397,7 @@ std::vector<double> ApBounds(const TruthModel& model, const Dataset& dataset) {
   }
   std::vector<Eigen::Matrix4d> info(obs.aps.size(), Eigen::Matrix4d::Zero());
   for (size_t i = 0; i < crowd.size(); ++i) {
+    if (!known(i)) continue;
     const auto j = static_cast<size_t>(crowd.ap[i]);
     const auto w = static_cast<size_t>(crowd.walk[i]);
     const int32_t device = w < obs.walks.size() ? obs.walks.device[w] : -1;
@@ -455,46 +520,8 @@ Result<analysis::CrlbBounds> ComputeCrlb(const sim::Scenario& scenario, const Da
       !AllFinite(truth.aps.tx_power_dbm, n_aps)) {
     return bounds;  // a partial truth (recorded data): no bound from the truth
   }
-  if (truth.test_x_m.size() != obs.test_points.size() || truth.test_y_m.size() != obs.test_points.size())
-    return Misaligned("truth.test_points", truth.test_x_m.size(), obs.test_points.size());
-  if (truth.crowd_x_m.size() != obs.crowd.size() || truth.crowd_y_m.size() != obs.crowd.size())
-    return Misaligned("truth.crowd", truth.crowd_x_m.size(), obs.crowd.size());
-  if (obs.test_points.device.size() != obs.test_points.size())
-    return Misaligned("test_points.device", obs.test_points.device.size(), obs.test_points.size());
-  for (size_t r = 0; r < obs.test.size(); ++r) {
-    if (obs.test.point[r] < 0 || static_cast<size_t>(obs.test.point[r]) >= obs.test_points.size() ||
-        obs.test.ap[r] < 0 || static_cast<size_t>(obs.test.ap[r]) >= n_aps) {
-      Error e;
-      e.key = "test[" + std::to_string(r) + "]";
-      e.message = "point or AP index outside its table";
-      return e;
-    }
-  }
-  for (size_t i = 0; i < obs.crowd.size(); ++i) {
-    if (obs.crowd.ap[i] < 0 || static_cast<size_t>(obs.crowd.ap[i]) >= n_aps || obs.crowd.walk[i] < 0) {
-      Error e;
-      e.key = "crowd[" + std::to_string(i) + "]";
-      e.message = "AP or walk index outside its table";
-      return e;
-    }
-  }
-  // The wall index must cover every queried point: the outline, the APs, the
-  // test points and the crowd rows (walks start in the apron).
-  Rect box = obs.world.bounds;
-  auto cover = [&](double x, double y) {
-    box.min.x = std::min(box.min.x, x);
-    box.min.y = std::min(box.min.y, y);
-    box.max.x = std::max(box.max.x, x);
-    box.max.y = std::max(box.max.y, y);
-  };
-  for (size_t j = 0; j < n_aps; ++j) cover(truth.aps.x_m[j], truth.aps.y_m[j]);
-  for (size_t k = 0; k < truth.test_x_m.size(); ++k) cover(truth.test_x_m[k], truth.test_y_m[k]);
-  for (size_t i = 0; i < truth.crowd_x_m.size(); ++i) cover(truth.crowd_x_m[i], truth.crowd_y_m[i]);
-  box.min.x -= 1.0;
-  box.min.y -= 1.0;
-  box.max.x += 1.0;
-  box.max.y += 1.0;
-
+  if (auto st = CheckTables(dataset, /*crowd_truth=*/true); !st.ok()) return st.error();
+  const Rect box = CoveringBox(dataset);
   const TruthModel model(scenario, dataset, box);
   bounds.basis = "truth";
   bounds.client_m = ClientBounds(model, dataset);
@@ -507,11 +534,101 @@ Result<analysis::CrlbBounds> ComputeCrlb(const sim::Scenario& scenario, const Da
 
 namespace peeploc::eval {
 
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  if (v.size() % 2 == 1) return *mid;
+  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
+
+// The random part's sigma per AP from the test readings at known positions:
+// deviations of each reading from the median of its (point, AP) group (the
+// group's median absorbs the offsets and the deterministic excess), sigma =
+// 1.4826 median |deviation| (robust: the Gaussian core, outliers do not
+// inflate it), pooled over all APs where an AP has fewer than 10 deviations.
+// Empty when even the pool has fewer than 10.
+std::vector<double> FittedSigmaNs(const Dataset& dataset) {
+  const Observations& obs = dataset.obs;
+  const Truth& truth = *dataset.truth;
+  std::map<std::pair<int32_t, int32_t>, std::vector<double>> groups;
+  for (size_t r = 0; r < obs.test.size(); ++r) {
+    const auto k = static_cast<size_t>(obs.test.point[r]);
+    if (!std::isfinite(truth.test_x_m[k]) || !std::isfinite(truth.test_y_m[k])) continue;
+    if (!std::isfinite(obs.test.rtt_ns[r])) continue;
+    groups[{obs.test.ap[r], obs.test.point[r]}].push_back(obs.test.rtt_ns[r]);
+  }
+  std::vector<std::vector<double>> deviations(obs.aps.size());
+  std::vector<double> pooled;
+  for (const auto& [key, readings] : groups) {
+    if (readings.size() < 3) continue;
+    const double median = Median(readings);
+    for (double t : readings) {
+      deviations[static_cast<size_t>(key.first)].push_back(std::fabs(t - median));
+      pooled.push_back(std::fabs(t - median));
+    }
+  }
+  constexpr size_t kMinDeviations = 10;
+  constexpr double kMadToSigma = 1.482602218505602;  // 1 / Phi^-1(3/4)
+  if (pooled.size() < kMinDeviations) return {};
+  const double pooled_sigma = kMadToSigma * Median(pooled);
+  std::vector<double> sigma;
+  for (const auto& d : deviations)
+    sigma.push_back(d.size() >= kMinDeviations ? kMadToSigma * Median(d) : pooled_sigma);
+  return sigma;
+}
+
+}  // namespace
+
+Result<analysis::CrlbBounds> ComputeFittedCrlb(const Dataset& dataset) {
+  analysis::CrlbBounds bounds;
+  if (!dataset.truth) return bounds;
+  const Observations& obs = dataset.obs;
+  const size_t n_aps = obs.aps.size();
+  if (!AllFinite(dataset.truth->aps.x_m, n_aps) || !AllFinite(dataset.truth->aps.y_m, n_aps)) return bounds;
+  const bool crowd_truth =
+      dataset.truth->crowd_x_m.size() == obs.crowd.size() && dataset.truth->crowd_y_m.size() == obs.crowd.size();
+  if (auto st = CheckTables(dataset, crowd_truth); !st.ok()) return st.error();
+  const std::vector<double> sigma = FittedSigmaNs(dataset);
+  if (sigma.empty()) return bounds;
+  // What recorded data do not know is filled in neutrally: AP heights at the
+  // phone's (planar ranges), t_proc 0 (the offset only moves the mean, which
+  // matters for quantisation alone, and the fitted noise already holds it).
+  sim::Scenario scenario = sim::DefaultScenario();
+  scenario.radio.nlos.model = sim::NlosModelKind::kNone;
+  Dataset filled = dataset;
+  Truth& truth = *filled.truth;
+  auto fill = [n_aps](std::vector<double>* v, double value) {
+    v->resize(n_aps, value);
+    for (double& x : *v) x = std::isfinite(x) ? x : value;
+  };
+  fill(&truth.aps.z_m, scenario.client.height_m);
+  fill(&truth.aps.processing_ns, 0.0);
+  fill(&truth.aps.tx_power_dbm, 20.0);
+  truth.aps.model.assign(n_aps, -1);
+  TruthModel model(scenario, filled, CoveringBox(filled));
+  std::vector<ReadingNoise> noise(n_aps);
+  for (size_t j = 0; j < n_aps; ++j) noise[j].sigma_ns = std::max(sigma[j], kMinTimingSigmaNs);
+  model.SetNoise(noise);
+  bounds.basis = "fitted";
+  bounds.client_m = ClientBounds(model, filled);
+  bounds.ap_m = crowd_truth ? ApBounds(model, filled) : std::vector<double>(n_aps, kNaN);
+  return bounds;
+}
+
 Status AttachCrlb(const sim::Scenario* scenario, const Dataset& dataset, analysis::RunErrors* errors) {
   std::optional<sim::Scenario> carried;
   if (scenario == nullptr) {
     const Meta& meta = dataset.obs.meta;
-    if (meta.source != "simulated" || meta.scenario_text.empty()) return Status::Ok();
+    if (meta.source != "simulated" || meta.scenario_text.empty()) {
+      // Recorded data: the bound from fitted noise, where AP positions are known.
+      auto fitted = ComputeFittedCrlb(dataset);
+      if (!fitted.ok()) return fitted.error();
+      errors->crlb = std::move(fitted).value();
+      return Status::Ok();
+    }
     auto loaded = sim::LoadScenarioText(meta.scenario_text, "/meta/scenario_text");
     if (!loaded.ok()) return loaded.error();
     carried = std::move(loaded).value();

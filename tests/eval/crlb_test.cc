@@ -350,11 +350,65 @@ TEST(CrlbAttach, CarriedScenarioAndRecordedData) {
   EXPECT_EQ(carried.crlb.ap_m.size(), dataset->obs.aps.size());
   EXPECT_GT(carried.crlb.grid.nx * carried.crlb.grid.ny, 0);
   EXPECT_EQ(carried.crlb.grid.crlb_m.size(), static_cast<size_t>(carried.crlb.grid.nx * carried.crlb.grid.ny));
+  // Recorded data without AP positions get no bound.
   Dataset recorded = dataset.value();
   recorded.obs.meta.source = "ingested";
+  recorded.truth->aps.x_m[0] = std::nan("");
   analysis::RunErrors none;
   ASSERT_TRUE(AttachCrlb(nullptr, recorded, &none).ok());
   EXPECT_TRUE(none.crlb.empty());
+}
+
+// Recorded data with known AP positions: the bound from fitted noise. Where
+// the truth is Gaussian (no NLOS, no outliers) the fitted sigma (MAD, ~1.5%
+// sd from ~1500 deviations per AP) recovers sqrt(sigma^2 + q^2 / 6) and the
+// truth's information within 0.2% (CrlbFisher), so both bounds agree within
+// 8% at every point; t_proc unknown (NaN, as imported data have it) is
+// filled in (it only moves the mean).
+TEST(CrlbAttach, RecordedDataGetTheBoundFromFittedNoise) {
+  auto loaded = sim::LoadScenarioFile(std::string(PEEPLOC_SOURCE_DIR) + "/scenarios/examples/minimal.yaml");
+  ASSERT_TRUE(loaded.ok());
+  sim::Scenario scenario = std::move(loaded).value();
+  scenario.radio.nlos.model = sim::NlosModelKind::kNone;
+  scenario.radio.noise.outlier_fraction = 0.0;
+  sim::SimulateOptions options;
+  options.seed = 5;
+  auto dataset = sim::Simulate(scenario, options);
+  ASSERT_TRUE(dataset.ok());
+  auto truth_bounds = ComputeCrlb(scenario, dataset.value());
+  ASSERT_TRUE(truth_bounds.ok());
+  Dataset recorded = dataset.value();
+  recorded.obs.meta.source = "imported";
+  recorded.obs.meta.scenario_text.clear();
+  for (size_t j = 0; j < recorded.obs.aps.size(); ++j) recorded.truth->aps.processing_ns[j] = std::nan("");
+  analysis::RunErrors fitted;
+  ASSERT_TRUE(AttachCrlb(nullptr, recorded, &fitted).ok());
+  EXPECT_EQ(fitted.crlb.basis, "fitted");
+  ASSERT_EQ(fitted.crlb.client_m.size(), truth_bounds->client_m.size());
+  for (size_t k = 0; k < fitted.crlb.client_m.size(); ++k) {
+    const double ratio = fitted.crlb.client_m[k] / truth_bounds->client_m[k];
+    EXPECT_GT(ratio, 0.92) << "point " << k;
+    EXPECT_LT(ratio, 1.08) << "point " << k;
+  }
+  // The AP bound too (crowd truth present); no grid without the scenario.
+  for (double b : fitted.crlb.ap_m) EXPECT_TRUE(std::isfinite(b));
+  EXPECT_TRUE(fitted.crlb.grid.crlb_m.empty());
+  // Unknown AP heights: planar ranges, |d s / d p| = 1 >= planar / slant, so
+  // the bound can only get smaller (more optimistic), here by < 20%.
+  Dataset flat = recorded;
+  for (double& z : flat.truth->aps.z_m) z = std::nan("");
+  analysis::RunErrors planar;
+  ASSERT_TRUE(AttachCrlb(nullptr, flat, &planar).ok());
+  for (size_t k = 0; k < planar.crlb.client_m.size(); ++k) {
+    EXPECT_LE(planar.crlb.client_m[k], fitted.crlb.client_m[k] * (1.0 + 1e-9)) << "point " << k;
+    EXPECT_GT(planar.crlb.client_m[k], 0.8 * fitted.crlb.client_m[k]) << "point " << k;
+  }
+  // Test points without a known position get NaN, the others keep theirs.
+  recorded.truth->test_x_m[0] = std::nan("");
+  analysis::RunErrors partial;
+  ASSERT_TRUE(AttachCrlb(nullptr, recorded, &partial).ok());
+  EXPECT_TRUE(std::isnan(partial.crlb.client_m[0]));
+  EXPECT_NEAR(partial.crlb.client_m[1], fitted.crlb.client_m[1], 0.03 * fitted.crlb.client_m[1]);
 }
 
 }  // namespace

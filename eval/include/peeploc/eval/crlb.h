@@ -81,10 +81,19 @@ Result<analysis::CrlbBounds> ComputeCrlb(const sim::Scenario& scenario, const Da
 
 namespace peeploc::eval {
 
-// The bounds of a run whose scenario is known: `scenario` when the caller
-// simulated the dataset, else the scenario a simulated dataset carries in
-// /meta (scenario_text); recorded data and datasets without it get none
-// (errors->crlb stays empty). Sets errors->crlb.
+// Recorded data (docs/crlb.md, "Recorded data"): the same client and AP
+// bounds with the noise fitted on the test readings at their known positions
+// (per AP, sigma = 1.4826 x the median absolute deviation of each reading from
+// its (point, AP) group's median; Gaussian, no quantisation, no NLOS model:
+// slope 2/c), basis "fitted". Needs every AP's position and the test points'
+// positions (points without one get NaN); the AP bound also the crowd rows'
+// true positions. Empty when they are missing or there are < 10 deviations.
+Result<analysis::CrlbBounds> ComputeFittedCrlb(const Dataset& dataset);
+
+// The bounds of a run: from the truth with `scenario` when the caller
+// simulated the dataset, else with the scenario a simulated dataset carries
+// in /meta (scenario_text), else (recorded data) ComputeFittedCrlb. Sets
+// errors->crlb (empty where no bound applies).
 Status AttachCrlb(const sim::Scenario* scenario, const Dataset& dataset, analysis::RunErrors* errors);
 
 }  // namespace peeploc::eval
