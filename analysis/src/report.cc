@@ -63,7 +63,8 @@ struct EfficiencyRow {
   std::array<bool, kNumStatBlocks> present{};
   std::array<EfficiencyStats, kNumStatBlocks> stats{};
 };
-std::string EfficiencyTable(const std::vector<EfficiencyRow>& rows, size_t name_width);
+std::string EfficiencyTable(const std::vector<EfficiencyRow>& rows, size_t name_width,
+                            const std::string& basis);
 
 // One estimator's errors gathered over several runs.
 struct Pool {
@@ -369,9 +370,14 @@ std::string PaperJson(std::span<const RunErrors> runs) {
 }
 
 namespace {
-std::string EfficiencyTable(const std::vector<EfficiencyRow>& rows, size_t name_width) {
+std::string EfficiencyTable(const std::vector<EfficiencyRow>& rows, size_t name_width,
+                            const std::string& basis) {
   if (rows.empty()) return "";
-  std::string out = "efficiency: RMSE / Cramer-Rao bound (docs/crlb.md; < 1: bias or a prior)\n";
+  // The basis says what the bound knows: the simulator's truth, or noise
+  // fitted on recorded readings (docs/crlb.md).
+  std::string out = "efficiency: RMSE / Cramer-Rao bound (";
+  out.append(basis == "fitted" ? "from noise fitted on the recorded readings" : "from the truth");
+  out.append("; docs/crlb.md; < 1: bias or a prior)\n");
   // One space, then the text right-aligned in `width` (appended piecewise:
   // GCC 12 warns (-Wrestrict, a false positive) on " " + std::string&&).
   auto cell = [&out](const std::string& text, size_t width) {
@@ -448,7 +454,7 @@ std::string RunTable(const RunErrors& run) {
       }
       rows.push_back(row);
     }
-    out += EfficiencyTable(rows, nw);
+    out += EfficiencyTable(rows, nw, run.crlb.basis);
   }
   return out;
 }
@@ -521,15 +527,17 @@ std::string PaperTableText(std::span<const RunErrors> runs) {
     }
   }
   std::vector<EfficiencyRow> efficiency;
+  std::string basis;
   for (const Pool& p : pooled.pools) {
     if (!p.has_crlb) continue;
+    if (basis.empty()) basis = p.crlb_basis;
     EfficiencyRow row;
     row.name = p.name;
     row.present = p.present;
     for (size_t b = 0; b < kNumStatBlocks; ++b) row.stats[b] = ComputeEfficiency(p.errors_m[b], p.crlb_m[b]);
     efficiency.push_back(row);
   }
-  out += EfficiencyTable(efficiency, nw);
+  out += EfficiencyTable(efficiency, nw, basis);
   return out;
 }
 

@@ -131,7 +131,13 @@ TEST(Efficiency, PaperJsonPoolsThePairsOfRunsWithBounds) {
 
 TEST(Efficiency, TablesSayWhereTheRatioIsBelowOne) {
   const std::string table = RunTable(ScoredRun(true));
-  EXPECT_NE(table.find("efficiency: RMSE / Cramer-Rao bound (docs/crlb.md; < 1: bias or a prior)"),
+  EXPECT_NE(table.find("efficiency: RMSE / Cramer-Rao bound (from the truth; docs/crlb.md; < 1: bias "
+                       "or a prior)"),
+            std::string::npos);
+  RunErrors fitted = ScoredRun(true);
+  fitted.crlb.basis = "fitted";
+  EXPECT_NE(RunTable(fitted).find("efficiency: RMSE / Cramer-Rao bound (from noise fitted on the "
+                                  "recorded readings;"),
             std::string::npos);
   const size_t knn = table.find("fingerprint_knn", table.find("efficiency:"));
   ASSERT_NE(knn, std::string::npos);
