@@ -103,6 +103,7 @@ Status WriteCrlb(io::H5Writer& w, const CrlbBounds& crlb) {
   ANALYSIS_RETURN_IF_ERROR(w.WriteColumn("/crlb/aps", "ap", std::span<const int32_t>(ap), ""));
   ANALYSIS_RETURN_IF_ERROR(w.WriteColumn("/crlb/aps", "crlb_m", D(crlb.ap_m), "m"));
   const CrlbGrid& g = crlb.grid;
+  if (g.crlb_m.empty()) return Status::Ok();  // no grid (recorded data)
   ANALYSIS_RETURN_IF_ERROR(w.WriteColumn("/crlb/grid", "crlb_m", D(g.crlb_m), "m"));
   ANALYSIS_RETURN_IF_ERROR(w.SetDoubleAttribute("/crlb/grid", "x0_m", g.x0_m));
   ANALYSIS_RETURN_IF_ERROR(w.SetDoubleAttribute("/crlb/grid", "y0_m", g.y0_m));

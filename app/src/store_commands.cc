@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "peeploc/analysis/errors.h"
 #include "peeploc/analysis/report.h"
+#include "peeploc/eval/crlb.h"
 #include "peeploc/io/dataset_io.h"
 #include "peeploc/store/map_store.h"
 
@@ -329,6 +330,9 @@ int RunLocate(const ParsedArgs& args) {
   auto errors = analysis::ComputeRunErrors(dataset.value(), outputs);
   if (!errors.ok()) return Fail("locate", errors.error(), 1);
   errors->scenario = dataset->obs.meta.scenario_name;
+  // The Cramér-Rao bounds, as `peeploc run` attaches them (docs/crlb.md).
+  if (auto st = eval::AttachCrlb(nullptr, dataset.value(), &errors.value()); !st.ok())
+    return Fail("locate", st.error(), 1);
   if (args.Has("json")) {
     std::fputs(analysis::RunJson(errors.value()).c_str(), stdout);
     std::fputc('\n', stdout);

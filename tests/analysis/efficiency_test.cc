@@ -196,6 +196,19 @@ TEST(Efficiency, ResultsH5CarriesCrlbBesideTheErrors) {
   EXPECT_NE(r.ReadStringAttribute("/estimators", "run_json").value().find("\"rmse_over_crlb\""),
             std::string::npos);
 
+  // Bounds without a grid (recorded data): no /crlb/grid.
+  CrlbBounds no_grid = Bounds();
+  no_grid.basis = "fitted";
+  no_grid.grid = CrlbGrid{};
+  options.crlb = &no_grid;
+  const std::string fitted = TempPath("fitted.h5");
+  ASSERT_TRUE(WriteResults(fitted, SmallDataset(), outputs, options).ok());
+  auto opened_fitted = io::H5Reader::Open(fitted);
+  ASSERT_TRUE(opened_fitted.ok());
+  EXPECT_EQ(opened_fitted->ReadStringAttribute("/crlb", "basis").value(), "fitted");
+  EXPECT_TRUE(opened_fitted->HasGroup("/crlb/client"));
+  EXPECT_FALSE(opened_fitted->HasGroup("/crlb/grid"));
+
   // Without bounds: the columns are there, NaN; no /crlb.
   const std::string plain = TempPath("without.h5");
   ASSERT_TRUE(WriteResults(plain, SmallDataset(), outputs).ok());

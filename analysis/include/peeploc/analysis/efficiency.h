@@ -35,7 +35,8 @@ struct CrlbGrid {
 
 // One run's bounds, empty when none was computed (no truth, no scenario).
 struct CrlbBounds {
-  // "truth": from the scenario's true noise model and NLOS excess.
+  // "truth": from the scenario's true noise model and NLOS excess; "fitted":
+  // recorded data, from noise fitted on the test readings (eval/crlb.h).
   std::string basis;
   std::vector<double> client_m;  // per test point (TestPointTable order), NaN: undefined
   std::vector<double> ap_m;      // per AP of the directory, NaN: undefined

@@ -23,7 +23,8 @@
 //   /crlb                         the run's Cramér-Rao bounds (docs/crlb.md), when
 //                                 computed: attr basis; client (point, crlb_m),
 //                                 aps (ap, crlb_m), grid (crlb_m; attrs x0_m,
-//                                 y0_m, step_m, nx, ny, readings_per_ap)
+//                                 y0_m, step_m, nx, ny, readings_per_ap; only
+//                                 when the bounds have one)
 //
 // crlb_m (the bound of the row's test point / AP, the same in every
 // estimator's group) is NaN where no bound was computed.
