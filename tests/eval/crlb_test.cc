@@ -15,7 +15,9 @@
 #include "peeploc/analysis/report.h"
 #include "peeploc/core/ranging_model.h"
 #include "peeploc/core/units.h"
+#include "peeploc/estimators/registry.h"
 #include "peeploc/eval/crlb.h"
+#include "peeploc/eval/run.h"
 #include "peeploc/sim/scenario_loader.h"
 #include "peeploc/sim/simulate.h"
 
@@ -239,6 +241,17 @@ TEST(CrlbBound, NoCompleteTruthNoBound) {
   EXPECT_TRUE(ComputeCrlb(s.scenario, s.dataset)->empty());
 }
 
+// scenarios/examples/minimal.yaml with the NLOS excess and the outliers off:
+// Gaussian timing noise and the counter's quantisation only.
+sim::Scenario GaussianMinimal() {
+  auto loaded = sim::LoadScenarioFile(std::string(PEEPLOC_SOURCE_DIR) + "/scenarios/examples/minimal.yaml");
+  EXPECT_TRUE(loaded.ok());
+  sim::Scenario scenario = std::move(loaded).value();
+  scenario.radio.nlos.model = sim::NlosModelKind::kNone;
+  scenario.radio.noise.outlier_fraction = 0.0;
+  return scenario;
+}
+
 // The bound is reached where the model is Gaussian: no NLOS, no outliers. An
 // oracle locator (true APs, t_proc, device offsets; Gauss-Newton on all of a
 // point's readings, weighted by 1 / (sigma^2 + q^2 / 6)) is the ML fix up to
@@ -258,11 +271,7 @@ TEST(CrlbBound, NoCompleteTruthNoBound) {
 // ML error is bounded by the nonlinear geometry, below the bound: they are
 // counted and left out). Sum e^2 / sum b^2 over the same points is printed.
 TEST(CrlbBound, GaussianClientBoundMatchesOracleMlError) {
-  auto loaded = sim::LoadScenarioFile(std::string(PEEPLOC_SOURCE_DIR) + "/scenarios/examples/minimal.yaml");
-  ASSERT_TRUE(loaded.ok());
-  sim::Scenario scenario = std::move(loaded).value();
-  scenario.radio.nlos.model = sim::NlosModelKind::kNone;
-  scenario.radio.noise.outlier_fraction = 0.0;
+  sim::Scenario scenario = GaussianMinimal();
   scenario.test_points.count = 40;
   constexpr double kMaxBoundM = 1.0;
   constexpr uint64_t seeds = 80;
@@ -366,11 +375,7 @@ TEST(CrlbAttach, CarriedScenarioAndRecordedData) {
 // 8% at every point; t_proc unknown (NaN, as imported data have it) is
 // filled in (it only moves the mean).
 TEST(CrlbAttach, RecordedDataGetTheBoundFromFittedNoise) {
-  auto loaded = sim::LoadScenarioFile(std::string(PEEPLOC_SOURCE_DIR) + "/scenarios/examples/minimal.yaml");
-  ASSERT_TRUE(loaded.ok());
-  sim::Scenario scenario = std::move(loaded).value();
-  scenario.radio.nlos.model = sim::NlosModelKind::kNone;
-  scenario.radio.noise.outlier_fraction = 0.0;
+  sim::Scenario scenario = GaussianMinimal();
   sim::SimulateOptions options;
   options.seed = 5;
   auto dataset = sim::Simulate(scenario, options);
@@ -409,6 +414,51 @@ TEST(CrlbAttach, RecordedDataGetTheBoundFromFittedNoise) {
   ASSERT_TRUE(AttachCrlb(nullptr, recorded, &partial).ok());
   EXPECT_TRUE(std::isnan(partial.crlb.client_m[0]));
   EXPECT_NEAR(partial.crlb.client_m[1], fitted.crlb.client_m[1], 0.03 * fitted.crlb.client_m[1]);
+}
+
+}  // namespace
+}  // namespace peeploc::eval
+
+namespace peeploc::eval {
+namespace {
+
+// The run loop attaches the bounds to every run; they depend on the run
+// alone, not on the thread count.
+TEST(CrlbAttach, RunLoopBoundsWhateverTheThreadCount) {
+  auto loaded = sim::LoadScenarioFile(std::string(PEEPLOC_SOURCE_DIR) + "/scenarios/examples/minimal.yaml");
+  ASSERT_TRUE(loaded.ok());
+  const std::vector<sim::Scenario> scenarios = {loaded.value()};
+  const std::vector<uint64_t> seeds = {1, 2, 3};
+  const std::vector<RunTask> tasks = ScenarioSeedTasks(1, seeds);
+  est::Registry registry;
+  est::RegisterBuiltinEstimators(registry);
+  auto collect = [&](int threads) {
+    std::vector<analysis::CrlbBounds> out(tasks.size());
+    RunLoopOptions options;
+    options.threads = threads;
+    options.estimators.names = {"naive"};
+    const Status st = RunScenarioSeeds(registry, scenarios, tasks, options,
+                                       [&](size_t i, ScenarioRun& run) -> Status {
+                                         out[i] = run.evaluation.errors.crlb;
+                                         return Status::Ok();
+                                       });
+    EXPECT_TRUE(st.ok()) << st.error().ToString();
+    return out;
+  };
+  const auto one = collect(1);
+  const auto two = collect(2);
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    EXPECT_EQ(one[i].basis, "truth");
+    EXPECT_FALSE(one[i].client_m.empty());
+    EXPECT_EQ(one[i].client_m, two[i].client_m) << "task " << i;
+    EXPECT_EQ(one[i].ap_m, two[i].ap_m) << "task " << i;
+    ASSERT_EQ(one[i].grid.crlb_m.size(), two[i].grid.crlb_m.size());
+    for (size_t c = 0; c < one[i].grid.crlb_m.size(); ++c) {
+      const double a = one[i].grid.crlb_m[c];
+      const double b = two[i].grid.crlb_m[c];
+      EXPECT_TRUE(a == b || (std::isnan(a) && std::isnan(b))) << "task " << i << " cell " << c;
+    }
+  }
 }
 
 }  // namespace
