@@ -54,6 +54,7 @@ import matplotlib.lines  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import peeploc_crlb_plot  # noqa: E402
 import peeploc_data  # noqa: E402
 import peeploc_style  # noqa: E402
 
@@ -713,6 +714,11 @@ def main(argv=None):
         figures.append((names, "%s seed %d: walls with (a) the crowd's estimated vs true walks, "
                         "(b) true vs estimated APs, (c) true vs estimated clients%s"
                         % (run.scenario, run.seed, " (Figs. 8, 10, 11)" if paper else "")))
+
+    # The Cramér-Rao figures (docs/crlb.md) of the files that carry bounds, in the same palette.
+    for name, caption in peeploc_crlb_plot.write_crlb_figures(args.results, args.output,
+                                                               out["palette"]):
+        figures.append(([name], caption))
 
     write_csv(os.path.join(args.output, "summary.csv"), rows)
     write_latex(os.path.join(args.output, "summary.tex"), rows,

@@ -20,6 +20,52 @@ ErrorStats CountsOnly(int64_t count, int64_t discarded) {
   return s;
 }
 
+// The bound of each error of block b (aligned with its errors_m), NaN where
+// the run has no bound for that point.
+void AppendBlockBounds(size_t b, const EstimatorErrors& e, const CrlbBounds& crlb,
+                       std::vector<double>* out) {
+  if (b == kClientBlock) {
+    AppendBounds(e.client_points, crlb.client_m, out);
+  } else if (b == kApBlock) {
+    AppendBounds(e.ap_indices, crlb.ap_m, out);
+  }
+}
+
+// The "efficiency" member of an estimator (docs/crlb.md): per present block,
+// its RMSE over the RMS of the bounds of the same points. below_bound flags a
+// ratio under 1: an unbiased estimator cannot get there, so it points at a
+// bias or a prior the bound does not have.
+using BlockVectors = std::array<std::vector<double>, kNumStatBlocks>;
+void WriteEfficiency(JsonWriter& w, const std::string& basis,
+                     const std::array<bool, kNumStatBlocks>& present, const BlockVectors& errors_m,
+                     const BlockVectors& crlb_m) {
+  w.Key("efficiency").BeginObject();
+  w.Key("basis").String(basis);
+  for (size_t b = 0; b < kNumStatBlocks; ++b) {
+    if (!present[b]) continue;
+    const EfficiencyStats s = ComputeEfficiency(errors_m[b], crlb_m[b]);
+    w.Key(StatBlocks()[b].name).BeginObject();
+    w.Key("count").Int(s.count);
+    w.Key("rmse_m").Number(s.rmse_m);
+    w.Key("crlb_rms_m").Number(s.crlb_rms_m);
+    w.Key("rmse_over_crlb").Number(s.rmse_over_crlb);
+    w.Key("below_bound").Bool(s.rmse_over_crlb < 1.0);
+    w.EndObject();
+  }
+  w.EndObject();
+}
+
+// The efficiency section of a text table: per estimator and present block,
+// RMSE over the RMS bound of the same points; "< 1: bias or a prior" marks a
+// ratio an unbiased estimator cannot reach.
+struct EfficiencyRow {
+  std::string name;
+  std::array<bool, kNumStatBlocks> present{};
+  std::array<EfficiencyStats, kNumStatBlocks> stats{};
+};
+std::string EfficiencyTable(const std::vector<EfficiencyRow>& rows, size_t name_width,
+                            const std::string& basis);
+
 // One estimator's errors gathered over several runs.
 struct Pool {
   std::string name;
@@ -31,6 +77,11 @@ struct Pool {
   // Per block and seed (sorted), the errors of every floorplan in this pool
   // for that seed.
   std::array<std::map<uint64_t, std::vector<double>>, kNumStatBlocks> by_seed;
+  // Per block, the Cramér-Rao bound of each error in errors_m (NaN where its
+  // run has none), and whether any run had bounds.
+  BlockVectors crlb_m;
+  bool has_crlb = false;
+  std::string crlb_basis;
 
   ErrorStats Stats(size_t b, bool has_truth) const {
     return has_truth ? ComputeErrorStats(errors_m[b], discarded[b])
@@ -67,6 +118,11 @@ struct Group {
         it->errors_m[b].insert(it->errors_m[b].end(), errors.begin(), errors.end());
         auto& seed_errors = it->by_seed[b][run.seed];
         seed_errors.insert(seed_errors.end(), errors.begin(), errors.end());
+        AppendBlockBounds(b, e, run.crlb, &it->crlb_m[b]);
+      }
+      if (!run.crlb.empty()) {
+        it->has_crlb = true;
+        if (it->crlb_basis.empty()) it->crlb_basis = run.crlb.basis;
       }
     }
   }
@@ -118,6 +174,7 @@ void WriteGroupEstimators(JsonWriter& w, const Group& g) {
       WriteStatsBlock(w, StatBlocks()[b], p.Stats(b, g.has_truth),
                       [&] { WriteAcrossSeeds(w, p.by_seed[b]); });
     }
+    if (p.has_crlb) WriteEfficiency(w, p.crlb_basis, p.present, p.errors_m, p.crlb_m);
     w.EndObject();
   }
   w.EndObject();
@@ -229,6 +286,16 @@ std::string RunJson(const RunErrors& run) {
     for (const StatBlock& block : StatBlocks()) {
       if (block.present(e)) WriteStatsBlock(w, block, block.stats(e, run.has_truth), [] {});
     }
+    if (!run.crlb.empty()) {
+      std::array<bool, kNumStatBlocks> present{};
+      BlockVectors errors_m, crlb_m;
+      for (size_t b = 0; b < kNumStatBlocks; ++b) {
+        present[b] = StatBlocks()[b].present(e);
+        errors_m[b] = StatBlocks()[b].errors_m(e);
+        AppendBlockBounds(b, e, run.crlb, &crlb_m[b]);
+      }
+      WriteEfficiency(w, run.crlb.basis, present, errors_m, crlb_m);
+    }
     w.EndObject();
   }
   w.EndObject();
@@ -302,6 +369,54 @@ std::string PaperJson(std::span<const RunErrors> runs) {
   return Document(w);
 }
 
+namespace {
+std::string EfficiencyTable(const std::vector<EfficiencyRow>& rows, size_t name_width,
+                            const std::string& basis) {
+  if (rows.empty()) return "";
+  // The basis says what the bound knows: the simulator's truth, or noise
+  // fitted on recorded readings (docs/crlb.md).
+  std::string out = "efficiency: RMSE / Cramer-Rao bound (";
+  out.append(basis == "fitted" ? "from noise fitted on the recorded readings" : "from the truth");
+  out.append("; docs/crlb.md; < 1: bias or a prior)\n");
+  // One space, then the text right-aligned in `width` (appended piecewise:
+  // GCC 12 warns (-Wrestrict, a false positive) on " " + std::string&&).
+  auto cell = [&out](const std::string& text, size_t width) {
+    out.push_back(' ');
+    out.append(Pad(text, width));
+  };
+  out.append(Pad("estimator", name_width, true));
+  for (size_t b = 0; b < kNumStatBlocks; ++b) {
+    std::string count_title(StatBlocks()[b].name);
+    count_title.append(" n");
+    cell(count_title, 9);
+    cell("rmse", 7);
+    cell("crlb", 7);
+    cell("ratio", 7);
+  }
+  out.push_back('\n');
+  for (const EfficiencyRow& r : rows) {
+    out.append(Pad(r.name, name_width, true));
+    std::string note;
+    for (size_t b = 0; b < kNumStatBlocks; ++b) {
+      const EfficiencyStats& s = r.stats[b];
+      const bool shown = r.present[b];
+      cell(shown ? std::to_string(s.count) : "-", 9);
+      cell(shown ? Fixed2(s.rmse_m) : "-", 7);
+      cell(shown ? Fixed2(s.crlb_rms_m) : "-", 7);
+      cell(shown ? Fixed2(s.rmse_over_crlb) : "-", 7);
+      if (shown && s.rmse_over_crlb < 1.0) {
+        note.append(note.empty() ? "  " : ", ");
+        note.append(StatBlocks()[b].name);
+        note.append(" below the bound: bias or a prior");
+      }
+    }
+    out.append(note);
+    out.push_back('\n');
+  }
+  return out;
+}
+}  // namespace
+
 std::string RunTable(const RunErrors& run) {
   std::vector<std::string> names;
   for (const auto& e : run.estimators) names.push_back(e.name);
@@ -325,6 +440,21 @@ std::string RunTable(const RunErrors& run) {
       out += StatsRow(e.name, nw, block.table_width,
                       [&](const StatField& f) { return StatText(s, f); });
     }
+  }
+  if (!run.crlb.empty()) {
+    std::vector<EfficiencyRow> rows;
+    for (const auto& e : run.estimators) {
+      EfficiencyRow row;
+      row.name = e.name;
+      for (size_t b = 0; b < kNumStatBlocks; ++b) {
+        row.present[b] = StatBlocks()[b].present(e);
+        std::vector<double> bounds;
+        AppendBlockBounds(b, e, run.crlb, &bounds);
+        row.stats[b] = ComputeEfficiency(StatBlocks()[b].errors_m(e), bounds);
+      }
+      rows.push_back(row);
+    }
+    out += EfficiencyTable(rows, nw, run.crlb.basis);
   }
   return out;
 }
@@ -406,6 +536,18 @@ std::string PaperTableText(std::span<const RunErrors> runs, bool paper_figures) 
              Pad(Fixed2(s.median_m), 7) + " " + Pad(Fixed2(s.p90_m), 7) + "\n";
     }
   }
+  std::vector<EfficiencyRow> efficiency;
+  std::string basis;
+  for (const Pool& p : pooled.pools) {
+    if (!p.has_crlb) continue;
+    if (basis.empty()) basis = p.crlb_basis;
+    EfficiencyRow row;
+    row.name = p.name;
+    row.present = p.present;
+    for (size_t b = 0; b < kNumStatBlocks; ++b) row.stats[b] = ComputeEfficiency(p.errors_m[b], p.crlb_m[b]);
+    efficiency.push_back(row);
+  }
+  out += EfficiencyTable(efficiency, nw, basis);
   return out;
 }
 

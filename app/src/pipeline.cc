@@ -18,6 +18,7 @@
 #include "commands.h"
 #include "peeploc/analysis/results_h5.h"
 #include "peeploc/baselines/baselines.h"
+#include "peeploc/eval/crlb.h"
 #include "peeploc/eval/run.h"
 #include "peeploc/io/dataset_io.h"
 #include "peeploc/sim/scenario_loader.h"
@@ -115,7 +116,10 @@ CommandSpec RunSpec() {
           "Estimators the data cannot feed (ranging ones on RSS-only data, fingerprint\n"
           "ones without RSSI, ftm_openlocate without /ftm, oracles without a complete\n"
           "truth) are skipped with a notice on stderr; one named with --estimators is\n"
-          "an error instead (exit 2).",
+          "an error instead (exit 2). Where the scenario is known (SCENARIO, or a\n"
+          "simulated --data file) the Cramer-Rao bound of every fix and AP is added:\n"
+          "an `efficiency` block (rmse_over_crlb) per estimator and crlb_m columns\n"
+          "in the HDF5 file (docs/crlb.md).",
           {},
           {{"data", 'd', "FILE", "evaluate this dataset (HDF5) instead of simulating"},
            {"config", 'c', "YAML",
@@ -254,9 +258,13 @@ int RunRun(const ParsedArgs& args) {
   const std::string run_name = dataset.obs.meta.scenario_name;
   auto outcome = eval::EvaluateDataset(dataset, estimators, run_name);
   if (!outcome.ok()) return FailCommand("run", outcome.error(), 1);
+  // Cramér-Rao bounds (docs/crlb.md) where the scenario is known.
+  if (auto s = eval::AttachCrlb(data ? nullptr : &*scenario, dataset, &outcome->errors); !s.ok())
+    return FailCommand("run", s.error(), 1);
   if (auto out = args.Get("output")) {
     analysis::ResultsWriteOptions options;
     options.include_measurements = !args.Has("no-measurements");
+    options.crlb = &outcome->errors.crlb;
     if (auto s = analysis::WriteResults(*out, dataset, outcome->outputs, options); !s.ok())
       return FailCommand("run", s.error(), 1);
   }
@@ -280,7 +288,8 @@ CommandSpec PaperSpec() {
           "and pooled (over the concatenated per-point errors of all floorplans and\n"
           "seeds, as the paper pools its floorplans into one CDF) the AP and client\n"
           "error statistics, the per-seed means with a 95% confidence interval across\n"
-          "seeds, and the paper's own figures beside ours (AP median 1.43 m; Table 3).\n"
+          "seeds, and the paper's own figures beside ours (AP median 1.43 m; Table 3),\n"
+          "and each estimator's efficiency against the Cramer-Rao bound (docs/crlb.md).\n"
           "Writes no file unless -o DIR is given (one results.h5 per floorplan and seed).",
           {},
           {{"seeds", 'n', "N", "number of seeds, 1..N (default 10)"},
@@ -359,6 +368,7 @@ Result<std::vector<analysis::RunErrors>> RunPooled(
               *output_dir + "/" + floorplan + "_seed" + std::to_string(tasks[i].seed) + ".h5";
           analysis::ResultsWriteOptions write_options;
           write_options.include_measurements = include_measurements;
+          write_options.crlb = &runs[i].crlb;
           written =
               analysis::WriteResults(path, run.dataset, run.evaluation.outputs, write_options);
         }

@@ -1,4 +1,4 @@
-foreach(unit stats json report errors results_h5)
+foreach(unit stats json report errors results_h5 efficiency)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${unit}_test.cc)
     peeploc_add_test(analysis_${unit}_test SOURCES ${unit}_test.cc LIBS peeploc::analysis peeploc::io)
   endif()
@@ -10,10 +10,12 @@ endforeach()
 #   files built with h5py, and `peeploc report` passing its options through;
 # - analysis_python_sweep_plot: the sweep plot and peeploc_data.py on synthetic sweep.h5
 #   files (docs/sweeps.md), the worked example of docs/notebooks.md, and a small real
-#   `peeploc sweep --keep-errors`.
+#   `peeploc sweep --keep-errors`;
+# - analysis_python_crlb_plot: the Cramér-Rao figures (analysis/python/peeploc_crlb_plot.py,
+#   docs/crlb.md).
 find_program(PEEPLOC_SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(PEEPLOC_SYSTEM_PYTHON3)
-  foreach(py report sweep_plot)
+  foreach(py report sweep_plot crlb_plot)
     add_test(NAME analysis_python_${py}
       COMMAND ${PEEPLOC_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/analysis/${py}_py_test.py
         ${PROJECT_SOURCE_DIR}/analysis/python ${CMAKE_CURRENT_BINARY_DIR}/${py}_py_test

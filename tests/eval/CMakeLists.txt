@@ -7,3 +7,5 @@ peeploc_add_test(eval_configure_test SOURCES configure_test.cc LIBS peeploc::eva
 peeploc_add_test(eval_run_cli_test SOURCES run_cli_test.cc LIBS peeploc::core)
 target_compile_definitions(eval_run_cli_test PRIVATE PEEPLOC_CLI="$<TARGET_FILE:peeploc>")
 add_dependencies(eval_run_cli_test peeploc)
+# The Cramér-Rao bound (eval/crlb.h, docs/crlb.md).
+peeploc_add_test(eval_crlb_test SOURCES crlb_test.cc LIBS peeploc::eval)
