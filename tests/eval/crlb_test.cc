@@ -436,7 +436,7 @@ TEST(CrlbAttach, RunLoopBoundsWhateverTheThreadCount) {
     std::vector<analysis::CrlbBounds> out(tasks.size());
     RunLoopOptions options;
     options.threads = threads;
-    options.estimators.names = {"naive"};
+    options.estimators.entries = ParseEstimatorList("", "naive").value();
     const Status st = RunScenarioSeeds(registry, scenarios, tasks, options,
                                        [&](size_t i, ScenarioRun& run) -> Status {
                                          out[i] = run.evaluation.errors.crlb;
