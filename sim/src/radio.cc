@@ -45,13 +45,17 @@ class NoNlos final : public NlosModel {
 };
 
 // docs/nlos-model.md:
-//   E = sum_w tau_w + (2 d / c) min(sum_w m_w, cap) + k max(0, R_ref - rssi)
+//   E = s [sum_w tau_w + (2 d / c) min(sum_w m_w, cap) + k max(0, R_ref - rssi)]
+// with s = radio.nlos.scale. Scaling every term and the cap alike is scaling
+// the sum (min(s m, s cap) = s min(m, cap) for s >= 0); s = 1 multiplies by
+// 1.0, which is exact, so the calibrated model stays bit-identical.
 class PhysicalNlos final : public NlosModel {
  public:
   explicit PhysicalNlos(const NlosConfig& config)
       : cap_(std::max(0.0, config.multipath_cap)),
         low_rssi_ns_per_db_(std::max(0.0, config.low_rssi_ns_per_db)),
-        low_rssi_ref_dbm_(config.low_rssi_ref_dbm) {}
+        low_rssi_ref_dbm_(config.low_rssi_ref_dbm),
+        scale_(std::max(0.0, config.scale)) {}
 
 
  private:
@@ -60,12 +64,13 @@ class PhysicalNlos final : public NlosModel {
     const double multipath_ns = kTwoOverC_ns_per_m * path.slant_range_m *
                                 std::min(path.crossings.multipath_excess, cap_);
     const double low_rssi_ns = low_rssi_ns_per_db_ * std::max(0.0, low_rssi_ref_dbm_ - rssi_dbm);
-    return wall_delay_ns + multipath_ns + low_rssi_ns;
+    return scale_ * (wall_delay_ns + multipath_ns + low_rssi_ns);
   }
 
   double cap_;
   double low_rssi_ns_per_db_;
   double low_rssi_ref_dbm_;
+  double scale_;
 };
 
 // Key of one shadowing node: a SplitMix64 chain over the AP's field key and the

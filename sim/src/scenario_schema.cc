@@ -87,6 +87,7 @@ const std::vector<Field<Scenario>>& ScenarioFields() {
       PEEPLOC_F(S, kNumber, radio.nlos.multipath_cap, Closed(0, 10)),
       PEEPLOC_F(S, kNumber, radio.nlos.low_rssi_ns_per_db, Closed(0, 1000)),
       PEEPLOC_F(S, kNumber, radio.nlos.low_rssi_ref_dbm, Closed(-150, 30)),
+      PEEPLOC_F(S, kNumber, radio.nlos.scale, Closed(0, 100)),
       // crowd
       PEEPLOC_F(S, kInt, crowd.walks, Closed(1, 100000)),
       PEEPLOC_F(S, kNumber, crowd.speed_mean_mps, OpenClosed(0, 5)),

@@ -413,6 +413,50 @@ TEST(NlosModel, PhysicalExcessEquations) {
   EXPECT_EQ(model->ExcessNs(path, -40.0), 0.0);  // LOS at high RSSI: none
 }
 
+// radio.nlos.scale multiplies each term of the physical excess and the
+// multipath cap: 0 removes the excess, 2 doubles each term alone (every other
+// term zeroed), capped or not. Doubling is exact in binary floating point.
+TEST(NlosModel, ScaleMultipliesEveryTermAndTheCap) {
+  NlosConfig config;
+  config.model = NlosModelKind::kPhysical;
+  config.multipath_cap = 0.3;
+  config.low_rssi_ns_per_db = 1.5;
+  config.low_rssi_ref_dbm = -55.0;
+  const auto unscaled = MakeNlosModel(config);
+  config.scale = 0.0;
+  const auto zero = MakeNlosModel(config);
+  config.scale = 2.0;
+  const auto doubled = MakeNlosModel(config);
+  struct Term {
+    const char* name;
+    PathGeometry path;
+    double rssi_dbm;
+  };
+  std::vector<Term> terms(4);
+  terms[0] = {"wall delay", {}, -40.0};
+  terms[0].path.crossings = {.count = 2, .attenuation_db = 6.0, .excess_delay_ns = 0.5, .multipath_excess = 0.0};
+  terms[1] = {"multipath", {}, -40.0};
+  terms[1].path.slant_range_m = 20.0;
+  terms[1].path.crossings = {.count = 2, .attenuation_db = 6.0, .excess_delay_ns = 0.0, .multipath_excess = 0.2};
+  terms[2] = {"multipath at the cap", terms[1].path, -40.0};
+  terms[2].path.crossings.multipath_excess = 0.9;
+  terms[3] = {"low-RSSI delay", {}, -65.0};
+  const double multipath_ns = 2.0 * 20.0 / kSpeedOfLight_m_per_ns * 0.2;
+  const double capped_ns = 2.0 * 20.0 / kSpeedOfLight_m_per_ns * 0.3;
+  const double expected_ns[] = {0.5, multipath_ns, capped_ns, 1.5 * 10.0};
+  for (size_t i = 0; i < terms.size(); ++i) {
+    const Term& t = terms[i];
+    const double base_ns = unscaled->ExcessNs(t.path, t.rssi_dbm);
+    EXPECT_NEAR(base_ns, expected_ns[i], 1e-9) << t.name;
+    EXPECT_GT(base_ns, 0.0) << t.name;
+    EXPECT_EQ(zero->ExcessNs(t.path, t.rssi_dbm), 0.0) << t.name;
+    EXPECT_EQ(doubled->ExcessNs(t.path, t.rssi_dbm), 2.0 * base_ns) << t.name;
+  }
+  // The cap scales with the terms: a doubled path past the cap reads twice the
+  // unscaled capped value, not the cap of the doubled excess sum.
+  EXPECT_NEAR(doubled->ExcessNs(terms[2].path, -40.0), 2.0 * capped_ns, 1e-9);
+}
+
 // (An unknown model name is the loader's error: ScenarioLoader tests.)
 TEST(NlosModel, NoneAddsNothing) {
   NlosConfig config;

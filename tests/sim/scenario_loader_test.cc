@@ -328,6 +328,15 @@ TEST(ScenarioLoaderErrors, OutOfRangeNamesTheBoundAndTheValue) {
             "bad.yaml:8:22: crowd.pdr_limit_m: must be <= 10000, got 100000");
   EXPECT_EQ(LoadError(std::string(kBase) + "materials: {glass: {attenuation_db: -0.25}}\n"),
             "bad.yaml:8:37: materials.glass.attenuation_db: must be >= 0, got -0.25");
+  EXPECT_EQ(LoadError(std::string(kBase) + "radio: {nlos: {scale: -0.5}}\n"),
+            "bad.yaml:8:23: radio.nlos.scale: must be >= 0, got -0.5");
+}
+
+TEST(ScenarioLoader, NlosScaleDefaultsToOneAndIsRead) {
+  EXPECT_EQ(DefaultScenario().radio.nlos.scale, 1.0);
+  const auto s = LoadScenarioText(std::string(kBase) + "radio: {nlos: {scale: 2.5}}\n", "s.yaml");
+  ASSERT_TRUE(s.ok()) << s.error().ToString();
+  EXPECT_EQ(s->radio.nlos.scale, 2.5);
 }
 
 TEST(ScenarioLoaderErrors, MissingRequiredKeyPointsAtTheParentMapping) {

@@ -170,6 +170,27 @@ TEST_F(SimulateSmall, CountingOnlyKeepsNoCrowdRowsButTheSameCounts) {
   EXPECT_EQ(d.obs.walks.end_ns, dataset_->obs.walks.end_ns);
 }
 
+// radio.nlos.scale 0 removes the physical excess without touching a random
+// stream: the data equal those of the "none" model bit for bit. Scale 1 (the
+// default) is the calibrated model itself: the fixture's dataset.
+TEST_F(SimulateSmall, NlosScaleZeroIsTheNoneModelAndScaleOneTheDefault) {
+  Scenario none = SmallScenario();
+  none.radio.nlos.model = NlosModelKind::kNone;
+  Scenario zero = SmallScenario();
+  zero.radio.nlos.scale = 0.0;
+  ExpectIdentical(MustSimulate(zero), MustSimulate(none));
+  Scenario one = SmallScenario();
+  one.radio.nlos.scale = 1.0;
+  ExpectIdentical(MustSimulate(one), *dataset_);
+  // And scale 2 moves the ranging data (the test would pass on a no-op knob
+  // otherwise).
+  Scenario doubled = SmallScenario();
+  doubled.radio.nlos.scale = 2.0;
+  const Dataset d = MustSimulate(doubled);
+  ASSERT_EQ(d.obs.crowd.rtt_cycles.size(), dataset_->obs.crowd.rtt_cycles.size());
+  EXPECT_NE(d.obs.crowd.rtt_cycles, dataset_->obs.crowd.rtt_cycles);
+}
+
 TEST(Simulate, CutoffAtZeroDbmMeansNoMeasurementsAndTestPointsFail) {
   Scenario scenario = SmallScenario();
   scenario.radio.beacon.cutoff_dbm = 0.0;  // no beacon is ever that strong

@@ -130,6 +130,8 @@ struct NoiseConfig {
 //   wall delay      sum over walls crossed of material.excess_delay_ns
 //   multipath       (2 d / c) * min(sum of material.multipath_excess, cap)
 //   low-RSSI delay  low_rssi_ns_per_db * max(0, low_rssi_ref_dbm - rssi_dbm)
+// each multiplied by `scale` (the multipath cap with it), so one key sweeps the
+// NLOS strength; 1 is the model as calibrated (docs/parameters.md).
 // "none" adds nothing (pure Eq. 1 data, for tests and contract checks).
 enum class NlosModelKind { kNone, kPhysical };
 
@@ -138,6 +140,7 @@ struct NlosConfig {
   double multipath_cap = 0.6;
   double low_rssi_ns_per_db = 1.0;
   double low_rssi_ref_dbm = -55.0;
+  double scale = 1.0;  // multiplies every term above and the cap (>= 0)
 };
 
 struct RadioConfig {
