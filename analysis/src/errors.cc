@@ -120,6 +120,7 @@ Result<RunErrors> ComputeRunErrors(const Dataset& dataset,
   for (const NamedOutput& o : outputs) {
     Result<EstimatorErrors> e = ComputeEstimatorErrors(o.name, o.output, dataset);
     if (!e.ok()) return e.error();
+    e->params = o.params;
     run.estimators.push_back(std::move(e).value());
   }
   return run;

@@ -7,8 +7,10 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 #include <string>
 
+#include "peeploc/core/provenance.h"
 #include "peeploc/core/status.h"
 
 namespace peeploc::analysis {
@@ -215,6 +217,26 @@ void WriteStatsMembers(JsonWriter& w, const ErrorStats& s, bool ap_block) {
   }
 }
 
+void WriteProvenance(JsonWriter& w, std::span<const RunErrors> runs) {
+  const Provenance p = CurrentProvenance();
+  w.Key("provenance").BeginObject();
+  w.Key("software_version").String(p.software_version);
+  w.Key("git_commit").String(p.git_commit);
+  w.Key("command_line").String(p.command_line);
+  w.Key("estimators").BeginObject();
+  std::set<std::string> seen;
+  for (const RunErrors& run : runs) {
+    for (const EstimatorErrors& e : run.estimators) {
+      if (!seen.insert(e.name).second) continue;
+      w.Key(e.name).BeginObject();
+      for (const auto& [name, value] : e.params) w.Key(name).String(value);
+      w.EndObject();
+    }
+  }
+  w.EndObject();
+  w.EndObject();
+}
+
 std::string RunJson(const RunErrors& run) {
   JsonWriter w;
   w.BeginObject();
@@ -232,6 +254,7 @@ std::string RunJson(const RunErrors& run) {
     w.EndObject();
   }
   w.EndObject();
+  WriteProvenance(w, std::span<const RunErrors>(&run, 1));
   w.EndObject();
   return Document(w);
 }
@@ -298,6 +321,7 @@ std::string PaperJson(std::span<const RunErrors> runs) {
   }
   w.EndArray();
   w.EndObject();
+  WriteProvenance(w, runs);
   w.EndObject();
   return Document(w);
 }

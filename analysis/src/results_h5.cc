@@ -7,6 +7,7 @@
 
 #include "peeploc/analysis/report.h"
 #include "peeploc/analysis/stats.h"
+#include "peeploc/core/provenance.h"
 #include "peeploc/io/dataset_io.h"
 #include "peeploc/io/h5.h"
 
@@ -87,6 +88,7 @@ Status WriteEstimator(io::H5Writer& w, const NamedOutput& named, const RowErrors
   ANALYSIS_RETURN_IF_ERROR(w.CreateGroup(base));
   ANALYSIS_RETURN_IF_ERROR(w.SetInt64Attribute(base, "has_ap_map", out.has_ap_map ? 1 : 0));
   ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(base, "note", out.note));
+  ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(base, "params", JoinParams(named.params)));
   const std::string status_names = StatusNames();
 
   {  // aps
@@ -273,6 +275,11 @@ Status WriteResults(const std::string& path, const Dataset& dataset,
   ANALYSIS_RETURN_IF_ERROR(
       w.SetInt64Attribute(root, "include_measurements", options.include_measurements ? 1 : 0));
   ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(root, "run_json", RunJson(run.value())));
+  // Provenance of the run (the embedded /meta holds the data's producer's).
+  const Provenance provenance = CurrentProvenance();
+  ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(root, "software_version", provenance.software_version));
+  ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(root, "git_commit", provenance.git_commit));
+  ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(root, "command_line", provenance.command_line));
   for (size_t i = 0; i < outputs.size(); ++i) {
     ANALYSIS_RETURN_IF_ERROR(
         WriteEstimator(w, outputs[i], rows[i], run->estimators[i], run->has_truth, dataset));

@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "peeploc/app/options.h"
+#include "peeploc/core/provenance.h"
 #include "peeploc/core/version.h"
 
 namespace peeploc::app {
@@ -49,6 +50,24 @@ std::string TopHelp(const std::vector<Command>& commands) {
   return s;
 }
 
+// The command line as provenance records it (core/provenance.h): "peeploc",
+// the command and its arguments, without the thread option (--threads N,
+// --threads=N, -j N), which changes no result; the ranks of an MPI run come
+// from the launcher, not from here.
+std::string RecordedCommandLine(const std::string& command, int argc, char** argv) {
+  std::vector<std::string> kept = {"peeploc", command};
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--threads" || arg == "-j") {
+      ++i;  // and its value
+      continue;
+    }
+    if (arg.rfind("--threads=", 0) == 0) continue;
+    kept.push_back(arg);
+  }
+  return ShellJoin(kept);
+}
+
 }  // namespace
 
 int RunCli(int argc, char** argv) {
@@ -74,6 +93,7 @@ int RunCli(int argc, char** argv) {
       std::fputs(CommandHelp(c.spec).c_str(), stdout);
       return 0;
     }
+    SetProvenanceCommandLine(RecordedCommandLine(name, argc, argv));
     return c.run(args.value());
   }
   std::fprintf(stderr, "peeploc: unknown command '%s'\n\n%s", name.c_str(), TopHelp(commands).c_str());

@@ -23,6 +23,7 @@
 #include <set>
 #include <sstream>
 
+#include "peeploc/core/provenance.h"
 #include "peeploc/core/text.h"
 #include "peeploc/core/units.h"
 
@@ -374,6 +375,7 @@ Result<Dataset> ParseInterchange(std::string_view measurements_text,
   ImportReport& rep = report != nullptr ? *report : local;
   rep = ImportReport{};
   Dataset d;
+  StampProvenance(d.obs.meta);
   d.obs.meta.source = "imported";
   d.obs.meta.scenario_name = std::filesystem::path(measurements_name).stem().string();
   Index aps;

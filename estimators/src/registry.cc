@@ -315,12 +315,23 @@ Result<std::unique_ptr<Estimator>> Registry::Create(
   if (it != entries_.end() && it->second.builder.empty()) {
     auto values = Resolve(it->second.specs, params, std::string(name));
     if (!values.ok()) return values.error();
-    return it->second.factory(values.value());
+    auto created = it->second.factory(values.value());
+    if (created.ok()) created.value()->params_ = values->AsStrings();
+    return created;
   }
   auto stages = CreateStages(name, params);
   if (!stages.ok()) return stages.error();
-  return MakeStagedEstimator(std::string(name), std::move(stages->builder),
-                             std::move(stages->locator));
+  std::unique_ptr<Estimator> staged = MakeStagedEstimator(
+      std::string(name), std::move(stages->builder), std::move(stages->locator));
+  // The pair's (or composition's) parameters under the names `params` uses:
+  // its specs are the union of the stages' (map.X, locate.X for compositions),
+  // and CreateStages has validated `params` against them.
+  auto specs = this->specs(name);
+  if (specs.ok()) {
+    auto values = Resolve(specs.value(), params, std::string(name));
+    if (values.ok()) staged->params_ = values->AsStrings();
+  }
+  return staged;
 }
 
 namespace {

@@ -37,7 +37,7 @@ Result<Evaluation> EvaluateDataset(const Dataset& dataset,
       err.message = "estimator " + e.name + ": " + err.message;
       return err;
     }
-    outcome.outputs.push_back({e.name, std::move(output).value()});
+    outcome.outputs.push_back({e.name, std::move(output).value(), e.estimator->params()});
   }
   auto errors = analysis::ComputeRunErrors(dataset, outcome.outputs);
   if (!errors.ok()) return errors.error();

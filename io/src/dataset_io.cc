@@ -469,6 +469,8 @@ Status WriteObservationsTo(H5Writer& writer, const Observations& observations,
   PEEPLOC_RETURN_IF_ERROR(
       writer.SetStringAttribute("/meta", "software_version", meta.software_version));
   PEEPLOC_RETURN_IF_ERROR(writer.SetStringAttribute("/meta", "source", meta.source));
+  PEEPLOC_RETURN_IF_ERROR(writer.SetStringAttribute("/meta", "git_commit", meta.git_commit));
+  PEEPLOC_RETURN_IF_ERROR(writer.SetStringAttribute("/meta", "command_line", meta.command_line));
 
   const Rect& bounds = observations.world.bounds;
   PEEPLOC_RETURN_IF_ERROR(writer.CreateGroup("/world"));
@@ -534,6 +536,14 @@ Result<Dataset> ReadDatasetFrom(const H5Reader& reader, const DatasetReadOptions
                              {"scenario_text", &meta.scenario_text},
                              {"software_version", &meta.software_version},
                              {"source", &meta.source}}) {
+    Result<std::string> value = reader.ReadStringAttribute("/meta", name);
+    if (!value) return value.error();
+    *field = std::move(value).value();
+  }
+  // Provenance attributes came after version 1's first files: optional.
+  for (auto [name, field] : {std::pair<const char*, std::string*>{"git_commit", &meta.git_commit},
+                             {"command_line", &meta.command_line}}) {
+    if (!reader.HasAttribute("/meta", name)) continue;
     Result<std::string> value = reader.ReadStringAttribute("/meta", name);
     if (!value) return value.error();
     *field = std::move(value).value();

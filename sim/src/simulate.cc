@@ -33,9 +33,9 @@
 #include <utility>
 #include <vector>
 
+#include "peeploc/core/provenance.h"
 #include "peeploc/core/random.h"
 #include "peeploc/core/units.h"
-#include "peeploc/core/version.h"
 #include "peeploc/sim/aps.h"
 #include "peeploc/sim/baseline_data.h"
 #include "peeploc/sim/building.h"
@@ -381,7 +381,7 @@ Result<Dataset> Simulate(const Scenario& scenario, const SimulateOptions& option
   obs.meta.scenario_name = scenario.name;
   obs.meta.scenario_text = scenario.text;
   obs.meta.seed = seed;
-  obs.meta.software_version = SoftwareVersion();
+  StampProvenance(obs.meta);
   obs.meta.source = "simulated";
   obs.world.bounds = building.outline;
   obs.world.walls = building.walls.walls();

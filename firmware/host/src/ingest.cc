@@ -7,9 +7,9 @@
 #include <limits>
 #include <map>
 
+#include "peeploc/core/provenance.h"
 #include "peeploc/core/text.h"
 #include "peeploc/core/units.h"
-#include "peeploc/core/version.h"
 
 namespace peeploc::fwhost {
 namespace {
@@ -119,7 +119,7 @@ Result<Dataset> BuildDataset(const std::vector<WalkInput>& walks,
   Dataset ds;
   Observations& obs = ds.obs;
   obs.meta.scenario_name = options.name;
-  obs.meta.software_version = SoftwareVersion();
+  StampProvenance(obs.meta);
   obs.meta.source = "ingested";
   obs.device_names = {options.device_name};
 

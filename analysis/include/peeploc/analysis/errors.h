@@ -17,6 +17,7 @@
 // echo the truth and would score zero by construction).
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,8 @@ namespace peeploc::analysis {
 struct NamedOutput {
   std::string name;
   est::EstimatorOutput output;
+  // The estimator's resolved parameters (Estimator::params()), provenance.
+  std::map<std::string, std::string> params = {};
 };
 
 // Per-row errors aligned with output.aps / output.fixes: the planar error in

@@ -28,6 +28,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <span>
 #include <string>
 #include <string_view>
@@ -53,6 +54,7 @@ struct EstimatorErrors {
   std::vector<double> ap_errors_m;
   int64_t ap_resolved = 0;    // APs placed
   int64_t ap_unresolved = 0;  // APs of the directory not placed
+  std::map<std::string, std::string> params = {};  // resolved parameters (provenance)
 };
 
 struct RunErrors {
@@ -105,6 +107,12 @@ void WriteStatsMembers(JsonWriter& w, const ErrorStats& s, bool ap_block);
 
 // The "peeploc-results/1" document of one run.
 std::string RunJson(const RunErrors& run);
+
+// The `provenance` member of a JSON document (docs/results-schema.md): this
+// process's software_version, git_commit and command_line
+// (core/provenance.h), and `estimators`: each estimator of `runs` (first
+// appearance order) with its resolved parameters, from the first run that has it.
+void WriteProvenance(JsonWriter& w, std::span<const RunErrors> runs);
 
 // The "peeploc-paper/1" document over runs of several floorplans and seeds.
 std::string PaperJson(std::span<const RunErrors> runs);

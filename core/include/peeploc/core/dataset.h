@@ -31,6 +31,10 @@ struct Meta {
   uint64_t seed = 0;
   std::string software_version;
   std::string source = "simulated";  // "simulated", "imported", "ingested"
+  // Provenance of the process that produced the data (core/provenance.h);
+  // empty when unknown (a file written before they were recorded).
+  std::string git_commit;
+  std::string command_line;
 };
 
 // What is known of the building without a survey: the outline (the paper's

@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -111,6 +112,16 @@ class Estimator {
   virtual Result<EstimatorOutput> Run(const Observations& obs,
                                       const ApTruthView* oracle) const = 0;
   virtual bool needs_ap_truth() const { return false; }
+
+  // The parameter values it was created with, every declared one (defaults
+  // filled in; numbers as %.17g, ParamValues::AsStrings), for the provenance
+  // of results (docs/results-schema.md). Set by Registry::Create; empty for an
+  // estimator made otherwise.
+  const std::map<std::string, std::string>& params() const { return params_; }
+
+ private:
+  friend class Registry;
+  std::map<std::string, std::string> params_;
 };
 
 }  // namespace peeploc::est
