@@ -325,7 +325,7 @@ int RunLocate(const ParsedArgs& args) {
   auto output = store::Locate(map.value(), dataset->obs, options);
   if (!output.ok()) return Fail("locate", output.error(), 2);
   std::vector<analysis::NamedOutput> outputs;
-  outputs.push_back({"peeploc", std::move(output).value()});
+  outputs.push_back({"peeploc", std::move(output).value(), options.estimator_params});
   auto errors = analysis::ComputeRunErrors(dataset.value(), outputs);
   if (!errors.ok()) return Fail("locate", errors.error(), 1);
   errors->scenario = dataset->obs.meta.scenario_name;

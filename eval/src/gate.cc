@@ -467,6 +467,9 @@ std::string GateJson(const GateResult& result, const Baseline& current,
     w.EndObject();
   }
   w.EndObject();
+  // The gate runs every registered estimator with its defaults: no per-run
+  // parameters to list.
+  analysis::WriteProvenance(w, {});
   w.EndObject();
   return w.str();
 }

@@ -13,6 +13,7 @@
 #include <string>
 #include <utility>
 
+#include "peeploc/core/provenance.h"
 #include "peeploc/core/ranging_model.h"
 #include "peeploc/estimators/registry.h"
 #include "peeploc/store/map_store.h"
@@ -219,7 +220,12 @@ std::string MapJson(const BuildingMap& map) {
            ", \"walks\": " + std::to_string(r.walks) + ", \"devices\": " + JsonString(r.devices) +
            ", \"applied_unix_s\": " + std::to_string(r.applied_unix_s) + "}";
   }
-  out += "]}\n";
+  // Provenance of the export (core/provenance.h); the map's own builder and
+  // parameters are building.map_builder and map_params. The reader ignores it.
+  const Provenance p = CurrentProvenance();
+  out += "],\n \"provenance\": {\"software_version\": " + JsonString(p.software_version) +
+         ", \"git_commit\": " + JsonString(p.git_commit) +
+         ", \"command_line\": " + JsonString(p.command_line) + "}}\n";
   return out;
 }
 

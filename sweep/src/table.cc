@@ -13,6 +13,7 @@
 #include <map>
 #include <sstream>
 
+#include "peeploc/core/provenance.h"
 #include "peeploc/io/h5.h"
 
 namespace peeploc::sweep {
@@ -186,6 +187,14 @@ Status WriteSweepH5(const std::string& path, const SweepPlan& plan, std::span<co
     if (!status_.ok()) return status_; \
   } while (0)
   PEEPLOC_TRY(w.SetStringAttribute("/", "schema", kSweepSchema));
+  PEEPLOC_TRY(w.SetInt64Attribute("/", "schema_version", kSweepSchemaVersion));
+  // Provenance of the process writing the file (the sweep, or the merge of
+  // its shards); readers ignore it, so the byte-identity across threads,
+  // ranks and shards holds for everything else (docs/hdf5-schema.md).
+  const Provenance provenance = CurrentProvenance();
+  PEEPLOC_TRY(w.SetStringAttribute("/", "software_version", provenance.software_version));
+  PEEPLOC_TRY(w.SetStringAttribute("/", "git_commit", provenance.git_commit));
+  PEEPLOC_TRY(w.SetStringAttribute("/", "command_line", provenance.command_line));
   PEEPLOC_TRY(w.SetStringAttribute("/", "name", plan.name));
   PEEPLOC_TRY(w.SetStringAttribute("/", "spec", plan.spec_text));
   PEEPLOC_TRY(w.SetStringAttribute("/", "fingerprint", plan.fingerprint));
@@ -290,6 +299,13 @@ Result<SweepFile> ReadSweepH5(const std::string& path) {
   PEEPLOC_READ(schema, r.ReadStringAttribute("/", "schema"));
   if (schema != kSweepSchema)
     return r.MakeError("/", "attribute schema: expected " + std::string(kSweepSchema) + ", got " + schema);
+  // Files from before schema_version existed are version 1.
+  if (r.HasAttribute("/", "schema_version")) {
+    PEEPLOC_READ(version, r.ReadInt64Attribute("/", "schema_version"));
+    if (version != kSweepSchemaVersion)
+      return r.MakeError("/", "schema_version " + std::to_string(version) + " is not supported (this build reads " +
+                                  std::to_string(kSweepSchemaVersion) + ")");
+  }
   PEEPLOC_READ(name, r.ReadStringAttribute("/", "name"));
   PEEPLOC_READ(spec, r.ReadStringAttribute("/", "spec"));
   PEEPLOC_READ(fingerprint, r.ReadStringAttribute("/", "fingerprint"));

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include "peeploc/core/provenance.h"
+#include "peeploc/core/version.h"
+
 #include <string>
 #include <vector>
 
@@ -81,6 +84,10 @@ TEST(RunJson, ExactDocumentForOneRun) {
   run.test_points_discarded_lt3_aps = 2;
   run.estimators.push_back(Make("peeploc", true, {1.0, 2.0, 3.0, 4.0}, 1, {0.5, 1.5}, 1));
   run.estimators.push_back(Make("fingerprint_knn", false, {5.0}, 0, {}, 0));
+  run.estimators[0].params = {{"loss", "huber"}, {"starts", "3"}};
+  // The provenance member: this build, the recorded command line, and each
+  // estimator's resolved parameters (none recorded for fingerprint_knn here).
+  peeploc::SetProvenanceCommandLine("peeploc run 'it'\\''s.yaml' --json");
   // Hand-computed: {1,2,3,4}: mean 2.5, median 2.5, std sqrt(5/3) = 1.2909944487358056,
   // p75 3.25, p90 3.7, p95 3.85 (numpy: 3.8499999999999996), rmse sqrt(7.5) =
   // 2.7386127875258306; {0.5,1.5}: mean 1, std sqrt(0.5) = 0.7071067811865476,
@@ -133,9 +140,22 @@ TEST(RunJson, ExactDocumentForOneRun) {
         "max_m": 5
       }
     }
+  },
+  "provenance": {
+    "software_version": ")" + std::string(peeploc::SoftwareVersion()) + R"(",
+    "git_commit": ")" + std::string(peeploc::GitCommit()) + R"(",
+    "command_line": "peeploc run 'it'\\''s.yaml' --json",
+    "estimators": {
+      "peeploc": {
+        "loss": "huber",
+        "starts": "3"
+      },
+      "fingerprint_knn": {}
+    }
   }
 }
 )");
+  peeploc::SetProvenanceCommandLine("");
 }
 
 TEST(RunJson, WithoutTruthCarriesCountsAndNullStatistics) {

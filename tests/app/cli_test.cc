@@ -12,6 +12,9 @@
 
 #include "common/cli_runner.h"
 #include "common/temp_dir.h"
+#include "peeploc/core/provenance.h"
+#include "peeploc/core/version.h"
+#include "peeploc/io/h5.h"
 
 namespace {
 
@@ -114,18 +117,58 @@ TEST_F(CliTest, BadScenariosGiveTheDocumentedMessageExitTwoAndNoFile) {
   }
 }
 
+// Provenance of `run` (docs/results-schema.md): the JSON's provenance object
+// and results.h5's attributes carry the build, the command line without the
+// thread option, and every estimator's resolved parameters (defaults too).
+TEST_F(CliTest, RunRecordsProvenanceWithoutTheThreadOption) {
+  const std::string scenario = Source("scenarios/examples/minimal.yaml");
+  const std::string out = (dir_ / "results.h5").string();
+  const auto r = RunPeeploc("run " + scenario + " -j 2 --seed 3 -e peeploc,naive --json -o " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string line = "peeploc run " + scenario + " --seed 3 -e peeploc,naive --json -o " + out;
+  EXPECT_NE(r.out.find("  \"provenance\": {\n    \"software_version\": \"" + std::string(peeploc::SoftwareVersion()) +
+                       "\",\n    \"git_commit\": \"" + peeploc::GitCommit() + "\",\n    \"command_line\": \"" +
+                       line + "\",\n    \"estimators\": {\n      \"peeploc\": {\n"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("        \"loss\": \"squared\",\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("      \"naive\": {\n"), std::string::npos) << r.out;
+
+  auto reader = peeploc::io::H5Reader::Open(out);
+  ASSERT_TRUE(reader.ok()) << reader.error().ToString();
+  for (const char* group : {"/estimators", "/meta"}) {
+    EXPECT_EQ(reader->ReadStringAttribute(group, "command_line").value(), line) << group;
+    EXPECT_EQ(reader->ReadStringAttribute(group, "git_commit").value(), peeploc::GitCommit()) << group;
+    EXPECT_EQ(reader->ReadStringAttribute(group, "software_version").value(), peeploc::SoftwareVersion()) << group;
+  }
+  const std::string params = reader->ReadStringAttribute("/estimators/peeploc", "params").value();
+  EXPECT_NE((";" + params + ";").find(";loss=squared;"), std::string::npos) << params;
+  EXPECT_NE((";" + params + ";").find(";offset_min_ns=8000;"), std::string::npos) << params;
+  EXPECT_FALSE(reader->ReadStringAttribute("/estimators/naive", "params").value().empty());
+}
+
+// The recorded command line leaves the thread option out (core/provenance.h),
+// so the same command from two directories, with and without --threads /
+// -j / --threads=, writes the same bytes, provenance included.
 TEST_F(CliTest, SimulateIsByteIdenticalForASeedWhateverTheThreadCount) {
   const std::string a = Source("scenarios/paper/A.yaml");
-  const fs::path one = dir_ / "one.h5", two = dir_ / "two.h5", other = dir_ / "other.h5";
-  ASSERT_EQ(RunPeeploc("simulate " + a + " -o " + one.string() + " --seed 7 -q").status, 0);
-  ASSERT_EQ(RunPeeploc("simulate " + a + " -o " + two.string() + " --seed 7 --threads 2 -q").status, 0);
-  ASSERT_EQ(RunPeeploc("simulate " + a + " -o " + other.string() + " --seed 8 -q").status, 0);
-  const std::string bytes_one = ReadBytes(one);
+  const fs::path one = dir_ / "one", two = dir_ / "two", three = dir_ / "three", other = dir_ / "other";
+  for (const fs::path& d : {one, two, three, other}) fs::create_directory(d);
+  auto simulate = [&](const fs::path& in, const std::string& options) {
+    return RunPeeploc("simulate " + a + " -o out.h5 " + options + " -q", "cd " + in.string() + " && ").status;
+  };
+  ASSERT_EQ(simulate(one, "--seed 7"), 0);
+  ASSERT_EQ(simulate(two, "--seed 7 --threads 2"), 0);
+  ASSERT_EQ(simulate(three, "-j 3 --seed 7 --threads=2"), 0);
+  ASSERT_EQ(simulate(other, "--seed 8"), 0);
+  const std::string bytes_one = ReadBytes(one / "out.h5");
   EXPECT_GT(bytes_one.size(), 1000u);
-  EXPECT_EQ(bytes_one, ReadBytes(two));
-  EXPECT_NE(bytes_one, ReadBytes(other));
-  // Only the three outputs: no temporary files left behind.
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 3);
+  EXPECT_EQ(bytes_one, ReadBytes(two / "out.h5"));
+  EXPECT_EQ(bytes_one, ReadBytes(three / "out.h5"));
+  EXPECT_NE(bytes_one, ReadBytes(other / "out.h5"));
+  // Only the outputs: no temporary files left behind.
+  for (const fs::path& d : {one, two, three, other})
+    EXPECT_EQ(std::distance(fs::directory_iterator(d), fs::directory_iterator()), 1) << d;
 }
 
 TEST_F(CliTest, SimulateReportsASummary) {

@@ -30,9 +30,10 @@ inline CommandResult RunCommand(const std::string& command) {
   return result;
 }
 
-// Runs `peeploc <arguments>` through the shell and collects its output.
-inline CommandResult RunPeeploc(const std::string& arguments) {
-  return RunCommand(std::string(PEEPLOC_CLI) + " " + arguments);
+// Runs `peeploc <arguments>` through the shell and collects its output;
+// `prefix` goes before it ("cd DIR && ").
+inline CommandResult RunPeeploc(const std::string& arguments, const std::string& prefix = "") {
+  return RunCommand(prefix + std::string(PEEPLOC_CLI) + " " + arguments);
 }
 
 }  // namespace peeploc::testing

@@ -11,6 +11,8 @@
 #include <memory>
 
 #include "peeploc/analysis/json.h"
+#include "peeploc/core/provenance.h"
+#include "peeploc/core/version.h"
 #include "peeploc/estimators/registry.h"
 
 namespace peeploc::eval::gate {
@@ -172,6 +174,12 @@ TEST(GateCompare, JsonDocument) {
             "      \"tolerance\": 0.02,\n"
             "      \"verdict\": \"REGRESSED\"\n"
             "    }\n"
+            "  },\n"
+            "  \"provenance\": {\n"
+            "    \"software_version\": \"" + std::string(peeploc::SoftwareVersion()) + "\",\n"
+            "    \"git_commit\": \"" + std::string(peeploc::GitCommit()) + "\",\n"
+            "    \"command_line\": \"\",\n"
+            "    \"estimators\": {}\n"
             "  }\n"
             "}");
 }

@@ -23,11 +23,13 @@
 #include "../common/cli_runner.h"
 #include "peeploc/io/dataset_io.h"
 #include "common/small_dataset.h"
+#include "common/h5_content.h"
 
 namespace peeploc {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::H5ContentButProvenance;
 using testing::ReadBytes;
 using testing::RunPeeploc;
 
@@ -103,7 +105,7 @@ TEST_F(FaultsTest, DiskFullDuringPeeplocRunExitsOneAndLeavesNoResults) {
     for (const auto& name : Entries()) EXPECT_EQ(name.find("out.h5"), std::string::npos) << name;
   }
   ASSERT_EQ(RunLimited(0, {"run", scenario, "-o", P("out.h5"), "--json"}), 0);
-  EXPECT_EQ(ReadBytes(P("out.h5")), ReadBytes(P("full.h5")));
+  EXPECT_EQ(H5ContentButProvenance(P("out.h5")), H5ContentButProvenance(P("full.h5")));
 }
 
 TEST_F(FaultsTest, SigkillDuringPeeplocRunLeavesNothingUnderTheFinalName) {
@@ -164,7 +166,7 @@ TEST_F(FaultsTest, DiskFullDuringSweepThenResumeGivesTheUninterruptedBytes) {
   EXPECT_EQ(WEXITSTATUS(status), 1);
   EXPECT_FALSE(fs::exists(out));
   ASSERT_EQ(RunLimited(0, {"sweep", spec, "-o", out, "-j", "1", "--resume", "--quiet"}), 0);
-  EXPECT_EQ(ReadBytes(out), ReadBytes(P("full.h5")));
+  EXPECT_EQ(H5ContentButProvenance(out), H5ContentButProvenance(P("full.h5")));
 }
 
 }  // namespace

@@ -18,10 +18,12 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include "peeploc/io/h5.h"
 #include "common/dataset_compare.h"
 #include "common/error_text.h"
+#include "common/h5_content.h"
 #include "common/small_dataset.h"
 #include "common/temp_dir.h"
 
@@ -355,6 +357,53 @@ TEST_F(DatasetIoTest, SchemaIsChecked) {
     ASSERT_TRUE(w.SetInt64Attribute("/test_points", "discarded", -1).ok());
   });
   EXPECT_EQ(ReadError(extra), extra + ": /test_points: attribute discarded: must be >= 0, got -1");
+}
+
+// Provenance (docs/hdf5-schema.md): /meta's git_commit and command_line
+// round-trip; a file written before they existed reads them as empty.
+TEST_F(DatasetIoTest, ProvenanceAttributesRoundTripAndMayBeAbsent) {
+  Dataset dataset = MakeDataset(true);
+  dataset.obs.meta.git_commit = "0123456789abcdef0123456789abcdef01234567-dirty";
+  dataset.obs.meta.command_line = "peeploc simulate 'my scenario.yaml' -o data.h5";
+  const Dataset read = RoundTrip(dataset, "data.h5");
+  EXPECT_EQ(read.obs.meta.git_commit, dataset.obs.meta.git_commit);
+  EXPECT_EQ(read.obs.meta.command_line, dataset.obs.meta.command_line);
+  EXPECT_EQ(read.obs.meta.software_version, dataset.obs.meta.software_version);
+
+  const hid_t file = H5Fopen(Path("data.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hid_t meta = H5Gopen2(file, "/meta", H5P_DEFAULT);
+  EXPECT_GE(H5Adelete(meta, "git_commit"), 0);
+  EXPECT_GE(H5Adelete(meta, "command_line"), 0);
+  H5Gclose(meta);
+  H5Fclose(file);
+  Result<Dataset> old = ReadDataset(Path("data.h5"));
+  ASSERT_TRUE(old.ok()) << old.error().ToString();
+  EXPECT_EQ(old->obs.meta.git_commit, "");
+  EXPECT_EQ(old->obs.meta.command_line, "");
+  EXPECT_EQ(old->obs.meta.scenario_text, dataset.obs.meta.scenario_text);
+}
+
+// The comparison the cross-command tests use (tests/common/h5_content.h):
+// blind to provenance, not to anything else.
+TEST_F(DatasetIoTest, ContentButProvenanceIgnoresOnlyProvenance) {
+  Dataset a = MakeDataset(true);
+  Dataset b = a;
+  b.obs.meta.command_line = "peeploc simulate x.yaml -o b.h5";
+  b.obs.meta.git_commit = "unknown";
+  b.obs.meta.software_version = "9.9.9";
+  Dataset c = a;
+  c.obs.crowd.rtt_cycles[0] += 1;
+  ASSERT_TRUE(WriteDataset(a, Path("a.h5")).ok());
+  ASSERT_TRUE(WriteDataset(b, Path("b.h5")).ok());
+  ASSERT_TRUE(WriteDataset(c, Path("c.h5")).ok());
+  EXPECT_NE(ReadBytes(Path("a.h5")), ReadBytes(Path("b.h5")));
+  const std::string content = ::peeploc::testing::H5ContentButProvenance(Path("a.h5"));
+  EXPECT_NE(content.find("\ncrowd/rtt_cycles dataset"), std::string::npos);
+  EXPECT_NE(content.find("@scenario_name"), std::string::npos);
+  EXPECT_EQ(content.find("@command_line"), std::string::npos);
+  EXPECT_EQ(content, ::peeploc::testing::H5ContentButProvenance(Path("b.h5")));
+  EXPECT_NE(content, ::peeploc::testing::H5ContentButProvenance(Path("c.h5")));
 }
 
 // Index columns that point outside their table are rejected on read too (an

@@ -95,7 +95,10 @@ TEST_F(StoreCli, LocateEqualsRunOnTheSameCrowd) {
   ASSERT_EQ(loc.status, 0) << loc.err;
   const Exec run = Peeploc({"run", "--data", Data(), "--estimators", "peeploc", "--json"});
   ASSERT_EQ(run.status, 0) << run.err;
-  EXPECT_EQ(loc.out, run.out);
+  // Equal but for the provenance member, which records each command line.
+  auto but_provenance = [](const std::string& json) { return json.substr(0, json.find(",\n  \"provenance\": {")); };
+  EXPECT_EQ(but_provenance(loc.out), but_provenance(run.out));
+  EXPECT_NE(loc.out.find("\"command_line\": \"peeploc locate --store "), std::string::npos) << loc.out;
   EXPECT_NE(loc.out.find("\"peeploc\""), std::string::npos);
 }
 

@@ -6,7 +6,7 @@ foreach(unit spec runner)
   endif()
 endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.cc)
-  peeploc_add_test(sweep_cli_test SOURCES cli_test.cc LIBS peeploc::core)
+  peeploc_add_test(sweep_cli_test SOURCES cli_test.cc LIBS peeploc::core HDF5::HDF5)
   target_compile_definitions(sweep_cli_test PRIVATE PEEPLOC_CLI="$<TARGET_FILE:peeploc>")
   add_dependencies(sweep_cli_test peeploc)
 endif()
@@ -17,7 +17,7 @@ if(PEEPLOC_WITH_MPI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mpi_test.cc)
   find_package(MPI REQUIRED COMPONENTS CXX)
   set(PEEPLOC_MPIEXEC_FLAGS "--oversubscribe --allow-run-as-root" CACHE STRING
       "Flags for ${MPIEXEC_EXECUTABLE} in the MPI sweep test")
-  peeploc_add_test(sweep_mpi_test SOURCES mpi_test.cc LIBS peeploc::core)
+  peeploc_add_test(sweep_mpi_test SOURCES mpi_test.cc LIBS peeploc::core HDF5::HDF5)
   target_compile_definitions(sweep_mpi_test PRIVATE PEEPLOC_CLI="$<TARGET_FILE:peeploc>"
     PEEPLOC_MPIEXEC="${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG}"
     PEEPLOC_MPIEXEC_FLAGS="${PEEPLOC_MPIEXEC_FLAGS}")

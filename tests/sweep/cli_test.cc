@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "common/cli_runner.h"
+#include "common/h5_content.h"
 #include "common/temp_dir.h"
 
 namespace {
@@ -24,6 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 
 using peeploc::testing::CommandResult;
+using peeploc::testing::H5ContentButProvenance;
 using peeploc::testing::ReadBytes;
 using peeploc::testing::RunPeeploc;
 
@@ -70,14 +72,15 @@ TEST_F(SweepCliTest, ThreadsAndShardsGiveIdenticalBytes) {
   const std::string spec = WriteSpec(3, 1);
   ASSERT_EQ(RunPeeploc("sweep " + spec + " -o " + P("one.h5") + " -j 1 --quiet --csv " + P("one.csv")).status, 0);
   ASSERT_EQ(RunPeeploc("sweep " + spec + " -o " + P("two.h5") + " -j 2 --quiet --csv " + P("two.csv")).status, 0);
-  EXPECT_EQ(ReadBytes(P("one.h5")), ReadBytes(P("two.h5")));
+  // The command lines differ in their paths: everything but provenance is equal.
+  EXPECT_EQ(H5ContentButProvenance(P("one.h5")), H5ContentButProvenance(P("two.h5")));
   EXPECT_EQ(ReadBytes(P("one.csv")), ReadBytes(P("two.csv")));
   EXPECT_FALSE(fs::exists(P("one.h5.parts")));  // removed once the file is committed
   ASSERT_EQ(RunPeeploc("sweep " + spec + " -o " + P("s0.h5") + " --shard 0/2 --quiet").status, 0);
   ASSERT_EQ(RunPeeploc("sweep " + spec + " -o " + P("s1.h5") + " --shard 1/2 --quiet").status, 0);
   const auto merge = RunPeeploc("merge -o " + P("m.h5") + " " + P("s1.h5") + " " + P("s0.h5"));
   ASSERT_EQ(merge.status, 0) << merge.out;
-  EXPECT_EQ(ReadBytes(P("m.h5")), ReadBytes(P("one.h5")));
+  EXPECT_EQ(H5ContentButProvenance(P("m.h5")), H5ContentButProvenance(P("one.h5")));
   // The CSV: header, then one row per run and estimator.
   std::istringstream csv(ReadBytes(P("one.csv")));
   std::string header;
@@ -124,7 +127,7 @@ TEST_F(SweepCliTest, KilledSweepResumesToTheUninterruptedBytes) {
   ASSERT_EQ(resumed.status, 0) << resumed.out;
   // Plain progress lines (stderr is a pipe here) end at the total.
   EXPECT_NE(resumed.out.find("sweep: 8/8 runs"), std::string::npos) << resumed.out;
-  EXPECT_EQ(ReadBytes(out), ReadBytes(P("full.h5")));
+  EXPECT_EQ(H5ContentButProvenance(out), H5ContentButProvenance(P("full.h5")));
 }
 
 }  // namespace

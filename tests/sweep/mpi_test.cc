@@ -18,12 +18,14 @@
 #include <thread>
 
 #include "common/cli_runner.h"
+#include "common/h5_content.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
 using peeploc::testing::CommandResult;
+using peeploc::testing::H5ContentButProvenance;
 using peeploc::testing::ReadBytes;
 using peeploc::testing::RunCommand;
 
@@ -60,8 +62,8 @@ TEST_F(SweepMpiTest, OneAndTwoRanksGiveTheSingleProcessBytes) {
   ASSERT_EQ(one.status, 0) << one.out;
   const auto two = MpiPeeploc(2, "sweep " + spec + " -o " + P("r2.h5") + " -j 1 --csv " + P("r2.csv"));
   ASSERT_EQ(two.status, 0) << two.out;
-  EXPECT_EQ(ReadBytes(P("r1.h5")), ReadBytes(P("one.h5")));
-  EXPECT_EQ(ReadBytes(P("r2.h5")), ReadBytes(P("one.h5")));
+  EXPECT_EQ(H5ContentButProvenance(P("r1.h5")), H5ContentButProvenance(P("one.h5")));
+  EXPECT_EQ(H5ContentButProvenance(P("r2.h5")), H5ContentButProvenance(P("one.h5")));
   EXPECT_EQ(ReadBytes(P("r2.csv")), ReadBytes(P("one.csv")));
   EXPECT_FALSE(fs::exists(P("r2.h5.parts")));
   // Progress comes from rank 0 only (plain lines: stderr is a pipe) and ends at
@@ -82,7 +84,7 @@ TEST_F(SweepMpiTest, ShardOverTwoRanksMergesToTheWholeSweep) {
   ASSERT_EQ(Peeploc("sweep " + spec + " -o " + P("s1.h5") + " -j 1 --quiet --shard 1/2").status, 0);
   const auto merge = Peeploc("merge -o " + P("m.h5") + " " + P("s0.h5") + " " + P("s1.h5"));
   ASSERT_EQ(merge.status, 0) << merge.out;
-  EXPECT_EQ(ReadBytes(P("m.h5")), ReadBytes(P("whole.h5")));
+  EXPECT_EQ(H5ContentButProvenance(P("m.h5")), H5ContentButProvenance(P("whole.h5")));
 }
 
 TEST_F(SweepMpiTest, TwoRanksResumeAKilledSweepToTheUninterruptedBytes) {
@@ -111,7 +113,7 @@ TEST_F(SweepMpiTest, TwoRanksResumeAKilledSweepToTheUninterruptedBytes) {
   const auto resumed = MpiPeeploc(2, "sweep " + spec + " -o " + out + " -j 1 --resume");
   ASSERT_EQ(resumed.status, 0) << resumed.out;
   EXPECT_NE(resumed.out.find("sweep: 8/8 runs"), std::string::npos) << resumed.out;
-  EXPECT_EQ(ReadBytes(out), ReadBytes(P("full.h5")));
+  EXPECT_EQ(H5ContentButProvenance(out), H5ContentButProvenance(P("full.h5")));
   EXPECT_FALSE(fs::exists(parts));
 }
 

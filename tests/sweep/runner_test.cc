@@ -12,6 +12,9 @@
 
 #include "common/temp_dir.h"
 #include "peeploc/app/pipeline.h"
+#include "peeploc/core/provenance.h"
+#include "peeploc/core/version.h"
+#include "peeploc/io/h5.h"
 #include "peeploc/sweep/table.h"
 
 namespace peeploc::sweep {
@@ -55,6 +58,32 @@ TEST_F(SweepRunnerTest, OneAndTwoThreadsGiveIdenticalBytes) {
   const std::string two = Sweep(plan, "two.h5", 2);
   ASSERT_FALSE(one.empty());
   EXPECT_EQ(one, two);
+}
+
+// sweep.h5 carries a schema_version and the writer's provenance
+// (docs/sweeps.md); a version this build does not read is refused by name.
+TEST_F(SweepRunnerTest, FileCarriesSchemaVersionAndProvenance) {
+  SetProvenanceCommandLine("peeploc sweep tiny.yaml -o one.h5");
+  Sweep(TinyPlan(), "one.h5", 1);
+  SetProvenanceCommandLine("");
+  auto reader = io::H5Reader::Open(Path("one.h5"));
+  ASSERT_TRUE(reader.ok());
+  EXPECT_EQ(reader->ReadInt64Attribute("/", "schema_version").value(), 1);
+  EXPECT_EQ(reader->ReadStringAttribute("/", "software_version").value(), SoftwareVersion());
+  EXPECT_EQ(reader->ReadStringAttribute("/", "git_commit").value(), GitCommit());
+  EXPECT_EQ(reader->ReadStringAttribute("/", "command_line").value(), "peeploc sweep tiny.yaml -o one.h5");
+  ASSERT_TRUE(ReadSweepH5(Path("one.h5")).ok());
+
+  // A version-2 file: refused, naming both versions.
+  auto writer = io::H5Writer::Create(Path("v2.h5"));
+  ASSERT_TRUE(writer.ok());
+  ASSERT_TRUE(writer->CreateGroup("/params").ok());
+  ASSERT_TRUE(writer->SetStringAttribute("/", "schema", kSweepSchema).ok());
+  ASSERT_TRUE(writer->SetInt64Attribute("/", "schema_version", 2).ok());
+  ASSERT_TRUE(writer->Commit().ok());
+  auto v2 = ReadSweepH5(Path("v2.h5"));
+  ASSERT_FALSE(v2.ok());
+  EXPECT_EQ(v2.error().ToString(), Path("v2.h5") + ": /: schema_version 2 is not supported (this build reads 1)");
 }
 
 TEST_F(SweepRunnerTest, ShardsMergedEqualTheWholeSweep) {

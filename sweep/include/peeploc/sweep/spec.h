@@ -31,6 +31,9 @@
 namespace peeploc::sweep {
 
 inline constexpr const char* kSweepSchema = "peeploc-sweep/1";
+// sweep.h5's schema_version attribute (docs/sweeps.md, version policy of
+// docs/hdf5-schema.md): bumped with any change an old reader would misread.
+inline constexpr int64_t kSweepSchemaVersion = 1;
 
 struct SweepPoint {
   // One text per parameter (SweepPlan::params order): the value as written
