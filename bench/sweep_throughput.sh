@@ -29,12 +29,16 @@ YAML
 load() { cut -d' ' -f1 /proc/loadavg; }
 # measure LABEL THREADS [LAUNCHER...]: one sweep into $work/LABEL.h5; prints
 # "RATE CPU": runs per wall second, and CPU seconds (user + sys of the process
-# tree, mpirun's ranks included) per run.
+# tree, mpirun's ranks included) per run. Each sweep runs in its own directory
+# with the same relative output name, so the recorded command line (the
+# provenance attribute, which leaves -j out) is the same and cmp holds.
 measure() {
   local label=$1 threads=$2
   shift 2
-  /usr/bin/time -f "%e %U %S" -o "$work/$label.time" \
-    "$@" "$peeploc" sweep "$work/bench.yaml" -o "$work/$label.h5" -j "$threads" --quiet
+  mkdir -p "$work/$label.d"
+  (cd "$work/$label.d" && /usr/bin/time -f "%e %U %S" -o "$work/$label.time" \
+    "$@" "$peeploc" sweep "$work/bench.yaml" -o sweep.h5 -j "$threads" --quiet)
+  mv "$work/$label.d/sweep.h5" "$work/$label.h5"
   read -r wall user sys < "$work/$label.time"
   python3 -c "print(f'{$reps / $wall:.3f} {($user + $sys) / $reps:.3f}')"
 }

@@ -28,16 +28,19 @@ grid:
   crowd.walks: [2, 3]
   test_points.count: [5, 8]
 YAML
+# The same command line in two directories: the provenance attribute
+# (command_line) is then the same, so cmp compares every byte.
+mkdir -p "$work/single" "$work/ranks2"
 t0=$(date +%s.%N)
-"$peeploc" sweep "$work/spec.yaml" -o "$work/single.h5" --csv "$work/single.csv" --quiet
+(cd "$work/single" && "$peeploc" sweep "$work/spec.yaml" -o sweep.h5 --csv sweep.csv --quiet)
 t1=$(date +%s.%N)
 # --oversubscribe: 2 ranks on a machine mpirun may count as fewer slots;
 # --allow-run-as-root: CI runs as root.
-mpirun --oversubscribe --allow-run-as-root -np 2 \
-  "$peeploc" sweep "$work/spec.yaml" -o "$work/ranks2.h5" --csv "$work/ranks2.csv" --quiet
+(cd "$work/ranks2" && mpirun --oversubscribe --allow-run-as-root -np 2 \
+  "$peeploc" sweep "$work/spec.yaml" -o sweep.h5 --csv sweep.csv --quiet)
 t2=$(date +%s.%N)
-cmp "$work/single.h5" "$work/ranks2.h5"
-cmp "$work/single.csv" "$work/ranks2.csv"
+cmp "$work/single/sweep.h5" "$work/ranks2/sweep.h5"
+cmp "$work/single/sweep.csv" "$work/ranks2/sweep.csv"
 awk -v a="$t0" -v b="$t1" -v c="$t2" 'BEGIN { printf "mpi tier: 12 runs, 1 process %.2f s, 2 ranks %.2f s: identical bytes\n", b - a, c - b }' 
 
 ctest --test-dir "$build" -R '^SweepMpiTest\.' --output-on-failure --timeout 600
