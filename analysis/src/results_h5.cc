@@ -130,7 +130,7 @@ Status WriteEstimator(io::H5Writer& w, const NamedOutput& named, const RowErrors
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "cov_yy_m2", D(cyy), "m^2"));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "cov_yc_m_ns", D(cyc), "m*ns"));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "cov_cc_ns2", D(ccc), "ns^2"));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "samples", std::span<const int32_t>(samples), ""));
+    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "samples", std::span<const int32_t>(samples), "1"));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "status", std::span<const uint8_t>(status), ""));
     ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g + "/status", "names", status_names));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "status_name", status_name, ""));
@@ -177,7 +177,7 @@ Status WriteEstimator(io::H5Writer& w, const NamedOutput& named, const RowErrors
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "point", std::span<const int32_t>(point), ""));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "x_m", D(x), "m"));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "y_m", D(y), "m"));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "aps_used", std::span<const int32_t>(aps_used), ""));
+    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "aps_used", std::span<const int32_t>(aps_used), "1"));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "status", std::span<const uint8_t>(status), ""));
     ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g + "/status", "names", status_names));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "status_name", status_name, ""));

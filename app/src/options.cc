@@ -83,20 +83,21 @@ Result<ParsedArgs> ParseArgs(const CommandSpec& spec, int argc, char** argv, int
 std::string CommandHelp(const CommandSpec& spec) {
   std::ostringstream s;
   s << "usage: peeploc " << spec.name << " " << spec.usage << "\n\n" << spec.description << "\n";
-  if (!spec.options.empty()) {
-    s << "\noptions:\n";
-    for (const auto& o : spec.options) {
-      std::string left = "  ";
-      if (o.short_name) left += std::string("-") + o.short_name + ", ";
-      left += "--" + o.name;
-      if (!o.value_name.empty()) left += " " + o.value_name;
-      s << left;
-      if (left.size() < 26) s << std::string(26 - left.size(), ' ');
-      else s << "\n" << std::string(26, ' ');
-      s << o.help << "\n";
-    }
+  // Every option, --help last, with its help text in one column (26): an
+  // option too long for it gets its help on the next line.
+  std::vector<OptionSpec> options = spec.options;
+  options.push_back({"help", 'h', "", "show this help"});
+  s << "\noptions:\n";
+  for (const auto& o : options) {
+    std::string left = "  ";
+    if (o.short_name) left += std::string("-") + o.short_name + ", ";
+    left += "--" + o.name;
+    if (!o.value_name.empty()) left += " " + o.value_name;
+    s << left;
+    if (left.size() < 26) s << std::string(26 - left.size(), ' ');
+    else s << "\n" << std::string(26, ' ');
+    s << o.help << "\n";
   }
-  s << "  -h, --help                show this help\n";
   return s.str();
 }
 

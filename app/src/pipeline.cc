@@ -382,15 +382,7 @@ int RunEstimators(const ParsedArgs&) {
   const auto& registry = BuiltinRegistry();
   auto print_specs = [](const std::vector<est::ParamSpec>& specs) {
     for (const auto& p : specs) {
-      if (p.is_choice()) {
-        std::string choices;
-        for (const auto& c : p.choices) choices += (choices.empty() ? "" : "|") + c;
-        std::printf("  %-20s %s (default %s): %s\n", p.name.c_str(), choices.c_str(),
-                    p.default_choice.c_str(), p.help.c_str());
-      } else {
-        std::printf("  %-20s default %g %s, range [%g, %g]: %s\n", p.name.c_str(), p.default_value,
-                    p.unit.c_str(), p.min, p.max, p.help.c_str());
-      }
+      std::printf("  %-20s %s: %s\n", p.name.c_str(), est::DescribeParam(p).c_str(), p.help.c_str());
     }
   };
   std::printf("Estimators (run by default):\n");

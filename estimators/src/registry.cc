@@ -438,4 +438,27 @@ std::optional<std::pair<std::string, std::string>> Registry::stages_of(
   return std::make_pair(std::string(name.substr(0, colon)), std::string(name.substr(colon + 1)));
 }
 
+std::string DescribeParam(const ParamSpec& spec) {
+  if (spec.is_choice()) {
+    std::string s;
+    for (const std::string& c : spec.choices) {
+      if (!s.empty()) s += "|";
+      s += c;
+    }
+    s += " (default ";
+    s += spec.default_choice;
+    s += ")";
+    return s;
+  }
+  std::string s = "default ";
+  s += FormatNumber(spec.default_value);
+  if (!spec.unit.empty()) {
+    s += " ";
+    s += spec.unit;
+  }
+  s += ", range ";
+  s += Range(spec);
+  return s;
+}
+
 }  // namespace peeploc::est

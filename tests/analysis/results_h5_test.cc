@@ -79,6 +79,10 @@ TEST(WriteResults, WritesEstimatesErrorsStatsAndCdfsThatReadBack) {
   EXPECT_NEAR(ap_err[1], 1.0, 1e-12);
   EXPECT_TRUE(std::isnan(ap_err[2]));
   EXPECT_EQ(r.ReadStringAttribute(aps + "x_m", "units").value(), "m");
+  // Counts carry unit "1" (docs/hdf5-schema.md conventions), indices "".
+  EXPECT_EQ(r.ReadStringAttribute(aps + "samples", "units").value(), "1");
+  EXPECT_EQ(r.ReadStringAttribute(aps + "ap", "units").value(), "");
+  EXPECT_EQ(r.ReadStringAttribute("/estimators/peeploc/fixes/aps_used", "units").value(), "1");
 
   // Fixes.
   const std::string fixes = "/estimators/peeploc/fixes/";

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "common/cli_runner.h"
 #include "common/temp_dir.h"
@@ -42,6 +43,54 @@ TEST_F(CliTest, CommandHelpExplainsEveryOption) {
   EXPECT_EQ(r.status, 0);
   for (const char* option : {"--output", "--seed", "--threads", "--quiet"}) {
     EXPECT_NE(r.out.find(option), std::string::npos) << option;
+  }
+}
+
+// Every command's --help puts option help in one column (26; an option too
+// long for it has its help on the next line, indented to the column), --help
+// included, and the top-level list puts summaries in one column.
+TEST_F(CliTest, HelpColumnsAreAligned) {
+  const auto top = RunPeeploc("--help");
+  ASSERT_EQ(top.status, 0);
+  std::istringstream lines(top.out);
+  std::vector<std::string> commands;
+  bool in_commands = false;
+  for (std::string line; std::getline(lines, line);) {
+    if (line == "commands:") {
+      in_commands = true;
+      continue;
+    }
+    if (!in_commands) continue;
+    if (line.empty()) break;
+    ASSERT_GT(line.size(), 14u) << line;
+    EXPECT_EQ(line.find_first_not_of(' ', 2 + line.substr(2).find(' ')), 14u) << line;
+    commands.push_back(line.substr(2, line.find(' ', 2) - 2));
+  }
+  ASSERT_GE(commands.size(), 10u);
+  for (const std::string& command : commands) {
+    const auto help = RunPeeploc(command + " --help");
+    ASSERT_EQ(help.status, 0) << command;
+    const size_t options = help.out.find("\noptions:\n");
+    ASSERT_NE(options, std::string::npos) << command;
+    std::istringstream rows(help.out.substr(options + 10));
+    std::string previous;
+    int checked = 0;
+    for (std::string row; std::getline(rows, row);) {
+      if (row.rfind("  -", 0) == 0) {
+        const size_t gap = row.find("  ", 2);  // between the option and its help
+        if (gap == std::string::npos) {
+          EXPECT_GE(row.size(), 26u) << command << ": " << row;  // too long: help on the next line
+        } else {
+          EXPECT_EQ(row.find_first_not_of(' ', gap), 26u) << command << ": " << row;
+          ++checked;
+        }
+      } else {
+        EXPECT_EQ(row.find_first_not_of(' '), 26u) << command << ": " << row << " (after " << previous << ")";
+      }
+      previous = row;
+    }
+    EXPECT_GE(checked, 1) << command;
+    EXPECT_NE(help.out.find("\n  -h, --help              show this help\n"), std::string::npos) << command;
   }
 }
 

@@ -71,6 +71,44 @@ TEST(Registry, BadValuesStateTheValidRange) {
             "oracle_slope: slope_min_ns_per_m must be <= slope_max_ns_per_m");
 }
 
+// The listing of `peeploc estimators`: integer ranges as integers (XGBoost's
+// seed range is [0, 2^31 - 1], not 2.14748e+09), no blank before a missing unit.
+TEST(Registry, DescribeParamPrintsShortestNumbersAndTheUnit) {
+  ParamSpec seed;
+  seed.max = 2147483647;
+  seed.integer = true;
+  EXPECT_EQ(DescribeParam(seed), "default 0, range [0, 2147483647]");
+  ParamSpec window;
+  window.unit = "s";
+  window.default_value = 1;
+  window.min = 0.001;
+  window.max = 3600;
+  EXPECT_EQ(DescribeParam(window), "default 1 s, range [0.001, 3600]");
+  ParamSpec loss;
+  loss.choices = {"squared", "huber"};
+  loss.default_choice = "squared";
+  EXPECT_EQ(DescribeParam(loss), "squared|huber (default squared)");
+}
+
+// Every created estimator knows the parameters it was made with, defaults
+// filled in (provenance of results): a registered pair under plain names, a
+// composition under map.X / locate.X.
+TEST(Registry, CreatedEstimatorsCarryTheirResolvedParameters) {
+  const Registry r = Builtins();
+  auto plain = r.Create("peeploc", {{"loss", "huber"}});
+  ASSERT_TRUE(plain.ok()) << plain.error().message;
+  const auto& params = plain.value()->params();
+  EXPECT_EQ(params.at("loss"), "huber");
+  EXPECT_EQ(params.at("starts"), "3");  // a default
+  EXPECT_EQ(params.size(), r.specs("peeploc").value().size());
+  auto composed = r.Create("peeploc:naive", {{"map.loss", "cauchy"}});
+  ASSERT_TRUE(composed.ok()) << composed.error().message;
+  EXPECT_EQ(composed.value()->params().at("map.loss"), "cauchy");
+  EXPECT_EQ(composed.value()->params().size(), r.specs("peeploc:naive").value().size());
+  for (const auto& [name, value] : composed.value()->params())
+    EXPECT_TRUE(name.rfind("map.", 0) == 0 || name.rfind("locate.", 0) == 0) << name;
+}
+
 TEST(Registry, GoodValuesAndDefaultsCreate) {
   const Registry r = Builtins();
   for (const std::string& name : r.names()) {

@@ -76,6 +76,12 @@ class ParamValues {
   std::map<std::string, std::string> AsStrings() const;
 };
 
+// A parameter for listings (`peeploc estimators`): "default 3, range [1, 1000]",
+// "default 1 s, range [0.001, 3600]" (the unit after the default), numbers as
+// the shortest text that reads back (an integer range prints as integers:
+// [0, 2147483647], never 2.14748e+09); a choice: "a|b (default a)".
+std::string DescribeParam(const ParamSpec& spec);
+
 using EstimatorFactory =
     std::function<Result<std::unique_ptr<Estimator>>(const ParamValues&)>;
 using MapBuilderFactory =
