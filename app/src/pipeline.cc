@@ -19,6 +19,7 @@
 #include "peeploc/baselines/baselines.h"
 #include "peeploc/eval/run.h"
 #include "peeploc/io/dataset_io.h"
+#include "peeploc/io/h5.h"
 #include "peeploc/sim/scenario_loader.h"
 #include "peeploc/sim/simulate.h"
 
@@ -434,10 +435,36 @@ std::string ShellQuote(const std::string& s) {
   return out + "'";
 }
 
+// The report reads results files: a dataset or a sweep file given instead is
+// named as such, with the command that makes (or plots) the right thing.
+Status CheckReportInput(const std::string& path) {
+  auto opened = io::H5Reader::Open(path);
+  if (!opened.ok()) return opened.error();
+  const io::H5Reader& r = opened.value();
+  if (r.HasGroup("/estimators")) return Status::Ok();
+  Error e;
+  e.file = path;
+  if (r.HasGroup("/meta") && r.HasAttribute("/meta", "schema")) {
+    e.message = "a dataset file (" + r.ReadStringAttribute("/meta", "schema").value() +
+                "), not a results file: evaluate it first with `peeploc run --data " + path +
+                " -o results.h5`, then `peeploc report results.h5 -o DIR`";
+  } else if (r.HasAttribute("/", "schema")) {
+    e.message = "a " + r.ReadStringAttribute("/", "schema").value() +
+                " file, not a results file: plot a sweep with `/usr/bin/python3 "
+                "analysis/python/peeploc_sweep_plot.py " + path + " -o sweep.png`";
+  } else {
+    e.message = "not a results file (no /estimators group): `peeploc run SCENARIO -o results.h5` writes one";
+  }
+  return e;
+}
+
 int RunReport(const ParsedArgs& args) {
   const auto out = args.Get("output");
   if (!out) {
     return FailCommand("report", UsageError("missing -o DIR (see `peeploc report --help`)"), 2);
+  }
+  for (const std::string& input : args.positionals) {
+    if (Status s = CheckReportInput(input); !s.ok()) return FailCommand("report", s.error(), 2);
   }
   const std::string script = std::string(PEEPLOC_SOURCE_DIR) + "/analysis/python/peeploc_report.py";
   const std::string command = "/usr/bin/python3 " + ShellQuote(script) + " " +

@@ -2,6 +2,7 @@
 #include <charconv>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <set>
 #include <string>
 
@@ -11,6 +12,7 @@
 #include "peeploc/sim/firmware_loop.h"
 #include "peeploc/sim/scenario_loader.h"
 #include "peeploc/sim/simulate.h"
+#include "peeploc/sweep/spec.h"
 
 namespace peeploc::app {
 namespace {
@@ -22,20 +24,50 @@ int CountAps(const sim::Scenario& s) {
   return n;
 }
 
+// Whether the file is a sweep spec (docs/sweeps.md) rather than a scenario: it
+// has a top-level `base:`, `grid:` or `cases:` key, which no scenario has. An
+// unreadable file is left to the scenario loader's error.
+bool IsSweepSpec(const std::string& path) {
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    for (const char* key : {"base:", "grid:", "cases:"}) {
+      if (line.rfind(key, 0) == 0) return true;
+    }
+  }
+  return false;
+}
+
+// `peeploc validate SPEC` on a sweep spec: the checks `peeploc sweep` makes
+// before running (every point's scenario and key path), nothing run.
+int ValidateSweep(const std::string& path, bool quiet) {
+  auto plan = sweep::LoadSweepFile(path);
+  if (!plan.ok()) return FailCommand("validate", plan.error(), 2);
+  if (!quiet) {
+    std::printf("%s: ok: sweep '%s', %zu points x %lld replicates = %lld runs\n", path.c_str(),
+                plan->name.c_str(), plan->points.size(), static_cast<long long>(plan->replicates),
+                static_cast<long long>(plan->num_runs()));
+  }
+  return 0;
+}
+
 }  // namespace
 
 CommandSpec ValidateSpec() {
   return {"validate",
-          "check a scenario YAML without simulating",
-          "SCENARIO",
+          "check a scenario or sweep spec YAML without simulating",
+          "SCENARIO | SWEEP_SPEC",
           "Loads SCENARIO and validates every key (types, ranges, unknown and missing\n"
           "keys, cross references) before any work. Errors name file:line:column and\n"
-          "the key path, and exit with status 2. docs/scenarios.md lists every key.",
+          "the key path, and exit with status 2. docs/scenarios.md lists every key.\n"
+          "A sweep spec (a file with a top-level base:, grid: or cases:, docs/sweeps.md)\n"
+          "is validated as `peeploc sweep` would before running: its base scenario,\n"
+          "every key path and every point's resolved scenario.",
           {"SCENARIO"},
           {{"quiet", 'q', "", "print nothing on success"}}};
 }
 
 int RunValidate(const ParsedArgs& args) {
+  if (IsSweepSpec(args.positionals[0])) return ValidateSweep(args.positionals[0], args.Has("quiet"));
   auto scenario = sim::LoadScenarioFile(args.positionals[0]);
   if (!scenario.ok()) return FailCommand("validate", scenario.error(), 2);
   if (!args.Has("quiet")) {

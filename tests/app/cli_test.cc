@@ -196,6 +196,44 @@ TEST_F(CliTest, RunRecordsProvenanceWithoutTheThreadOption) {
   EXPECT_FALSE(reader->ReadStringAttribute("/estimators/naive", "params").value().empty());
 }
 
+// `peeploc report` reads results files: a dataset or sweep file is named as
+// such with the command to run, before Python is started (exit 2, no output).
+TEST_F(CliTest, ReportOnADatasetOrSweepFileSaysWhatToRun) {
+  const std::string data = (dir_ / "data.h5").string();
+  ASSERT_EQ(RunPeeploc("simulate " + Source("scenarios/examples/minimal.yaml") + " -o " + data + " -q").status, 0);
+  const auto r = RunPeeploc("report " + data + " -o " + (dir_ / "fig").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.out, "peeploc report: " + data +
+                       ": a dataset file (peeploc-dataset), not a results file: evaluate it first with "
+                       "`peeploc run --data " + data + " -o results.h5`, then `peeploc report results.h5 -o DIR`\n");
+  std::ofstream(dir_ / "spec.yaml") << "name: s\nbase: " << Source("scenarios/examples/minimal.yaml")
+                                    << "\nestimators: [naive]\ncases:\n  - {crowd.walks: 2}\n";
+  const std::string sweep = (dir_ / "sweep.h5").string();
+  ASSERT_EQ(RunPeeploc("sweep " + (dir_ / "spec.yaml").string() + " -o " + sweep + " --quiet").status, 0);
+  const auto s = RunPeeploc("report " + sweep + " -o " + (dir_ / "fig").string());
+  EXPECT_EQ(s.status, 2);
+  EXPECT_EQ(s.out, "peeploc report: " + sweep +
+                       ": a peeploc-sweep/1 file, not a results file: plot a sweep with `/usr/bin/python3 "
+                       "analysis/python/peeploc_sweep_plot.py " + sweep + " -o sweep.png`\n");
+  EXPECT_FALSE(fs::exists(dir_ / "fig"));
+}
+
+// `peeploc validate` recognises a sweep spec and validates it as `peeploc
+// sweep` would: every point's scenario and key path.
+TEST_F(CliTest, ValidateRecognisesASweepSpec) {
+  const std::string spec = Source("scenarios/sweeps/nlos_strength.yaml");
+  const auto ok = RunPeeploc("validate " + spec);
+  EXPECT_EQ(ok.status, 0) << ok.out;
+  EXPECT_EQ(ok.out, spec + ": ok: sweep 'nlos_strength', 5 points x 5 replicates = 25 runs\n");
+  const std::string bad = (dir_ / "bad.yaml").string();
+  std::ofstream(bad) << "name: b\nbase: " << Source("scenarios/examples/minimal.yaml")
+                     << "\ngrid:\n  radio.nlos.scale: [1, -2]\n";
+  const auto b = RunPeeploc("validate " + bad);
+  EXPECT_EQ(b.status, 2);
+  EXPECT_NE(b.out.find("peeploc validate: " + bad + ":"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("radio.nlos.scale: must be >= 0, got -2"), std::string::npos) << b.out;
+}
+
 // The recorded command line leaves the thread option out (core/provenance.h),
 // so the same command from two directories, with and without --threads /
 // -j / --threads=, writes the same bytes, provenance included.
