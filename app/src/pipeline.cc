@@ -91,6 +91,32 @@ namespace {
 
 // ---- run --------------------------------------------------------------------
 
+// The default `run` table's note on the fingerprint baselines whose training
+// fingerprints come from a site survey (fingerprints.training: survey, the
+// default): they are labelled with true positions, which no crowd has, so
+// those rows are not crowdsourced results (docs/baselines.md). `scenario` is
+// the simulated one; for --data the dataset's own scenario text decides.
+std::string SurveyTrainingNote(const analysis::RunErrors& run, const Dataset& dataset,
+                               const sim::Scenario* scenario) {
+  if (dataset.obs.fingerprints.size() == 0) return "";  // trained on crowd RSSI
+  std::optional<sim::Scenario> loaded;
+  if (scenario == nullptr && !dataset.obs.meta.scenario_text.empty()) {
+    auto s = sim::LoadScenarioText(dataset.obs.meta.scenario_text, "dataset scenario");
+    if (s.ok()) loaded = std::move(s).value();
+    scenario = loaded ? &*loaded : nullptr;
+  }
+  if (scenario == nullptr || scenario->fingerprints.training != sim::FingerprintTraining::kSurvey) return "";
+  std::string names;
+  for (const auto& e : run.estimators) {
+    auto needs = BuiltinRegistry().needs(e.name);
+    if (needs.ok() && (needs.value() & est::kNeedTrainingScans) != 0) names += (names.empty() ? "" : ", ") + e.name;
+  }
+  if (names.empty()) return "";
+  return "note: " + names +
+         " trained on the site survey (fingerprints labelled with true positions, "
+         "fingerprints.training: survey), not on the crowd\n";
+}
+
 CommandSpec RunSpec() {
   return {"run",
           "simulate a scenario (or read a dataset) and evaluate estimators",
@@ -209,6 +235,7 @@ int RunRun(const ParsedArgs& args) {
     std::fputc('\n', stdout);
   } else {
     std::fputs(analysis::RunTable(outcome->errors).c_str(), stdout);
+    std::fputs(SurveyTrainingNote(outcome->errors, dataset, !data && scenario ? &*scenario : nullptr).c_str(), stdout);
   }
   return 0;
 }

@@ -196,6 +196,29 @@ TEST_F(CliTest, RunRecordsProvenanceWithoutTheThreadOption) {
   EXPECT_FALSE(reader->ReadStringAttribute("/estimators/naive", "params").value().empty());
 }
 
+// The default run table marks the fingerprint baselines trained on the site
+// survey (true-position labels); with crowd-labelled fingerprints it does not.
+TEST_F(CliTest, RunTableMarksSurveyTrainedFingerprintBaselines) {
+  const std::string minimal = Source("scenarios/examples/minimal.yaml");
+  const auto survey = RunPeeploc("run " + minimal + " -e fingerprint_knn,naive");
+  ASSERT_EQ(survey.status, 0) << survey.out;
+  EXPECT_NE(survey.out.find("\nnote: fingerprint_knn trained on the site survey (fingerprints labelled with true "
+                            "positions, fingerprints.training: survey), not on the crowd\n"),
+            std::string::npos)
+      << survey.out;
+  const std::string crowd = (dir_ / "crowd.yaml").string();
+  std::ofstream(crowd) << ReadBytes(minimal) << "\nfingerprints: {training: crowd}\n";
+  const auto c = RunPeeploc("run " + crowd + " -e fingerprint_knn");
+  ASSERT_EQ(c.status, 0) << c.out;
+  EXPECT_EQ(c.out.find("note:"), std::string::npos) << c.out;
+  // A dataset file: its own scenario decides.
+  const std::string data = (dir_ / "data.h5").string();
+  ASSERT_EQ(RunPeeploc("simulate " + minimal + " -o " + data + " -q").status, 0);
+  const auto d = RunPeeploc("run --data " + data + " -e fingerprint_knn");
+  ASSERT_EQ(d.status, 0) << d.out;
+  EXPECT_NE(d.out.find("note: fingerprint_knn trained on the site survey"), std::string::npos) << d.out;
+}
+
 // `peeploc report` reads results files: a dataset or sweep file is named as
 // such with the command to run, before Python is started (exit 2, no output).
 TEST_F(CliTest, ReportOnADatasetOrSweepFileSaysWhatToRun) {
