@@ -393,13 +393,18 @@ TEST(RadioModel, PathWithoutWallsBoundsAndCompletesToPath) {
   EXPECT_GT(blocked, 1000);
 }
 
-TEST(NlosModel, PhysicalExcessEquations) {
+// The physical model with a cap of 0.3, 1.5 ns/dB below -55 dBm.
+NlosConfig PhysicalTestConfig() {
   NlosConfig config;
   config.model = NlosModelKind::kPhysical;
   config.multipath_cap = 0.3;
   config.low_rssi_ns_per_db = 1.5;
   config.low_rssi_ref_dbm = -55.0;
-  const auto model = MakeNlosModel(config);
+  return config;
+}
+
+TEST(NlosModel, PhysicalExcessEquations) {
+  const auto model = MakeNlosModel(PhysicalTestConfig());
   ASSERT_NE(model, nullptr);
   PathGeometry path;
   path.slant_range_m = 20.0;
@@ -417,11 +422,7 @@ TEST(NlosModel, PhysicalExcessEquations) {
 // multipath cap: 0 removes the excess, 2 doubles each term alone (every other
 // term zeroed), capped or not. Doubling is exact in binary floating point.
 TEST(NlosModel, ScaleMultipliesEveryTermAndTheCap) {
-  NlosConfig config;
-  config.model = NlosModelKind::kPhysical;
-  config.multipath_cap = 0.3;
-  config.low_rssi_ns_per_db = 1.5;
-  config.low_rssi_ref_dbm = -55.0;
+  NlosConfig config = PhysicalTestConfig();
   const auto unscaled = MakeNlosModel(config);
   config.scale = 0.0;
   const auto zero = MakeNlosModel(config);
