@@ -1,5 +1,8 @@
 #include "peeploc/app/options.h"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <charconv>
 #include <sstream>
 #include <utility>
@@ -134,5 +137,7 @@ Result<int> ParseThreadsOption(const ParsedArgs& args, int default_threads) {
   if (!v.ok()) return v.error();
   return static_cast<int>(v.value());
 }
+
+int AllCores() { return static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN))); }
 
 }  // namespace peeploc::app

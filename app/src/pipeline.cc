@@ -142,7 +142,7 @@ CommandSpec RunSpec() {
            {"output", 'o', "FILE", "write results.h5 (via a temporary file)"},
            {"estimators", 'e', "LIST", "comma-separated registry names (default: all)"},
            {"seed", 's', "N", "random seed (default: the scenario's seed)"},
-           {"threads", 'j', "N", "simulation threads (default 1)"},
+           {"threads", 'j', "N", "cores it may use, for the simulation (default: all cores; results do not depend on it)"},
            {"json", 0, "", "print the results as JSON instead of a table"},
            {"no-measurements", 0, "", "leave raw /crowd and /test rows out of results.h5"}},
           {"SCENARIO"}};
@@ -161,7 +161,7 @@ int RunRun(const ParsedArgs& args) {
         UsageError("option --config: only with --data (a SCENARIO configures its own estimators)"),
         2);
   }
-  auto threads = ParseThreadsOption(args, 1);
+  auto threads = ParseThreadsOption(args, AllCores());
   if (!threads.ok()) return FailCommand("run", threads.error(), 2);
   std::vector<std::string> names;
   if (auto list = args.Get("estimators")) {

@@ -102,7 +102,7 @@ CommandSpec SimulateSpec() {
            {"firmware-in-the-loop", 0, "DIR",
             "run the firmware in the loop and write its recording files to DIR (with -o, the simulator's dataset too)"},
            {"seed", 's', "N", "random seed (default: the scenario's seed)"},
-           {"threads", 'j', "N", "worker threads for walks and test points (default 1)"},
+           {"threads", 'j', "N", "cores it may use, for walks and test points (default: all cores; the file does not depend on it)"},
            {"quiet", 'q', "", "print no summary"}}};
 }
 
@@ -177,7 +177,7 @@ int RunSimulate(const ParsedArgs& args) {
     if (!v.ok()) return FailCommand("simulate", v.error(), 2);
     options.seed = v.value();
   }
-  auto threads = ParseThreadsOption(args, options.threads);
+  auto threads = ParseThreadsOption(args, AllCores());
   if (!threads.ok()) return FailCommand("simulate", threads.error(), 2);
   options.threads = threads.value();
   auto scenario = sim::LoadScenarioFile(args.positionals[0]);

@@ -90,6 +90,12 @@ TEST_F(CliTest, HelpColumnsAreAligned) {
       previous = row;
     }
     EXPECT_GE(checked, 1) << command;
+    // -j/--threads: the same meaning and default in every command that has it.
+    const size_t threads = help.out.find("  -j, --threads N");
+    if (threads != std::string::npos) {
+      const std::string row = help.out.substr(threads, help.out.find('\n', threads) - threads);
+      EXPECT_NE(row.find("(default: all cores"), std::string::npos) << command << ": " << row;
+    }
     EXPECT_NE(help.out.find("\n  -h, --help              show this help\n"), std::string::npos) << command;
   }
 }

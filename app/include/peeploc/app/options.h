@@ -54,6 +54,9 @@ Result<unsigned long long> ParseUnsigned(const std::string& option, const std::s
 Result<unsigned long long> ParseUnsignedIn(const std::string& option, const std::string& text,
                                            unsigned long long lo, unsigned long long hi);
 
+// The default of every command's -j/--threads: the cores online (at least 1).
+int AllCores();
+
 // --threads N (an integer in [1, 1024]) or `default_threads` when absent.
 Result<int> ParseThreadsOption(const ParsedArgs& args, int default_threads);
 
