@@ -7,6 +7,7 @@
 
 #include "peeploc/analysis/report.h"
 #include "peeploc/analysis/stats.h"
+#include "peeploc/core/provenance.h"
 #include "peeploc/io/dataset_io.h"
 #include "peeploc/io/h5.h"
 
@@ -123,6 +124,7 @@ Status WriteEstimator(io::H5Writer& w, const NamedOutput& named, const RowErrors
   ANALYSIS_RETURN_IF_ERROR(w.CreateGroup(base));
   ANALYSIS_RETURN_IF_ERROR(w.SetInt64Attribute(base, "has_ap_map", out.has_ap_map ? 1 : 0));
   ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(base, "note", out.note));
+  ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(base, "params", JoinParams(named.params)));
   const std::string status_names = StatusNames();
 
   {  // aps
@@ -164,7 +166,7 @@ Status WriteEstimator(io::H5Writer& w, const NamedOutput& named, const RowErrors
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "cov_yy_m2", D(cyy), "m^2"));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "cov_yc_m_ns", D(cyc), "m*ns"));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "cov_cc_ns2", D(ccc), "ns^2"));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "samples", std::span<const int32_t>(samples), ""));
+    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "samples", std::span<const int32_t>(samples), "1"));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "status", std::span<const uint8_t>(status), ""));
     ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g + "/status", "names", status_names));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "status_name", status_name, ""));
@@ -213,7 +215,7 @@ Status WriteEstimator(io::H5Writer& w, const NamedOutput& named, const RowErrors
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "point", std::span<const int32_t>(point), ""));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "x_m", D(x), "m"));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "y_m", D(y), "m"));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "aps_used", std::span<const int32_t>(aps_used), ""));
+    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "aps_used", std::span<const int32_t>(aps_used), "1"));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "status", std::span<const uint8_t>(status), ""));
     ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g + "/status", "names", status_names));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "status_name", status_name, ""));
@@ -315,6 +317,11 @@ Status WriteResults(const std::string& path, const Dataset& dataset,
   ANALYSIS_RETURN_IF_ERROR(
       w.SetInt64Attribute(root, "include_measurements", options.include_measurements ? 1 : 0));
   ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(root, "run_json", RunJson(run.value())));
+  // Provenance of the run (the embedded /meta holds the data's producer's).
+  const Provenance provenance = CurrentProvenance();
+  ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(root, "software_version", provenance.software_version));
+  ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(root, "git_commit", provenance.git_commit));
+  ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(root, "command_line", provenance.command_line));
   for (size_t i = 0; i < outputs.size(); ++i) {
     ANALYSIS_RETURN_IF_ERROR(
         WriteEstimator(w, outputs[i], rows[i], run->estimators[i], run->has_truth, dataset, run->crlb));

@@ -21,6 +21,7 @@
 #include "peeploc/eval/crlb.h"
 #include "peeploc/eval/run.h"
 #include "peeploc/io/dataset_io.h"
+#include "peeploc/io/h5.h"
 #include "peeploc/sim/scenario_loader.h"
 #include "peeploc/sim/simulate.h"
 
@@ -92,6 +93,32 @@ namespace {
 
 // ---- run --------------------------------------------------------------------
 
+// The default `run` table's note on the fingerprint baselines whose training
+// fingerprints come from a site survey (fingerprints.training: survey, the
+// default): they are labelled with true positions, which no crowd has, so
+// those rows are not crowdsourced results (docs/baselines.md). `scenario` is
+// the simulated one; for --data the dataset's own scenario text decides.
+std::string SurveyTrainingNote(const analysis::RunErrors& run, const Dataset& dataset,
+                               const sim::Scenario* scenario) {
+  if (dataset.obs.fingerprints.size() == 0) return "";  // trained on crowd RSSI
+  std::optional<sim::Scenario> loaded;
+  if (scenario == nullptr && !dataset.obs.meta.scenario_text.empty()) {
+    auto s = sim::LoadScenarioText(dataset.obs.meta.scenario_text, "dataset scenario");
+    if (s.ok()) loaded = std::move(s).value();
+    scenario = loaded ? &*loaded : nullptr;
+  }
+  if (scenario == nullptr || scenario->fingerprints.training != sim::FingerprintTraining::kSurvey) return "";
+  std::string names;
+  for (const auto& e : run.estimators) {
+    auto needs = BuiltinRegistry().needs(e.name);
+    if (needs.ok() && (needs.value() & est::kNeedTrainingScans) != 0) names += (names.empty() ? "" : ", ") + e.name;
+  }
+  if (names.empty()) return "";
+  return "note: " + names +
+         " trained on the site survey (fingerprints labelled with true positions, "
+         "fingerprints.training: survey), not on the crowd\n";
+}
+
 CommandSpec RunSpec() {
   return {"run",
           "simulate a scenario (or read a dataset) and evaluate estimators",
@@ -132,7 +159,9 @@ CommandSpec RunSpec() {
            {"seed", 's', "N", "random seed (default: the scenario's seed)"},
            {"seeds", 'n', "N", "run seeds 1..N and pool them (95% intervals); -o is a directory"},
            {"seed-list", 0, "LIST", "run these comma-separated seeds and pool them (as --seeds)"},
-           {"threads", 'j', "N", "simulation threads (default 1); with --seeds: runs in parallel"},
+           {"threads", 'j', "N",
+            "cores it may use: with --seeds parallel runs, else the simulation (default: all "
+            "cores; results do not depend on it)"},
            {"json", 0, "", "print the results as JSON instead of a table"},
            {"no-measurements", 0, "", "leave raw /crowd and /test rows out of results.h5"}},
           {"SCENARIO"}};
@@ -199,7 +228,7 @@ int RunRun(const ParsedArgs& args) {
     return FailCommand(
         "run", UsageError("option --" + option + ": only with a SCENARIO and without --seed"), 2);
   }
-  auto threads = ParseThreadsOption(args, 1);
+  auto threads = ParseThreadsOption(args, AllCores());
   if (!threads.ok()) return FailCommand("run", threads.error(), 2);
   auto parsed_selection = ParseSelection(args);
   if (!parsed_selection.ok()) return FailCommand("run", parsed_selection.error(), 2);
@@ -273,6 +302,7 @@ int RunRun(const ParsedArgs& args) {
     std::fputc('\n', stdout);
   } else {
     std::fputs(analysis::RunTable(outcome->errors).c_str(), stdout);
+    std::fputs(SurveyTrainingNote(outcome->errors, dataset, !data && scenario ? &*scenario : nullptr).c_str(), stdout);
   }
   return 0;
 }
@@ -472,15 +502,7 @@ int RunEstimators(const ParsedArgs&) {
   const auto& registry = BuiltinRegistry();
   auto print_specs = [](const std::vector<est::ParamSpec>& specs) {
     for (const auto& p : specs) {
-      if (p.is_choice()) {
-        std::string choices;
-        for (const auto& c : p.choices) choices += (choices.empty() ? "" : "|") + c;
-        std::printf("  %-20s %s (default %s): %s\n", p.name.c_str(), choices.c_str(),
-                    p.default_choice.c_str(), p.help.c_str());
-      } else {
-        std::printf("  %-20s default %g %s, range [%g, %g]: %s\n", p.name.c_str(), p.default_value,
-                    p.unit.c_str(), p.min, p.max, p.help.c_str());
-      }
+      std::printf("  %-20s %s: %s\n", p.name.c_str(), est::DescribeParam(p).c_str(), p.help.c_str());
     }
   };
   std::printf("Estimators (run by default):\n");
@@ -546,10 +568,36 @@ std::string ShellQuote(const std::string& s) {
   return out + "'";
 }
 
+// The report reads results files: a dataset or a sweep file given instead is
+// named as such, with the command that makes (or plots) the right thing.
+Status CheckReportInput(const std::string& path) {
+  auto opened = io::H5Reader::Open(path);
+  if (!opened.ok()) return opened.error();
+  const io::H5Reader& r = opened.value();
+  if (r.HasGroup("/estimators")) return Status::Ok();
+  Error e;
+  e.file = path;
+  if (r.HasGroup("/meta") && r.HasAttribute("/meta", "schema")) {
+    e.message = "a dataset file (" + r.ReadStringAttribute("/meta", "schema").value() +
+                "), not a results file: evaluate it first with `peeploc run --data " + path +
+                " -o results.h5`, then `peeploc report results.h5 -o DIR`";
+  } else if (r.HasAttribute("/", "schema")) {
+    e.message = "a " + r.ReadStringAttribute("/", "schema").value() +
+                " file, not a results file: plot a sweep with `/usr/bin/python3 "
+                "analysis/python/peeploc_sweep_plot.py " + path + " -o sweep.png`";
+  } else {
+    e.message = "not a results file (no /estimators group): `peeploc run SCENARIO -o results.h5` writes one";
+  }
+  return e;
+}
+
 int RunReport(const ParsedArgs& args) {
   const auto out = args.Get("output");
   if (!out) {
     return FailCommand("report", UsageError("missing -o DIR (see `peeploc report --help`)"), 2);
+  }
+  for (const std::string& input : args.positionals) {
+    if (Status s = CheckReportInput(input); !s.ok()) return FailCommand("report", s.error(), 2);
   }
   const std::string script = std::string(PEEPLOC_SOURCE_DIR) + "/analysis/python/peeploc_report.py";
   std::string command = "/usr/bin/python3 " + ShellQuote(script);

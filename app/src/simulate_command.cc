@@ -2,15 +2,18 @@
 #include <charconv>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <set>
 #include <string>
 
 #include "commands.h"
+#include "peeploc/app/pipeline.h"
 #include "peeploc/io/dataset_io.h"
 #include "peeploc/sim/building.h"
 #include "peeploc/sim/firmware_loop.h"
 #include "peeploc/sim/scenario_loader.h"
 #include "peeploc/sim/simulate.h"
+#include "peeploc/sweep/spec.h"
 
 namespace peeploc::app {
 namespace {
@@ -22,20 +25,50 @@ int CountAps(const sim::Scenario& s) {
   return n;
 }
 
+// Whether the file is a sweep spec (docs/sweeps.md) rather than a scenario: it
+// has a top-level `base:`, `grid:` or `cases:` key, which no scenario has. An
+// unreadable file is left to the scenario loader's error.
+bool IsSweepSpec(const std::string& path) {
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    for (const char* key : {"base:", "grid:", "cases:"}) {
+      if (line.rfind(key, 0) == 0) return true;
+    }
+  }
+  return false;
+}
+
+// `peeploc validate SPEC` on a sweep spec: the checks `peeploc sweep` makes
+// before running (every point's scenario, key path and estimator key), nothing run.
+int ValidateSweep(const std::string& path, bool quiet) {
+  auto plan = sweep::LoadSweepFile(path, &BuiltinRegistry());
+  if (!plan.ok()) return FailCommand("validate", plan.error(), 2);
+  if (!quiet) {
+    std::printf("%s: ok: sweep '%s', %zu points x %lld replicates = %lld runs\n", path.c_str(),
+                plan->name.c_str(), plan->points.size(), static_cast<long long>(plan->replicates),
+                static_cast<long long>(plan->num_runs()));
+  }
+  return 0;
+}
+
 }  // namespace
 
 CommandSpec ValidateSpec() {
   return {"validate",
-          "check a scenario YAML without simulating",
-          "SCENARIO",
+          "check a scenario or sweep spec YAML without simulating",
+          "SCENARIO | SWEEP_SPEC",
           "Loads SCENARIO and validates every key (types, ranges, unknown and missing\n"
           "keys, cross references) before any work. Errors name file:line:column and\n"
-          "the key path, and exit with status 2. docs/scenarios.md lists every key.",
+          "the key path, and exit with status 2. docs/scenarios.md lists every key.\n"
+          "A sweep spec (a file with a top-level base:, grid: or cases:, docs/sweeps.md)\n"
+          "is validated as `peeploc sweep` would before running: its base scenario,\n"
+          "every key path and every point's resolved scenario.",
           {"SCENARIO"},
           {{"quiet", 'q', "", "print nothing on success"}}};
 }
 
 int RunValidate(const ParsedArgs& args) {
+  if (IsSweepSpec(args.positionals[0])) return ValidateSweep(args.positionals[0], args.Has("quiet"));
   auto scenario = sim::LoadScenarioFile(args.positionals[0]);
   if (!scenario.ok()) return FailCommand("validate", scenario.error(), 2);
   if (!args.Has("quiet")) {
@@ -70,7 +103,7 @@ CommandSpec SimulateSpec() {
            {"firmware-in-the-loop", 0, "DIR",
             "run the firmware in the loop and write its recording files to DIR (with -o, the simulator's dataset too)"},
            {"seed", 's', "N", "random seed (default: the scenario's seed)"},
-           {"threads", 'j', "N", "worker threads for walks and test points (default 1)"},
+           {"threads", 'j', "N", "cores it may use, for walks and test points (default: all cores; the file does not depend on it)"},
            {"quiet", 'q', "", "print no summary"}}};
 }
 
@@ -145,7 +178,7 @@ int RunSimulate(const ParsedArgs& args) {
     if (!v.ok()) return FailCommand("simulate", v.error(), 2);
     options.seed = v.value();
   }
-  auto threads = ParseThreadsOption(args, options.threads);
+  auto threads = ParseThreadsOption(args, AllCores());
   if (!threads.ok()) return FailCommand("simulate", threads.error(), 2);
   options.threads = threads.value();
   auto scenario = sim::LoadScenarioFile(args.positionals[0]);

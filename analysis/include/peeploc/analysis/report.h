@@ -28,6 +28,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <span>
 #include <string>
 #include <string_view>
@@ -58,6 +59,7 @@ struct EstimatorErrors {
   // / ap_errors_m), so that per-point bounds can be paired with them.
   std::vector<int32_t> client_points;
   std::vector<int32_t> ap_indices;
+  std::map<std::string, std::string> params = {};  // resolved parameters (provenance)
 };
 
 struct RunErrors {
@@ -113,6 +115,12 @@ void WriteStatsMembers(JsonWriter& w, const ErrorStats& s, bool ap_block);
 
 // The "peeploc-results/1" document of one run.
 std::string RunJson(const RunErrors& run);
+
+// The `provenance` member of a JSON document (docs/results-schema.md): this
+// process's software_version, git_commit and command_line
+// (core/provenance.h), and `estimators`: each estimator of `runs` (first
+// appearance order) with its resolved parameters, from the first run that has it.
+void WriteProvenance(JsonWriter& w, std::span<const RunErrors> runs);
 
 // The "peeploc-paper/1" document over runs of several floorplans and seeds.
 std::string PaperJson(std::span<const RunErrors> runs);
