@@ -51,6 +51,29 @@ inline double LossWeight(Loss loss, double r, double s) {
   return 1.0;
 }
 
+// rho''(r) / 2: the curvature of the loss in r, which the Hessian of
+// sum_i rho(r_i) / 2 needs (d^2 rho(r(theta)) / 2 = rho''/2 J J^T - rho'/2 d^2 f).
+// IRLS holds w fixed and uses w J J^T instead; for the squared loss both are 1,
+// but for Cauchy w = 1 / (1 + u^2) overstates the curvature 1 - u^2 / (1 + u^2)^2
+// by a factor (1 + u^2) / (1 - u^2), so the IRLS step converges only linearly
+// (observed on the paper's scenarios: > 100 iterations, the 50-iteration limit
+// ended every AP no_convergence). The exact Hessian restores Newton's quadratic
+// convergence; where it is indefinite (residuals beyond the scale pull towards
+// concavity) ModelMatrix falls back to the IRLS matrix J^T W J.
+inline double LossCurvature(Loss loss, double r, double s) {
+  switch (loss) {
+    case Loss::kSquared:
+      return 1.0;
+    case Loss::kHuber:
+      return std::abs(r) <= s ? 1.0 : 0.0;
+    case Loss::kCauchy: {
+      const double u2 = (r / s) * (r / s);
+      return (1.0 - u2) / ((1.0 + u2) * (1.0 + u2));
+    }
+  }
+  return 1.0;
+}
+
 template <int N>
 using Vec = Eigen::Matrix<double, N, 1>;
 template <int N>
@@ -257,7 +280,8 @@ struct ApProblem {
     return cost;
   }
 
-  // hessian (optional) = J^T W J - sum_i w_i r_i d^2 f_i, with
+  // hessian (optional) = J^T V J - sum_i w_i r_i d^2 f_i, the exact Hessian of
+  // sum rho / 2 (V = diag(rho_i'' / 2), LossCurvature; V = W = I when squared), with
   // d^2 f_i / d(x, y)^2 = slope (I - u_i u_i^T) / d_i (u_i the unit vector
   // from the sample to the AP) and no second derivative in c.
   double Normal(const Vec<3>& th, Mat<3>* jtj, Vec<3>* jtr, Mat<3>* hessian,
@@ -265,6 +289,10 @@ struct ApProblem {
     // Accumulate the distinct entries in scalars (no allocation, vectorisable).
     double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0, b0 = 0, b1 = 0, b2 = 0;
     double h00 = 0, h01 = 0, h11 = 0;
+    // J^T diag(rho''/2) J of the exact Hessian (robust losses only; for the
+    // squared loss it is J^T J and the sums above are used as they are).
+    const bool robust = loss != Loss::kSquared;
+    double c00 = 0, c01 = 0, c02 = 0, c11 = 0, c12 = 0, c22 = 0;
     double cost = 0.0, weighted = 0.0;
     for (size_t i = 0; i < n; ++i) {
       // The residual and Jacobian the tests check against central differences
@@ -283,6 +311,15 @@ struct ApProblem {
         h01 += q * dx * dy;
         h11 -= q * dx * dx;
       }
+      if (robust && hessian != nullptr) {
+        const double v = LossCurvature(loss, r, scale);
+        c00 += v * j0 * j0;
+        c01 += v * j0 * j1;
+        c02 += v * j0;
+        c11 += v * j1 * j1;
+        c12 += v * j1;
+        c22 += v;
+      }
       a00 += w * j0 * j0;
       a01 += w * j0 * j1;
       a02 += w * j0;
@@ -298,7 +335,11 @@ struct ApProblem {
     *jtj << a00, a01, a02, a01, a11, a12, a02, a12, a22;
     *jtr << b0, b1, b2;
     if (hessian != nullptr) {
-      *hessian = *jtj;
+      if (robust) {
+        *hessian << c00, c01, c02, c01, c11, c12, c02, c12, c22;
+      } else {
+        *hessian = *jtj;
+      }
       (*hessian)(0, 0) += h00;
       (*hessian)(0, 1) += h01;
       (*hessian)(1, 0) += h01;

@@ -127,6 +127,28 @@ TEST(ApFitNormalEquations, GradientAndHessianMatchCentralDifferences) {
   }
 }
 
+// The robust losses' model is the exact Hessian too: with the IRLS weights
+// held fixed (the model before the Cauchy convergence fix) the J^T J term is
+// off by (1 + u^2) / (1 - u^2) per sample and this check fails; the solver
+// then converged linearly and ended every AP of the paper scenarios
+// no_convergence at 50 iterations. Scale 5 ns against residuals of tens of ns:
+// most samples are beyond the scale, where the Cauchy curvature is negative.
+TEST(ApFitNormalEquations, RobustLossHessianMatchesCentralDifferences) {
+  RandomStream r(19, EntityKind::kRun, 0, Purpose::kEstimator);
+  for (const Loss loss : {Loss::kCauchy, Loss::kHuber}) {
+    for (int trial = 0; trial < 30; ++trial) {
+      const double ax = r.Uniform(5, 35), ay = r.Uniform(5, 20), c = r.Uniform(9000, 11000);
+      const Samples s = Draw(300 + trial, kBox, 30, ax, ay, c, 10.0);
+      const double th[3] = {ax + r.Uniform(-3, 3), ay + r.Uniform(-3, 3), c + r.Uniform(-20, 20)};
+      auto at = [&](const double* p) {
+        return ApFitNormalEquations(s.x, s.y, s.t, p[0], p[1], p[2], kTwoOverC_ns_per_m, loss,
+                                    5.0);
+      };
+      ExpectModelMatchesCentralDifferences<3>(at, th);
+    }
+  }
+}
+
 // The same for the client fit's model (ClientProblem::Normal, inside
 // FitClientPosition's LM).
 TEST(ClientFitNormalEquations, GradientAndHessianMatchCentralDifferences) {

@@ -141,8 +141,9 @@ void ClientResidualAndJacobian(const ClientAp& ap, double x_m, double y_m,
 // the solver's own problem code (ranging_fit.cc), exposed so that the
 // derivative tests check what the solver runs: the cost, J^T W J and J^T W r
 // (J the Jacobian of the prediction, r = observation - prediction, so
-// J^T W r = -gradient(cost) / 2) and the Hessian of cost / 2 with the IRLS
-// weights held fixed (exact for Loss::kSquared). Row-major.
+// J^T W r = -gradient(cost) / 2) and the exact Hessian of cost / 2 (for the
+// robust losses with rho''/2, not the IRLS weight, in its J^T J term; Huber's
+// rho'' jumps at |r| = scale). Row-major.
 template <int N>
 struct NormalEquations {
   double cost = 0.0;
