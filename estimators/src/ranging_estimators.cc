@@ -29,6 +29,7 @@
 
 #include "peeploc/core/ranging_model.h"
 #include "peeploc/core/statistics.h"
+#include "peeploc/estimators/nlos_fit.h"
 #include "peeploc/estimators/ranging_fit.h"
 #include "peeploc/estimators/registry.h"
 
@@ -50,6 +51,9 @@ struct RangingMapConfig {
   double slope_min_ns_per_m = 0.5 * kTwoOverC_ns_per_m;
   double slope_max_ns_per_m = 5.0 * kTwoOverC_ns_per_m;
   int device_iterations = 10;
+  // peeploc_nlos: the AP fit is FitApNlos (alpha_j fitted jointly, no Eq. 7 step).
+  bool nlos = false;
+  NlosFitOptions nlos_fit;
 };
 
 bool IsOracle(MapMode mode) { return mode != MapMode::kFitted; }
@@ -92,9 +96,28 @@ void RangingMapBuilder::FitMap(const CrowdSamples& crowd, const std::vector<doub
       const auto span = [&](const std::vector<double>& v) {
         return std::span<const double>(v.data() + b, e - b);
       };
+      MappedAp& a = map->aps[j];
+      if (config_.nlos) {
+        NlosFitOptions o = config_.nlos_fit;
+        o.ap = options;
+        const NlosApFit fit = FitApNlos(span(crowd.x_m), span(crowd.y_m), span(t_corrected),
+                                        span(crowd.rssi_dbm), o, &ws);
+        a.x_m = fit.x_m;
+        a.y_m = fit.y_m;
+        a.offset_ns = fit.offset_ns;
+        a.covariance.assign(3 * 3, 0.0);  // the (x, y, c) block of the 6x6 covariance
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) a.covariance[r * 3 + c] = fit.covariance[r * kNlosApParams + c];
+        }
+        a.samples = fit.samples;
+        a.status = fit.status;
+        a.model.slope_ns_per_m = fit.slope_ns_per_m;
+        a.model.noise_sigma_ns = fit.sigma_ns;
+        a.model.excess_mean_ns = fit.excess_mean_ns;
+        continue;
+      }
       const ApFit fit = FitApLocation(span(crowd.x_m), span(crowd.y_m), span(t_corrected),
                                       span(crowd.rssi_dbm), options, &ws);
-      MappedAp& a = map->aps[j];
       a.x_m = fit.x_m;
       a.y_m = fit.y_m;
       a.offset_ns = fit.offset_ns;
@@ -204,7 +227,8 @@ Result<ApMap> RangingMapBuilder::Fit(const CrowdSamples& crowd, const ApTruthVie
           if (a.status != FitStatus::kConverged) continue;
           for (size_t k = crowd.start[j]; k < crowd.start[j + 1]; ++k) {
             const double d = PlanarDistanceM(crowd.x_m[k], crowd.y_m[k], a.x_m, a.y_m);
-            const double r = t_corrected[k] - PredictRttNs(d, a.offset_ns, ap_options.slope_ns_per_m);
+            const double slope = config_.nlos ? a.model.slope_ns_per_m : ap_options.slope_ns_per_m;
+            const double r = t_corrected[k] - PredictRttNs(d, a.offset_ns, slope);
             if (std::isfinite(r)) residuals[crowd.device[k]].push_back(r);
           }
         }
@@ -224,8 +248,8 @@ Result<ApMap> RangingMapBuilder::Fit(const CrowdSamples& crowd, const ApTruthVie
     }
   }
 
-  // Eq. 7: per-AP slope with (x, y, c) fixed.
-  if (FitsSlope(mode)) {
+  // Eq. 7: per-AP slope with (x, y, c) fixed (peeploc_nlos fitted it jointly).
+  if (FitsSlope(mode) && !config_.nlos) {
     for (size_t j = 0; j < m; ++j) {
       MappedAp& a = map.aps[j];
       if (a.status != FitStatus::kConverged) continue;
@@ -250,6 +274,8 @@ struct RangingLocatorConfig {
   double margin_m = 0.0;
   ClientFitOptions client;
   bool aggregate_median = true;
+  // peeploc_nlos: maximum likelihood over every reading (FitClientNlos), no aggregation.
+  bool nlos = false;
 };
 
 // Eq. 8 per test point: a point's readings of one AP are aggregated, corrected
@@ -266,6 +292,36 @@ class RangingLocator final : public Locator {
  private:
   RangingLocatorConfig config_;
 };
+
+// One test point of peeploc_nlos: every reading of a converged AP against the
+// AP's (c_j, alpha_j, sigma_j, mu_j). A map without fitted noise (another
+// builder's) gives sigma_j = 1 ns, mu_j = 0: least squares over the readings.
+void LocateNlos(const std::vector<std::pair<int32_t, double>>& local,
+                const std::vector<const MappedAp*>& aligned, double delta_ns, bool device_known,
+                const ClientFitOptions& options, std::vector<NlosReading>* readings,
+                ClientFix* fix) {
+  readings->clear();
+  int32_t distinct = 0;
+  for (size_t k = 0; k < local.size(); ++k) {
+    const MappedAp& a = *aligned[local[k].first];
+    if (k == 0 || local[k].first != local[k - 1].first) ++distinct;
+    const bool fitted = a.model.noise_sigma_ns > 0.0;
+    readings->push_back(NlosReading{local[k].first, a.x_m, a.y_m, a.offset_ns,
+                                    a.model.slope_ns_per_m, fitted ? a.model.noise_sigma_ns : 1.0,
+                                    fitted ? a.model.excess_mean_ns : 0.0,
+                                    local[k].second - delta_ns});
+  }
+  fix->aps_used = distinct;
+  if (!device_known) {
+    fix->status = FitStatus::kUnknownDeviceOffset;
+    return;
+  }
+  const NlosClientFit pos = FitClientNlos(*readings, options);
+  fix->x_m = pos.x_m;
+  fix->y_m = pos.y_m;
+  fix->status = pos.status;
+  if (pos.status == FitStatus::kConverged) fix->covariance = pos.covariance;
+}
 
 // sigma^2 (J^T J)^-1 of the fix with sigma^2 = RSS / (n - 2); zero when n <= 2
 // or J^T J is singular.
@@ -316,6 +372,7 @@ Result<std::vector<ClientFix>> RangingLocator::Locate(const ApMap& map,
     std::vector<std::pair<int32_t, double>> local;
     std::vector<double> values;
     std::vector<ClientAp> heard;
+    std::vector<NlosReading> nlos;
 #pragma omp for schedule(static)
     for (int64_t p = 0; p < points_i; ++p) {
       ClientFix& fix = fixes[p];
@@ -333,6 +390,10 @@ Result<std::vector<ClientFix>> RangingLocator::Locate(const ApMap& map,
       heard.clear();
       const int32_t device = obs.test_points.device[p];
       const double delta = devices.offset_ns[device];
+      if (config_.nlos) {
+        LocateNlos(local, aligned, delta, devices.known[device] != 0, client_options, &nlos, &fix);
+        continue;
+      }
       for (size_t k = 0; k < local.size();) {
         size_t e = k;
         values.clear();
@@ -440,10 +501,34 @@ std::vector<ParamSpec> SlopeSpecs() {
   };
 }
 
+// peeploc_nlos's own parameters (docs/estimators.md, "peeploc_nlos").
+std::vector<ParamSpec> NlosSpecs() {
+  return {
+      Choice("excess", {"exponential", "none"}, "exponential",
+             "NLOS excess model: exponential (t = c + alpha d + N(0, sigma^2) + Exp(mu), the "
+             "EMG likelihood) or none (4-parameter least squares of (x, y, c, alpha), ablation)"),
+      Num("sigma_floor_ns", "ns", 1.0, 1e-3, 1e4,
+          "lower bound of the per-AP timing noise sigma_j (the likelihood is unbounded as "
+          "sigma -> 0; the sniffer's quantisation alone is 1.2 ns)"),
+      Num("excess_mean_max_ns", "ns", 500.0, 1.0, 1e6,
+          "upper bound of the per-AP mean NLOS excess mu_j (lower bound 0.1 ns)"),
+  };
+}
+
+// MapSpecs without the loss (peeploc_nlos's loss is its likelihood).
+std::vector<ParamSpec> NlosMapSpecs() {
+  std::vector<ParamSpec> out;
+  for (ParamSpec& s : MapSpecs()) {
+    if (s.name != "loss" && s.name != "loss_scale_ns") out.push_back(std::move(s));
+  }
+  return out;
+}
+
 Result<std::unique_ptr<MapBuilder>> MakeRangingBuilder(MapMode mode, std::string builder,
-                                                       const ParamValues& v) {
+                                                       const ParamValues& v, bool nlos = false) {
   RangingMapConfig c;
   c.mode = mode;
+  c.nlos = nlos;
   c.label = v.estimator.empty() ? builder : v.estimator;
   c.builder = std::move(builder);
   c.params = v.AsStrings();
@@ -459,9 +544,17 @@ Result<std::unique_ptr<MapBuilder>> MakeRangingBuilder(MapMode mode, std::string
     c.ap.max_grid_cells = v.Int("max_grid_cells");
     c.ap.grid_samples = v.Int("grid_samples");
     c.ap.starts = v.Int("starts");
-    const std::string& loss = v.Choice("loss");
-    c.ap.loss = loss == "huber" ? Loss::kHuber : loss == "cauchy" ? Loss::kCauchy : Loss::kSquared;
-    c.ap.loss_scale_ns = v.Number("loss_scale_ns");
+    if (nlos) {
+      c.nlos_fit.excess =
+          v.Choice("excess") == "none" ? ExcessModel::kNone : ExcessModel::kExponential;
+      c.nlos_fit.sigma_floor_ns = v.Number("sigma_floor_ns");
+      c.nlos_fit.excess_mean_max_ns = v.Number("excess_mean_max_ns");
+    } else {
+      const std::string& loss = v.Choice("loss");
+      c.ap.loss =
+          loss == "huber" ? Loss::kHuber : loss == "cauchy" ? Loss::kCauchy : Loss::kSquared;
+      c.ap.loss_scale_ns = v.Number("loss_scale_ns");
+    }
     c.ap.min_samples = v.Int("min_samples");
     c.ap.min_spread_m = v.Number("min_spread_m");
     c.device_iterations = v.Int("device_iterations");
@@ -472,17 +565,20 @@ Result<std::unique_ptr<MapBuilder>> MakeRangingBuilder(MapMode mode, std::string
     if (c.slope_min_ns_per_m > c.slope_max_ns_per_m) {
       return MakeError(c.label + ": slope_min_ns_per_m must be <= slope_max_ns_per_m");
     }
+    c.nlos_fit.slope_min_ns_per_m = c.slope_min_ns_per_m;
+    c.nlos_fit.slope_max_ns_per_m = c.slope_max_ns_per_m;
   }
   return std::unique_ptr<MapBuilder>(std::make_unique<RangingMapBuilder>(std::move(c)));
 }
 
 Result<std::unique_ptr<Locator>> MakeRangingLocator(bool use_slope, const std::string& name,
-                                                    const ParamValues& v) {
+                                                    const ParamValues& v, bool nlos = false) {
   RangingLocatorConfig c;
   c.label = v.estimator.empty() ? name : v.estimator;
   c.use_slope = use_slope;
+  c.nlos = nlos;
   c.margin_m = v.Number("margin_m");
-  c.aggregate_median = v.Choice("aggregate") == "median";
+  if (!nlos) c.aggregate_median = v.Choice("aggregate") == "median";
   c.client.grid_cells = v.Int("client_grid_cells");
   c.client.starts = v.Int("client_starts");
   c.client.max_iterations = v.Int("max_iterations");
@@ -528,6 +624,28 @@ void RegisterBuiltinEstimators(Registry& registry) {
                   kNeedApTruth | kNeedCrowdRtt, MapMode::kOracleNaive);
   RegisterLocator(registry, "peeploc", "client fit (Eq. 8) with each AP's slope alpha_j", true);
   RegisterLocator(registry, "naive", "client fit (Eq. 8) with the fixed slope 2/c", false);
+  CheckOk(registry.RegisterBuilder(
+      "peeploc_nlos",
+      "AP map by maximum likelihood of t = c + alpha d + N(0, sigma^2) + Exp(mu) per AP "
+      "(x, y, c, alpha, sigma, mu jointly; one-sided NLOS excess), device offsets",
+      Concat(NlosMapSpecs(), SlopeSpecs(), NlosSpecs(), SharedSpecs()), kNeedCrowdRtt,
+      RangingModelKind::kRttPerApSlope, [](const ParamValues& v) {
+        return MakeRangingBuilder(MapMode::kFitted, "peeploc_nlos", v, true);
+      }));
+  {
+    std::vector<ParamSpec> specs = ClientSpecs();
+    specs.erase(specs.begin() + 1);  // no aggregate: every reading enters the likelihood
+    CheckOk(registry.RegisterLocator(
+        "peeploc_nlos",
+        "client fix by maximum likelihood over every reading with each AP's fitted "
+        "(c, alpha, sigma, mu)",
+        std::move(specs), kNeedTestRtt, RangingModelKind::kRttPerApSlope,
+        [](const ParamValues& v) { return MakeRangingLocator(true, "peeploc_nlos", v, true); }));
+  }
+  CheckOk(registry.RegisterPair("peeploc_nlos",
+                                "NLOS-aware PeepLoc: one-sided (exponential) excess likelihood "
+                                "for the AP map and the client fix (issue 15)",
+                                "peeploc_nlos", "peeploc_nlos"));
   CheckOk(registry.RegisterPair("peeploc",
                                 "PeepLoc: AP map by bounded least squares (Eq. 6), per-AP slope "
                                 "(Eq. 7), client fit (Eq. 8)",

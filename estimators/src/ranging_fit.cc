@@ -17,9 +17,19 @@
 #include <Eigen/Dense>
 
 #include "peeploc/core/ranging_model.h"
+#include "lm_solver.h"
 
 namespace peeploc::est {
 namespace {
+
+using lm::BoundedLm;
+using lm::Grid;
+using lm::LmResult;
+using lm::Mat;
+using lm::Vec;
+using lm::kMaxStarts;
+using lm::MakeGrid;
+using lm::BestLocalMinima;
 
 // rho(r) and its IRLS weight w(r) = rho'(r) / (2 r), so that squared gives
 // rho = r^2, w = 1 (the paper's maximum-likelihood loss, Eq. 6).
@@ -72,192 +82,6 @@ inline double LossCurvature(Loss loss, double r, double s) {
     }
   }
   return 1.0;
-}
-
-template <int N>
-using Vec = Eigen::Matrix<double, N, 1>;
-template <int N>
-using Mat = Eigen::Matrix<double, N, N>;
-
-template <int N>
-struct LmResult {
-  Vec<N> theta = Vec<N>::Zero();
-  double cost = 0.0;
-  int iterations = 0;
-  bool converged = false;
-  LmTermination termination = LmTermination::kIterationLimit;
-};
-
-template <int N>
-Vec<N> Clamp(const Vec<N>& v, const Vec<N>& lo, const Vec<N>& hi) {
-  return v.cwiseMax(lo).cwiseMin(hi);
-}
-
-// Tolerances of BoundedLm. Relative to the parameter (1 + |theta_k|) or to
-// the cost; the values follow common practice (Ceres' defaults are
-// function 1e-6, parameter 1e-8, gradient 1e-10) and are tighter where the
-// quadratic convergence of the Newton model makes that cheap.
-constexpr double kStepTolerance = 1e-10;   // |step_k| <= tol (1 + |theta_k|)
-constexpr double kCostTolerance = 1e-13;   // accepted decrease <= tol * cost
-constexpr double kDecrementTolerance = 1e-14;  // Newton decrement <= tol * cost
-// At the iteration limit (or when no damping gives descent) the last iterate
-// is judged by the first-order conditions at a usable tolerance instead: its
-// undamped projected Newton step is below kUsableStepTolerance (1 + |theta_k|)
-// on every free parameter, i.e. the local quadratic model puts the minimum
-// within ~1e-4 m of a 50 m coordinate and ~0.01 ns of a 10 us offset.
-constexpr double kUsableStepTolerance = 1e-6;
-
-// The model matrix of the step: the full Hessian (of cost / 2) when it is
-// positive definite, else the Gauss-Newton matrix J^T W J. With inconsistent
-// data (large residuals: NLOS-biased ranges, GPS-biased sample positions) the
-// Gauss-Newton model ignores the curvature sum r_i d^2 f_i, overshoots and
-// converges only linearly (observed: ~0.86 per iteration on a 7-AP client
-// fix, so 50 iterations end 1e-3 m from the minimum). The exact Hessian gives
-// quadratic convergence there; far from the minimum, where it may be
-// indefinite, Gauss-Newton is the safe fallback.
-template <int N>
-Mat<N> ModelMatrix(const Mat<N>& jtj, const Mat<N>& hessian) {
-  Eigen::SelfAdjointEigenSolver<Mat<N>> eig;
-  if constexpr (N <= 3) {
-    eig.computeDirect(hessian, Eigen::EigenvaluesOnly);
-  } else {
-    eig.compute(hessian, Eigen::EigenvaluesOnly);
-  }
-  const double ev_min = eig.eigenvalues()[0], ev_max = eig.eigenvalues()[N - 1];
-  if (std::isfinite(ev_min) && ev_max > 0.0 && ev_min > 1e-12 * ev_max) return hessian;
-  return jtj;
-}
-
-// Undamped step of `a` on the free parameters, projected on the box: the
-// local model's estimate of the way to the (bound-constrained) minimum.
-template <int N>
-Vec<N> ProjectedStep(const Mat<N>& a, const Vec<N>& jtr, const std::array<bool, N>& frozen,
-                     const Vec<N>& theta, const Vec<N>& lo, const Vec<N>& hi, double lambda) {
-  Mat<N> m = a;
-  Vec<N> rhs = jtr;
-  for (int k = 0; k < N; ++k) m(k, k) += lambda * std::max(a(k, k), 1e-12);
-  for (int k = 0; k < N; ++k) {
-    if (!frozen[k]) continue;
-    m.row(k).setZero();
-    m.col(k).setZero();
-    m(k, k) = 1.0;
-    rhs[k] = 0.0;
-  }
-  const Vec<N> delta = m.ldlt().solve(rhs);
-  return Clamp<N>(theta + delta, lo, hi) - theta;
-}
-
-template <int N>
-bool StepBelow(const Vec<N>& step, const Vec<N>& theta, double tol) {
-  for (int k = 0; k < N; ++k) {
-    if (!(std::abs(step[k]) <= tol * (1.0 + std::abs(theta[k])))) return false;
-  }
-  return true;
-}
-
-// Bounded Levenberg-Marquardt. `problem` provides
-//   double Cost(const Vec<N>&) const
-//   double Normal(const Vec<N>&, Mat<N>* jtj, Vec<N>* jtr, Mat<N>* hessian) const
-// (returns the cost), with J the Jacobian of the prediction, r = observation -
-// prediction, jtr = J^T W r (= -gradient(cost) / 2) and hessian the Hessian of
-// cost / 2 with the IRLS weights held fixed, J^T W J - sum_i w_i r_i d^2 f_i.
-// Bounds by projection plus an active set: a parameter on a bound whose
-// descent direction points out of the box is frozen for the step. Damping by
-// the gain ratio (Nielsen 1999 / Madsen, Nielsen & Tingleff, "Methods for
-// non-linear least squares problems", 2004, Sec. 3.2).
-//
-// Termination (converged): the projected gradient vanishes (every free
-// component zero: a stationary point or a KKT point on the box); the undamped
-// projected step is below kStepTolerance; or the Newton decrement jtr . step
-// is below kDecrementTolerance * cost. When an accepted step is below
-// kStepTolerance or decreased the cost by less than kCostTolerance relative,
-// at the iteration limit, or when no damping gives descent, the iterate is
-// judged by the first-order test at kUsableStepTolerance; only if that fails
-// is the fit kNoConvergence.
-template <int N, typename Problem>
-LmResult<N> BoundedLm(const Problem& problem, Vec<N> theta, const Vec<N>& lo,
-                      const Vec<N>& hi, int max_iterations) {
-  LmResult<N> out;
-  theta = Clamp<N>(theta, lo, hi);
-  Mat<N> jtj, hessian;
-  Vec<N> jtr;
-  double cost = problem.Normal(theta, &jtj, &jtr, &hessian);
-  double lambda = 1e-3, nu = 2.0;
-  std::array<bool, N> frozen{};
-  Mat<N> a;
-  // Active set and model at the current iterate; false when the projected
-  // gradient is zero.
-  auto prepare = [&]() {
-    bool any_free_gradient = false;
-    for (int k = 0; k < N; ++k) {
-      const double tol_lo = 1e-12 * (1.0 + std::abs(lo[k]));
-      const double tol_hi = 1e-12 * (1.0 + std::abs(hi[k]));
-      frozen[k] = (theta[k] <= lo[k] + tol_lo && jtr[k] < 0.0) ||
-                  (theta[k] >= hi[k] - tol_hi && jtr[k] > 0.0);
-      if (!frozen[k] && jtr[k] != 0.0) any_free_gradient = true;
-    }
-    a = ModelMatrix<N>(jtj, hessian);
-    return any_free_gradient;
-  };
-  auto finish = [&](bool converged, LmTermination why) {
-    out.theta = theta;
-    out.cost = cost;
-    out.converged = converged;
-    out.termination = why;
-    return out;
-  };
-  // First-order judgement of an iterate that stopped for another reason.
-  auto judge = [&](LmTermination why) {
-    if (!prepare()) return finish(true, LmTermination::kGradient);
-    const Vec<N> step = ProjectedStep<N>(a, jtr, frozen, theta, lo, hi, 0.0);
-    return finish(StepBelow<N>(step, theta, kUsableStepTolerance), why);
-  };
-  for (int it = 0; it < max_iterations; ++it) {
-    out.iterations = it + 1;
-    if (!prepare()) return finish(true, LmTermination::kGradient);
-    {
-      const Vec<N> newton = ProjectedStep<N>(a, jtr, frozen, theta, lo, hi, 0.0);
-      if (StepBelow<N>(newton, theta, kStepTolerance)) {
-        return finish(true, LmTermination::kStep);
-      }
-      const double decrement = jtr.dot(newton);
-      if (decrement >= 0.0 && decrement <= kDecrementTolerance * cost) {
-        return finish(true, LmTermination::kCost);
-      }
-    }
-    bool accepted = false;
-    while (!accepted) {
-      const Vec<N> step = ProjectedStep<N>(a, jtr, frozen, theta, lo, hi, lambda);
-      const Vec<N> trial = theta + step;
-      const double trial_cost = problem.Cost(trial);
-      // Predicted decrease of cost = sum r^2 under the quadratic model.
-      const double predicted = 2.0 * jtr.dot(step) - step.dot(a * step);
-      const double actual = cost - trial_cost;
-      if (std::isfinite(trial_cost) && actual >= 0.0) {
-        // Gain ratio of the step; a model that predicts no decrease (floating-
-        // point floor) leaves the damping unchanged.
-        const double rho = predicted > 0.0 ? actual / predicted : 0.5;
-        const bool small_step = StepBelow<N>(step, theta, kStepTolerance);
-        const bool small_decrease = actual <= kCostTolerance * cost;
-        theta = trial;
-        cost = problem.Normal(theta, &jtj, &jtr, &hessian);
-        const double f = 2.0 * rho - 1.0;
-        lambda = std::max(lambda * std::max(1.0 / 3.0, 1.0 - f * f * f), 1e-15);
-        nu = 2.0;
-        accepted = true;
-        // No measurable progress (a tiny, possibly heavily damped step, or no
-        // decrease): accept the point only if it is first-order stationary (a
-        // creeping iteration towards a kink is not).
-        if (small_step) return judge(LmTermination::kStep);
-        if (small_decrease) return judge(LmTermination::kCost);
-      } else {
-        lambda *= nu;
-        nu *= 2.0;
-        if (lambda > 1e16) return judge(LmTermination::kNoDescent);
-      }
-    }
-  }
-  return judge(LmTermination::kIterationLimit);
 }
 
 // Eq. 6 over one AP's samples.
@@ -393,69 +217,6 @@ struct ClientProblem {
   }
 };
 
-// Grid layout over a box: nx * ny cells no bigger than cell_m where possible,
-// enlarged so that nx * ny <= max_cells.
-struct Grid {
-  int nx = 1, ny = 1;
-  double x0 = 0, y0 = 0, dx = 0, dy = 0;
-  double cx(int i) const { return x0 + (i + 0.5) * dx; }
-  double cy(int j) const { return y0 + (j + 0.5) * dy; }
-};
-
-Grid MakeGrid(const Rect& box, double cell_m, int max_cells) {
-  Grid g;
-  const double w = std::max(box.width_m(), 0.0), h = std::max(box.height_m(), 0.0);
-  double cell = std::max(cell_m, 1e-6);
-  auto count = [&](double extent) {
-    return std::max(1, static_cast<int>(std::ceil(extent / cell - 1e-9)));
-  };
-  g.nx = count(w);
-  g.ny = count(h);
-  while (static_cast<int64_t>(g.nx) * g.ny > max_cells) {
-    cell *= 1.05;
-    g.nx = count(w);
-    g.ny = count(h);
-  }
-  g.x0 = box.min.x;
-  g.y0 = box.min.y;
-  g.dx = w / g.nx;
-  g.dy = h / g.ny;
-  return g;
-}
-
-// The best `k` local minima of a grid cost (<= all 8 neighbours), by cost then index.
-int BestLocalMinima(const double* cost, const Grid& g, int k, int* out) {
-  int found = 0;
-  for (int i = 0; i < g.nx; ++i) {
-    for (int j = 0; j < g.ny; ++j) {
-      const int idx = i * g.ny + j;
-      const double c = cost[idx];
-      bool is_min = true;
-      for (int di = -1; di <= 1 && is_min; ++di) {
-        for (int dj = -1; dj <= 1; ++dj) {
-          const int ii = i + di, jj = j + dj;
-          if ((di == 0 && dj == 0) || ii < 0 || jj < 0 || ii >= g.nx || jj >= g.ny) continue;
-          if (cost[ii * g.ny + jj] < c) {
-            is_min = false;
-            break;
-          }
-        }
-      }
-      if (!is_min) continue;
-      // Insert into the sorted top-k list (ties keep the earlier index first).
-      int pos = found;
-      while (pos > 0 && cost[out[pos - 1]] > c) --pos;
-      if (pos >= k) continue;
-      const int last = std::min(found, k - 1);
-      for (int m = last; m > pos; --m) out[m] = out[m - 1];
-      out[pos] = idx;
-      if (found < k) ++found;
-    }
-  }
-  return found;
-}
-
-constexpr int kMaxStarts = 64;
 
 }  // namespace
 

@@ -71,6 +71,10 @@ struct RangingModel {
   double slope_ns_per_m = kTwoOverC_ns_per_m;  // alpha_j (Eq. 7); 2/c for kRttFixedSlope
   double ref_rssi_dbm = 0.0;                   // A_j (kLogDistance): RSSI at 1 m
   double path_loss_exponent = 0.0;             // n_j (kLogDistance)
+  // peeploc_nlos (RTT kinds): the timing noise sigma_j and the mean NLOS
+  // excess mu_j of t = c_j + alpha_j d + N(0, sigma_j^2) + Exp(mu_j); 0 = not fitted.
+  double noise_sigma_ns = 0.0;
+  double excess_mean_ns = 0.0;
 };
 
 struct MappedAp {

@@ -1,0 +1,580 @@
+// The NLOS-aware fits of `peeploc_nlos` (nlos_fit.h; docs/estimators.md).
+//
+// Residual of one reading: r = t - c - alpha d, with d = ||p - a||. Its
+// derivatives with respect to (x, y, c, alpha) of the AP (or (x, y) of the
+// client, the same up to sign of u for the position part):
+//
+//   g = dr/d(x, y, c, alpha) = (-alpha u_x, -alpha u_y, -1, -d),  u = (a - p_i) / d
+//   d^2 r / d(x, y)^2 = -alpha (I - u u^T) / d,   d^2 r / d(x, y) d alpha = -u
+//
+// and the negative log-likelihood of a reading is -l(r; sigma, mu) with l the
+// EMG log density (EmgLogDensity), so by the chain rule
+//
+//   grad   = -l_r g                       (position part), -l_s, -l_m
+//   Hessian = -(l_rr g g^T + l_r d^2 r)   and  -l_rs g, -l_rm g, -l_ss, -l_sm, -l_mm.
+#include "peeploc/estimators/nlos_fit.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "peeploc/core/ranging_model.h"
+#include "lm_solver.h"
+
+namespace peeploc::est {
+namespace {
+
+using lm::BestLocalMinima;
+using lm::BoundedLm;
+using lm::Grid;
+using lm::kMaxStarts;
+using lm::LmResult;
+using lm::MakeGrid;
+using lm::Mat;
+using lm::Vec;
+
+constexpr double kHalfLog2Pi = 0.91893853320467274178;  // log(2 pi) / 2
+
+// log Phi(z) and the Mills ratio h(z) = phi(z) / Phi(z), and z + h(z) (which
+// h'(z) = -h (z + h) needs; it cancels for z -> -inf, so the series gives it
+// directly).
+struct LogPhi {
+  double log_phi, h, z_plus_h;
+};
+
+LogPhi LogNormalCdf(double z) {
+  LogPhi out;
+  if (z > -20.0) {
+    const double phi_cdf = 0.5 * std::erfc(-z * 0.70710678118654752440);
+    out.log_phi = std::log(phi_cdf);
+    out.h = std::exp(-0.5 * z * z - kHalfLog2Pi - out.log_phi);
+    out.z_plus_h = z + out.h;
+    return out;
+  }
+  // Phi(z) = phi(z) / (-z) S(q), S = 1 - q + 3 q^2 - 15 q^3 + 105 q^4, q = 1 / z^2
+  // (A&S 26.2.12; the next term, 945 q^5, is < 1e-10 of S at z <= -20).
+  const double q = 1.0 / (z * z);
+  const double s_minus_1 = -q * (1.0 - 3.0 * q * (1.0 - 5.0 * q * (1.0 - 7.0 * q)));
+  const double s = 1.0 + s_minus_1;
+  out.log_phi = -0.5 * z * z - kHalfLog2Pi - std::log(-z) + std::log1p(s_minus_1);
+  out.h = -z / s;
+  out.z_plus_h = z * s_minus_1 / s;  // z + h = z (S - 1) / S
+  return out;
+}
+
+// The per-reading terms the fits need: log f and the r-derivatives (always),
+// the (sigma, mu) ones only for the AP fit.
+struct ReadingTerms {
+  double log_f, d_r, d_rr;
+};
+
+ReadingTerms Reading(double r, double sigma, double mu) {
+  if (!(mu > 0.0)) {  // Gaussian
+    const double inv_s2 = 1.0 / (sigma * sigma);
+    return {-0.5 * r * r * inv_s2 - std::log(sigma) - kHalfLog2Pi, -r * inv_s2, -inv_s2};
+  }
+  const double z = r / sigma - sigma / mu;
+  const LogPhi lp = LogNormalCdf(z);
+  const double log_f = -std::log(mu) + 0.5 * sigma * sigma / (mu * mu) - r / mu + lp.log_phi;
+  const double hp = -lp.h * lp.z_plus_h;  // h'(z)
+  return {log_f, -1.0 / mu + lp.h / sigma, hp / (sigma * sigma)};
+}
+
+// Geometry of one reading: residual, g = dr/d(x, y, c, alpha), and the pieces
+// of d^2 r (u and alpha / d).
+struct Geometry {
+  double r, d, ux, uy, g[4];
+};
+
+inline Geometry ReadingGeometry(double px, double py, double t, double ax, double ay, double c,
+                                double alpha) {
+  Geometry q;
+  const double dx = ax - px, dy = ay - py;
+  q.d = std::sqrt(dx * dx + dy * dy);
+  q.r = t - c - alpha * q.d;
+  if (q.d > 1e-9) {
+    q.ux = dx / q.d;
+    q.uy = dy / q.d;
+  } else {
+    q.ux = q.uy = 0.0;  // the distance gradient is taken as 0 at d = 0 (ranging_fit.h)
+  }
+  q.g[0] = -alpha * q.ux;
+  q.g[1] = -alpha * q.uy;
+  q.g[2] = -1.0;
+  q.g[3] = -q.d;
+  return q;
+}
+
+constexpr int kP = kNlosApParams;
+
+// The AP likelihood over theta = (x, y, c, alpha, sigma, mu), in the solver's
+// convention (lm_solver.h): cost = 2 NLL, jtr = -grad(NLL), hessian = Hess(NLL),
+// jtj = the BHHH matrix sum_i s_i s_i^T (s_i the score of reading i), positive
+// semi-definite, the model where the Hessian is not positive definite.
+struct ApNlosProblem {
+  const double* x;
+  const double* y;
+  const double* t;
+  size_t n;
+
+  double Cost(const Vec<kP>& th) const {
+    double nll = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      const double d = PlanarDistanceM(x[i], y[i], th[0], th[1]);
+      nll -= Reading(t[i] - th[2] - th[3] * d, th[4], th[5]).log_f;
+    }
+    return 2.0 * nll;
+  }
+
+  double Normal(const Vec<kP>& th, Mat<kP>* jtj, Vec<kP>* jtr, Mat<kP>* hessian) const {
+    Mat<kP> h = Mat<kP>::Zero(), f = Mat<kP>::Zero();
+    Vec<kP> grad = Vec<kP>::Zero();
+    double nll = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      const Geometry q = ReadingGeometry(x[i], y[i], t[i], th[0], th[1], th[2], th[3]);
+      const EmgTerms e = EmgLogDensity(q.r, th[4], th[5]);
+      nll -= e.log_f;
+      Vec<kP> s;  // score of this reading, d log f / d theta
+      for (int k = 0; k < 4; ++k) s[k] = e.d_r * q.g[k];
+      s[4] = e.d_s;
+      s[5] = e.d_m;
+      grad -= s;
+      f.selfadjointView<Eigen::Lower>().rankUpdate(s);
+      // -(l_rr g g^T + l_r d^2 r) on (x, y, c, alpha).
+      for (int a = 0; a < 4; ++a) {
+        for (int b = 0; b <= a; ++b) h(a, b) -= e.d_rr * q.g[a] * q.g[b];
+      }
+      if (q.d > 1e-9) {
+        const double k = th[3] / q.d;  // d^2 r / d(x, y)^2 = -k (I - u u^T)
+        h(0, 0) += e.d_r * k * (1.0 - q.ux * q.ux);
+        h(1, 0) -= e.d_r * k * q.ux * q.uy;
+        h(1, 1) += e.d_r * k * (1.0 - q.uy * q.uy);
+        h(3, 0) += e.d_r * q.ux;  // d^2 r / dx d alpha = -u_x
+        h(3, 1) += e.d_r * q.uy;
+      }
+      for (int a = 0; a < 4; ++a) {
+        h(4, a) -= e.d_rs * q.g[a];
+        h(5, a) -= e.d_rm * q.g[a];
+      }
+      h(4, 4) -= e.d_ss;
+      h(5, 4) -= e.d_sm;
+      h(5, 5) -= e.d_mm;
+    }
+    h = h.selfadjointView<Eigen::Lower>();
+    f = f.selfadjointView<Eigen::Lower>();
+    *jtr = -grad;
+    *jtj = f;
+    if (hessian != nullptr) *hessian = h;
+    return 2.0 * nll;
+  }
+};
+
+// ExcessModel::kNone: least squares over (x, y, c, alpha), cost = sum r^2.
+struct ApLsProblem {
+  const double* x;
+  const double* y;
+  const double* t;
+  size_t n;
+
+  double Cost(const Vec<4>& th) const {
+    double cost = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      const double r = t[i] - th[2] - th[3] * PlanarDistanceM(x[i], y[i], th[0], th[1]);
+      cost += r * r;
+    }
+    return cost;
+  }
+
+  // jtj = J^T J, jtr = J^T r with J = -g the Jacobian of the prediction,
+  // hessian = J^T J - sum r d^2(prediction) = J^T J + sum r d^2 r.
+  double Normal(const Vec<4>& th, Mat<4>* jtj, Vec<4>* jtr, Mat<4>* hessian) const {
+    Mat<4> a = Mat<4>::Zero(), c2 = Mat<4>::Zero();
+    Vec<4> b = Vec<4>::Zero();
+    double cost = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      const Geometry q = ReadingGeometry(x[i], y[i], t[i], th[0], th[1], th[2], th[3]);
+      const Eigen::Map<const Vec<4>> g(q.g);
+      a.selfadjointView<Eigen::Lower>().rankUpdate(g);
+      b -= g * q.r;
+      cost += q.r * q.r;
+      if (q.d > 1e-9) {
+        const double k = th[3] / q.d;
+        c2(0, 0) -= q.r * k * (1.0 - q.ux * q.ux);
+        c2(1, 0) += q.r * k * q.ux * q.uy;
+        c2(1, 1) -= q.r * k * (1.0 - q.uy * q.uy);
+        c2(3, 0) -= q.r * q.ux;
+        c2(3, 1) -= q.r * q.uy;
+      }
+    }
+    a = a.selfadjointView<Eigen::Lower>();
+    c2 = c2.selfadjointView<Eigen::Lower>();
+    *jtj = a;
+    *jtr = b;
+    if (hessian != nullptr) *hessian = a + c2;
+    return cost;
+  }
+};
+
+// Inverse of the free block of `info` (parameters not at a bound), zero rows
+// and columns for the others; false when that block is not positive definite.
+template <int N>
+bool FreeInverse(const Mat<N>& info, const Vec<N>& theta, const Vec<N>& lo, const Vec<N>& hi,
+                 Mat<N>* cov) {
+  std::array<int, N> free{};
+  int m = 0;
+  for (int k = 0; k < N; ++k) {
+    const double tol = 1e-9 * (1.0 + std::abs(theta[k]));
+    if (theta[k] > lo[k] + tol && theta[k] < hi[k] - tol) free[m++] = k;
+  }
+  cov->setZero();
+  if (m == 0) return true;
+  Eigen::MatrixXd block(m, m);
+  for (int a = 0; a < m; ++a) {
+    for (int b = 0; b < m; ++b) block(a, b) = info(free[a], free[b]);
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(block);
+  const Eigen::VectorXd ev = eig.eigenvalues();
+  if (!(ev[0] > 1e-12 * ev[m - 1]) || !(ev[m - 1] > 0.0)) return false;
+  const Eigen::MatrixXd inv =
+      eig.eigenvectors() * ev.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  for (int a = 0; a < m; ++a) {
+    for (int b = 0; b < m; ++b) (*cov)(free[a], free[b]) = inv(a, b);
+  }
+  return true;
+}
+
+template <int N>
+void StoreCovariance(const Mat<N>& cov, std::array<double, kP * kP>* out) {
+  out->fill(0.0);
+  for (int a = 0; a < N; ++a) {
+    for (int b = 0; b < N; ++b) (*out)[a * kP + b] = cov(a, b);
+  }
+}
+
+// The client likelihood over p = (x, y), in the solver's convention; jtj is
+// the Gauss-Newton-like sum -l_rr g g^T (positive semi-definite: the EMG and
+// the Gaussian are log-concave).
+struct ClientNlosProblem {
+  std::span<const NlosReading> readings;
+
+  double Cost(const Vec<2>& p) const {
+    double nll = 0.0;
+    for (const NlosReading& k : readings) {
+      const double d = PlanarDistanceM(p[0], p[1], k.x_m, k.y_m);
+      nll -= Reading(k.rtt_ns - k.offset_ns - k.slope_ns_per_m * d, k.sigma_ns, k.excess_mean_ns)
+                 .log_f;
+    }
+    return 2.0 * nll;
+  }
+
+  double Normal(const Vec<2>& p, Mat<2>* jtj, Vec<2>* jtr, Mat<2>* hessian) const {
+    double a00 = 0, a01 = 0, a11 = 0, h00 = 0, h01 = 0, h11 = 0, b0 = 0, b1 = 0, nll = 0;
+    for (const NlosReading& k : readings) {
+      // The reading's "sample" is the AP, its "AP" the client: u = (p - a) / d.
+      const Geometry q =
+          ReadingGeometry(k.x_m, k.y_m, k.rtt_ns, p[0], p[1], k.offset_ns, k.slope_ns_per_m);
+      const ReadingTerms e = Reading(q.r, k.sigma_ns, k.excess_mean_ns);
+      nll -= e.log_f;
+      const double g0 = q.g[0], g1 = q.g[1];
+      b0 += e.d_r * g0;
+      b1 += e.d_r * g1;
+      a00 -= e.d_rr * g0 * g0;
+      a01 -= e.d_rr * g0 * g1;
+      a11 -= e.d_rr * g1 * g1;
+      if (q.d > 1e-9) {
+        const double kk = k.slope_ns_per_m / q.d;
+        h00 += e.d_r * kk * (1.0 - q.ux * q.ux);
+        h01 -= e.d_r * kk * q.ux * q.uy;
+        h11 += e.d_r * kk * (1.0 - q.uy * q.uy);
+      }
+    }
+    *jtj << a00, a01, a01, a11;
+    *jtr << b0, b1;
+    if (hessian != nullptr) *hessian << a00 + h00, a01 + h01, a01 + h01, a11 + h11;
+    return 2.0 * nll;
+  }
+};
+
+}  // namespace
+
+EmgTerms EmgLogDensity(double r, double sigma, double mu) {
+  // l = -log mu + sigma^2 / (2 mu^2) - r / mu + log Phi(z),  z = r / sigma - sigma / mu;
+  // l_a = E_a + h z_a,  l_ab = E_ab + h' z_a z_b + h z_ab,  h' = -h (z + h).
+  const double z = r / sigma - sigma / mu;
+  const LogPhi lp = LogNormalCdf(z);
+  const double h = lp.h, hp = -lp.h * lp.z_plus_h;
+  const double im = 1.0 / mu, im2 = im * im, im3 = im2 * im;
+  const double is = 1.0 / sigma, is2 = is * is;
+  const double zr = is, zs = -r * is2 - im, zm = sigma * im2;
+  EmgTerms e;
+  e.log_f = -std::log(mu) + 0.5 * sigma * sigma * im2 - r * im + lp.log_phi;
+  e.d_r = -im + h * zr;
+  e.d_s = sigma * im2 + h * zs;
+  e.d_m = -im - sigma * sigma * im3 + r * im2 + h * zm;
+  e.d_rr = hp * zr * zr;
+  e.d_rs = hp * zr * zs - h * is2;
+  e.d_rm = im2 + hp * zr * zm;
+  e.d_ss = im2 + hp * zs * zs + h * 2.0 * r * is2 * is;
+  e.d_sm = -2.0 * sigma * im3 + hp * zs * zm + h * im2;
+  e.d_mm = im2 + 3.0 * sigma * sigma * im2 * im2 - 2.0 * r * im3 + hp * zm * zm -
+           h * 2.0 * sigma * im3;
+  return e;
+}
+
+NlosApModel NlosApNegLogLikelihood(std::span<const double> x_m, std::span<const double> y_m,
+                                   std::span<const double> rtt_ns,
+                                   const std::array<double, kNlosApParams>& theta) {
+  const ApNlosProblem problem{x_m.data(), y_m.data(), rtt_ns.data(),
+                              std::min({x_m.size(), y_m.size(), rtt_ns.size()})};
+  Vec<kP> th;
+  for (int k = 0; k < kP; ++k) th[k] = theta[k];
+  Mat<kP> f, h;
+  Vec<kP> jtr;
+  NlosApModel out;
+  out.neg_log_likelihood = 0.5 * problem.Normal(th, &f, &jtr, &h);
+  for (int a = 0; a < kP; ++a) {
+    out.gradient[a] = -jtr[a];
+    for (int b = 0; b < kP; ++b) out.hessian[a * kP + b] = h(a, b);
+  }
+  return out;
+}
+
+NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
+                    std::span<const double> rtt_ns, std::span<const double> rssi_dbm,
+                    const NlosFitOptions& options, FitWorkspace* workspace) {
+  FitWorkspace local;
+  FitWorkspace& ws = workspace != nullptr ? *workspace : local;
+  NlosApFit fit;
+  // The Eq. 6 fit gives the start and filters the samples into ws (x, y, t).
+  ApFitOptions eq6 = options.ap;
+  eq6.loss = Loss::kSquared;
+  const ApFit start = FitApLocation(x_m, y_m, rtt_ns, rssi_dbm, eq6, &ws);
+  fit.samples = start.samples;
+  // Too few samples or a degenerate geometry (spread, or a singular Eq. 6
+  // normal matrix: then the richer model is not identifiable either).
+  if (start.status == FitStatus::kTooFewSamples ||
+      start.status == FitStatus::kDegenerateGeometry) {
+    fit.status = start.status;
+    return fit;
+  }
+  const size_t n = ws.x.size();
+  const double k0 = kTwoOverC_ns_per_m;
+  const double a_lo = options.slope_min_ns_per_m, a_hi = options.slope_max_ns_per_m;
+  const double alpha0 = std::clamp(k0, a_lo, a_hi);
+  const Rect& box = options.ap.bounds;
+
+  // Spread of the Eq. 6 residuals: the scale of the noise plus the excess.
+  double s1 = 0.0, s2 = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    const double r = ws.t[i] - start.offset_ns - k0 * PlanarDistanceM(ws.x[i], ws.y[i], start.x_m, start.y_m);
+    s1 += r;
+    s2 += r * r;
+  }
+  const double mean = s1 / static_cast<double>(n);
+  const double spread = std::sqrt(std::max(s2 / static_cast<double>(n) - mean * mean, 0.0));
+
+  if (options.excess == ExcessModel::kNone) {
+    const ApLsProblem problem{ws.x.data(), ws.y.data(), ws.t.data(), n};
+    const Vec<4> lo(box.min.x, box.min.y, options.ap.offset_min_ns, a_lo);
+    const Vec<4> hi(box.max.x, box.max.y, options.ap.offset_max_ns, a_hi);
+    const double alpha7 = FitApSlope(ws.x, ws.y, ws.t, start.x_m, start.y_m, start.offset_ns, a_lo, a_hi);
+    LmResult<4> best;
+    best.cost = std::numeric_limits<double>::infinity();
+    for (const double a0 : {alpha0, alpha7}) {
+      const LmResult<4> r = BoundedLm<4>(problem, Vec<4>(start.x_m, start.y_m, start.offset_ns, a0),
+                                         lo, hi, options.ap.max_iterations);
+      if (r.cost < best.cost) best = r;
+    }
+    if (!std::isfinite(best.cost)) {
+      fit.status = FitStatus::kNoConvergence;
+      return fit;
+    }
+    Mat<4> jtj, unused;
+    Vec<4> jtr;
+    const double rss = problem.Normal(best.theta, &jtj, &jtr, &unused);
+    const double s2_fit = rss / static_cast<double>(n - 4);
+    Mat<4> cov;
+    if (n <= 4 || !FreeInverse<4>(jtj, best.theta, lo, hi, &cov)) {
+      fit.status = FitStatus::kDegenerateGeometry;
+      return fit;
+    }
+    StoreCovariance<4>(s2_fit * cov, &fit.covariance);
+    fit.x_m = best.theta[0];
+    fit.y_m = best.theta[1];
+    fit.offset_ns = best.theta[2];
+    fit.slope_ns_per_m = best.theta[3];
+    fit.sigma_ns = std::max(std::sqrt(s2_fit), options.sigma_floor_ns);
+    fit.excess_mean_ns = 0.0;
+    const double s2_ml = std::max(rss / static_cast<double>(n), 1e-300);
+    fit.neg_log_likelihood = 0.5 * static_cast<double>(n) * (2.0 * kHalfLog2Pi + std::log(s2_ml) + 1.0);
+    fit.iterations = best.iterations;
+    fit.termination = best.termination;
+    fit.status = best.converged ? FitStatus::kConverged : FitStatus::kNoConvergence;
+    return fit;
+  }
+
+  const ApNlosProblem problem{ws.x.data(), ws.y.data(), ws.t.data(), n};
+  const double s_lo = options.sigma_floor_ns, s_hi = std::max(options.sigma_max_ns, s_lo);
+  const double m_lo = options.excess_mean_min_ns, m_hi = std::max(options.excess_mean_max_ns, m_lo);
+  Vec<kP> lo, hi;
+  lo << box.min.x, box.min.y, options.ap.offset_min_ns, a_lo, s_lo, m_lo;
+  hi << box.max.x, box.max.y, options.ap.offset_max_ns, a_hi, s_hi, m_hi;
+  // Start: split the Eq. 6 residual spread evenly between noise and excess
+  // (var = sigma^2 + mu^2 for the EMG) and move c down by the excess mean, so
+  // that the start keeps the Eq. 6 fit's mean prediction.
+  const double half = spread / std::sqrt(2.0);
+  const double sigma0 = std::clamp(half, s_lo, s_hi), mu0 = std::clamp(half, m_lo, m_hi);
+  const double c0 = start.offset_ns - mu0;
+  const double alpha7 = FitApSlope(ws.x, ws.y, ws.t, start.x_m, start.y_m, c0, a_lo, a_hi);
+  LmResult<kP> best;
+  best.cost = std::numeric_limits<double>::infinity();
+  for (const double a0 : {alpha0, alpha7}) {
+    Vec<kP> th0;
+    th0 << start.x_m, start.y_m, c0, a0, sigma0, mu0;
+    const LmResult<kP> r = BoundedLm<kP>(problem, th0, lo, hi, options.ap.max_iterations);
+    if (r.cost < best.cost) best = r;
+  }
+  if (!std::isfinite(best.cost)) {
+    fit.status = FitStatus::kNoConvergence;
+    return fit;
+  }
+  Mat<kP> bhhh, hess;
+  Vec<kP> jtr;
+  const double cost = problem.Normal(best.theta, &bhhh, &jtr, &hess);
+  Mat<kP> cov;
+  if (!FreeInverse<kP>(hess, best.theta, lo, hi, &cov) &&
+      !FreeInverse<kP>(bhhh, best.theta, lo, hi, &cov)) {
+    fit.status = FitStatus::kDegenerateGeometry;
+    return fit;
+  }
+  StoreCovariance<kP>(cov, &fit.covariance);
+  fit.x_m = best.theta[0];
+  fit.y_m = best.theta[1];
+  fit.offset_ns = best.theta[2];
+  fit.slope_ns_per_m = best.theta[3];
+  fit.sigma_ns = best.theta[4];
+  fit.excess_mean_ns = best.theta[5];
+  fit.neg_log_likelihood = 0.5 * cost;
+  fit.iterations = best.iterations;
+  fit.termination = best.termination;
+  fit.status = best.converged ? FitStatus::kConverged : FitStatus::kNoConvergence;
+  return fit;
+}
+
+NlosClientFit FitClientNlos(std::span<const NlosReading> readings,
+                            const ClientFitOptions& options) {
+  NlosClientFit out;
+  // Distinct APs (readings of one AP need not be adjacent).
+  std::vector<int32_t> aps;
+  aps.reserve(readings.size());
+  for (const NlosReading& k : readings) aps.push_back(k.ap);
+  std::sort(aps.begin(), aps.end());
+  aps.erase(std::unique(aps.begin(), aps.end()), aps.end());
+  if (aps.size() < 3) {
+    out.status = FitStatus::kTooFewAps;
+    return out;
+  }
+  const Rect& box = options.bounds;
+  const ClientNlosProblem problem{readings};
+  const double w = std::max(box.width_m(), 0.0), h = std::max(box.height_m(), 0.0);
+  const int cells = std::max(options.grid_cells, 1);
+  const double cell = (w > 0 && h > 0) ? std::sqrt(w * h / cells) : std::max(w, h) / cells + 1e-9;
+  const Grid grid = MakeGrid(box, cell, cells);
+  std::vector<double> cost(static_cast<size_t>(grid.nx) * grid.ny);
+  for (int i = 0; i < grid.nx; ++i) {
+    for (int j = 0; j < grid.ny; ++j) cost[i * grid.ny + j] = problem.Cost(Vec<2>(grid.cx(i), grid.cy(j)));
+  }
+  int best_cells[kMaxStarts];
+  const int n_grid =
+      BestLocalMinima(cost.data(), grid, std::clamp(options.starts, 1, kMaxStarts), best_cells);
+  std::vector<Vec<2>> starts;
+  for (int s = 0; s < n_grid; ++s) {
+    starts.emplace_back(grid.cx(best_cells[s] / grid.ny), grid.cy(best_cells[s] % grid.ny));
+  }
+  {  // Readings' APs weighted by 1 / range^2 (range from the LOS floor).
+    double sw = 0, sx = 0, sy = 0;
+    for (const NlosReading& k : readings) {
+      const double range = std::max((k.rtt_ns - k.offset_ns) / k.slope_ns_per_m, 0.5);
+      const double wt = std::isfinite(range) ? 1.0 / (range * range) : 0.0;
+      sw += wt;
+      sx += wt * k.x_m;
+      sy += wt * k.y_m;
+    }
+    if (sw > 0.0) {
+      starts.emplace_back(std::clamp(sx / sw, box.min.x, box.max.x),
+                          std::clamp(sy / sw, box.min.y, box.max.y));
+    }
+  }
+  const Vec<2> lo(box.min.x, box.min.y), hi(box.max.x, box.max.y);
+  LmResult<2> best;
+  best.cost = std::numeric_limits<double>::infinity();
+  for (const Vec<2>& s : starts) {
+    const LmResult<2> r = BoundedLm<2>(problem, s, lo, hi, options.max_iterations);
+    if (r.cost < best.cost) best = r;
+  }
+  // The cone at an AP position a_j: along a unit v the directional derivative
+  // of the NLL is alpha_j sum_{k of j} l_r(r_k) + G . v (G the gradient of the
+  // other APs' terms), >= 0 for every v iff alpha_j sum l_r >= |G|.
+  for (const int32_t ap : aps) {
+    const NlosReading* first = nullptr;
+    double sum_lr = 0.0, g0 = 0.0, g1 = 0.0;
+    for (const NlosReading& k : readings) {
+      if (k.ap == ap && first == nullptr) first = &k;
+    }
+    const double ax = first->x_m, ay = first->y_m;
+    if (!(ax >= box.min.x && ax <= box.max.x && ay >= box.min.y && ay <= box.max.y)) continue;
+    for (const NlosReading& k : readings) {
+      const Geometry q = ReadingGeometry(k.x_m, k.y_m, k.rtt_ns, ax, ay, k.offset_ns, k.slope_ns_per_m);
+      const ReadingTerms e = Reading(q.r, k.sigma_ns, k.excess_mean_ns);
+      if (k.ap == ap) {
+        sum_lr += e.d_r * k.slope_ns_per_m;
+      } else {
+        g0 -= e.d_r * q.g[0];
+        g1 -= e.d_r * q.g[1];
+      }
+    }
+    if (!(sum_lr > 0.0) || std::hypot(g0, g1) > sum_lr) continue;
+    const Vec<2> p(ax, ay);
+    const double c = problem.Cost(p);
+    if (c < best.cost) {
+      best.theta = p;
+      best.cost = c;
+      best.iterations = 0;
+      best.converged = true;
+      best.termination = LmTermination::kKink;
+    }
+  }
+  if (!std::isfinite(best.cost)) {
+    out.status = FitStatus::kNoConvergence;
+    return out;
+  }
+  out.x_m = best.theta[0];
+  out.y_m = best.theta[1];
+  out.iterations = best.iterations;
+  out.termination = best.termination;
+  if (best.termination == LmTermination::kKink) {
+    out.status = FitStatus::kConverged;
+    return out;
+  }
+  Mat<2> gn, hess;
+  Vec<2> jtr;
+  problem.Normal(best.theta, &gn, &jtr, &hess);
+  Eigen::SelfAdjointEigenSolver<Mat<2>> eig;
+  eig.computeDirect(gn);
+  if (!(eig.eigenvalues()[1] > 0.0) || !(eig.eigenvalues()[0] > 1e-10 * eig.eigenvalues()[1])) {
+    out = NlosClientFit{};
+    out.status = FitStatus::kDegenerateGeometry;
+    return out;
+  }
+  Mat<2> cov;
+  if (!FreeInverse<2>(hess, best.theta, lo, hi, &cov)) FreeInverse<2>(gn, best.theta, lo, hi, &cov);
+  out.covariance = {cov(0, 0), cov(0, 1), cov(1, 0), cov(1, 1)};
+  out.status = best.converged ? FitStatus::kConverged : FitStatus::kNoConvergence;
+  return out;
+}
+
+}  // namespace peeploc::est
