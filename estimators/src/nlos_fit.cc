@@ -40,29 +40,31 @@ using lm::Vec;
 constexpr double kHalfLog2Pi = 0.91893853320467274178;  // log(2 pi) / 2
 
 // log Phi(z) and the Mills ratio h(z) = phi(z) / Phi(z), and z + h(z) (which
-// h'(z) = -h (z + h) needs; it cancels for z -> -inf, so the series gives it
-// directly).
+// h'(z) = -h (z + h) needs; it cancels for z -> -inf, so the continued
+// fraction gives it directly).
 struct LogPhi {
   double log_phi, h, z_plus_h;
 };
 
 LogPhi LogNormalCdf(double z) {
   LogPhi out;
-  if (z > -20.0) {
+  if (z > -5.0) {
     const double phi_cdf = 0.5 * std::erfc(-z * 0.70710678118654752440);
     out.log_phi = std::log(phi_cdf);
     out.h = std::exp(-0.5 * z * z - kHalfLog2Pi - out.log_phi);
     out.z_plus_h = z + out.h;
     return out;
   }
-  // Phi(z) = phi(z) / (-z) S(q), S = 1 - q + 3 q^2 - 15 q^3 + 105 q^4, q = 1 / z^2
-  // (A&S 26.2.12; the next term, 945 q^5, is < 1e-10 of S at z <= -20).
-  const double q = 1.0 / (z * z);
-  const double s_minus_1 = -q * (1.0 - 3.0 * q * (1.0 - 5.0 * q * (1.0 - 7.0 * q)));
-  const double s = 1.0 + s_minus_1;
-  out.log_phi = -0.5 * z * z - kHalfLog2Pi - std::log(-z) + std::log1p(s_minus_1);
-  out.h = -z / s;
-  out.z_plus_h = z * s_minus_1 / s;  // z + h = z (S - 1) / S
+  // Laplace's continued fraction of the Mills ratio, x = -z >= 5:
+  //   h = phi / Phi = x + 1 / w,   w = x + 2 / (x + 3 / (x + ...)),
+  // so z + h = 1 / w has no cancellation; 40 terms converge to < 1e-13 at x = 5.
+  const double x = -z;
+  double tail = 0.0;
+  for (int k = 40; k >= 2; --k) tail = k / (x + tail);
+  const double w = x + tail;
+  out.z_plus_h = 1.0 / w;
+  out.h = x + out.z_plus_h;
+  out.log_phi = -0.5 * x * x - kHalfLog2Pi - std::log(out.h);
   return out;
 }
 
@@ -113,13 +115,22 @@ constexpr int kP = kNlosApParams;
 
 // The AP likelihood over theta = (x, y, c, alpha, sigma, mu), in the solver's
 // convention (lm_solver.h): cost = 2 NLL, jtr = -grad(NLL), hessian = Hess(NLL),
-// jtj = the BHHH matrix sum_i s_i s_i^T (s_i the score of reading i), positive
-// semi-definite, the model where the Hessian is not positive definite.
+// and jtj the positive semi-definite model used where the Hessian is not
+// positive definite: Gauss-Newton-like sum -l_rr g g^T on (x, y, c, alpha)
+// (exact for a zero-residual fit, unlike the outer product of scores, which
+// vanishes there) and the outer product of the (sigma, mu) scores (BHHH).
+// With `lo`/`hi` set, the solver's matrices treat a parameter sitting on a
+// bound as decoupled (its row and column replaced by a positive diagonal), so
+// that the positive-definiteness test that picks the model judges the free
+// parameters (noise-free data put sigma and mu on their bounds, where the
+// likelihood's curvature in them is not positive).
 struct ApNlosProblem {
   const double* x;
   const double* y;
   const double* t;
   size_t n;
+  const Vec<kP>* lo = nullptr;
+  const Vec<kP>* hi = nullptr;
 
   double Cost(const Vec<kP>& th) const {
     double nll = 0.0;
@@ -143,11 +154,16 @@ struct ApNlosProblem {
       s[4] = e.d_s;
       s[5] = e.d_m;
       grad -= s;
-      f.selfadjointView<Eigen::Lower>().rankUpdate(s);
       // -(l_rr g g^T + l_r d^2 r) on (x, y, c, alpha).
       for (int a = 0; a < 4; ++a) {
-        for (int b = 0; b <= a; ++b) h(a, b) -= e.d_rr * q.g[a] * q.g[b];
+        for (int b = 0; b <= a; ++b) {
+          h(a, b) -= e.d_rr * q.g[a] * q.g[b];
+          f(a, b) -= e.d_rr * q.g[a] * q.g[b];
+        }
       }
+      f(4, 4) += s[4] * s[4];
+      f(5, 4) += s[5] * s[4];
+      f(5, 5) += s[5] * s[5];
       if (q.d > 1e-9) {
         const double k = th[3] / q.d;  // d^2 r / d(x, y)^2 = -k (I - u u^T)
         h(0, 0) += e.d_r * k * (1.0 - q.ux * q.ux);
@@ -166,6 +182,18 @@ struct ApNlosProblem {
     }
     h = h.selfadjointView<Eigen::Lower>();
     f = f.selfadjointView<Eigen::Lower>();
+    if (lo != nullptr && hi != nullptr) {
+      for (int k = 0; k < kP; ++k) {
+        const double tol = 1e-12 * (1.0 + std::abs(th[k]));
+        if (th[k] > (*lo)[k] + tol && th[k] < (*hi)[k] - tol) continue;
+        const double diag = std::max({std::abs(h(k, k)), f(k, k), 1e-12});
+        for (Mat<kP>* m : {&h, &f}) {
+          m->row(k).setZero();
+          m->col(k).setZero();
+          (*m)(k, k) = diag;
+        }
+      }
+    }
     *jtr = -grad;
     *jtj = f;
     if (hessian != nullptr) *hessian = h;
@@ -417,12 +445,12 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
     return fit;
   }
 
-  const ApNlosProblem problem{ws.x.data(), ws.y.data(), ws.t.data(), n};
   const double s_lo = options.sigma_floor_ns, s_hi = std::max(options.sigma_max_ns, s_lo);
   const double m_lo = options.excess_mean_min_ns, m_hi = std::max(options.excess_mean_max_ns, m_lo);
   Vec<kP> lo, hi;
   lo << box.min.x, box.min.y, options.ap.offset_min_ns, a_lo, s_lo, m_lo;
   hi << box.max.x, box.max.y, options.ap.offset_max_ns, a_hi, s_hi, m_hi;
+  const ApNlosProblem problem{ws.x.data(), ws.y.data(), ws.t.data(), n, &lo, &hi};
   // Start: split the Eq. 6 residual spread evenly between noise and excess
   // (var = sigma^2 + mu^2 for the EMG) and move c down by the excess mean, so
   // that the start keeps the Eq. 6 fit's mean prediction.
@@ -444,7 +472,8 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
   }
   Mat<kP> bhhh, hess;
   Vec<kP> jtr;
-  const double cost = problem.Normal(best.theta, &bhhh, &jtr, &hess);
+  const ApNlosProblem plain{ws.x.data(), ws.y.data(), ws.t.data(), n};
+  const double cost = plain.Normal(best.theta, &bhhh, &jtr, &hess);
   Mat<kP> cov;
   if (!FreeInverse<kP>(hess, best.theta, lo, hi, &cov) &&
       !FreeInverse<kP>(bhhh, best.theta, lo, hi, &cov)) {

@@ -79,6 +79,12 @@ const std::map<std::string, Contract>& Contracts() {
     c["oracle_naive"] = {};
     c["oracle_slope"] = {.per_ap_slope = true};
     c["peeploc"] = {};
+    // peeploc_nlos fits alpha_j jointly with (x, y, c), so it is exact under
+    // per-AP slopes (and under 2/c). Noise-free readings put sigma at its floor
+    // and mu at 0.1 ns; c lands on the EMG's mode, a common shift of every
+    // residual that moves neither the AP nor, the readings at that same mode
+    // (score 0), the fix.
+    c["peeploc_nlos"] = {.per_ap_slope = true};
     // FTM ranges equal to the true distances and APs at their true
     // self-reported positions: multilateration is exact.
     c["ftm_openlocate"] = {};

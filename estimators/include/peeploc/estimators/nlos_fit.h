@@ -46,9 +46,10 @@ enum class ExcessModel : uint8_t { kExponential, kNone };
 
 // log f(r) of the EMG above and its first and second derivatives with respect
 // to (r, sigma, mu). Stable for any z = r / sigma - sigma / mu: log Phi(z) by
-// erfc for z > -20, by the asymptotic series of Phi (Abramowitz & Stegun
-// 26.2.12, truncation < 1e-10 relative there) below, so that no underflow or
-// cancellation reaches the derivatives.
+// erfc for z > -5, below by Laplace's continued fraction of the Mills ratio
+// phi / Phi (< 1e-13 relative with 40 terms), which also gives z + phi / Phi
+// without cancellation, so that no underflow or cancellation reaches the
+// derivatives.
 struct EmgTerms {
   double log_f = 0.0;
   double d_r = 0.0, d_s = 0.0, d_m = 0.0;
@@ -64,7 +65,7 @@ struct NlosFitOptions {
   double slope_max_ns_per_m = 5.0 * kTwoOverC_ns_per_m;
   double sigma_floor_ns = 1.0;     // the likelihood is unbounded as sigma -> 0
   double sigma_max_ns = 1000.0;
-  double excess_mean_min_ns = 0.1; // mu -> 0 is the Gaussian limit
+  double excess_mean_min_ns = 0.01; // mu -> 0 is the Gaussian limit (noise-free data: c within 0.01 ns)
   double excess_mean_max_ns = 500.0;
   ExcessModel excess = ExcessModel::kExponential;
 };

@@ -1,0 +1,300 @@
+// Unit tests of peeploc_nlos's fits (nlos_fit.h): the EMG log density and its
+// derivatives, the AP likelihood's gradient and Hessian, recovery on data drawn
+// from the model itself within tolerances from the fit's own covariance, the
+// excess=none ablation against an independent 4-parameter least-squares fit,
+// and the client fix.
+#include "peeploc/estimators/nlos_fit.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "peeploc/core/random.h"
+#include "peeploc/core/ranging_model.h"
+
+namespace peeploc::est {
+namespace {
+
+const Rect kBox{{0.0, 0.0}, {40.0, 25.0}};
+
+struct Samples {
+  std::vector<double> x, y, t, rssi;
+};
+
+// n crowd samples uniform over the box from t = c + alpha d + N(0, sigma^2) + Exp(mu)
+// (mu = 0: no excess).
+Samples Draw(uint64_t seed, int n, double ax, double ay, double c, double alpha, double sigma,
+             double mu) {
+  RandomStream r(seed, EntityKind::kAp, 0, Purpose::kRanging);
+  Samples s;
+  for (int i = 0; i < n; ++i) {
+    const double x = r.Uniform(kBox.min.x, kBox.max.x), y = r.Uniform(kBox.min.y, kBox.max.y);
+    const double d = PlanarDistanceM(x, y, ax, ay);
+    double t = c + alpha * d + r.Normal(0.0, sigma);
+    if (mu > 0.0) t += -mu * std::log(1.0 - r.Uniform(0.0, 1.0));
+    s.x.push_back(x);
+    s.y.push_back(y);
+    s.t.push_back(t);
+    s.rssi.push_back(-40.0 - 20.0 * std::log10(std::max(d, 1.0)));
+  }
+  return s;
+}
+
+NlosFitOptions Options() {
+  NlosFitOptions o;
+  o.ap.bounds = kBox;
+  return o;
+}
+
+// Central differences of log f in (r, sigma, mu) against the analytic
+// derivatives, over z = r / sigma - sigma / mu from +8 to about -90 (both
+// branches of log Phi, and across the switch at z = -5).
+TEST(EmgLogDensity, DerivativesMatchCentralDifferences) {
+  const double sigmas[] = {0.5, 1.0, 3.0};
+  const double mus[] = {0.05, 0.5, 2.0, 20.0};
+  for (double s : sigmas) {
+    for (double m : mus) {
+      // sigma / mu <= 20: beyond it the central differences of the mu
+      // derivatives lose more than 1e-5 to rounding (terms ~ sigma^2 / mu^3).
+      if (s / m > 20.0) continue;
+      for (double r = -30.0; r <= 60.0; r += 1.7) {
+        const EmgTerms e = EmgLogDensity(r, s, m);
+        ASSERT_TRUE(std::isfinite(e.log_f)) << r << " " << s << " " << m;
+        // Steps relative to each variable's scale (mu = 0.05 varies on 1e-2):
+        // truncation ~ (h / scale)^2 = 1e-12, rounding ~ eps |f| / h.
+        const double hr = 1e-5 * s, hs = 1e-5 * s, hm = 1e-5 * m;
+        auto f = [&](double dr, double ds, double dm) { return EmgLogDensity(r + dr, s + ds, m + dm); };
+        const EmgTerms rp = f(hr, 0, 0), rm = f(-hr, 0, 0), sp = f(0, hs, 0), sm = f(0, -hs, 0),
+                       mp = f(0, 0, hm), mm = f(0, 0, -hm);
+        auto near = [&](double analytic, double numeric, const char* what) {
+          EXPECT_NEAR(analytic, numeric, 1e-5 * (1.0 + std::abs(numeric)))
+              << what << " r=" << r << " sigma=" << s << " mu=" << m;
+        };
+        near(e.d_r, (rp.log_f - rm.log_f) / (2 * hr), "r");
+        near(e.d_s, (sp.log_f - sm.log_f) / (2 * hs), "s");
+        near(e.d_m, (mp.log_f - mm.log_f) / (2 * hm), "m");
+        near(e.d_rr, (rp.d_r - rm.d_r) / (2 * hr), "rr");
+        near(e.d_rs, (sp.d_r - sm.d_r) / (2 * hs), "rs");
+        near(e.d_rm, (mp.d_r - mm.d_r) / (2 * hm), "rm");
+        near(e.d_ss, (sp.d_s - sm.d_s) / (2 * hs), "ss");
+        near(e.d_sm, (mp.d_s - mm.d_s) / (2 * hm), "sm");
+        near(e.d_mm, (mp.d_m - mm.d_m) / (2 * hm), "mm");
+        // Log-concave in r: each reading's loss is convex.
+        EXPECT_LE(e.d_rr, 0.0);
+      }
+    }
+  }
+}
+
+// The density integrates to 1 and has mean mu (the excess) and variance
+// sigma^2 + mu^2; log Phi's two branches (erfc, continued fraction) meet at
+// z = -5.
+TEST(EmgLogDensity, IsTheConvolutionDensity) {
+  for (const double mu : {0.3, 2.0, 15.0}) {
+    const double sigma = 1.5, dr = 1e-3;
+    double mass = 0.0, mean = 0.0, second = 0.0;
+    for (double r = -20.0; r < 40.0 * mu + 20.0; r += dr) {
+      const double f = std::exp(EmgLogDensity(r, sigma, mu).log_f) * dr;
+      mass += f;
+      mean += r * f;
+      second += r * r * f;
+    }
+    EXPECT_NEAR(mass, 1.0, 1e-6) << mu;
+    EXPECT_NEAR(mean, mu, 1e-5 * (1.0 + mu)) << mu;
+    EXPECT_NEAR(second - mean * mean, sigma * sigma + mu * mu, 1e-4 * (1.0 + mu * mu)) << mu;
+  }
+  // z = r / sigma - sigma / mu = -5 at r = 0 for sigma = 1, mu = 0.2.
+  const EmgTerms below = EmgLogDensity(-1e-9, 1.0, 0.2), above = EmgLogDensity(1e-9, 1.0, 0.2);
+  // The two sides differ by the derivative times the 2e-9 step in r.
+  EXPECT_NEAR(below.log_f, above.log_f, 2e-9 * std::abs(above.d_r) + 1e-13);
+  EXPECT_NEAR(below.d_mm, above.d_mm, 2e-9 * 1e3 + 1e-12 * std::abs(above.d_mm));
+}
+
+// The solver's model of the AP likelihood: gradient and Hessian of the NLL
+// over (x, y, c, alpha, sigma, mu) against central differences of the NLL and
+// of the gradient, at iterates off the optimum.
+TEST(FitApNlos, GradientAndHessianMatchCentralDifferences) {
+  RandomStream r(29, EntityKind::kRun, 0, Purpose::kEstimator);
+  for (int trial = 0; trial < 20; ++trial) {
+    const double ax = r.Uniform(5, 35), ay = r.Uniform(5, 20), c = r.Uniform(9000, 11000);
+    const Samples s = Draw(400 + trial, 40, ax, ay, c, 7.5, 1.5, 6.0);
+    const std::array<double, 6> th = {ax + r.Uniform(-2, 2), ay + r.Uniform(-2, 2),
+                                      c + r.Uniform(-5, 5),  r.Uniform(6.5, 9.0),
+                                      r.Uniform(1.0, 3.0),   r.Uniform(2.0, 10.0)};
+    const NlosApModel m = NlosApNegLogLikelihood(s.x, s.y, s.t, th);
+    for (int k = 0; k < 6; ++k) {
+      std::array<double, 6> p = th, q = th;
+      const double h = 1e-5 * (1.0 + std::abs(th[k]) * (k == 2 ? 1e-3 : 1.0));
+      p[k] += h;
+      q[k] -= h;
+      const NlosApModel mp = NlosApNegLogLikelihood(s.x, s.y, s.t, p);
+      const NlosApModel mq = NlosApNegLogLikelihood(s.x, s.y, s.t, q);
+      const double g = (mp.neg_log_likelihood - mq.neg_log_likelihood) / (2 * h);
+      EXPECT_NEAR(m.gradient[k], g, 1e-5 * (1.0 + std::abs(g))) << "k=" << k;
+      for (int row = 0; row < 6; ++row) {
+        const double numeric = (mp.gradient[row] - mq.gradient[row]) / (2 * h);
+        EXPECT_NEAR(m.hessian[row * 6 + k], numeric, 1e-5 * (1.0 + std::abs(numeric)))
+            << "row=" << row << " k=" << k;
+      }
+    }
+  }
+}
+
+// Data drawn from the model itself: every parameter within 4.5 standard
+// errors of the fit's own covariance (the inverse observed information), over
+// several seeds and a slope above 2/c; 54 comparisons at 4.5 sd fail by
+// chance with probability < 4e-4.
+TEST(FitApNlos, RecoversItsOwnModelWithinTheCovariance) {
+  const double truth[6] = {14.0, 9.0, 10000.0, 1.3 * kTwoOverC_ns_per_m, 2.0, 8.0};
+  for (uint64_t seed = 1; seed <= 9; ++seed) {
+    const Samples s = Draw(seed, 3000, truth[0], truth[1], truth[2], truth[3], truth[4], truth[5]);
+    const NlosApFit fit = FitApNlos(s.x, s.y, s.t, s.rssi, Options());
+    ASSERT_EQ(fit.status, FitStatus::kConverged) << seed;
+    const double got[6] = {fit.x_m,          fit.y_m,  fit.offset_ns, fit.slope_ns_per_m,
+                           fit.sigma_ns,     fit.excess_mean_ns};
+    for (int k = 0; k < 6; ++k) {
+      const double sd = std::sqrt(fit.covariance[k * 6 + k]);
+      ASSERT_GT(sd, 0.0) << k;
+      EXPECT_LT(std::abs(got[k] - truth[k]), 4.5 * sd) << "seed " << seed << " k=" << k;
+    }
+    // The covariance is the NLL Hessian's inverse: symmetric positive definite.
+    Eigen::Matrix<double, 6, 6> cov;
+    for (int a = 0; a < 36; ++a) cov(a / 6, a % 6) = fit.covariance[a];
+    EXPECT_LT((cov - cov.transpose()).norm(), 1e-9 * cov.norm());
+    using Mat6 = Eigen::Matrix<double, 6, 6>;
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Mat6>(cov).eigenvalues()[0], 0.0);
+  }
+}
+
+// Noise at the sigma floor (1 ns) with a small excess: sigma lands on its
+// floor and the AP is placed to < 1 cm with 20000 samples (covariance-predicted
+// position sd ~ 2 mm).
+TEST(FitApNlos, NoiseAtTheSigmaFloorPlacesTheApWithinACentimetre) {
+  const Samples s = Draw(77, 20000, 21.0, 13.0, 9500.0, kTwoOverC_ns_per_m, 1.0, 0.5);
+  NlosFitOptions o = Options();
+  o.sigma_floor_ns = 1.0;
+  const NlosApFit fit = FitApNlos(s.x, s.y, s.t, s.rssi, o);
+  ASSERT_EQ(fit.status, FitStatus::kConverged);
+  EXPECT_LT(std::hypot(fit.x_m - 21.0, fit.y_m - 13.0), 0.01);
+  EXPECT_GE(fit.sigma_ns, 1.0);
+  EXPECT_LT(std::sqrt(fit.covariance[0] + fit.covariance[7]), 0.004);
+}
+
+// Noise-free readings: sigma on its floor, mu on its lower bound, the AP exact.
+TEST(FitApNlos, NoiseFreeReadingsAreExact) {
+  const Samples s = Draw(5, 300, 12.0, 7.0, 10000.0, 1.2 * kTwoOverC_ns_per_m, 0.0, 0.0);
+  const NlosApFit fit = FitApNlos(s.x, s.y, s.t, s.rssi, Options());
+  ASSERT_EQ(fit.status, FitStatus::kConverged) << static_cast<int>(fit.termination) << " it " << fit.iterations << " " << fit.x_m << " " << fit.y_m << " " << fit.offset_ns << " " << fit.slope_ns_per_m << " " << fit.sigma_ns << " " << fit.excess_mean_ns;
+  EXPECT_LT(std::hypot(fit.x_m - 12.0, fit.y_m - 7.0), 1e-6);
+  EXPECT_NEAR(fit.slope_ns_per_m, 1.2 * kTwoOverC_ns_per_m, 1e-7);
+  EXPECT_NEAR(fit.sigma_ns, Options().sigma_floor_ns, 1e-12);
+  EXPECT_NEAR(fit.excess_mean_ns, Options().excess_mean_min_ns, 1e-12);
+}
+
+// excess=none is the 4-parameter least-squares fit of (x, y, c, alpha): the
+// same optimum as an independent Gauss-Newton on the same cost (Eigen, from
+// the truth, unbounded), and its covariance sigma^2 (J^T J)^-1.
+TEST(FitApNlos, ExcessNoneIsFourParameterLeastSquares) {
+  const Samples s = Draw(13, 500, 17.0, 11.0, 10200.0, 1.15 * kTwoOverC_ns_per_m, 3.0, 6.0);
+  NlosFitOptions o = Options();
+  o.excess = ExcessModel::kNone;
+  const NlosApFit fit = FitApNlos(s.x, s.y, s.t, s.rssi, o);
+  ASSERT_EQ(fit.status, FitStatus::kConverged);
+  EXPECT_EQ(fit.excess_mean_ns, 0.0);
+  Eigen::Vector4d th(17.0, 11.0, 10200.0, 1.15 * kTwoOverC_ns_per_m);
+  Eigen::Matrix4d jtj;
+  double rss = 0.0;
+  for (int it = 0; it < 30; ++it) {
+    jtj.setZero();
+    Eigen::Vector4d jtr = Eigen::Vector4d::Zero();
+    rss = 0.0;
+    for (size_t i = 0; i < s.x.size(); ++i) {
+      const double dx = th[0] - s.x[i], dy = th[1] - s.y[i], d = std::hypot(dx, dy);
+      const double r = s.t[i] - th[2] - th[3] * d;
+      const Eigen::Vector4d j(th[3] * dx / d, th[3] * dy / d, 1.0, d);  // of the prediction
+      jtj += j * j.transpose();
+      jtr += j * r;
+      rss += r * r;
+    }
+    th += jtj.ldlt().solve(jtr);
+  }
+  EXPECT_NEAR(fit.x_m, th[0], 1e-6);
+  EXPECT_NEAR(fit.y_m, th[1], 1e-6);
+  EXPECT_NEAR(fit.offset_ns, th[2], 1e-5);
+  EXPECT_NEAR(fit.slope_ns_per_m, th[3], 1e-7);  // LM step tolerance 1e-10 (1 + |c|) via c
+  const Eigen::Matrix4d cov = rss / static_cast<double>(s.x.size() - 4) * jtj.inverse();
+  for (int a = 0; a < 4; ++a) {
+    for (int b = 0; b < 4; ++b) {
+      EXPECT_NEAR(fit.covariance[a * 6 + b], cov(a, b), 1e-6 * std::abs(cov(a, a))) << a << b;
+    }
+  }
+  // Against the excess model on the same skewed data: the LS offset sits near
+  // the mean (c + mu), the EMG's near the floor c.
+  const NlosApFit emg = FitApNlos(s.x, s.y, s.t, s.rssi, Options());
+  ASSERT_EQ(emg.status, FitStatus::kConverged);
+  EXPECT_GT(fit.offset_ns - emg.offset_ns, 3.0);
+}
+
+TEST(FitApNlos, TooFewSamplesAndDegenerateGeometry) {
+  const Samples s = Draw(3, 9, 12.0, 7.0, 10000.0, kTwoOverC_ns_per_m, 1.0, 2.0);
+  const NlosApFit a = FitApNlos(s.x, s.y, s.t, s.rssi, Options());
+  EXPECT_EQ(a.status, FitStatus::kTooFewSamples);
+  EXPECT_EQ(a.samples, 9);
+  std::vector<double> x(50, 3.0), y(50, 4.0), t(50, 10000.0);
+  const NlosApFit b = FitApNlos(x, y, t, {}, Options());
+  EXPECT_EQ(b.status, FitStatus::kDegenerateGeometry);
+  EXPECT_EQ(b.x_m, 0.0);
+  for (double c : b.covariance) EXPECT_EQ(c, 0.0);
+}
+
+// The client fix on readings drawn from the model with known AP parameters:
+// within 4.5 sd of its covariance (inverse observed information) over seeds,
+// and the empirical error variance matches the covariance's trace within the
+// sampling error of 200 fixes (chi-square: relative sd sqrt(2/200) = 10%, the
+// bound 35% covers 3.5 sd plus the asymptotic approximation).
+TEST(FitClientNlos, RecoversThePointAndItsCovarianceIsCalibrated) {
+  const double ap[5][2] = {{2, 3}, {38, 2}, {37, 23}, {4, 22}, {20, 12}};
+  ClientFitOptions o;
+  o.bounds = kBox;
+  double sum_sq = 0.0, sum_trace = 0.0;
+  const int runs = 200;
+  for (int run = 0; run < runs; ++run) {
+    RandomStream r(1000 + run, EntityKind::kTestPoint, 0, Purpose::kRanging);
+    const double qx = r.Uniform(8, 32), qy = r.Uniform(6, 19);
+    std::vector<NlosReading> readings;
+    for (int j = 0; j < 5; ++j) {
+      const double sigma = 2.0, mu = 4.0 + j, alpha = (1.0 + 0.1 * j) * kTwoOverC_ns_per_m;
+      for (int k = 0; k < 8; ++k) {
+        const double d = PlanarDistanceM(qx, qy, ap[j][0], ap[j][1]);
+        const double t = 9000.0 + alpha * d + r.Normal(0.0, sigma) - mu * std::log(1.0 - r.Uniform(0.0, 1.0));
+        readings.push_back(NlosReading{j, ap[j][0], ap[j][1], 9000.0, alpha, sigma, mu, t});
+      }
+    }
+    const NlosClientFit fix = FitClientNlos(readings, o);
+    ASSERT_EQ(fix.status, FitStatus::kConverged) << run;
+    const double ex = fix.x_m - qx, ey = fix.y_m - qy;
+    EXPECT_LT(std::abs(ex), 4.5 * std::sqrt(fix.covariance[0])) << run;
+    EXPECT_LT(std::abs(ey), 4.5 * std::sqrt(fix.covariance[3])) << run;
+    sum_sq += ex * ex + ey * ey;
+    sum_trace += fix.covariance[0] + fix.covariance[3];
+  }
+  EXPECT_NEAR(sum_sq / sum_trace, 1.0, 0.35);
+}
+
+TEST(FitClientNlos, NeedsThreeDistinctAps) {
+  ClientFitOptions o;
+  o.bounds = kBox;
+  std::vector<NlosReading> readings;
+  for (int k = 0; k < 10; ++k) {
+    readings.push_back(NlosReading{k % 2, 5.0 + 20.0 * (k % 2), 5.0, 9000.0, kTwoOverC_ns_per_m,
+                                   1.0, 2.0, 9100.0});
+  }
+  EXPECT_EQ(FitClientNlos(readings, o).status, FitStatus::kTooFewAps);
+}
+
+}  // namespace
+}  // namespace peeploc::est
