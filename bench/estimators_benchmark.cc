@@ -4,6 +4,9 @@
 //       --benchmark_report_aggregates_only=true     (one command line)
 //
 // BM_ApDiscovery/<samples>/<starts>: Eq. 6 for one AP (grid + starts + 1 LM refinements).
+// BM_ApNlos/<samples>/<excess>: peeploc_nlos's AP fit (FitApNlos: its Eq. 6 start
+//   fit plus the 6-parameter likelihood; excess 0 = exponential, 1 = none) on the
+//   same samples as BM_ApDiscovery/<samples>/3, so the two compare directly.
 // BM_ClientFix/<aps>: Eq. 8 for one test point.
 // BM_PeeplocRun/<samples per AP>: the whole estimator on 9 APs and 100 test points.
 #include <benchmark/benchmark.h>
@@ -13,6 +16,7 @@
 
 #include "peeploc/core/random.h"
 #include "peeploc/core/ranging_model.h"
+#include "peeploc/estimators/nlos_fit.h"
 #include "peeploc/estimators/ranging_fit.h"
 #include "peeploc/estimators/registry.h"
 
@@ -55,6 +59,20 @@ BENCHMARK(BM_ApDiscovery)
     ->ArgsProduct({{1000, 10000, 100000}, {3}})
     ->ArgsProduct({{1000}, {1, 2, 4, 8, 16}})
     ->Unit(benchmark::kMicrosecond);
+
+void BM_ApNlos(benchmark::State& state) {
+  const Samples s = Draw(static_cast<int>(state.range(0)));
+  NlosFitOptions o;
+  o.ap.bounds = kBox;
+  o.excess = state.range(1) == 0 ? ExcessModel::kExponential : ExcessModel::kNone;
+  FitWorkspace ws;
+  for (auto _ : state) {
+    NlosApFit fit = FitApNlos(s.x, s.y, s.t, s.rssi, o, &ws);
+    benchmark::DoNotOptimize(fit);
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+BENCHMARK(BM_ApNlos)->ArgsProduct({{1000, 10000, 100000}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
 void BM_ClientFix(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));

@@ -68,6 +68,16 @@ LogPhi LogNormalCdf(double z) {
   return out;
 }
 
+// log f of the EMG given z and log Phi(z). For z <= -5 (the continued-fraction
+// branch) the terms sigma^2 / (2 mu^2) - r / mu and log Phi(z) ~ -z^2 / 2 are
+// large and cancel (1e5 each for sigma / mu = 400); since z^2 / 2 =
+// r^2 / (2 sigma^2) - r / mu + sigma^2 / (2 mu^2), the sum is -r^2 / (2 sigma^2)
+// - log(2 pi) / 2 - log h(z) exactly, with no cancellation.
+inline double EmgLogF(double r, double sigma, double mu, double z, const LogPhi& lp) {
+  if (z <= -5.0) return -std::log(mu) - 0.5 * (r / sigma) * (r / sigma) - kHalfLog2Pi - std::log(lp.h);
+  return -std::log(mu) + 0.5 * sigma * sigma / (mu * mu) - r / mu + lp.log_phi;
+}
+
 // The per-reading terms the fits need: log f and the r-derivatives (always),
 // the (sigma, mu) ones only for the AP fit.
 struct ReadingTerms {
@@ -81,7 +91,7 @@ ReadingTerms Reading(double r, double sigma, double mu) {
   }
   const double z = r / sigma - sigma / mu;
   const LogPhi lp = LogNormalCdf(z);
-  const double log_f = -std::log(mu) + 0.5 * sigma * sigma / (mu * mu) - r / mu + lp.log_phi;
+  const double log_f = EmgLogF(r, sigma, mu, z, lp);
   const double hp = -lp.h * lp.z_plus_h;  // h'(z)
   return {log_f, -1.0 / mu + lp.h / sigma, hp / (sigma * sigma)};
 }
@@ -339,7 +349,7 @@ EmgTerms EmgLogDensity(double r, double sigma, double mu) {
   const double is = 1.0 / sigma, is2 = is * is;
   const double zr = is, zs = -r * is2 - im, zm = sigma * im2;
   EmgTerms e;
-  e.log_f = -std::log(mu) + 0.5 * sigma * sigma * im2 - r * im + lp.log_phi;
+  e.log_f = EmgLogF(r, sigma, mu, z, lp);
   e.d_r = -im + h * zr;
   e.d_s = sigma * im2 + h * zs;
   e.d_m = -im - sigma * sigma * im3 + r * im2 + h * zm;

@@ -511,7 +511,7 @@ std::vector<ParamSpec> NlosSpecs() {
           "lower bound of the per-AP timing noise sigma_j (the likelihood is unbounded as "
           "sigma -> 0; the sniffer's quantisation alone is 1.2 ns)"),
       Num("excess_mean_max_ns", "ns", 500.0, 1.0, 1e6,
-          "upper bound of the per-AP mean NLOS excess mu_j (lower bound 0.01 ns)"),
+          "upper bound of the per-AP mean NLOS excess mu_j (lower bound 0.1 ns)"),
   };
 }
 

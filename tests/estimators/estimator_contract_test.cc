@@ -61,6 +61,8 @@ struct Contract {
   double shift_tol_m = 1e-5;
   // Translation tolerance of the map's AP coordinates (same reason).
   double ap_shift_tol_m = 1e-5;
+  // Offset tolerance (RTT models): 1 cm of range is 2/c * 1 cm = 0.067 ns.
+  double offset_tol_ns = kTwoOverC_ns_per_m * kCentimetre;
 };
 
 // rss_ranging's AP position is the best cell centre of a grid search
@@ -80,11 +82,12 @@ const std::map<std::string, Contract>& Contracts() {
     c["oracle_slope"] = {.per_ap_slope = true};
     c["peeploc"] = {};
     // peeploc_nlos fits alpha_j jointly with (x, y, c), so it is exact under
-    // per-AP slopes (and under 2/c). Noise-free readings put sigma at its floor
-    // and mu at 0.1 ns; c lands on the EMG's mode, a common shift of every
-    // residual that moves neither the AP nor, the readings at that same mode
-    // (score 0), the fix.
-    c["peeploc_nlos"] = {.per_ap_slope = true};
+    // per-AP slopes (and under 2/c). Noise-free readings put sigma on its floor
+    // (1 ns) and mu on its lower bound (0.1 ns); c lands on the EMG's mode,
+    // which for mu << sigma is ~mu below the data (measured 0.099 ns): a common
+    // shift of every residual that moves neither the AP nor the fix (the
+    // readings sit at that same mode, score 0). Offset bound: mu's 0.1 ns.
+    c["peeploc_nlos"] = {.per_ap_slope = true, .offset_tol_ns = 0.1};
     // FTM ranges equal to the true distances and APs at their true
     // self-reported positions: multilateration is exact.
     c["ftm_openlocate"] = {};
@@ -251,9 +254,7 @@ TEST(EstimatorContract, NoiseFreeDataRecoveredWithinTheMethodsTolerance) {
       worst_ap_m = std::max(worst_ap_m, std::hypot(a.x_m - data.truth.aps.x_m[j],
                                                    a.y_m - data.truth.aps.y_m[j]));
       if (!RttModel(needs)) continue;
-      // 1 cm of range is 2/c * 1 cm = 0.067 ns of offset.
-      EXPECT_LT(std::abs(a.offset_ns - data.truth.aps.processing_ns[j]),
-                kTwoOverC_ns_per_m * kCentimetre);
+      EXPECT_LT(std::abs(a.offset_ns - data.truth.aps.processing_ns[j]), contract.offset_tol_ns);
       // The slope: 2/c for the naive models, the generating alpha_j for the slope fits
       // (1 cm over the ~20 m typical range is 0.05% of alpha).
       EXPECT_NEAR(a.slope_ns_per_m, data.slope_ns_per_m[j], 5e-4 * data.slope_ns_per_m[j]);

@@ -65,7 +65,10 @@ struct NlosFitOptions {
   double slope_max_ns_per_m = 5.0 * kTwoOverC_ns_per_m;
   double sigma_floor_ns = 1.0;     // the likelihood is unbounded as sigma -> 0
   double sigma_max_ns = 1000.0;
-  double excess_mean_min_ns = 0.01; // mu -> 0 is the Gaussian limit (noise-free data: c within 0.01 ns)
+  // mu -> 0 is the Gaussian limit, where the likelihood is flat in mu and its
+  // terms cancel (sigma / mu large): below ~0.1 ns a fit creeping to the bound
+  // on Gaussian data ends no_convergence (measured at 0.01 ns).
+  double excess_mean_min_ns = 0.1;
   double excess_mean_max_ns = 500.0;
   ExcessModel excess = ExcessModel::kExponential;
 };
