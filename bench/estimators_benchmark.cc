@@ -7,6 +7,7 @@
 // BM_ApNlos/<samples>/<excess>: peeploc_nlos's AP fit (FitApNlos: its Eq. 6 start
 //   fit plus the 6-parameter likelihood; excess 0 = exponential, 1 = none) on the
 //   same samples as BM_ApDiscovery/<samples>/3, so the two compare directly.
+// BM_ApNlosExcessData/<samples>/<fit>: both fits on samples with an exponential excess.
 // BM_ClientFix/<aps>: Eq. 8 for one test point.
 // BM_PeeplocRun/<samples per AP>: the whole estimator on 9 APs and 100 test points.
 #include <benchmark/benchmark.h>
@@ -73,6 +74,32 @@ void BM_ApNlos(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 BENCHMARK(BM_ApNlos)->ArgsProduct({{1000, 10000, 100000}, {0, 1}})->Unit(benchmark::kMicrosecond);
+
+// The same two fits on samples with a one-sided excess (Exp, mean 8 ns) on top
+// of the 4 ns noise: what the builders see on the paper's scenarios (Gaussian
+// data above is peeploc_nlos's worst case: mu goes to its bound, every reading
+// in the continued-fraction branch). <fit>: 0 = Eq. 6 (FitApLocation), 1 = FitApNlos.
+void BM_ApNlosExcessData(benchmark::State& state) {
+  Samples s = Draw(static_cast<int>(state.range(0)));
+  RandomStream r(43, EntityKind::kAp, 0, Purpose::kRanging);
+  for (double& t : s.t) t -= 8.0 * std::log(1.0 - r.Uniform(0.0, 1.0));
+  NlosFitOptions o;
+  o.ap.bounds = kBox;
+  FitWorkspace ws;
+  for (auto _ : state) {
+    if (state.range(1) == 0) {
+      ApFit fit = FitApLocation(s.x, s.y, s.t, s.rssi, o.ap, &ws);
+      benchmark::DoNotOptimize(fit);
+    } else {
+      NlosApFit fit = FitApNlos(s.x, s.y, s.t, s.rssi, o, &ws);
+      benchmark::DoNotOptimize(fit);
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+BENCHMARK(BM_ApNlosExcessData)
+    ->ArgsProduct({{1000, 10000, 100000}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_ClientFix(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));

@@ -57,10 +57,13 @@ LogPhi LogNormalCdf(double z) {
   }
   // Laplace's continued fraction of the Mills ratio, x = -z >= 5:
   //   h = phi / Phi = x + 1 / w,   w = x + 2 / (x + 3 / (x + ...)),
-  // so z + h = 1 / w has no cancellation; 40 terms converge to < 1e-13 at x = 5.
+  // so z + h = 1 / w has no cancellation. Terms for < 1e-14 relative on
+  // z + h (checked against 30-digit arithmetic): 24 at x = 5, 16 at x = 8,
+  // 12 at x = 12, 8 from x = 20 (the common case on Gaussian-like data).
   const double x = -z;
+  const int terms = x < 8.0 ? 24 : x < 12.0 ? 16 : x < 20.0 ? 12 : 8;
   double tail = 0.0;
-  for (int k = 40; k >= 2; --k) tail = k / (x + tail);
+  for (int k = terms; k >= 2; --k) tail = k / (x + tail);
   const double w = x + tail;
   out.z_plus_h = 1.0 / w;
   out.h = x + out.z_plus_h;

@@ -47,7 +47,7 @@ enum class ExcessModel : uint8_t { kExponential, kNone };
 // log f(r) of the EMG above and its first and second derivatives with respect
 // to (r, sigma, mu). Stable for any z = r / sigma - sigma / mu: log Phi(z) by
 // erfc for z > -5, below by Laplace's continued fraction of the Mills ratio
-// phi / Phi (< 1e-13 relative with 40 terms), which also gives z + phi / Phi
+// phi / Phi (< 1e-14 relative), which also gives z + phi / Phi
 // without cancellation, so that no underflow or cancellation reaches the
 // derivatives.
 struct EmgTerms {
