@@ -7,6 +7,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <span>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -265,5 +268,93 @@ inline int BestLocalMinima(const double* cost, const Grid& g, int k, int* out) {
 }
 
 inline constexpr int kMaxStarts = 64;
+
+// The start points of a client fit (Eq. 8, FitClientPosition, and
+// peeploc_nlos's FitClientNlos): the best `starts` local minima of
+// problem.Cost over a grid of about `grid_cells` square-ish cells on `box`,
+// then the centroid of the readings' APs weighted by 1 / range^2 (range from
+// the inverted model t = c + alpha d, at least 0.5 m). `Reading` has x_m, y_m,
+// offset_ns, slope_ns_per_m and rtt_ns. Writes at most kMaxStarts + 1 points
+// to `out` and returns their number.
+template <typename Problem, typename Reading>
+int ClientStarts(const Problem& problem, std::span<const Reading> readings, const Rect& box,
+                 int grid_cells, int starts, Vec<2>* out) {
+  const double w = std::max(box.width_m(), 0.0), h = std::max(box.height_m(), 0.0);
+  const int cells = std::max(grid_cells, 1);
+  // Square-ish cells: cell = sqrt(area / cells).
+  const double cell = (w > 0 && h > 0) ? std::sqrt(w * h / cells) : std::max(w, h) / cells + 1e-9;
+  const Grid grid = MakeGrid(box, cell, cells);
+
+  // Grid costs live on the stack for the common sizes to keep the fix allocation-free.
+  std::array<double, 1024> stack_cost;
+  std::vector<double> heap_cost;
+  const size_t n_cells = static_cast<size_t>(grid.nx) * grid.ny;
+  double* cost = stack_cost.data();
+  if (n_cells > stack_cost.size()) {
+    heap_cost.resize(n_cells);
+    cost = heap_cost.data();
+  }
+  for (int i = 0; i < grid.nx; ++i) {
+    for (int j = 0; j < grid.ny; ++j) cost[i * grid.ny + j] = problem.Cost(Vec<2>(grid.cx(i), grid.cy(j)));
+  }
+  int best_cells[kMaxStarts];
+  const int n_grid =
+      BestLocalMinima(cost, grid, std::clamp(starts, 1, kMaxStarts), best_cells);
+
+  int n_starts = 0;
+  for (int s = 0; s < n_grid; ++s) {
+    out[n_starts++] = Vec<2>(grid.cx(best_cells[s] / grid.ny), grid.cy(best_cells[s] % grid.ny));
+  }
+  {  // Centroid of the APs weighted by 1 / range^2 (range from the inverted model).
+    double sw = 0, sx = 0, sy = 0;
+    for (const Reading& a : readings) {
+      const double range = std::max((a.rtt_ns - a.offset_ns) / a.slope_ns_per_m, 0.5);
+      const double wt = std::isfinite(range) ? 1.0 / (range * range) : 0.0;
+      sw += wt;
+      sx += wt * a.x_m;
+      sy += wt * a.y_m;
+    }
+    if (sw > 0.0) {
+      out[n_starts++] = Vec<2>(std::clamp(sx / sw, box.min.x, box.max.x),
+                             std::clamp(sy / sw, box.min.y, box.max.y));
+    }
+  }
+
+  return n_starts;
+}
+
+// The client fit's multi-start: bounded LM from every ClientStarts point, the
+// lowest cost wins (ties keep the earlier start).
+template <typename Problem, typename Reading>
+LmResult<2> ClientMultiStart(const Problem& problem, std::span<const Reading> readings,
+                             const ClientFitOptions& options) {
+  const Rect& box = options.bounds;
+  std::array<Vec<2>, kMaxStarts + 1> starts;
+  const int n_starts =
+      ClientStarts(problem, readings, box, options.grid_cells, options.starts, starts.data());
+  const Vec<2> lo(box.min.x, box.min.y), hi(box.max.x, box.max.y);
+  LmResult<2> best;
+  best.cost = std::numeric_limits<double>::infinity();
+  for (int s = 0; s < n_starts; ++s) {
+    const LmResult<2> r = BoundedLm<2>(problem, starts[s], lo, hi, options.max_iterations);
+    if (r.cost < best.cost) best = r;
+  }
+  return best;
+}
+
+// A client fit's candidate at the apex `p` of a cone of its cost (an AP
+// position where the subgradient test held): it replaces the best LM result
+// when it costs less (an LM run creeping towards the apex costs more).
+template <typename Problem>
+void AcceptKink(const Problem& problem, const Vec<2>& p, LmResult<2>* best) {
+  const double c = problem.Cost(p);
+  if (c < best->cost) {
+    best->theta = p;
+    best->cost = c;
+    best->iterations = 0;
+    best->converged = true;
+    best->termination = LmTermination::kKink;
+  }
+}
 
 }  // namespace peeploc::est::lm

@@ -302,14 +302,14 @@ void StoreCovariance(const Mat<N>& cov, std::array<double, kP * kP>* out) {
 struct ClientNlosProblem {
   std::span<const NlosReading> readings;
 
+  static double LogF(const NlosReading& k, double d) {
+    return Reading(k.rtt_ns - k.offset_ns - k.slope_ns_per_m * d, k.sigma_ns, k.excess_mean_ns).log_f;
+  }
+
   double Cost(const Vec<2>& p) const {
-    double nll = 0.0;
-    for (const NlosReading& k : readings) {
-      const double d = PlanarDistanceM(p[0], p[1], k.x_m, k.y_m);
-      nll -= Reading(k.rtt_ns - k.offset_ns - k.slope_ns_per_m * d, k.sigma_ns, k.excess_mean_ns)
-                 .log_f;
-    }
-    return 2.0 * nll;
+    double log_likelihood = 0.0;
+    for (const NlosReading& k : readings) log_likelihood += LogF(k, PlanarDistanceM(p[0], p[1], k.x_m, k.y_m));
+    return -2.0 * log_likelihood;
   }
 
   double Normal(const Vec<2>& p, Mat<2>* jtj, Vec<2>* jtr, Mat<2>* hessian) const {
@@ -387,9 +387,9 @@ NlosApModel NlosApNegLogLikelihood(std::span<const double> x_m, std::span<const 
 NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
                     std::span<const double> rtt_ns, std::span<const double> rssi_dbm,
                     const NlosFitOptions& options, FitWorkspace* workspace) {
+  NlosApFit fit;
   FitWorkspace local;
   FitWorkspace& ws = workspace != nullptr ? *workspace : local;
-  NlosApFit fit;
   // The Eq. 6 fit gives the start and filters the samples into ws (x, y, t).
   ApFitOptions eq6 = options.ap;
   eq6.loss = Loss::kSquared;
@@ -522,42 +522,8 @@ NlosClientFit FitClientNlos(std::span<const NlosReading> readings,
   }
   const Rect& box = options.bounds;
   const ClientNlosProblem problem{readings};
-  const double w = std::max(box.width_m(), 0.0), h = std::max(box.height_m(), 0.0);
-  const int cells = std::max(options.grid_cells, 1);
-  const double cell = (w > 0 && h > 0) ? std::sqrt(w * h / cells) : std::max(w, h) / cells + 1e-9;
-  const Grid grid = MakeGrid(box, cell, cells);
-  std::vector<double> cost(static_cast<size_t>(grid.nx) * grid.ny);
-  for (int i = 0; i < grid.nx; ++i) {
-    for (int j = 0; j < grid.ny; ++j) cost[i * grid.ny + j] = problem.Cost(Vec<2>(grid.cx(i), grid.cy(j)));
-  }
-  int best_cells[kMaxStarts];
-  const int n_grid =
-      BestLocalMinima(cost.data(), grid, std::clamp(options.starts, 1, kMaxStarts), best_cells);
-  std::vector<Vec<2>> starts;
-  for (int s = 0; s < n_grid; ++s) {
-    starts.emplace_back(grid.cx(best_cells[s] / grid.ny), grid.cy(best_cells[s] % grid.ny));
-  }
-  {  // Readings' APs weighted by 1 / range^2 (range from the LOS floor).
-    double sw = 0, sx = 0, sy = 0;
-    for (const NlosReading& k : readings) {
-      const double range = std::max((k.rtt_ns - k.offset_ns) / k.slope_ns_per_m, 0.5);
-      const double wt = std::isfinite(range) ? 1.0 / (range * range) : 0.0;
-      sw += wt;
-      sx += wt * k.x_m;
-      sy += wt * k.y_m;
-    }
-    if (sw > 0.0) {
-      starts.emplace_back(std::clamp(sx / sw, box.min.x, box.max.x),
-                          std::clamp(sy / sw, box.min.y, box.max.y));
-    }
-  }
   const Vec<2> lo(box.min.x, box.min.y), hi(box.max.x, box.max.y);
-  LmResult<2> best;
-  best.cost = std::numeric_limits<double>::infinity();
-  for (const Vec<2>& s : starts) {
-    const LmResult<2> r = BoundedLm<2>(problem, s, lo, hi, options.max_iterations);
-    if (r.cost < best.cost) best = r;
-  }
+  LmResult<2> best = lm::ClientMultiStart(problem, readings, options);
   // The cone at an AP position a_j: along a unit v the directional derivative
   // of the NLL is alpha_j sum_{k of j} l_r(r_k) + G . v (G the gradient of the
   // other APs' terms), >= 0 for every v iff alpha_j sum l_r >= |G|.
@@ -580,24 +546,12 @@ NlosClientFit FitClientNlos(std::span<const NlosReading> readings,
       }
     }
     if (!(sum_lr > 0.0) || std::hypot(g0, g1) > sum_lr) continue;
-    const Vec<2> p(ax, ay);
-    const double c = problem.Cost(p);
-    if (c < best.cost) {
-      best.theta = p;
-      best.cost = c;
-      best.iterations = 0;
-      best.converged = true;
-      best.termination = LmTermination::kKink;
-    }
+    lm::AcceptKink(problem, Vec<2>(ax, ay), &best);
   }
-  if (!std::isfinite(best.cost)) {
-    out.status = FitStatus::kNoConvergence;
-    return out;
-  }
-  out.x_m = best.theta[0];
-  out.y_m = best.theta[1];
-  out.iterations = best.iterations;
-  out.termination = best.termination;
+  if (!std::isfinite(best.cost)) return NlosClientFit{.status = FitStatus::kNoConvergence};
+  out = NlosClientFit{.x_m = best.theta[0], .y_m = best.theta[1], .covariance = {},
+                      .status = out.status, .iterations = best.iterations,
+                      .termination = best.termination};
   if (best.termination == LmTermination::kKink) {
     out.status = FitStatus::kConverged;
     return out;

@@ -116,7 +116,7 @@ struct ApProblem {
     // J^T diag(rho''/2) J of the exact Hessian (robust losses only; for the
     // squared loss it is J^T J and the sums above are used as they are).
     const bool robust = loss != Loss::kSquared;
-    double c00 = 0, c01 = 0, c02 = 0, c11 = 0, c12 = 0, c22 = 0;
+    std::array<double, 6> curv{};  // (00, 01, 02, 11, 12, 22) of J^T V J
     double cost = 0.0, weighted = 0.0;
     for (size_t i = 0; i < n; ++i) {
       // The residual and Jacobian the tests check against central differences
@@ -137,12 +137,8 @@ struct ApProblem {
       }
       if (robust && hessian != nullptr) {
         const double v = LossCurvature(loss, r, scale);
-        c00 += v * j0 * j0;
-        c01 += v * j0 * j1;
-        c02 += v * j0;
-        c11 += v * j1 * j1;
-        c12 += v * j1;
-        c22 += v;
+        const double terms[6] = {j0 * j0, j0 * j1, j0, j1 * j1, j1, 1.0};
+        for (int k = 0; k < 6; ++k) curv[k] += v * terms[k];
       }
       a00 += w * j0 * j0;
       a01 += w * j0 * j1;
@@ -160,7 +156,7 @@ struct ApProblem {
     *jtr << b0, b1, b2;
     if (hessian != nullptr) {
       if (robust) {
-        *hessian << c00, c01, c02, c01, c11, c12, c02, c12, c22;
+        *hessian << curv[0], curv[1], curv[2], curv[1], curv[3], curv[4], curv[2], curv[4], curv[5];
       } else {
         *hessian = *jtj;
       }
@@ -467,55 +463,7 @@ ClientPosition FitClientPosition(std::span<const ClientAp> aps, const ClientFitO
   }
   const Rect& box = options.bounds;
   const ClientProblem problem{aps};
-  const double w = std::max(box.width_m(), 0.0), h = std::max(box.height_m(), 0.0);
-  const int cells = std::max(options.grid_cells, 1);
-  // Square-ish cells: cell = sqrt(area / cells).
-  const double cell = (w > 0 && h > 0) ? std::sqrt(w * h / cells) : std::max(w, h) / cells + 1e-9;
-  const Grid grid = MakeGrid(box, cell, cells);
-
-  // Grid costs live on the stack for the common sizes to keep the fix allocation-free.
-  std::array<double, 1024> stack_cost;
-  std::vector<double> heap_cost;
-  const size_t n_cells = static_cast<size_t>(grid.nx) * grid.ny;
-  double* cost = stack_cost.data();
-  if (n_cells > stack_cost.size()) {
-    heap_cost.resize(n_cells);
-    cost = heap_cost.data();
-  }
-  for (int i = 0; i < grid.nx; ++i) {
-    for (int j = 0; j < grid.ny; ++j) cost[i * grid.ny + j] = problem.Cost(Vec<2>(grid.cx(i), grid.cy(j)));
-  }
-  int best_cells[kMaxStarts];
-  const int n_grid =
-      BestLocalMinima(cost, grid, std::clamp(options.starts, 1, kMaxStarts), best_cells);
-
-  std::array<Vec<2>, kMaxStarts + 1> starts;
-  int n_starts = 0;
-  for (int s = 0; s < n_grid; ++s) {
-    starts[n_starts++] = Vec<2>(grid.cx(best_cells[s] / grid.ny), grid.cy(best_cells[s] % grid.ny));
-  }
-  {  // Centroid of the APs weighted by 1 / range^2 (range from the inverted model).
-    double sw = 0, sx = 0, sy = 0;
-    for (const ClientAp& a : aps) {
-      const double range = std::max((a.rtt_ns - a.offset_ns) / a.slope_ns_per_m, 0.5);
-      const double wt = std::isfinite(range) ? 1.0 / (range * range) : 0.0;
-      sw += wt;
-      sx += wt * a.x_m;
-      sy += wt * a.y_m;
-    }
-    if (sw > 0.0) {
-      starts[n_starts++] = Vec<2>(std::clamp(sx / sw, box.min.x, box.max.x),
-                                  std::clamp(sy / sw, box.min.y, box.max.y));
-    }
-  }
-
-  const Vec<2> lo(box.min.x, box.min.y), hi(box.max.x, box.max.y);
-  LmResult<2> best;
-  best.cost = std::numeric_limits<double>::infinity();
-  for (int s = 0; s < n_starts; ++s) {
-    const LmResult<2> r = BoundedLm<2>(problem, starts[s], lo, hi, options.max_iterations);
-    if (r.cost < best.cost) best = r;
-  }
+  LmResult<2> best = lm::ClientMultiStart(problem, aps, options);
   // Non-smooth minima at the AP positions (see ranging_fit.h). At p = a_j the
   // directional derivative of cost / 2 along a unit vector v is
   //   -alpha_j r_j - g . v,   r_j = t_j - c_j,   g = sum_{k != j} J_k r_k,
@@ -537,15 +485,7 @@ ClientPosition FitClientPosition(std::span<const ClientAp> aps, const ClientFitO
       g1 += jac[1] * r;
     }
     if (std::hypot(g0, g1) > a.slope_ns_per_m * -rj) continue;
-    const Vec<2> p(a.x_m, a.y_m);
-    const double c = problem.Cost(p);
-    if (c < best.cost) {  // an LM run creeping towards this apex costs more
-      best.theta = p;
-      best.cost = c;
-      best.iterations = 0;
-      best.converged = true;
-      best.termination = LmTermination::kKink;
-    }
+    lm::AcceptKink(problem, Vec<2>(a.x_m, a.y_m), &best);
   }
   if (!std::isfinite(best.cost)) {
     out.status = FitStatus::kNoConvergence;

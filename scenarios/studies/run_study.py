@@ -35,6 +35,17 @@ def apply(tree, path, value):
     node[parts[-1]] = value
 
 
+def write_resolved(study, tmp):
+    """Every scenarios/paper/*.yaml with the study's `set` keys applied, into tmp."""
+    for base in sorted(glob.glob(os.path.join(PAPER, "*.yaml"))):
+        with open(base) as f:
+            tree = yaml.safe_load(f)
+        for key, value in (study.get("set") or {}).items():
+            apply(tree, key, value)
+        with open(os.path.join(tmp, os.path.basename(base)), "w") as f:
+            yaml.safe_dump(tree, f, sort_keys=False)
+
+
 def fmt(v):
     return "-" if v is None else f"{v:.2f}"
 
@@ -54,13 +65,7 @@ def main():
         with open(study_path) as f:
             study = yaml.safe_load(f)
         with tempfile.TemporaryDirectory(prefix="peeploc-study-") as tmp:
-            for base in sorted(glob.glob(os.path.join(PAPER, "*.yaml"))):
-                with open(base) as f:
-                    tree = yaml.safe_load(f)
-                for key, value in (study.get("set") or {}).items():
-                    apply(tree, key, value)
-                with open(os.path.join(tmp, os.path.basename(base)), "w") as f:
-                    yaml.safe_dump(tree, f, sort_keys=False)
+            write_resolved(study, tmp)
             out = subprocess.run([args.peeploc, "paper", "--scenarios", tmp, "--json", "-q",
                                   "--seeds", str(args.seeds)], capture_output=True, text=True)
             if out.returncode != 0:
