@@ -114,6 +114,10 @@ void RangingMapBuilder::FitMap(const CrowdSamples& crowd, const std::vector<doub
         a.model.slope_ns_per_m = fit.slope_ns_per_m;
         a.model.noise_sigma_ns = fit.sigma_ns;
         a.model.excess_mean_ns = fit.excess_mean_ns;
+        if (fit.status != FitStatus::kConverged) {  // failed fits: zero values (as FitApLocation)
+          a.x_m = a.y_m = a.offset_ns = 0.0;
+          std::fill(a.covariance.begin(), a.covariance.end(), 0.0);
+        }
         continue;
       }
       const ApFit fit = FitApLocation(span(crowd.x_m), span(crowd.y_m), span(t_corrected),
