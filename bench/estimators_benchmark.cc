@@ -4,6 +4,10 @@
 //       --benchmark_report_aggregates_only=true     (one command line)
 //
 // BM_ApDiscovery/<samples>/<starts>: Eq. 6 for one AP (grid + starts + 1 LM refinements).
+// BM_ApNlos/<samples>/<excess>: peeploc_nlos's AP fit (FitApNlos: its Eq. 6 start
+//   fit plus the 6-parameter likelihood; excess 0 = exponential, 1 = none) on the
+//   same samples as BM_ApDiscovery/<samples>/3, so the two compare directly.
+// BM_ApNlosExcessData/<samples>/<fit>: both fits on samples with an exponential excess.
 // BM_ClientFix/<aps>: Eq. 8 for one test point.
 // BM_PeeplocRun/<samples per AP>: the whole estimator on 9 APs and 100 test points.
 #include <benchmark/benchmark.h>
@@ -13,6 +17,7 @@
 
 #include "peeploc/core/random.h"
 #include "peeploc/core/ranging_model.h"
+#include "peeploc/estimators/nlos_fit.h"
 #include "peeploc/estimators/ranging_fit.h"
 #include "peeploc/estimators/registry.h"
 
@@ -54,6 +59,46 @@ void BM_ApDiscovery(benchmark::State& state) {
 BENCHMARK(BM_ApDiscovery)
     ->ArgsProduct({{1000, 10000, 100000}, {3}})
     ->ArgsProduct({{1000}, {1, 2, 4, 8, 16}})
+    ->Unit(benchmark::kMicrosecond);
+
+void BM_ApNlos(benchmark::State& state) {
+  const Samples s = Draw(static_cast<int>(state.range(0)));
+  NlosFitOptions o;
+  o.ap.bounds = kBox;
+  o.excess = state.range(1) == 0 ? ExcessModel::kExponential : ExcessModel::kNone;
+  FitWorkspace ws;
+  for (auto _ : state) {
+    NlosApFit fit = FitApNlos(s.x, s.y, s.t, s.rssi, o, &ws);
+    benchmark::DoNotOptimize(fit);
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+BENCHMARK(BM_ApNlos)->ArgsProduct({{1000, 10000, 100000}, {0, 1}})->Unit(benchmark::kMicrosecond);
+
+// The same two fits on samples with a one-sided excess (Exp, mean 8 ns) on top
+// of the 4 ns noise: what the builders see on the paper's scenarios (Gaussian
+// data above is peeploc_nlos's worst case: mu goes to its bound, every reading
+// in the continued-fraction branch). <fit>: 0 = Eq. 6 (FitApLocation), 1 = FitApNlos.
+void BM_ApNlosExcessData(benchmark::State& state) {
+  Samples s = Draw(static_cast<int>(state.range(0)));
+  RandomStream r(43, EntityKind::kAp, 0, Purpose::kRanging);
+  for (double& t : s.t) t -= 8.0 * std::log(1.0 - r.Uniform(0.0, 1.0));
+  NlosFitOptions o;
+  o.ap.bounds = kBox;
+  FitWorkspace ws;
+  for (auto _ : state) {
+    if (state.range(1) == 0) {
+      ApFit fit = FitApLocation(s.x, s.y, s.t, s.rssi, o.ap, &ws);
+      benchmark::DoNotOptimize(fit);
+    } else {
+      NlosApFit fit = FitApNlos(s.x, s.y, s.t, s.rssi, o, &ws);
+      benchmark::DoNotOptimize(fit);
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+BENCHMARK(BM_ApNlosExcessData)
+    ->ArgsProduct({{1000, 10000, 100000}, {0, 1}})
     ->Unit(benchmark::kMicrosecond);
 
 void BM_ClientFix(benchmark::State& state) {

@@ -17,9 +17,19 @@
 #include <Eigen/Dense>
 
 #include "peeploc/core/ranging_model.h"
+#include "lm_solver.h"
 
 namespace peeploc::est {
 namespace {
+
+using lm::BoundedLm;
+using lm::Grid;
+using lm::LmResult;
+using lm::Mat;
+using lm::Vec;
+using lm::kMaxStarts;
+using lm::MakeGrid;
+using lm::BestLocalMinima;
 
 // rho(r) and its IRLS weight w(r) = rho'(r) / (2 r), so that squared gives
 // rho = r^2, w = 1 (the paper's maximum-likelihood loss, Eq. 6).
@@ -51,190 +61,27 @@ inline double LossWeight(Loss loss, double r, double s) {
   return 1.0;
 }
 
-template <int N>
-using Vec = Eigen::Matrix<double, N, 1>;
-template <int N>
-using Mat = Eigen::Matrix<double, N, N>;
-
-template <int N>
-struct LmResult {
-  Vec<N> theta = Vec<N>::Zero();
-  double cost = 0.0;
-  int iterations = 0;
-  bool converged = false;
-  LmTermination termination = LmTermination::kIterationLimit;
-};
-
-template <int N>
-Vec<N> Clamp(const Vec<N>& v, const Vec<N>& lo, const Vec<N>& hi) {
-  return v.cwiseMax(lo).cwiseMin(hi);
-}
-
-// Tolerances of BoundedLm. Relative to the parameter (1 + |theta_k|) or to
-// the cost; the values follow common practice (Ceres' defaults are
-// function 1e-6, parameter 1e-8, gradient 1e-10) and are tighter where the
-// quadratic convergence of the Newton model makes that cheap.
-constexpr double kStepTolerance = 1e-10;   // |step_k| <= tol (1 + |theta_k|)
-constexpr double kCostTolerance = 1e-13;   // accepted decrease <= tol * cost
-constexpr double kDecrementTolerance = 1e-14;  // Newton decrement <= tol * cost
-// At the iteration limit (or when no damping gives descent) the last iterate
-// is judged by the first-order conditions at a usable tolerance instead: its
-// undamped projected Newton step is below kUsableStepTolerance (1 + |theta_k|)
-// on every free parameter, i.e. the local quadratic model puts the minimum
-// within ~1e-4 m of a 50 m coordinate and ~0.01 ns of a 10 us offset.
-constexpr double kUsableStepTolerance = 1e-6;
-
-// The model matrix of the step: the full Hessian (of cost / 2) when it is
-// positive definite, else the Gauss-Newton matrix J^T W J. With inconsistent
-// data (large residuals: NLOS-biased ranges, GPS-biased sample positions) the
-// Gauss-Newton model ignores the curvature sum r_i d^2 f_i, overshoots and
-// converges only linearly (observed: ~0.86 per iteration on a 7-AP client
-// fix, so 50 iterations end 1e-3 m from the minimum). The exact Hessian gives
-// quadratic convergence there; far from the minimum, where it may be
-// indefinite, Gauss-Newton is the safe fallback.
-template <int N>
-Mat<N> ModelMatrix(const Mat<N>& jtj, const Mat<N>& hessian) {
-  Eigen::SelfAdjointEigenSolver<Mat<N>> eig;
-  if constexpr (N <= 3) {
-    eig.computeDirect(hessian, Eigen::EigenvaluesOnly);
-  } else {
-    eig.compute(hessian, Eigen::EigenvaluesOnly);
-  }
-  const double ev_min = eig.eigenvalues()[0], ev_max = eig.eigenvalues()[N - 1];
-  if (std::isfinite(ev_min) && ev_max > 0.0 && ev_min > 1e-12 * ev_max) return hessian;
-  return jtj;
-}
-
-// Undamped step of `a` on the free parameters, projected on the box: the
-// local model's estimate of the way to the (bound-constrained) minimum.
-template <int N>
-Vec<N> ProjectedStep(const Mat<N>& a, const Vec<N>& jtr, const std::array<bool, N>& frozen,
-                     const Vec<N>& theta, const Vec<N>& lo, const Vec<N>& hi, double lambda) {
-  Mat<N> m = a;
-  Vec<N> rhs = jtr;
-  for (int k = 0; k < N; ++k) m(k, k) += lambda * std::max(a(k, k), 1e-12);
-  for (int k = 0; k < N; ++k) {
-    if (!frozen[k]) continue;
-    m.row(k).setZero();
-    m.col(k).setZero();
-    m(k, k) = 1.0;
-    rhs[k] = 0.0;
-  }
-  const Vec<N> delta = m.ldlt().solve(rhs);
-  return Clamp<N>(theta + delta, lo, hi) - theta;
-}
-
-template <int N>
-bool StepBelow(const Vec<N>& step, const Vec<N>& theta, double tol) {
-  for (int k = 0; k < N; ++k) {
-    if (!(std::abs(step[k]) <= tol * (1.0 + std::abs(theta[k])))) return false;
-  }
-  return true;
-}
-
-// Bounded Levenberg-Marquardt. `problem` provides
-//   double Cost(const Vec<N>&) const
-//   double Normal(const Vec<N>&, Mat<N>* jtj, Vec<N>* jtr, Mat<N>* hessian) const
-// (returns the cost), with J the Jacobian of the prediction, r = observation -
-// prediction, jtr = J^T W r (= -gradient(cost) / 2) and hessian the Hessian of
-// cost / 2 with the IRLS weights held fixed, J^T W J - sum_i w_i r_i d^2 f_i.
-// Bounds by projection plus an active set: a parameter on a bound whose
-// descent direction points out of the box is frozen for the step. Damping by
-// the gain ratio (Nielsen 1999 / Madsen, Nielsen & Tingleff, "Methods for
-// non-linear least squares problems", 2004, Sec. 3.2).
-//
-// Termination (converged): the projected gradient vanishes (every free
-// component zero: a stationary point or a KKT point on the box); the undamped
-// projected step is below kStepTolerance; or the Newton decrement jtr . step
-// is below kDecrementTolerance * cost. When an accepted step is below
-// kStepTolerance or decreased the cost by less than kCostTolerance relative,
-// at the iteration limit, or when no damping gives descent, the iterate is
-// judged by the first-order test at kUsableStepTolerance; only if that fails
-// is the fit kNoConvergence.
-template <int N, typename Problem>
-LmResult<N> BoundedLm(const Problem& problem, Vec<N> theta, const Vec<N>& lo,
-                      const Vec<N>& hi, int max_iterations) {
-  LmResult<N> out;
-  theta = Clamp<N>(theta, lo, hi);
-  Mat<N> jtj, hessian;
-  Vec<N> jtr;
-  double cost = problem.Normal(theta, &jtj, &jtr, &hessian);
-  double lambda = 1e-3, nu = 2.0;
-  std::array<bool, N> frozen{};
-  Mat<N> a;
-  // Active set and model at the current iterate; false when the projected
-  // gradient is zero.
-  auto prepare = [&]() {
-    bool any_free_gradient = false;
-    for (int k = 0; k < N; ++k) {
-      const double tol_lo = 1e-12 * (1.0 + std::abs(lo[k]));
-      const double tol_hi = 1e-12 * (1.0 + std::abs(hi[k]));
-      frozen[k] = (theta[k] <= lo[k] + tol_lo && jtr[k] < 0.0) ||
-                  (theta[k] >= hi[k] - tol_hi && jtr[k] > 0.0);
-      if (!frozen[k] && jtr[k] != 0.0) any_free_gradient = true;
-    }
-    a = ModelMatrix<N>(jtj, hessian);
-    return any_free_gradient;
-  };
-  auto finish = [&](bool converged, LmTermination why) {
-    out.theta = theta;
-    out.cost = cost;
-    out.converged = converged;
-    out.termination = why;
-    return out;
-  };
-  // First-order judgement of an iterate that stopped for another reason.
-  auto judge = [&](LmTermination why) {
-    if (!prepare()) return finish(true, LmTermination::kGradient);
-    const Vec<N> step = ProjectedStep<N>(a, jtr, frozen, theta, lo, hi, 0.0);
-    return finish(StepBelow<N>(step, theta, kUsableStepTolerance), why);
-  };
-  for (int it = 0; it < max_iterations; ++it) {
-    out.iterations = it + 1;
-    if (!prepare()) return finish(true, LmTermination::kGradient);
-    {
-      const Vec<N> newton = ProjectedStep<N>(a, jtr, frozen, theta, lo, hi, 0.0);
-      if (StepBelow<N>(newton, theta, kStepTolerance)) {
-        return finish(true, LmTermination::kStep);
-      }
-      const double decrement = jtr.dot(newton);
-      if (decrement >= 0.0 && decrement <= kDecrementTolerance * cost) {
-        return finish(true, LmTermination::kCost);
-      }
-    }
-    bool accepted = false;
-    while (!accepted) {
-      const Vec<N> step = ProjectedStep<N>(a, jtr, frozen, theta, lo, hi, lambda);
-      const Vec<N> trial = theta + step;
-      const double trial_cost = problem.Cost(trial);
-      // Predicted decrease of cost = sum r^2 under the quadratic model.
-      const double predicted = 2.0 * jtr.dot(step) - step.dot(a * step);
-      const double actual = cost - trial_cost;
-      if (std::isfinite(trial_cost) && actual >= 0.0) {
-        // Gain ratio of the step; a model that predicts no decrease (floating-
-        // point floor) leaves the damping unchanged.
-        const double rho = predicted > 0.0 ? actual / predicted : 0.5;
-        const bool small_step = StepBelow<N>(step, theta, kStepTolerance);
-        const bool small_decrease = actual <= kCostTolerance * cost;
-        theta = trial;
-        cost = problem.Normal(theta, &jtj, &jtr, &hessian);
-        const double f = 2.0 * rho - 1.0;
-        lambda = std::max(lambda * std::max(1.0 / 3.0, 1.0 - f * f * f), 1e-15);
-        nu = 2.0;
-        accepted = true;
-        // No measurable progress (a tiny, possibly heavily damped step, or no
-        // decrease): accept the point only if it is first-order stationary (a
-        // creeping iteration towards a kink is not).
-        if (small_step) return judge(LmTermination::kStep);
-        if (small_decrease) return judge(LmTermination::kCost);
-      } else {
-        lambda *= nu;
-        nu *= 2.0;
-        if (lambda > 1e16) return judge(LmTermination::kNoDescent);
-      }
+// rho''(r) / 2: the curvature of the loss in r, which the Hessian of
+// sum_i rho(r_i) / 2 needs (d^2 rho(r(theta)) / 2 = rho''/2 J J^T - rho'/2 d^2 f).
+// IRLS holds w fixed and uses w J J^T instead; for the squared loss both are 1,
+// but for Cauchy w = 1 / (1 + u^2) overstates the curvature 1 - u^2 / (1 + u^2)^2
+// by a factor (1 + u^2) / (1 - u^2), so the IRLS step converges only linearly
+// (observed on the paper's scenarios: > 100 iterations, the 50-iteration limit
+// ended every AP no_convergence). The exact Hessian restores Newton's quadratic
+// convergence; where it is indefinite (residuals beyond the scale pull towards
+// concavity) ModelMatrix falls back to the IRLS matrix J^T W J.
+inline double LossCurvature(Loss loss, double r, double s) {
+  switch (loss) {
+    case Loss::kSquared:
+      return 1.0;
+    case Loss::kHuber:
+      return std::abs(r) <= s ? 1.0 : 0.0;
+    case Loss::kCauchy: {
+      const double u2 = (r / s) * (r / s);
+      return (1.0 - u2) / ((1.0 + u2) * (1.0 + u2));
     }
   }
-  return judge(LmTermination::kIterationLimit);
+  return 1.0;
 }
 
 // Eq. 6 over one AP's samples.
@@ -257,7 +104,8 @@ struct ApProblem {
     return cost;
   }
 
-  // hessian (optional) = J^T W J - sum_i w_i r_i d^2 f_i, with
+  // hessian (optional) = J^T V J - sum_i w_i r_i d^2 f_i, the exact Hessian of
+  // sum rho / 2 (V = diag(rho_i'' / 2), LossCurvature; V = W = I when squared), with
   // d^2 f_i / d(x, y)^2 = slope (I - u_i u_i^T) / d_i (u_i the unit vector
   // from the sample to the AP) and no second derivative in c.
   double Normal(const Vec<3>& th, Mat<3>* jtj, Vec<3>* jtr, Mat<3>* hessian,
@@ -265,6 +113,10 @@ struct ApProblem {
     // Accumulate the distinct entries in scalars (no allocation, vectorisable).
     double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0, b0 = 0, b1 = 0, b2 = 0;
     double h00 = 0, h01 = 0, h11 = 0;
+    // J^T diag(rho''/2) J of the exact Hessian (robust losses only; for the
+    // squared loss it is J^T J and the sums above are used as they are).
+    const bool robust = loss != Loss::kSquared;
+    std::array<double, 6> curv{};  // (00, 01, 02, 11, 12, 22) of J^T V J
     double cost = 0.0, weighted = 0.0;
     for (size_t i = 0; i < n; ++i) {
       // The residual and Jacobian the tests check against central differences
@@ -283,6 +135,11 @@ struct ApProblem {
         h01 += q * dx * dy;
         h11 -= q * dx * dx;
       }
+      if (robust && hessian != nullptr) {
+        const double v = LossCurvature(loss, r, scale);
+        const double terms[6] = {j0 * j0, j0 * j1, j0, j1 * j1, j1, 1.0};
+        for (int k = 0; k < 6; ++k) curv[k] += v * terms[k];
+      }
       a00 += w * j0 * j0;
       a01 += w * j0 * j1;
       a02 += w * j0;
@@ -298,7 +155,11 @@ struct ApProblem {
     *jtj << a00, a01, a02, a01, a11, a12, a02, a12, a22;
     *jtr << b0, b1, b2;
     if (hessian != nullptr) {
-      *hessian = *jtj;
+      if (robust) {
+        *hessian << curv[0], curv[1], curv[2], curv[1], curv[3], curv[4], curv[2], curv[4], curv[5];
+      } else {
+        *hessian = *jtj;
+      }
       (*hessian)(0, 0) += h00;
       (*hessian)(0, 1) += h01;
       (*hessian)(1, 0) += h01;
@@ -352,69 +213,6 @@ struct ClientProblem {
   }
 };
 
-// Grid layout over a box: nx * ny cells no bigger than cell_m where possible,
-// enlarged so that nx * ny <= max_cells.
-struct Grid {
-  int nx = 1, ny = 1;
-  double x0 = 0, y0 = 0, dx = 0, dy = 0;
-  double cx(int i) const { return x0 + (i + 0.5) * dx; }
-  double cy(int j) const { return y0 + (j + 0.5) * dy; }
-};
-
-Grid MakeGrid(const Rect& box, double cell_m, int max_cells) {
-  Grid g;
-  const double w = std::max(box.width_m(), 0.0), h = std::max(box.height_m(), 0.0);
-  double cell = std::max(cell_m, 1e-6);
-  auto count = [&](double extent) {
-    return std::max(1, static_cast<int>(std::ceil(extent / cell - 1e-9)));
-  };
-  g.nx = count(w);
-  g.ny = count(h);
-  while (static_cast<int64_t>(g.nx) * g.ny > max_cells) {
-    cell *= 1.05;
-    g.nx = count(w);
-    g.ny = count(h);
-  }
-  g.x0 = box.min.x;
-  g.y0 = box.min.y;
-  g.dx = w / g.nx;
-  g.dy = h / g.ny;
-  return g;
-}
-
-// The best `k` local minima of a grid cost (<= all 8 neighbours), by cost then index.
-int BestLocalMinima(const double* cost, const Grid& g, int k, int* out) {
-  int found = 0;
-  for (int i = 0; i < g.nx; ++i) {
-    for (int j = 0; j < g.ny; ++j) {
-      const int idx = i * g.ny + j;
-      const double c = cost[idx];
-      bool is_min = true;
-      for (int di = -1; di <= 1 && is_min; ++di) {
-        for (int dj = -1; dj <= 1; ++dj) {
-          const int ii = i + di, jj = j + dj;
-          if ((di == 0 && dj == 0) || ii < 0 || jj < 0 || ii >= g.nx || jj >= g.ny) continue;
-          if (cost[ii * g.ny + jj] < c) {
-            is_min = false;
-            break;
-          }
-        }
-      }
-      if (!is_min) continue;
-      // Insert into the sorted top-k list (ties keep the earlier index first).
-      int pos = found;
-      while (pos > 0 && cost[out[pos - 1]] > c) --pos;
-      if (pos >= k) continue;
-      const int last = std::min(found, k - 1);
-      for (int m = last; m > pos; --m) out[m] = out[m - 1];
-      out[pos] = idx;
-      if (found < k) ++found;
-    }
-  }
-  return found;
-}
-
-constexpr int kMaxStarts = 64;
 
 }  // namespace
 
@@ -665,55 +463,7 @@ ClientPosition FitClientPosition(std::span<const ClientAp> aps, const ClientFitO
   }
   const Rect& box = options.bounds;
   const ClientProblem problem{aps};
-  const double w = std::max(box.width_m(), 0.0), h = std::max(box.height_m(), 0.0);
-  const int cells = std::max(options.grid_cells, 1);
-  // Square-ish cells: cell = sqrt(area / cells).
-  const double cell = (w > 0 && h > 0) ? std::sqrt(w * h / cells) : std::max(w, h) / cells + 1e-9;
-  const Grid grid = MakeGrid(box, cell, cells);
-
-  // Grid costs live on the stack for the common sizes to keep the fix allocation-free.
-  std::array<double, 1024> stack_cost;
-  std::vector<double> heap_cost;
-  const size_t n_cells = static_cast<size_t>(grid.nx) * grid.ny;
-  double* cost = stack_cost.data();
-  if (n_cells > stack_cost.size()) {
-    heap_cost.resize(n_cells);
-    cost = heap_cost.data();
-  }
-  for (int i = 0; i < grid.nx; ++i) {
-    for (int j = 0; j < grid.ny; ++j) cost[i * grid.ny + j] = problem.Cost(Vec<2>(grid.cx(i), grid.cy(j)));
-  }
-  int best_cells[kMaxStarts];
-  const int n_grid =
-      BestLocalMinima(cost, grid, std::clamp(options.starts, 1, kMaxStarts), best_cells);
-
-  std::array<Vec<2>, kMaxStarts + 1> starts;
-  int n_starts = 0;
-  for (int s = 0; s < n_grid; ++s) {
-    starts[n_starts++] = Vec<2>(grid.cx(best_cells[s] / grid.ny), grid.cy(best_cells[s] % grid.ny));
-  }
-  {  // Centroid of the APs weighted by 1 / range^2 (range from the inverted model).
-    double sw = 0, sx = 0, sy = 0;
-    for (const ClientAp& a : aps) {
-      const double range = std::max((a.rtt_ns - a.offset_ns) / a.slope_ns_per_m, 0.5);
-      const double wt = std::isfinite(range) ? 1.0 / (range * range) : 0.0;
-      sw += wt;
-      sx += wt * a.x_m;
-      sy += wt * a.y_m;
-    }
-    if (sw > 0.0) {
-      starts[n_starts++] = Vec<2>(std::clamp(sx / sw, box.min.x, box.max.x),
-                                  std::clamp(sy / sw, box.min.y, box.max.y));
-    }
-  }
-
-  const Vec<2> lo(box.min.x, box.min.y), hi(box.max.x, box.max.y);
-  LmResult<2> best;
-  best.cost = std::numeric_limits<double>::infinity();
-  for (int s = 0; s < n_starts; ++s) {
-    const LmResult<2> r = BoundedLm<2>(problem, starts[s], lo, hi, options.max_iterations);
-    if (r.cost < best.cost) best = r;
-  }
+  LmResult<2> best = lm::ClientMultiStart(problem, aps, options);
   // Non-smooth minima at the AP positions (see ranging_fit.h). At p = a_j the
   // directional derivative of cost / 2 along a unit vector v is
   //   -alpha_j r_j - g . v,   r_j = t_j - c_j,   g = sum_{k != j} J_k r_k,
@@ -735,15 +485,7 @@ ClientPosition FitClientPosition(std::span<const ClientAp> aps, const ClientFitO
       g1 += jac[1] * r;
     }
     if (std::hypot(g0, g1) > a.slope_ns_per_m * -rj) continue;
-    const Vec<2> p(a.x_m, a.y_m);
-    const double c = problem.Cost(p);
-    if (c < best.cost) {  // an LM run creeping towards this apex costs more
-      best.theta = p;
-      best.cost = c;
-      best.iterations = 0;
-      best.converged = true;
-      best.termination = LmTermination::kKink;
-    }
+    lm::AcceptKink(problem, Vec<2>(a.x_m, a.y_m), &best);
   }
   if (!std::isfinite(best.cost)) {
     out.status = FitStatus::kNoConvergence;
