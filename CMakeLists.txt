@@ -23,6 +23,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Ceres REQUIRED)  # estimators (PRIVATE): peeploc_joint
 
 add_subdirectory(firmware/core)
 add_subdirectory(core)

@@ -29,6 +29,7 @@
 
 #include "peeploc/core/ranging_model.h"
 #include "peeploc/core/statistics.h"
+#include "peeploc/estimators/joint_refine.h"
 #include "peeploc/estimators/nlos_fit.h"
 #include "peeploc/estimators/ranging_fit.h"
 #include "peeploc/estimators/registry.h"
@@ -646,6 +647,23 @@ void RegisterBuiltinEstimators(Registry& registry) {
                                 "NLOS-aware PeepLoc: one-sided (exponential) excess likelihood "
                                 "for the AP map and the client fix (issue 15)",
                                 "peeploc_nlos", "peeploc_nlos"));
+  // peeploc_joint (joint_refine.h): peeploc_nlos's map refined together with the walks.
+  CheckOk(registry.RegisterBuilder(
+      "peeploc_joint",
+      "peeploc_nlos's map refined jointly with every crowd walk's hand-off offset, heading, "
+      "PDR scale and drift (Ceres bundle adjustment, EMG likelihood)",
+      Concat(NlosMapSpecs(), SlopeSpecs(), NlosSpecs(), SharedSpecs(), JointRefineSpecs()),
+      kNeedCrowdRtt, RangingModelKind::kRttPerApSlope,
+      [](const ParamValues& v) -> Result<std::unique_ptr<MapBuilder>> {
+        Result<std::unique_ptr<MapBuilder>> init =
+            MakeRangingBuilder(MapMode::kFitted, "peeploc_nlos", v, true);
+        if (!init.ok()) return init.error();
+        return MakeJointBuilder(std::move(init.value()), v);
+      }));
+  CheckOk(registry.RegisterPair("peeploc_joint",
+                                "joint refinement of the AP map and the crowd's walks (issue 16) "
+                                "with peeploc_nlos's client fix",
+                                "peeploc_joint", "peeploc_nlos"));
   CheckOk(registry.RegisterPair("peeploc",
                                 "PeepLoc: AP map by bounded least squares (Eq. 6), per-AP slope "
                                 "(Eq. 7), client fit (Eq. 8)",
