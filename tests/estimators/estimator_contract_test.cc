@@ -79,6 +79,10 @@ const std::map<std::string, Contract>& Contracts() {
     c["oracle_naive"] = {};
     c["oracle_slope"] = {.per_ap_slope = true};
     c["peeploc"] = {};
+    // peeploc_nlos fits alpha_j with the position (nlos_fit.h); peeploc_joint
+    // starts there and, on exact crowd positions, leaves the walks at zero.
+    c["peeploc_nlos"] = {.per_ap_slope = true};
+    c["peeploc_joint"] = {.per_ap_slope = true};
     // FTM ranges equal to the true distances and APs at their true
     // self-reported positions: multilateration is exact.
     c["ftm_openlocate"] = {};

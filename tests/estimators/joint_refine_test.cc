@@ -1,0 +1,179 @@
+// peeploc_joint (issue 16): on exact walks with a known heading bias and PDR
+// scale error applied, the joint solve recovers each walk's correction within
+// tolerances taken from its own covariance (ceres::Covariance).
+//
+// Data drawn from the estimator's own model: per AP t = c + alpha d + N(0, s^2)
+// + Exp(mu) (nlos_fit.h), readings independent (decorrelation_s = 0, so that
+// the covariance is the model's); per walk 10 s of exact GPS rows outside the
+// hand-off (they pin the frame: without them a common rotation, scale and
+// translation of every walk and AP is fixed by the priors alone), then PDR
+// rows believed at q = h + (1 + s) R(b) (p - h) about the exact hand-off point
+// h, with b ~ N(0, 3 deg) and s ~ N(0, 0.03) (the builder's default priors).
+// The correction that undoes them is theta = -b, 1 + k = 1 / (1 + s).
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "peeploc/core/random.h"
+#include "peeploc/core/ranging_model.h"
+#include "peeploc/estimators/joint_refine.h"
+#include "peeploc/estimators/registry.h"
+
+namespace peeploc::est {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kSigmaNs = 2.0, kExcessNs = 5.0;
+
+struct WalkTruth {
+  double bias_rad = 0.0, scale = 0.0;
+};
+
+struct Data {
+  Observations obs;
+  std::vector<double> ap_x, ap_y;
+  std::vector<WalkTruth> walks;
+  std::vector<double> true_x, true_y;  // per crowd row
+};
+
+Data MakeData(uint64_t seed, int walks, int aps) {
+  Data d;
+  Observations& o = d.obs;
+  const Rect box{{0.0, 0.0}, {60.0, 40.0}};
+  o.world.bounds = box;
+  o.device_names = {"device0"};
+  std::vector<double> c(aps), alpha(aps);
+  for (int j = 0; j < aps; ++j) {
+    RandomStream r(seed, EntityKind::kAp, static_cast<uint64_t>(j), Purpose::kApPlacement);
+    o.aps.bssid.push_back("02:00:00:00:01:" + std::to_string(10 + j));
+    d.ap_x.push_back(r.Uniform(5.0, 55.0));
+    d.ap_y.push_back(r.Uniform(5.0, 35.0));
+    c[j] = r.Uniform(9000.0, 11000.0);
+    alpha[j] = kTwoOverC_ns_per_m * r.Uniform(1.1, 1.5);
+  }
+  constexpr double kSpeed = 1.35, kDt = 0.1, kGpsS = 10.0, kPdrS = 50.0;
+  for (int w = 0; w < walks; ++w) {
+    RandomStream r(seed, EntityKind::kWalk, static_cast<uint64_t>(w), Purpose::kPdr);
+    WalkTruth wt{r.Normal(0.0, 3.0) * kDeg, r.Normal(0.0, 0.03)};
+    d.walks.push_back(wt);
+    const int64_t switch_ns = static_cast<int64_t>(w) * 100'000'000'000 + 10'000'000'000;
+    o.walks.device.push_back(0);
+    o.walks.start_ns.push_back(switch_ns - 10'000'000'000);
+    o.walks.switch_ns.push_back(switch_ns);
+    o.walks.end_ns.push_back(switch_ns + 50'000'000'000);
+    // A walk bouncing inside the box from a random start and heading.
+    Vec2 p{r.Uniform(5.0, 55.0), r.Uniform(5.0, 35.0)};
+    double heading = r.Uniform(0.0, 2.0 * std::numbers::pi);
+    Vec2 h{};
+    for (int i = 0; i * kDt <= kGpsS + kPdrS; ++i) {
+      const double t_s = i * kDt - kGpsS;
+      const int64_t t_ns = switch_ns + static_cast<int64_t>(std::llround(t_s * 1e9));
+      if (i == static_cast<int>(kGpsS / kDt)) h = p;
+      Vec2 q = p;
+      if (t_s > 0.0) {
+        const double cb = std::cos(wt.bias_rad), sb = std::sin(wt.bias_rad);
+        const double ux = p.x - h.x, uy = p.y - h.y;
+        q = {h.x + (1.0 + wt.scale) * (cb * ux - sb * uy), h.y + (1.0 + wt.scale) * (sb * ux + cb * uy)};
+      }
+      if (i % 5 == 0) {
+        o.trajectory.walk.push_back(w);
+        o.trajectory.time_ns.push_back(t_ns);
+        o.trajectory.est_x_m.push_back(q.x);
+        o.trajectory.est_y_m.push_back(q.y);
+        o.trajectory.source.push_back(static_cast<uint8_t>(t_s > 0.0 ? PositionSource::kPdr
+                                                                       : PositionSource::kGps));
+      }
+      // One reading of one AP per step, round-robin.
+      const int j = i % aps;
+      const double dist = PlanarDistanceM(p.x, p.y, d.ap_x[j], d.ap_y[j]);
+      const double t = c[j] + alpha[j] * dist + r.Normal(0.0, kSigmaNs) + r.Exponential(kExcessNs);
+      CrowdTable& cr = o.crowd;
+      cr.time_ns.push_back(t_ns);
+      cr.walk.push_back(w);
+      cr.est_x_m.push_back(q.x);
+      cr.est_y_m.push_back(q.y);
+      cr.ap.push_back(j);
+      cr.rtt_cycles.push_back(NsToCyclesFloor(t));
+      cr.rtt_ns.push_back(t);
+      cr.rssi_dbm.push_back(-40.0 - 20.0 * std::log10(std::max(dist, 1.0)));
+      d.true_x.push_back(p.x);
+      d.true_y.push_back(p.y);
+      // Advance, reflecting at the box (1 m inside).
+      Vec2 next{p.x + kSpeed * kDt * std::cos(heading), p.y + kSpeed * kDt * std::sin(heading)};
+      if (next.x < 1.0 || next.x > 59.0) heading = std::numbers::pi - heading;
+      if (next.y < 1.0 || next.y > 39.0) heading = -heading;
+      p = {p.x + kSpeed * kDt * std::cos(heading), p.y + kSpeed * kDt * std::sin(heading)};
+    }
+  }
+  return d;
+}
+
+TEST(JointRefine, RecoversHeadingBiasAndScaleWithinTheirCovariance) {
+  const Data d = MakeData(7, 12, 8);
+  Registry registry;
+  RegisterBuiltinEstimators(registry);
+  auto init_builder = registry.CreateBuilder("peeploc_nlos", {});
+  ASSERT_TRUE(init_builder.ok());
+  auto init = init_builder.value()->Build(d.obs, nullptr);
+  ASSERT_TRUE(init.ok()) << init.error().ToString();
+  JointOptions o;
+  o.bounds = d.obs.world.bounds;
+  o.decorrelation_s = 0.0;
+  // The walks have no drift: a drift prior of the default's size would let
+  // the knots take up part of each rotation (the covariance says so: 0.66 deg
+  // with the default, measured), which is honest but not this test's point.
+  o.drift_sigma_m_per_sqrt_s = 0.005;
+  o.walk_covariance = true;
+  auto sol = RefineJoint(d.obs, init.value(), o);
+  ASSERT_TRUE(sol.ok()) << sol.error().ToString();
+  ASSERT_EQ(sol->walks.size(), d.walks.size());
+  double chi2 = 0.0;
+  for (size_t w = 0; w < d.walks.size(); ++w) {
+    const WalkCorrection& c = sol->walks[w];
+    const double want_theta = -d.walks[w].bias_rad;
+    const double want_k = 1.0 / (1.0 + d.walks[w].scale) - 1.0;
+    const double s_theta = std::sqrt(c.covariance[2 * 4 + 2]);
+    const double s_k = std::sqrt(c.covariance[3 * 4 + 3]);
+    // The covariance must be informative beside the errors it undoes (3 deg,
+    // 0.03), else the recovery below would say nothing: a tenth and a sixth of
+    // them (measured 0.22-0.25 deg and 0.0022-0.0035; the scale is the weaker
+    // one, as a common scale of every walk trades against the APs' slopes).
+    EXPECT_LT(s_theta, 0.3 * kDeg) << "walk " << w;
+    EXPECT_LT(s_k, 0.005) << "walk " << w;
+    const double z_theta = (c.heading_rad - want_theta) / s_theta;
+    const double z_k = (c.scale - want_k) / s_k;
+    // 4 sigma: a false failure once in ~16,000 parameters.
+    EXPECT_LT(std::abs(z_theta), 4.0) << "walk " << w << " theta " << c.heading_rad / kDeg
+                                      << " deg, want " << want_theta / kDeg;
+    EXPECT_LT(std::abs(z_k), 4.0) << "walk " << w << " k " << c.scale << ", want " << want_k;
+    chi2 += z_theta * z_theta + z_k * z_k;
+  }
+  // 24 z-scores: chi-square with 24 degrees of freedom has mean 24 and
+  // standard deviation sqrt(48) = 6.9; 5 standard deviations above the mean.
+  EXPECT_LT(chi2, 24.0 + 5.0 * std::sqrt(48.0));
+  // The refined crowd positions are closer to the truth than the believed ones.
+  double raw = 0.0, refined = 0.0;
+  for (size_t k = 0; k < d.true_x.size(); ++k) {
+    raw += std::pow(d.obs.crowd.est_x_m[k] - d.true_x[k], 2) +
+           std::pow(d.obs.crowd.est_y_m[k] - d.true_y[k], 2);
+    refined += std::pow(sol->crowd_x_m[k] - d.true_x[k], 2) +
+               std::pow(sol->crowd_y_m[k] - d.true_y[k], 2);
+  }
+  EXPECT_LT(refined, 0.1 * raw);
+}
+
+TEST(JointRefine, InitialMapOfAnotherDirectoryIsAnError) {
+  const Data d = MakeData(8, 2, 4);
+  ApMap init;
+  JointOptions o;
+  o.bounds = d.obs.world.bounds;
+  auto sol = RefineJoint(d.obs, init, o);
+  ASSERT_FALSE(sol.ok());
+  EXPECT_EQ(sol.error().message, "peeploc_joint: the initial map has 0 APs, the directory 4");
+}
+
+}  // namespace
+}  // namespace peeploc::est
