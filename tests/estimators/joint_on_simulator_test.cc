@@ -1,5 +1,10 @@
 // peeploc_joint on simulator output (issue 16): the refined crowd positions
-// are closer to the truth than the phones' own (raw PDR/GPS) ones.
+// are closer to the truth than the phones' own (raw PDR/GPS) ones, and the
+// refined walks' ATE is at least 30% below the raw PDR's (the issue's bar).
+// JOINT_SCENARIO, JOINT_SEED, JOINT_PRIOR_SCALE, JOINT_ROUNDS and
+// JOINT_ITERATIONS (environment)
+// run the same measurement on another scenario, seed or prior (the prior
+// sensitivity study of docs/estimators.md); the defaults are the test.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -43,6 +48,7 @@ TEST(JointOnSimulator, RefinedCrowdPositionsBeatRawOnFloorplanA) {
   o.bounds = d->obs.world.bounds;
   if (const char* s = std::getenv("JOINT_PRIOR_SCALE")) o.prior_scale = std::atof(s);
   if (const char* s = std::getenv("JOINT_ROUNDS")) o.rounds = std::atoi(s);
+  if (const char* s = std::getenv("JOINT_ITERATIONS")) o.max_iterations = std::atoi(s);
   auto sol = RefineJoint(d->obs, map.value(), o);
   ASSERT_TRUE(sol.ok()) << sol.error().ToString();
   const Observations& obs = d->obs;
@@ -50,20 +56,36 @@ TEST(JointOnSimulator, RefinedCrowdPositionsBeatRawOnFloorplanA) {
   const double refined = Rms(sol->crowd_x_m, sol->crowd_y_m, t.crowd_x_m, t.crowd_y_m);
   std::printf("crowd rows %zu, RMS raw %.3f m, refined %.3f m, iterations %d, cost %.1f -> %.1f\n",
               obs.crowd.size(), raw, refined, sol->iterations, sol->initial_cost, sol->final_cost);
+  // ATE (issue 16): RMS position error over the indoor (PDR) trajectory
+  // samples, no alignment (walks are in the building frame).
+  double ate_raw = 0.0, ate_refined = 0.0;
+  size_t indoor = 0;
+  const TrajectoryTable& tr = obs.trajectory;
+  for (size_t i = 0; i < tr.size(); ++i) {
+    if (tr.source[i] != static_cast<uint8_t>(PositionSource::kPdr)) continue;
+    const Vec2 p = RefinedPosition(sol->walks[static_cast<size_t>(tr.walk[i])], o, tr.time_ns[i],
+                                   {tr.est_x_m[i], tr.est_y_m[i]});
+    ate_raw += std::pow(tr.est_x_m[i] - t.trajectory_x_m[i], 2) +
+               std::pow(tr.est_y_m[i] - t.trajectory_y_m[i], 2);
+    ate_refined += std::pow(p.x - t.trajectory_x_m[i], 2) + std::pow(p.y - t.trajectory_y_m[i], 2);
+    ++indoor;
+  }
+  ASSERT_GT(indoor, 0u);
+  ate_raw = std::sqrt(ate_raw / static_cast<double>(indoor));
+  ate_refined = std::sqrt(ate_refined / static_cast<double>(indoor));
+  std::vector<double> ap_err;
   for (size_t j = 0; j < obs.aps.size(); ++j) {
-    const MappedAp& a0 = map->aps[j];
-    const MappedAp& a1 = sol->map.aps[j];
-    std::printf("AP %zu: nlos %.2f m joint %.2f m  sigma %.2f->%.2f mu %.2f->%.2f alpha %.3f->%.3f\n", j,
-                std::hypot(a0.x_m - t.aps.x_m[j], a0.y_m - t.aps.y_m[j]),
-                std::hypot(a1.x_m - t.aps.x_m[j], a1.y_m - t.aps.y_m[j]), a0.model.noise_sigma_ns,
-                a1.model.noise_sigma_ns, a0.model.excess_mean_ns, a1.model.excess_mean_ns,
-                a0.model.slope_ns_per_m, a1.model.slope_ns_per_m);
+    const MappedAp& a = sol->map.aps[j];
+    if (a.status == FitStatus::kConverged) {
+      ap_err.push_back(std::hypot(a.x_m - t.aps.x_m[j], a.y_m - t.aps.y_m[j]));
+    }
   }
-  for (const WalkCorrection& w : sol->walks) {
-    std::printf("walk %d: d (%.2f, %.2f) theta %.2f deg k %.3f\n", w.walk, w.dx_m, w.dy_m,
-                w.heading_rad * 180 / 3.14159265, w.scale);
-  }
+  std::sort(ap_err.begin(), ap_err.end());
+  std::printf("ATE raw %.3f m refined %.3f m; AP median %.3f m\n", ate_raw, ate_refined,
+              ap_err.empty() ? 0.0 : ap_err[ap_err.size() / 2]);
   EXPECT_LT(refined, raw);
+  // The issue's bar: the refined walks' ATE at least 30% below the raw PDR's.
+  EXPECT_LT(ate_refined, 0.7 * ate_raw);
 }
 
 }  // namespace
