@@ -118,6 +118,22 @@ RangeTerms Range(const double* ap, double px, double py, double t_ns) {
   return out;
 }
 
+// The weighted signed root of one reading at p: its residual, its derivative
+// with respect to the AP block (when jac_ap is not null) and, returned, with
+// respect to p.
+Vec2 Reading(const EmgResidual& emg, double sqrt_weight, const double* ap, double px, double py,
+             double t_ns, double* residual, double* jac_ap) {
+  const RangeTerms rt = Range(ap, px, py, t_ns);
+  double rho = 0.0, d_rho = 0.0;
+  emg.Eval(rt.r, &rho, &d_rho);
+  *residual = sqrt_weight * rho;
+  d_rho *= sqrt_weight;
+  if (jac_ap != nullptr) {
+    for (int i = 0; i < 4; ++i) jac_ap[i] = d_rho * rt.d_ap[i];
+  }
+  return {d_rho * rt.d_p[0], d_rho * rt.d_p[1]};
+}
+
 // A reading of the walk's PDR part: blocks ap(4), offset(2), (theta, k)(2),
 // drift knots i and i + 1 (2 each).
 class PdrReadingCost final : public ceres::SizedCostFunction<1, 4, 2, 2, 2, 2> {
@@ -137,17 +153,10 @@ class PdrReadingCost final : public ceres::SizedCostFunction<1, 4, 2, 2, 2, 2> {
     const double rx = c * rel_.x - s * rel_.y, ry = s * rel_.x + c * rel_.y;  // R(theta) u
     const double px = anchor_.x + off[0] + (1.0 + k) * rx + w_a_ * ka[0] + w_b_ * kb[0];
     const double py = anchor_.y + off[1] + (1.0 + k) * ry + w_a_ * ka[1] + w_b_ * kb[1];
-    const RangeTerms rt = Range(ap, px, py, t_ns_);
-    double rho = 0.0, d_rho = 0.0;
-    emg_.Eval(rt.r, &rho, &d_rho);
-    rho *= sqrt_weight_;
-    d_rho *= sqrt_weight_;
-    residuals[0] = rho;
+    const Vec2 g = Reading(emg_, sqrt_weight_, ap, px, py, t_ns_, residuals,
+                           jac != nullptr ? jac[0] : nullptr);  // g = d rho / d p
     if (jac == nullptr) return true;
-    const double gx = d_rho * rt.d_p[0], gy = d_rho * rt.d_p[1];  // d rho / d p
-    if (jac[0] != nullptr) {
-      for (int i = 0; i < 4; ++i) jac[0][i] = d_rho * rt.d_ap[i];
-    }
+    const double gx = g.x, gy = g.y;
     if (jac[1] != nullptr) {
       jac[1][0] = gx;
       jac[1][1] = gy;
@@ -185,19 +194,13 @@ class GpsReadingCost final : public ceres::SizedCostFunction<1, 4, 2> {
   bool Evaluate(double const* const* p, double* residuals, double** jac) const override {
     const double* ap = p[0];
     const double* off = p[1];
-    const RangeTerms rt = Range(ap, q_.x + weight_ * off[0], q_.y + weight_ * off[1], t_ns_);
-    double rho = 0.0, d_rho = 0.0;
-    emg_.Eval(rt.r, &rho, &d_rho);
-    rho *= sqrt_weight_;
-    d_rho *= sqrt_weight_;
-    residuals[0] = rho;
+    const Vec2 g = Reading(emg_, sqrt_weight_, ap, q_.x + weight_ * off[0],
+                           q_.y + weight_ * off[1], t_ns_, residuals,
+                           jac != nullptr ? jac[0] : nullptr);
     if (jac == nullptr) return true;
-    if (jac[0] != nullptr) {
-      for (int i = 0; i < 4; ++i) jac[0][i] = d_rho * rt.d_ap[i];
-    }
     if (jac[1] != nullptr) {
-      jac[1][0] = d_rho * rt.d_p[0] * weight_;
-      jac[1][1] = d_rho * rt.d_p[1] * weight_;
+      jac[1][0] = g.x * weight_;
+      jac[1][1] = g.y * weight_;
     }
     return true;
   }
@@ -681,17 +684,12 @@ Result<JointSolution> RefineJoint(const Observations& obs, const ApMap& init,
 
 namespace {
 
-ParamSpec JointNum(std::string name, std::string unit, double def, double lo, double hi,
-                   std::string help, bool integer = false) {
-  ParamSpec s;
-  s.name = std::move(name);
-  s.unit = std::move(unit);
-  s.help = std::move(help);
-  s.default_value = def;
-  s.min = lo;
-  s.max = hi;
-  s.integer = integer;
-  return s;
+// A numeric parameter (ParamSpec's fields in declaration order).
+ParamSpec Number(std::string name, std::string unit, double def, double lo, double hi,
+                 std::string help, bool integer = false) {
+  return ParamSpec{.name = std::move(name), .unit = std::move(unit), .help = std::move(help),
+                   .default_value = def, .min = lo, .max = hi, .integer = integer,
+                   .choices = {}, .default_choice = {}};
 }
 
 class JointMapBuilder final : public MapBuilder {
@@ -735,29 +733,29 @@ class JointMapBuilder final : public MapBuilder {
 std::vector<ParamSpec> JointRefineSpecs() {
   const JointOptions d;
   return {
-      JointNum("handoff_sigma_m", "m", d.handoff_sigma_m, 1e-3, 1e3,
+      Number("handoff_sigma_m", "m", d.handoff_sigma_m, 1e-3, 1e3,
                "prior sigma per axis of a walk's position error at the GPS -> PDR hand-off"),
-      JointNum("heading_sigma_deg", "deg", d.heading_sigma_deg, 1e-3, 90.0,
+      Number("heading_sigma_deg", "deg", d.heading_sigma_deg, 1e-3, 90.0,
                "prior sigma of a walk's PDR heading bias (rotation about the hand-off point)"),
-      JointNum("scale_sigma", "", d.scale_sigma, 1e-5, 1.0,
+      Number("scale_sigma", "", d.scale_sigma, 1e-5, 1.0,
                "prior sigma of a walk's PDR step-length scale error"),
-      JointNum("drift_sigma_m_per_sqrt_s", "m/sqrt(s)", d.drift_sigma_m_per_sqrt_s, 1e-5, 100.0,
+      Number("drift_sigma_m_per_sqrt_s", "m/sqrt(s)", d.drift_sigma_m_per_sqrt_s, 1e-5, 100.0,
                "random-walk sigma of a walk's slowly varying drift between knots"),
-      JointNum("prior_scale", "", d.prior_scale, 1e-3, 1e3,
+      Number("prior_scale", "", d.prior_scale, 1e-3, 1e3,
                "multiplies every prior sigma above (sensitivity: 0.5 = 2x too tight)"),
-      JointNum("knot_interval_s", "s", d.knot_interval_s, 0.1, 1e4,
+      Number("knot_interval_s", "s", d.knot_interval_s, 0.1, 1e4,
                "time between the drift's knots after the hand-off"),
-      JointNum("gps_correlation_s", "s", d.gps_correlation_s, 0.0, 1e4,
+      Number("gps_correlation_s", "s", d.gps_correlation_s, 0.0, 1e4,
                "correlation time of the GPS error: rows before the hand-off move by "
                "exp(-dt / tau) of the hand-off offset (0: GPS rows are not moved)"),
-      JointNum("decorrelation_s", "s", d.decorrelation_s, 0.0, 1e4,
+      Number("decorrelation_s", "s", d.decorrelation_s, 0.0, 1e4,
                "readings of one walk to one AP within this window share their NLOS excess and "
                "count as one (0: every reading counts)"),
-      JointNum("rounds", "", d.rounds, 1, 20,
+      Number("rounds", "", d.rounds, 1, 20,
                "Ceres solves, each followed by the per-AP (sigma, mu) refit", true),
-      JointNum("joint_iterations", "", d.max_iterations, 1, 10000,
+      Number("joint_iterations", "", d.max_iterations, 1, 10000,
                "Ceres iteration limit per round", true),
-      JointNum("threads", "", d.threads, 1, 256,
+      Number("threads", "", d.threads, 1, 256,
                "Ceres threads; > 1 gives up bit-identical results (threaded Schur elimination)",
                true),
   };
