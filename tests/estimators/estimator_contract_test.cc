@@ -88,6 +88,9 @@ const std::map<std::string, Contract>& Contracts() {
     // shift of every residual that moves neither the AP nor the fix (the
     // readings sit at that same mode, score 0). Offset bound: mu's 0.1 ns.
     c["peeploc_nlos"] = {.per_ap_slope = true, .offset_tol_ns = 0.1};
+    // peeploc_joint starts from peeploc_nlos's map and, on exact crowd
+    // positions, leaves the walks at zero: the same EMG mode shift of c.
+    c["peeploc_joint"] = {.per_ap_slope = true, .offset_tol_ns = 0.1};
     // FTM ranges equal to the true distances and APs at their true
     // self-reported positions: multilateration is exact.
     c["ftm_openlocate"] = {};
