@@ -5,6 +5,7 @@ peeploc_add_library(sim SOURCES
   src/scenario_validate.cc
   src/building.cc
   src/aps.cc
+  src/ap_changes.cc
   src/radio.cc
   src/mobility.cc
   src/des.cc

@@ -178,6 +178,23 @@ void VisitTruthTables(TruthT& t, bool crowd_rows, bool test_rows, Visitor& v) {
   }
 }
 
+// /truth/ap_changes (docs/hdf5-schema.md): optional like the baseline tables,
+// so datasets without AP changes are unchanged.
+template <typename TruthT, typename Visitor, typename Include>
+void VisitOptionalTruthTables(TruthT& t, Visitor& v, Include include) {
+  if (include("/truth/ap_changes", t.ap_changes.size())) {
+    v.Begin("/truth/ap_changes", false);
+    v.Col("ap", t.ap_changes.ap, "");
+    v.Col("after_walk", t.ap_changes.after_walk, "");
+    v.Col("kind", t.ap_changes.kind, "");
+    v.Col("dx_m", t.ap_changes.dx_m, "m");
+    v.Col("dy_m", t.ap_changes.dy_m, "m");
+    v.Col("model", t.ap_changes.model, "");
+    v.Col("processing_ns", t.ap_changes.processing_ns, "ns");
+    v.End();
+  }
+}
+
 // A FingerprintTable (the training fingerprints and the test scans share it).
 template <typename TableT, typename Visitor>
 void VisitFingerprintTable(const char* group, TableT& f, Visitor& v) {
@@ -440,6 +457,9 @@ Status CheckReferences(const std::string& file, const Dataset& dataset) {
   PEEPLOC_RETURN_IF_ERROR(CheckAligned(file, "/truth/test/walls", t.test_walls.size(),
                                        "/test/point", o.test.size()));
   PEEPLOC_RETURN_IF_ERROR(CheckFlag(file, "/truth/test/los", t.test_los, 1, "0 or 1"));
+  PEEPLOC_RETURN_IF_ERROR(CheckIndex(file, "/truth/ap_changes/ap", t.ap_changes.ap, aps, "/aps"));
+  PEEPLOC_RETURN_IF_ERROR(CheckFlag(file, "/truth/ap_changes/kind", t.ap_changes.kind, 2,
+                                    "a change kind (0 = moved, 1 = replaced, 2 = removed)"));
   return Status::Ok();
 }
 
@@ -450,7 +470,10 @@ Status ValidateDataset(const Dataset& dataset, const std::string& file) {
   LengthVisitor lengths(file);
   VisitObservationTables(world, dataset.obs, true, true, lengths);
   VisitOptionalTables(dataset.obs, lengths, [](const std::string&, size_t) { return true; });
-  if (dataset.truth.has_value()) VisitTruthTables(*dataset.truth, true, true, lengths);
+  if (dataset.truth.has_value()) {
+    VisitTruthTables(*dataset.truth, true, true, lengths);
+    VisitOptionalTruthTables(*dataset.truth, lengths, [](const std::string&, size_t) { return true; });
+  }
   PEEPLOC_RETURN_IF_ERROR(lengths.status());
   PEEPLOC_RETURN_IF_ERROR(CheckWorldIndices(file, world));
   return CheckReferences(file, dataset);
@@ -490,6 +513,7 @@ Status WriteObservationsTo(H5Writer& writer, const Observations& observations,
 Status WriteTruthTo(H5Writer& writer, const Truth& truth, const DatasetWriteOptions& options) {
   WriteVisitor visitor(writer);
   VisitTruthTables(truth, options.include_crowd_rows, options.include_test_rows, visitor);
+  VisitOptionalTruthTables(truth, visitor, [](const std::string&, size_t rows) { return rows > 0; });
   return visitor.status();
 }
 
@@ -571,6 +595,9 @@ Result<Dataset> ReadDatasetFrom(const H5Reader& reader, const DatasetReadOptions
     Truth truth;
     ReadVisitor truth_visitor(reader, options.allow_omitted_rows);
     VisitTruthTables(truth, true, true, truth_visitor);
+    VisitOptionalTruthTables(truth, truth_visitor, [&reader](const std::string& group, size_t) {
+      return reader.HasGroup(group);
+    });
     if (!truth_visitor.status()) return truth_visitor.status().error();
     dataset.truth = std::move(truth);
   }

@@ -56,18 +56,25 @@ std::string MakeBssid(size_t j) {
   return buf;
 }
 
-// Device parameters of AP j (everything but the position).
-void DrawDevice(const Scenario& scenario, uint64_t seed, size_t j, const std::string& model_name,
-                SimAp* ap) {
+// The model's part of a device: model, t_proc (Eq. 1, the first draws of rng)
+// and transmit power.
+void DrawModel(const Scenario& scenario, const std::string& model_name, RandomStream& rng,
+               SimAp* ap) {
   const ApModelConfig& model = scenario.ap_models.at(model_name);
-  ap->bssid = MakeBssid(j);
   ap->model_name = model_name;
   ap->model = static_cast<int32_t>(
       std::distance(scenario.ap_models.begin(), scenario.ap_models.find(model_name)));
-  RandomStream rng(seed, EntityKind::kAp, j, Purpose::kApDevice);
   ap->processing_ns = TruncatedNormal(rng, model.proc_mean_ns, model.proc_sigma_ns,
                                       model.proc_min_ns, model.proc_max_ns);
   ap->tx_power_dbm = model.tx_power_dbm;
+}
+
+// Device parameters of AP j (everything but the position).
+void DrawDevice(const Scenario& scenario, uint64_t seed, size_t j, const std::string& model_name,
+                SimAp* ap) {
+  ap->bssid = MakeBssid(j);
+  RandomStream rng(seed, EntityKind::kAp, j, Purpose::kApDevice);
+  DrawModel(scenario, model_name, rng, ap);
   const double interval_ns = scenario.radio.beacon.interval_ms * 1e6;
   ap->beacon_phase_ns =
       interval_ns > 0.0 ? static_cast<int64_t>(std::floor(rng.Uniform(0.0, interval_ns))) : 0;
@@ -177,6 +184,12 @@ Result<std::vector<SimAp>> PlaceAps(const Scenario& scenario, const Building& bu
     aps.push_back(ap);
   }
   return aps;
+}
+
+void RedrawApDevice(const Scenario& scenario, uint64_t seed, size_t change_index,
+                    const std::string& model_name, SimAp* ap) {
+  RandomStream rng(seed, EntityKind::kAp, change_index, Purpose::kApChange);
+  DrawModel(scenario, model_name, rng, ap);
 }
 
 }  // namespace peeploc::sim

@@ -351,6 +351,10 @@ std::string Num(double v) {
 Result<FirmwareRecording> SimulateFirmwareInTheLoop(const Scenario& scenario,
                                                     const SimulateOptions& options) {
   const uint64_t seed = options.seed.value_or(scenario.seed);
+  if (!scenario.aps.changes.empty()) {
+    return Error{scenario.source_file, 0, 0, "aps.changes",
+                 "not supported with firmware in the loop (the firmware replay has one AP state)"};
+  }
   World world;
   if (Status built = BuildWorld(scenario, seed, &world); !built.ok()) return built.error();
   const Building& building = world.building;

@@ -313,6 +313,8 @@ class Parser {
       } else if (rel == "aps.list") {
         ReadItems(value, mark, full, "a list of APs", internal::ExplicitApFields(), "z_m",
                   scenario.aps.list, ap_z_given);
+      } else if (rel == "aps.changes") {
+        ReadApChanges(value, mark, full, scenario.aps.changes);
       } else if (rel == "building.walls") {
         ReadItems(value, mark, full, "a list of walls", internal::WallFields(), "material",
                   scenario.building.walls, wall_material_given);
@@ -338,6 +340,29 @@ class Parser {
         scenario.building.walls[i].material = scenario.building.interior_material;
       }
     }
+  }
+
+  // aps.changes: each item names its kind by giving exactly one of move_m,
+  // replace_with, remove (true).
+  void ReadApChanges(const YAML::Node& value, const YAML::Mark& mark, const std::string& full,
+                     std::vector<internal::ApChange>& out) {
+    ReadList(value, mark, full, "a list of AP changes", [&](const YAML::Node& item,
+                                                            const std::string& path) {
+      internal::ApChange change;
+      ReadMapping(item, path, internal::ApChangeFields(), change);
+      const bool moved = locations_->key.contains(path + ".move_m");
+      const bool replaced = locations_->key.contains(path + ".replace_with");
+      const bool removed = locations_->key.contains(path + ".remove");
+      if (int(moved) + int(replaced) + int(removed) != 1) {
+        errors_->At(item.Mark(), path, "give exactly one of move_m, replace_with, remove");
+      } else if (removed && !change.remove) {
+        errors_->At(item.Mark(), path + ".remove", "must be true (leave the change out instead)");
+      }
+      change.kind = moved      ? ApChangeKind::kMoved
+                    : replaced ? ApChangeKind::kReplaced
+                               : ApChangeKind::kRemoved;
+      out.push_back(change);
+    });
   }
 
   // A list of mappings read through `fields`; given[i] says whether item i

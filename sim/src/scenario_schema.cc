@@ -61,6 +61,7 @@ const std::vector<Field<Scenario>>& ScenarioFields() {
       PEEPLOC_F(S, kNumber, aps.height_m, Closed(0, 100)),
       PEEPLOC_F(S, kNumber, aps.wall_clearance_m, Closed(0, 50)),
       PEEPLOC_CUSTOM(S, "aps.list", "list of APs"),
+      PEEPLOC_CUSTOM(S, "aps.changes", "list of AP changes"),
       // client
       PEEPLOC_F(S, kNumber, client.height_m, Closed(0, 10)),
       PEEPLOC_F(S, kStringList, client.crowd_devices),
@@ -170,6 +171,19 @@ const std::vector<Field<ExplicitAp>>& ExplicitApFields() {
       {"y_m", Kind::kNumber, [](ExplicitAp& a) -> void* { return &a.position.y; }, Any(), {}, true},
       PEEPLOC_F(ExplicitAp, kNumber, z_m, Closed(0, 100)),
       PEEPLOC_F(ExplicitAp, kString, model, Any(), {}, true),
+  };
+  return fields;
+}
+
+// aps.changes[]: the kind is the one of move_m / replace_with / remove given
+// (scenario_reader.cc ReadApChanges).
+const std::vector<Field<ApChange>>& ApChangeFields() {
+  static const std::vector<Field<ApChange>> fields = {
+      PEEPLOC_F(ApChange, kInt, ap, Closed(0, 65534), {}, true),
+      PEEPLOC_F(ApChange, kInt, after_walk, Closed(0, 100000), {}, true),
+      PEEPLOC_F(ApChange, kVec2, move_m),
+      PEEPLOC_F(ApChange, kString, replace_with),
+      PEEPLOC_F(ApChange, kBool, remove),
   };
   return fields;
 }
@@ -299,6 +313,7 @@ std::vector<ScenarioKeyInfo> AllScenarioKeys() {
   AppendKeys(ClientModelFields(), "client_models.<name>", keys);
   keys.push_back({"aps.counts.<model>", "integer", RangeText(kApCountRange), false});
   AppendKeys(ExplicitApFields(), "aps.list[]", keys);
+  AppendKeys(ApChangeFields(), "aps.changes[]", keys);
   AppendKeys(WallFields(), "building.walls[]", keys);
   keys.push_back({"building.entrance_points[]", "[x, y]", "on the outline", false});
   keys.push_back({"estimators[].name", "string", "a registered estimator", true});

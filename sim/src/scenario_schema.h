@@ -76,6 +76,8 @@ const std::vector<Field<ApModelConfig>>& ApModelFields();
 const std::vector<Field<ClientModelConfig>>& ClientModelFields();
 const std::vector<Field<ExplicitAp>>& ExplicitApFields();
 const std::vector<Field<WallConfig>>& WallFields();
+using ApChange = ApPlacementConfig::Change;
+const std::vector<Field<ApChange>>& ApChangeFields();
 
 // aps.counts.<model>: generated APs of one model.
 inline constexpr Range kApCountRange = Closed(0, 10000);

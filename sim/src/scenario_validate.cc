@@ -4,6 +4,7 @@
 // runs the same checks on a scenario built in code (no locations).
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <string>
 
 #include "peeploc/sim/scenario_loader.h"
@@ -41,6 +42,37 @@ std::string PointText(Vec2 p) {
   std::string text = "(";
   text += FormatNumber(p.x) + ", " + FormatNumber(p.y) + ")";
   return text;
+}
+
+// aps.changes: indices, walks and models; a removed AP changes no more.
+void ValidateApChanges(const Scenario& s, int ap_total, ErrorSink& errors) {
+  std::map<int, int> removed_after;  // AP -> after_walk of its removal
+  for (const ApChange& change : s.aps.changes) {
+    if (change.kind == ApChangeKind::kRemoved) removed_after.emplace(change.ap, change.after_walk);
+  }
+  for (size_t i = 0; i < s.aps.changes.size(); ++i) {
+    const ApChange& change = s.aps.changes[i];
+    const std::string key = "aps.changes[" + std::to_string(i) + "]";
+    CheckRanges(change, ApChangeFields(), key, errors);
+    if (ap_total > 0 && change.ap >= ap_total) {
+      errors.Key(key + ".ap", "must be < the number of APs (" + std::to_string(ap_total) +
+                                  "), got " + std::to_string(change.ap));
+    }
+    if (change.after_walk > s.crowd.walks) {
+      errors.Key(key + ".after_walk", "must be <= crowd.walks (" + std::to_string(s.crowd.walks) +
+                                          "), got " + std::to_string(change.after_walk));
+    }
+    if (change.kind == ApChangeKind::kReplaced && !s.ap_models.contains(change.replace_with)) {
+      errors.Key(key + ".replace_with", "unknown AP model \"" + change.replace_with +
+                                            "\"; defined models: " + JoinKeys(s.ap_models));
+    }
+    const auto removal = removed_after.find(change.ap);
+    if (change.kind != ApChangeKind::kRemoved && removal != removed_after.end() &&
+        removal->second <= change.after_walk) {
+      errors.Key(key, "AP " + std::to_string(change.ap) + " is removed after walk " +
+                          std::to_string(removal->second) + " (a removed AP changes no more)");
+    }
+  }
 }
 
 }  // namespace
@@ -175,6 +207,7 @@ void Validate(const Scenario& s, ErrorSink& errors) {
     }
     if (!s.aps.counts.empty()) errors.Key("aps.counts", "only used by placement: generated");
   }
+  ValidateApChanges(s, ap_total, errors);
   if (ap_total > 0 && s.test_points.min_aps > ap_total) {
     errors.Key("test_points.min_aps", "must be <= the number of APs (" + std::to_string(ap_total) +
                                           "), got " + std::to_string(s.test_points.min_aps));

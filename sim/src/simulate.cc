@@ -29,6 +29,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -43,6 +44,7 @@
 #include "peeploc/sim/protocol.h"
 #include "peeploc/sim/radio.h"
 #include "peeploc/sim/scenario_loader.h"
+#include "ap_changes.h"
 #include "simulate_common.h"
 
 namespace peeploc::sim {
@@ -111,6 +113,7 @@ struct CrowdContext {
   const std::vector<int32_t>& crowd_devices;
   const std::vector<double>& device_offsets_ns;
   int threads;
+  const internal::ApTimeline& timeline;  // the AP state each walk hears (aps.changes)
 };
 
 // The crowd table, fed walk by walk in walk / row order. Without a budget
@@ -292,10 +295,18 @@ void SimulateCrowd(const CrowdContext& ctx, int n_walks, int64_t budget, int chu
     }
 #pragma omp parallel num_threads(ctx.threads)
     {
-      ProtocolSimulator simulator(ctx.protocol, ctx.radio, ctx.aps);
+      // One simulator per AP state (aps.changes), rebuilt when a walk hears
+      // another; without changes there is one state, ctx.radio over ctx.aps.
+      const internal::ApState* state = &ctx.timeline.ForWalk(w0);
+      std::optional<ProtocolSimulator> simulator(std::in_place, ctx.protocol, *state->radio,
+                                                 *state->radio_aps);
 #pragma omp for schedule(dynamic, 1)
       for (int k = 0; k < n; ++k) {
         const int w = w0 + k;
+        if (const internal::ApState* heard = &ctx.timeline.ForWalk(w); heard != state) {
+          state = heard;
+          simulator.emplace(ctx.protocol, *state->radio, *state->radio_aps);
+        }
         const WalkSamples& samples = walks[static_cast<size_t>(k)];
         WalkResult& result = results[static_cast<size_t>(k)];
         WalkTrajectory phone(samples, result.start_ns);
@@ -303,8 +314,8 @@ void SimulateCrowd(const CrowdContext& ctx, int n_walks, int64_t budget, int chu
                                 Purpose::kBeacon);
         RandomStream ranging_rng(ctx.seed, EntityKind::kWalk, static_cast<uint64_t>(w),
                                  Purpose::kRanging);
-        if (keep) result.rows.Reserve(simulator.MaxRows(samples.end_ns));
-        simulator.Run(phone, result.start_ns, result.start_ns + samples.end_ns,
+        if (keep) result.rows.Reserve(simulator->MaxRows(samples.end_ns));
+        simulator->Run(phone, result.start_ns, result.start_ns + samples.end_ns,
                       ctx.device_offsets_ns[static_cast<size_t>(result.device)], beacon_rng,
                       ranging_rng, keep ? &result.rows : nullptr, &result.counters);
         if (!keep) continue;
@@ -363,11 +374,21 @@ Result<Dataset> Simulate(const Scenario& scenario, const SimulateOptions& option
   World world;
   if (Status built = BuildWorld(scenario, seed, &world); !built.ok()) return built.error();
   const Building& building = world.building;
-  const std::vector<SimAp>& aps = world.aps;
+  ApChangeTable ap_changes;
+  Result<internal::ApTimeline> timeline =
+      internal::ApTimeline::Build(scenario, world, seed, &ap_changes);
+  if (!timeline.ok()) {
+    Error error = timeline.error();
+    error.file = scenario.source_file;
+    return error;
+  }
+  // Test points and the baseline data are simulated in the final AP state.
+  const internal::ApState& final_state = timeline->Final();
+  const std::vector<SimAp>& aps = *final_state.radio_aps;
   if (aps.size() > 65535) {
     return Error{scenario.source_file, 0, 0, "aps", "more than 65535 APs"};
   }
-  const RadioModel& radio = *world.radio;
+  const RadioModel& radio = *final_state.radio;
   const ProtocolConfig& protocol = world.protocol;
 
   auto devices = ResolveClientDevices(scenario);
@@ -389,7 +410,7 @@ Result<Dataset> Simulate(const Scenario& scenario, const SimulateOptions& option
   for (const Entrance& e : building.entrances) obs.world.entrances.push_back(e.gap);
   obs.device_names = device_names;
   for (const auto& [name, model] : scenario.ap_models) truth.ap_model_names.push_back(name);
-  for (const SimAp& ap : aps) {
+  for (const SimAp& ap : *final_state.aps) {
     obs.aps.bssid.push_back(ap.bssid);
     truth.aps.x_m.push_back(ap.position.x);
     truth.aps.y_m.push_back(ap.position.y);
@@ -399,13 +420,14 @@ Result<Dataset> Simulate(const Scenario& scenario, const SimulateOptions& option
     truth.aps.tx_power_dbm.push_back(ap.tx_power_dbm);
   }
   truth.device_offset_ns = device_offsets_ns;
+  truth.ap_changes = std::move(ap_changes);
 
   SimulateStats local_stats;
 
   // ---- crowd ----------------------------------------------------------------
   const int n_walks = std::max(0, scenario.crowd.walks);
   const CrowdContext context{scenario, building, seed, protocol, radio, aps,
-                             devices->crowd, device_offsets_ns, threads};
+                             devices->crowd, device_offsets_ns, threads, timeline.value()};
   SimulateCrowd(context, n_walks, scenario.crowd.max_samples_per_ap,
                 std::max(1, options.chunk_walks), options.keep_crowd_rows, &dataset, &local_stats);
 

@@ -3,3 +3,5 @@ foreach(unit scenario_loader building aps radio radio_exact mobility des protoco
     peeploc_add_test(sim_${unit}_test SOURCES ${unit}_test.cc LIBS peeploc::sim)
   endif()
 endforeach()
+# Scenario AP changes (aps.changes): simulation, /truth/ap_changes, its HDF5 round trip.
+peeploc_add_test(sim_ap_changes_test SOURCES ap_changes_test.cc LIBS peeploc::sim peeploc::io)

@@ -164,6 +164,21 @@ struct ApTruthTable {  // aligned with ApDirectory
   size_t size() const { return x_m.size(); }
 };
 
+// Scenario AP changes between walks (aps.changes, docs/scenarios.md): one row
+// per change, in the order they were applied. Walks with index >= after_walk
+// (and every test point) see the AP in its changed state.
+enum class ApChangeKind : uint8_t { kMoved = 0, kReplaced = 1, kRemoved = 2 };
+
+struct ApChangeTable {  // /truth/ap_changes (written only when non-empty)
+  std::vector<int32_t> ap;          // index into ApDirectory
+  std::vector<int32_t> after_walk;
+  std::vector<uint8_t> kind;        // ApChangeKind
+  std::vector<double> dx_m, dy_m;   // kMoved: the displacement; else 0
+  std::vector<int32_t> model;       // kReplaced: new model (ap_model_names); else -1
+  std::vector<double> processing_ns;  // kReplaced: new t_proc of Eq. 1; else NaN
+  size_t size() const { return ap.size(); }
+};
+
 struct Truth {
   std::vector<std::string> ap_model_names;
   ApTruthTable aps;
@@ -179,6 +194,9 @@ struct Truth {
   // Aligned with Observations::test.
   std::vector<int32_t> test_walls;
   std::vector<uint8_t> test_los;
+  // Empty unless the scenario changes APs between walks; `aps` above then holds
+  // the state after the last change.
+  ApChangeTable ap_changes;
 };
 
 struct Dataset {

@@ -39,6 +39,8 @@ enum class Purpose : uint32_t {
   kTestScans = 105,
   // The crowd row budget's reservoir (sim/src/simulate.cc).
   kCrowdSample = 106,
+  // A replaced AP's new device draw (scenario aps.changes, sim/src/ap_changes.cc).
+  kApChange = 107,
 };
 
 enum class EntityKind : uint32_t {

@@ -29,4 +29,11 @@ struct SimAp {
 Result<std::vector<SimAp>> PlaceAps(const Scenario& scenario, const Building& building,
                                     uint64_t seed);
 
+// A replaced AP (scenario aps.changes[change_index].replace_with): a new device
+// of `model_name`, t_proc and transmit power drawn as PlaceAps draws them but
+// from (seed, kAp, change_index, kApChange); BSSID, position and beacon phase
+// stay.
+void RedrawApDevice(const Scenario& scenario, uint64_t seed, size_t change_index,
+                    const std::string& model_name, SimAp* ap);
+
 }  // namespace peeploc::sim

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "peeploc/core/dataset.h"
 #include "peeploc/core/geometry.h"
 
 namespace peeploc::sim {
@@ -84,6 +85,20 @@ struct ApPlacementConfig {
     std::string model;
   };
   std::vector<Explicit> list;            // explicit placement
+  // aps.changes (docs/scenarios.md "AP changes"): AP `ap` (index into the
+  // placed APs) changes after walk `after_walk`: walks with index >= after_walk
+  // and every test point see the changed AP. Exactly one of move_m (moved by
+  // [dx, dy]), replace_with (a new device of that model: new t_proc of Eq. 1
+  // and transmit power) or remove (no longer heard).
+  struct Change {
+    int ap = 0;
+    int after_walk = 0;
+    ApChangeKind kind = ApChangeKind::kMoved;
+    Vec2 move_m;
+    std::string replace_with;
+    bool remove = false;
+  };
+  std::vector<Change> changes;
 };
 
 struct ClientConfig {
