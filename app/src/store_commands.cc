@@ -1,11 +1,13 @@
 // `peeploc map update|show|export` and `peeploc locate`: the AP map store
 // (paper Sections 3.2 and 4.1; docs/store.md).
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <string>
 
 #include "commands.h"
 #include "peeploc/analysis/errors.h"
+#include "peeploc/analysis/json.h"
 #include "peeploc/analysis/report.h"
 #include "peeploc/io/dataset_io.h"
 #include "peeploc/store/map_store.h"
@@ -125,6 +127,58 @@ Result<std::string> ResolveBuilding(store::MapStore& s, const ParsedArgs& args,
 
 // ---- map --------------------------------------------------------------------
 
+// `map show`'s mark of an AP's change state (docs/store.md).
+std::string ChangeMark(const store::StoredAp& a) {
+  std::string mark;
+  if (!a.change_kind.empty()) mark += " [" + a.change_kind + " in batch " + std::to_string(a.changed_batch) + "]";
+  if (a.held) mark += " [held after " + std::to_string(a.moves) + " moves]";
+  return mark;
+}
+
+// `map update --json`: peeploc-map-update/1 (docs/store.md).
+std::string UpdateJson(const store::UpdateReport& r) {
+  analysis::JsonWriter w;
+  w.BeginObject();
+  w.Key("schema").String("peeploc-map-update/1");
+  w.Key("building").String(r.building_id);
+  w.Key("batch").Int(r.batch);
+  w.Key("aps_total").Int(r.aps_total);
+  w.Key("aps_new").Int(r.aps_new);
+  w.Key("aps_aged_out").Int(r.aps_aged_out);
+  w.Key("aps_converged").Int(r.aps_converged);
+  w.Key("samples_added").Int(r.samples_added);
+  w.Key("change_threshold").Number(r.change_threshold);
+  w.Key("aps_tested").Int(r.aps_tested);
+  w.Key("aps").BeginArray();
+  for (const auto& a : r.aps) {
+    w.BeginObject();
+    w.Key("bssid").String(a.bssid);
+    w.Key("status").String(est::ToString(a.status));
+    w.Key("x_m").Number(a.x_m);
+    w.Key("y_m").Number(a.y_m);
+    w.Key("offset_ns").Number(a.offset_ns);
+    w.Key("change_kind").String(a.change_kind);
+    w.Key("changed_batch").Int(a.changed_batch);
+    w.Key("moves").Int(a.moves);
+    w.Key("held").Bool(a.held);
+    w.EndObject();
+  }
+  w.EndArray();
+  w.Key("changes").BeginArray();
+  for (const auto& c : r.changes) {
+    w.BeginObject();
+    w.Key("ap").String(c.bssid);
+    w.Key("kind").String(c.kind);
+    w.Key("batch").Int(c.batch);
+    w.Key("evidence").Number(c.evidence);
+    w.Key("shift_m").Number(c.shift_m);
+    w.EndObject();
+  }
+  w.EndArray();
+  w.EndObject();
+  return w.str();
+}
+
 CommandSpec MapSpec() {
   return {"map",
           "update, show or export the AP map store (SQLite or PostgreSQL)",
@@ -140,6 +194,10 @@ CommandSpec MapSpec() {
           "          --age-out batches dropped, the map refitted with the `peeploc`\n"
           "          estimator (Eq. 6, Eq. 7, per-device offsets). Several processes may\n"
           "          update one store at once; a batch already applied is refused (exit 1).\n"
+          "          Change detection (on by default): an AP whose batch residuals leave\n"
+          "          their batch-to-batch spread is re-mapped from the new samples only and\n"
+          "          marked moved or replaced; an AP heard in every batch that goes silent\n"
+          "          while its neighbours are heard is marked removed.\n"
           "  show    prints a summary and the AP table of the building.\n"
           "  export  writes the map as CSV (one row per AP) or JSON (peeploc-map/2).",
           {"ACTION"},
@@ -163,7 +221,14 @@ CommandSpec MapSpec() {
            {"source", 0, "TEXT", "update: provenance label of the batch (default: the data path)"},
            {"format", 'f', "csv|json", "export: output format (default csv)"},
            {"output", 'o', "FILE", "export: write to FILE instead of stdout"},
-           {"quiet", 'q', "", "update: print nothing on success"}}};
+           {"quiet", 'q', "", "update: print nothing on success"},
+           {"no-detect-changes", 0, "",
+            "update: no change detection (moved / replaced / removed APs, docs/store.md)"},
+           {"change-false-alarm", 0, "P",
+            "update: false-alarm rate of the change test per AP and batch (default 0.005)"},
+           {"hold-after", 0, "N",
+            "update: hold an AP (not served to locate) after N detected moves (default 3)"},
+           {"json", 0, "", "update: print 'peeploc-map-update/1' (per-AP status and changes)"}}};
 }
 
 int RunMap(const ParsedArgs& args) {
@@ -188,6 +253,19 @@ int RunMap(const ParsedArgs& args) {
     if (!age.ok()) return Fail("map", age.error(), 2);
     options.age_out_batches = age.value();
     options.learn_device_offsets = !args.Has("pool-devices");
+    options.detect_changes = !args.Has("no-detect-changes");
+    if (auto p = args.Get("change-false-alarm")) {
+      char* end = nullptr;
+      const double v = std::strtod(p->c_str(), &end);
+      if (p->empty() || *end != '\0' || !(v > 0.0 && v < 1.0)) {
+        return Fail("map", Usage("option --change-false-alarm: expected a number in (0, 1), got '" +
+                                 *p + "'"), 2);
+      }
+      options.change_false_alarm = v;
+    }
+    auto hold = ParsePositive(args, "hold-after", options.hold_after_moves);
+    if (!hold.ok()) return Fail("map", hold.error(), 2);
+    options.hold_after_moves = hold.value();
     if (auto o = args.Get("origin")) {
       auto origin = ParseOrigin(*o);
       if (!origin.ok()) return Fail("map", origin.error(), 2);
@@ -213,7 +291,10 @@ int RunMap(const ParsedArgs& args) {
                              report.error().message.rfind("parameter ", 0) == 0;
       return Fail("map", report.error(), bad_input ? 2 : 1);
     }
-    if (!args.Has("quiet")) {
+    if (args.Has("json")) {
+      std::fputs(UpdateJson(report.value()).c_str(), stdout);
+      std::fputc('\n', stdout);
+    } else if (!args.Has("quiet")) {
       const auto& r = report.value();
       std::printf("building %s: batch %lld, %lld APs (%lld new, %lld aged out, %lld converged), "
                   "%lld samples, %lld device model(s)\n",
@@ -221,6 +302,10 @@ int RunMap(const ParsedArgs& args) {
                   static_cast<long long>(r.aps_total), static_cast<long long>(r.aps_new),
                   static_cast<long long>(r.aps_aged_out), static_cast<long long>(r.aps_converged),
                   static_cast<long long>(r.samples_added), static_cast<long long>(r.devices));
+      for (const auto& c : r.changes) {
+        std::printf("change: %s %s in batch %lld (evidence %.3g)\n", c.bssid.c_str(), c.kind.c_str(),
+                    static_cast<long long>(c.batch), c.evidence);
+      }
     }
     return 0;
   }
@@ -248,10 +333,15 @@ int RunMap(const ParsedArgs& args) {
     std::printf("%-17s %9s %9s %10s %8s %7s %7s %5s %s\n", "bssid", "x_m", "y_m", "offset_ns",
                 "slope", "samples", "heard", "ver", "status");
     for (const auto& a : map->aps) {
-      std::printf("%-17s %9.3f %9.3f %10.2f %8.4f %7lld %7lld %5lld %s\n", a.bssid.c_str(), a.x_m,
+      std::printf("%-17s %9.3f %9.3f %10.2f %8.4f %7lld %7lld %5lld %s%s\n", a.bssid.c_str(), a.x_m,
                   a.y_m, a.offset_ns, a.slope_ns_per_m, static_cast<long long>(a.fit_samples),
                   static_cast<long long>(a.last_heard_batch), static_cast<long long>(a.version),
-                  est::ToString(a.status));
+                  est::ToString(a.status), ChangeMark(a).c_str());
+    }
+    for (const auto& c : map->changes) {
+      std::printf("change: batch %lld %s %s (evidence %.3g, shift %.2f m)\n",
+                  static_cast<long long>(c.batch), c.bssid.c_str(), c.kind.c_str(), c.evidence,
+                  c.shift_m);
     }
     return 0;
   }
@@ -330,7 +420,18 @@ int RunLocate(const ParsedArgs& args) {
   if (!errors.ok()) return Fail("locate", errors.error(), 1);
   errors->scenario = dataset->obs.meta.scenario_name;
   if (args.Has("json")) {
-    std::fputs(analysis::RunJson(errors.value()).c_str(), stdout);
+    // peeploc-results/1 plus `held_aps`: the BSSIDs not served (docs/store.md).
+    std::string json = analysis::RunJson(errors.value());
+    std::string held;
+    for (const auto& a : map->aps) {
+      if (a.held) held += (held.empty() ? "" : ", ") + analysis::JsonQuote(a.bssid);
+    }
+    const size_t close = json.find_last_of('}');
+    if (close != std::string::npos) {
+      json.resize(json.find_last_not_of(" \n", close - 1) + 1);
+      json += ",\n  \"held_aps\": [" + held + "]\n}";
+    }
+    std::fputs(json.c_str(), stdout);
     std::fputc('\n', stdout);
   } else {
     std::fputs(analysis::RunTable(errors.value()).c_str(), stdout);

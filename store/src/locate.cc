@@ -65,7 +65,10 @@ Result<est::EstimatorOutput> Locate(const BuildingMap& map, const Observations& 
   auto stages = registry.CreateStages("peeploc", options.estimator_params);
   if (!stages.ok()) return stages.error();
 
-  ApMap stored = ToApMap(map);
+  // Held APs (moved hold_after_moves times, docs/store.md) are not served.
+  BuildingMap served = map;
+  std::erase_if(served.aps, [](const StoredAp& a) { return a.held; });
+  ApMap stored = ToApMap(served);
   if (!options.apply_device_offsets) {
     // Every device of the test data as the reference: offset 0, known.
     stored.devices.clear();

@@ -11,12 +11,15 @@
 #include <cstring>
 #include <ctime>
 #include <set>
+#include <tuple>
 #include <unordered_map>
 #include <utility>
 
 #include "peeploc/core/random.h"
 #include "peeploc/core/ranging_model.h"
+#include "peeploc/core/text.h"
 #include "peeploc/estimators/registry.h"
+#include "change_detection.h"
 #include "sql.h"
 
 namespace peeploc::store {
@@ -117,6 +120,21 @@ std::vector<std::vector<std::string>> Migrations() {
       "ALTER TABLE aps ADD COLUMN model TEXT NOT NULL DEFAULT 'rtt_per_ap_slope'",
       "ALTER TABLE buildings ADD COLUMN map_builder TEXT NOT NULL DEFAULT 'peeploc'",
       "ALTER TABLE buildings ADD COLUMN map_params TEXT NOT NULL DEFAULT ''",
+  }, {
+      // Version 3 (issue 21, change detection): each AP's change state and
+      // residual history, and the change events. Version 2 maps have no
+      // history: their APs start testing after two more batches.
+      "ALTER TABLE aps ADD COLUMN change_kind TEXT NOT NULL DEFAULT ''",
+      "ALTER TABLE aps ADD COLUMN changed_batch BIGINT NOT NULL DEFAULT 0",
+      "ALTER TABLE aps ADD COLUMN moves BIGINT NOT NULL DEFAULT 0",
+      "ALTER TABLE aps ADD COLUMN held BIGINT NOT NULL DEFAULT 0",
+      "ALTER TABLE aps ADD COLUMN heard_batches BIGINT NOT NULL DEFAULT 0",
+      "ALTER TABLE aps ADD COLUMN resid_batches BIGINT NOT NULL DEFAULT 0",
+      "ALTER TABLE aps ADD COLUMN resid_mean_ns DOUBLE PRECISION NOT NULL DEFAULT 0",
+      "ALTER TABLE aps ADD COLUMN resid_m2_ns2 DOUBLE PRECISION NOT NULL DEFAULT 0",
+      "CREATE TABLE ap_changes (building_id TEXT NOT NULL, bssid TEXT NOT NULL,"
+      " batch BIGINT NOT NULL, kind TEXT NOT NULL, evidence DOUBLE PRECISION NOT NULL,"
+      " shift_m DOUBLE PRECISION NOT NULL, PRIMARY KEY (building_id, bssid, batch))",
   }};
 }
 
@@ -198,13 +216,20 @@ est::FitStatus StatusFromText(const std::string& s) {
   return status.ok() ? status.value() : est::FitStatus::kNoConvergence;
 }
 
+// Change detection (docs/store.md): a removal needs an AP this close heard in
+// the batch.
+constexpr double kRemovalNeighbourM = 30.0;
+constexpr int64_t kRemovalSilentBatches = 2;
+constexpr int64_t kRemovalMinHeard = 3;
+
 // ---- Row <-> struct -----------------------------------------------------------------
 
 constexpr const char* kApColumns =
     "bssid, x_m, y_m, offset_ns, slope_ns_per_m, cov_xx, cov_xy, cov_xc, cov_yy, cov_yc, "
     "cov_cc, status, fit_samples, seen_samples, first_batch, last_heard_batch, version, "
-    "updated_unix_s, model";
-constexpr size_t kApRowWidth = 20;  // building_id + kApColumns
+    "updated_unix_s, model, change_kind, changed_batch, moves, held, heard_batches, "
+    "resid_batches, resid_mean_ns, resid_m2_ns2";
+constexpr size_t kApRowWidth = 28;  // building_id + kApColumns
 
 StoredAp ApFromRow(const SqlRow& r) {
   StoredAp a;
@@ -225,6 +250,14 @@ StoredAp ApFromRow(const SqlRow& r) {
   a.updated_unix_s = AsInt(r[17]);
   auto model = ParseRangingModelKind(AsText(r[18]));
   a.model = model.ok() ? model.value() : RangingModelKind::kRttPerApSlope;
+  a.change_kind = AsText(r[19]);
+  a.changed_batch = AsInt(r[20]);
+  a.moves = AsInt(r[21]);
+  a.held = AsInt(r[22]) != 0;
+  a.heard_batches = AsInt(r[23]);
+  a.resid_batches = AsInt(r[24]);
+  a.resid_mean_ns = AsDouble(r[25]);
+  a.resid_m2_ns2 = AsDouble(r[26]);
   return a;
 }
 
@@ -233,7 +266,9 @@ std::vector<SqlValue> ApRow(const std::string& building, const StoredAp& a) {
   return {building, a.bssid, a.x_m, a.y_m, a.offset_ns, a.slope_ns_per_m, c[0], c[1], c[2],
           c[4], c[5], c[8], std::string(est::ToString(a.status)), a.fit_samples, a.seen_samples,
           a.first_batch, a.last_heard_batch, a.version, a.updated_unix_s,
-          std::string(ToString(a.model))};
+          std::string(ToString(a.model)), a.change_kind, a.changed_batch, a.moves,
+          static_cast<int64_t>(a.held), a.heard_batches, a.resid_batches, a.resid_mean_ns,
+          a.resid_m2_ns2};
 }
 
 // ---- The store ------------------------------------------------------------------------
@@ -385,6 +420,17 @@ Result<BuildingMap> SqlMapStore::LoadInTransaction(const std::string& id) {
   }
   std::sort(map.batches.begin(), map.batches.end(),
             [](const BatchRecord& a, const BatchRecord& c) { return a.batch < c.batch; });
+  auto chg = QueryP("SELECT bssid, kind, batch, evidence, shift_m FROM ap_changes"
+                    " WHERE building_id = ?",
+                    {id});
+  if (!chg.ok()) return chg.error();
+  for (const auto& row : chg.value()) {
+    map.changes.push_back(ChangeEvent{AsText(row[0]), AsText(row[1]), AsInt(row[2]),
+                                      AsDouble(row[3]), AsDouble(row[4])});
+  }
+  std::sort(map.changes.begin(), map.changes.end(), [](const ChangeEvent& a, const ChangeEvent& c) {
+    return std::tie(a.batch, a.bssid) < std::tie(c.batch, c.bssid);
+  });
   return map;
 }
 
@@ -444,6 +490,14 @@ Result<UpdateReport> SqlMapStore::Update(const Observations& obs, const UpdateOp
   if (options.reservoir_capacity < 1) {
     return MakeError("must be >= 1, got " + std::to_string(options.reservoir_capacity),
                      "reservoir_capacity");
+  }
+  if (!(options.change_false_alarm > 0.0 && options.change_false_alarm < 1.0)) {
+    return MakeError("must be in (0, 1), got " + FormatNumber(options.change_false_alarm),
+                     "change_false_alarm");
+  }
+  if (options.hold_after_moves < 1) {
+    return MakeError("must be >= 1, got " + std::to_string(options.hold_after_moves),
+                     "hold_after_moves");
   }
   if (options.age_out_batches < 1) {
     return MakeError("must be >= 1, got " + std::to_string(options.age_out_batches),
@@ -566,6 +620,56 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
     }
   }
 
+  // Change detection (change_detection.h), before the batch enters the
+  // reservoirs: a detected AP's reservoir restarts with this batch only.
+  struct Detected {
+    std::string bssid;
+    double z = 0.0;
+    double old_x_m = 0.0, old_y_m = 0.0;
+    std::vector<double> x, y, t, o;  // the batch's samples
+  };
+  std::vector<Detected> detected;
+  std::map<std::string, StoredAp> stored_before;  // detected APs as stored before the batch
+  double change_threshold = 0.0;
+  int64_t aps_tested = 0;
+  if (options.detect_changes) {
+    std::map<std::string, std::vector<size_t>> rows_of;
+    for (size_t i = 0; i < n; ++i) rows_of[obs.aps.bssid[crowd.ap[i]]].push_back(i);
+    std::vector<const StoredAp*> history;
+    for (const auto& [bssid, st] : aps) history.push_back(&st.ap);
+    const internal::ChangeTest test =
+        internal::CalibrateChangeTest(history, options.change_false_alarm);
+    change_threshold = test.threshold;
+    for (const auto& [bssid, rows] : rows_of) {
+      auto it = aps.find(bssid);
+      if (it == aps.end() || it->second.ap.status != est::FitStatus::kConverged) continue;
+      StoredAp& ap = it->second.ap;
+      std::vector<double> x, y, t, o;
+      for (size_t i : rows) {
+        x.push_back(crowd.est_x_m[i]);
+        y.push_back(crowd.est_y_m[i]);
+        t.push_back(crowd.rtt_ns[i]);
+        const auto k = static_cast<size_t>(walk_ordinal[crowd.walk[i]]);
+        const bool known = options.learn_device_offsets && k < old.devices.size() && old.devices[k].known;
+        o.push_back(known ? old.devices[k].offset_ns : 0.0);
+      }
+      const std::vector<double> residuals = internal::ResidualsNs(ap, x, y, t, o);
+      const double median = internal::MedianAbsNs(residuals);
+      const bool testable = test.threshold > 0.0 && ap.resid_batches >= internal::kMinApHistory;
+      aps_tested += testable;
+      const double z = testable ? internal::ChangeZ(ap, median, test) : 0.0;
+      if (z > test.threshold && test.threshold > 0.0) {
+        detected.push_back({bssid, z, ap.x_m, ap.y_m, x, y, t, o});
+        stored_before.emplace(bssid, ap);
+        it->second.reservoir.clear();
+        ap.seen_samples = 0;
+        internal::ResetResiduals(&ap);
+      } else {
+        internal::AddResidual(&ap, median);
+      }
+    }
+  }
+
   // Algorithm R per AP with a stream per (batch, AP): deterministic for a given
   // arrival order whatever the process or thread.
   const uint64_t key_hi = (hash >> 32) << 32;
@@ -606,9 +710,32 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
 
   // Age out APs not heard for age_out_batches batches.
   std::vector<std::string> aged;
+  std::vector<ChangeEvent> events;
   for (auto it = aps.begin(); it != aps.end();) {
     ApState& st = it->second;
-    if (st.heard) st.ap.last_heard_batch = batch_no;
+    // Removed: heard in every batch (at least kRemovalMinHeard) from its first
+    // to the last kRemovalSilentBatches, silent since, while an AP within
+    // kRemovalNeighbourM is heard (reported before the age-out drops it).
+    if (options.detect_changes && !st.heard && st.ap.last_heard_batch == batch_no - kRemovalSilentBatches &&
+        st.ap.heard_batches >= kRemovalMinHeard &&
+        st.ap.heard_batches == st.ap.last_heard_batch - st.ap.first_batch + 1 &&
+        st.ap.change_kind != "removed") {
+      bool neighbour_heard = false;
+      for (const auto& [other_bssid, other] : aps) {
+        neighbour_heard = neighbour_heard ||
+                          (other.heard && std::hypot(other.ap.x_m - st.ap.x_m,
+                                                     other.ap.y_m - st.ap.y_m) <= kRemovalNeighbourM);
+      }
+      if (neighbour_heard) {
+        st.ap.change_kind = "removed";
+        st.ap.changed_batch = batch_no;
+        events.push_back(ChangeEvent{it->first, "removed", batch_no, 1.0, 0.0});
+      }
+    }
+    if (st.heard) {
+      st.ap.last_heard_batch = batch_no;
+      ++st.ap.heard_batches;
+    }
     if (!st.heard && batch_no - st.ap.last_heard_batch >= options.age_out_batches) {
       aged.push_back(it->first);
       it = aps.erase(it);
@@ -675,6 +802,20 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
     }
     converged += e.status == est::FitStatus::kConverged;
   }
+  // The kind of each detected change (internal::ClassifyMoved on the batch's
+  // samples against the AP as stored before it); the AP itself is re-mapped
+  // from post-change samples only.
+  for (const Detected& d : detected) {
+    StoredAp& a = aps.at(d.bssid).ap;
+    const double shift_m = std::hypot(a.x_m - d.old_x_m, a.y_m - d.old_y_m);
+    const bool moved = internal::ClassifyMoved(stored_before.at(d.bssid), d.x, d.y, d.t, d.o);
+    a.change_kind = moved ? "moved" : "replaced";
+    a.changed_batch = batch_no;
+    if (moved && ++a.moves >= options.hold_after_moves) a.held = true;
+    events.push_back(ChangeEvent{d.bssid, a.change_kind, batch_no, d.z, shift_m});
+  }
+  std::sort(events.begin(), events.end(),
+            [](const ChangeEvent& a, const ChangeEvent& c) { return a.bssid < c.bssid; });
   for (DeviceOffset& d : devices) {
     if (options.learn_device_offsets) {
       const size_t k = static_cast<size_t>(d.ordinal);
@@ -746,6 +887,13 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
     if (Status s = InsertRows("ap_batches", "building_id, bssid, batch, samples", 4, rows); !s.ok())
       return s.error();
   }
+  for (const ChangeEvent& e : events) {
+    if (Status s = ExecP("INSERT INTO ap_changes (building_id, bssid, batch, kind, evidence, shift_m)"
+                         " VALUES (?, ?, ?, ?, ?, ?)",
+                         {id, e.bssid, e.batch, e.kind, e.evidence, e.shift_m});
+        !s.ok())
+      return s.error();
+  }
   if (options.on_stage) options.on_stage("written");
 
   UpdateReport report;
@@ -757,6 +905,10 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
   report.aps_converged = converged;
   report.samples_added = static_cast<int64_t>(n);
   report.devices = static_cast<int64_t>(devices.size());
+  report.changes = std::move(events);
+  report.change_threshold = change_threshold;
+  report.aps_tested = aps_tested;
+  for (const ApState* st : order) report.aps.push_back(st->ap);
   return report;
 }
 
@@ -766,7 +918,8 @@ Status SqlMapStore::Import(const BuildingMap& map) {
     auto probe = QueryP("SELECT id FROM buildings WHERE id = ?", {id});
     if (!probe.ok()) return probe.error();
     if (Status s = WriteBuilding(map.building, !probe->empty()); !s.ok()) return s.error();
-    for (const char* table : {"aps", "ap_reservoirs", "device_offsets", "batches", "ap_batches"}) {
+    for (const char* table :
+         {"aps", "ap_reservoirs", "device_offsets", "batches", "ap_batches", "ap_changes"}) {
       if (Status s = ExecP(std::string("DELETE FROM ") + table + " WHERE building_id = ?", {id});
           !s.ok())
         return s.error();

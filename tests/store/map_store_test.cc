@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <map>
 #include <string>
 
 #include "peeploc/estimators/registry.h"
@@ -455,6 +456,163 @@ TEST_P(StoreTest, KilledUpdateLeavesPreviousMapIntact) {
   EXPECT_EQ(next->batch, 2);
 }
 
+// ---- change detection (docs/store.md "Change detection") ---------------------
+
+// 40 x 20 m, five APs placed explicitly (so moves stay inside), 24 walks fed as
+// 8 batches of 3; `changes` is the aps.changes list.
+Dataset SimulateChanges(const std::string& name, const std::string& changes, uint64_t seed = 5) {
+  const std::string text =
+      "name: " + name + "\nseed: 5\nbuilding: {length_m: 40, width_m: 20}\n"
+      "aps:\n  placement: explicit\n  list:\n"
+      "    - {x_m: 6, y_m: 5, model: netgear_r6300v2}\n"
+      "    - {x_m: 6, y_m: 15, model: asus_rt_ac86u}\n"
+      "    - {x_m: 20, y_m: 10, model: netgear_r6300v2}\n"
+      "    - {x_m: 33, y_m: 5, model: asus_rt_ac86u}\n"
+      "    - {x_m: 33, y_m: 15, model: netgear_r6300v2}\n" +
+      changes + "crowd: {walks: 24}\ntest_points: {count: 8}\n";
+  auto scenario = sim::LoadScenarioText(text, name + ".yaml");
+  PEEPLOC_CHECK(scenario.ok(), scenario.ok() ? "" : scenario.error().ToString());
+  sim::SimulateOptions options;
+  options.seed = seed;
+  auto d = sim::Simulate(scenario.value(), options);
+  PEEPLOC_CHECK(d.ok(), d.ok() ? "" : d.error().ToString());
+  return std::move(d).value();
+}
+
+constexpr int kChangeBatches = 8;
+constexpr int kWalksPerBatch = 3;
+
+// The reports of feeding the 8 batches.
+std::vector<UpdateReport> Feed(MapStore& store, const Observations& obs, const std::string& id,
+                               const UpdateOptions& base) {
+  std::vector<UpdateReport> reports;
+  UpdateOptions options = base;
+  options.building_id = id;
+  for (int b = 0; b < kChangeBatches; ++b) {
+    auto r = store.Update(Subset(obs, b * kWalksPerBatch, (b + 1) * kWalksPerBatch), options);
+    EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().ToString());
+    if (!r.ok()) break;
+    reports.push_back(std::move(r).value());
+  }
+  return reports;
+}
+
+TEST_P(StoreTest, DetectsMovedAndReplacedApsAndRemapsThemFromNewSamples) {
+  // AP 1 replaced after walk 12 (first heard changed in batch 5), AP 3 moved
+  // 8 m after walk 15 (batch 6).
+  const Dataset d = SimulateChanges("chg", "  changes:\n"
+                                           "    - {ap: 1, after_walk: 12, replace_with: netgear_r6300v2}\n"
+                                           "    - {ap: 3, after_walk: 15, move_m: [-8, 0]}\n");
+  auto store = Open(NewUri("chg"));
+  ASSERT_NE(store, nullptr);
+  const std::string id = UniqueId("chg");
+  const auto reports = Feed(*store, d.obs, id, UpdateOptions{});
+  ASSERT_EQ(reports.size(), static_cast<size_t>(kChangeBatches));
+  std::map<std::string, ChangeEvent> first;
+  for (const auto& r : reports) {
+    for (const auto& c : r.changes) first.emplace(c.bssid, c);
+  }
+  const std::string replaced = d.obs.aps.bssid[1], moved = d.obs.aps.bssid[3];
+  ASSERT_TRUE(first.contains(replaced));
+  ASSERT_TRUE(first.contains(moved));
+  // Three unchanged APs over ~15 tested AP-batches at P = 0.005: a false
+  // alarm is possible (this world has one, AP 0 in batch 7), two are not
+  // plausible (P < 0.3%).
+  EXPECT_LE(first.size(), 3u) << "false alarms on unchanged APs";
+  // Reported in the first or second batch that heard the change.
+  EXPECT_GE(first[replaced].batch, 5);
+  EXPECT_LE(first[replaced].batch, 6);
+  EXPECT_EQ(first[replaced].kind, "replaced");
+  EXPECT_GE(first[moved].batch, 6);
+  EXPECT_LE(first[moved].batch, 7);
+  EXPECT_EQ(first[moved].kind, "moved");
+  // Re-mapped from post-change samples only: near the new position and its
+  // reservoir holds only the batches from the change on.
+  auto map = store->Load(id);
+  ASSERT_TRUE(map.ok());
+  const StoredAp* m = FindAp(map.value(), moved);
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->change_kind, "moved");
+  EXPECT_EQ(m->changed_batch, first[moved].batch);
+  EXPECT_EQ(m->moves, 1);
+  EXPECT_FALSE(m->held);
+  // (nearer the new position than the old one, 8 m away)
+  const double to_new_m = std::hypot(m->x_m - d.truth->aps.x_m[3], m->y_m - d.truth->aps.y_m[3]);
+  const double to_old_m = std::hypot(m->x_m - (d.truth->aps.x_m[3] + 8.0), m->y_m - d.truth->aps.y_m[3]);
+  EXPECT_LT(to_new_m, to_old_m);
+  int64_t since = 0;
+  for (size_t i = 0; i < d.obs.crowd.size(); ++i) {
+    since += d.obs.crowd.ap[i] == 3 && d.obs.crowd.walk[i] >= (first[moved].batch - 1) * kWalksPerBatch;
+  }
+  EXPECT_EQ(m->seen_samples, since);
+  // The provenance table keeps every event, in batch order.
+  ASSERT_EQ(map->changes.size(), first.size());
+  EXPECT_EQ(map->changes[0].bssid, replaced);
+  EXPECT_EQ(map->changes[0].kind, "replaced");
+  EXPECT_EQ(map->changes[0].batch, first[replaced].batch);
+}
+
+TEST_P(StoreTest, ApHeldAfterRepeatedMovesIsNotServedToLocate) {
+  const Dataset d = SimulateChanges("hold", "  changes:\n    - {ap: 3, after_walk: 15, move_m: [-8, 0]}\n");
+  auto store = Open(NewUri("hold"));
+  ASSERT_NE(store, nullptr);
+  const std::string id = UniqueId("hold");
+  UpdateOptions options;
+  options.hold_after_moves = 1;
+  Feed(*store, d.obs, id, options);
+  auto map = store->Load(id);
+  ASSERT_TRUE(map.ok());
+  const std::string bssid = d.obs.aps.bssid[3];
+  const StoredAp* a = FindAp(map.value(), bssid);
+  ASSERT_NE(a, nullptr);
+  EXPECT_TRUE(a->held);
+  EXPECT_EQ(a->change_kind, "moved");
+  auto fixes = Locate(map.value(), d.obs, LocateOptions{});
+  ASSERT_TRUE(fixes.ok()) << fixes.error().ToString();
+  // The held AP, converged in the store, is not in the map the locator got
+  // (reported like an unknown BSSID); the converged others are.
+  EXPECT_EQ(a->status, est::FitStatus::kConverged);
+  ASSERT_EQ(fixes->aps.size(), d.obs.aps.size());
+  EXPECT_EQ(fixes->aps[3].status, est::FitStatus::kTooFewSamples);
+  // The same map without the hold serves it.
+  BuildingMap unheld = map.value();
+  for (StoredAp& s : unheld.aps) s.held = false;
+  auto served = Locate(unheld, d.obs, LocateOptions{});
+  ASSERT_TRUE(served.ok());
+  EXPECT_EQ(served->aps[3].status, est::FitStatus::kConverged);
+  EXPECT_EQ(served->aps[3].x_m, a->x_m);
+}
+
+TEST_P(StoreTest, UnchangedApsRaiseFalseAlarmsAtTheStatedRate) {
+  // Four unchanged worlds (seeds) at P = 0.1 (so the binomial band is
+  // informative with a few hundred AP-batches): the alarms must fall within
+  // 3 sigma of P x tested, and with detection off there are none.
+  int64_t tested = 0, alarms = 0;
+  auto store = Open(NewUri("fa"));
+  ASSERT_NE(store, nullptr);
+  UpdateOptions options;
+  options.change_false_alarm = 0.1;
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    const Dataset d = SimulateChanges("fa", "", seed);
+    for (const auto& r : Feed(*store, d.obs, UniqueId("fa" + std::to_string(seed)), options)) {
+      tested += r.aps_tested;
+      alarms += static_cast<int64_t>(r.changes.size());
+    }
+  }
+  ASSERT_GE(tested, 60);
+  const double expected = 0.1 * static_cast<double>(tested);
+  const double sigma = std::sqrt(expected * 0.9);
+  EXPECT_LE(std::abs(static_cast<double>(alarms) - expected), 3.0 * sigma)
+      << alarms << " alarms in " << tested << " tested AP-batches";
+  UpdateOptions off = options;
+  off.detect_changes = false;
+  const Dataset d = SimulateChanges("fa", "", 1);
+  for (const auto& r : Feed(*store, d.obs, UniqueId("fa_off"), off)) {
+    EXPECT_TRUE(r.changes.empty());
+    EXPECT_EQ(r.aps_tested, 0);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, StoreTest,
                          ::testing::Values(Backend::kSqlite, Backend::kPostgres),
                          [](const auto& param_info) {
@@ -512,18 +670,30 @@ TEST(StoreSchema, RefusesAStoreFromANewerBuild) {
   auto s = MapStore::Open(path);
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.error().key, "store_meta.schema_version");
-  EXPECT_EQ(s.error().message, "store schema version 99 is newer than this build (reads up to 2)");
+  EXPECT_EQ(s.error().message, "store schema version 99 is newer than this build (reads up to 3)");
+}
+
+// What migration 3 (change detection) added, dropped again: a fresh store
+// taken back to version 2.
+std::string DropVersion3Sql() {
+  std::string sql;
+  for (const char* column : {"change_kind", "changed_batch", "moves", "held", "heard_batches",
+                             "resid_batches", "resid_mean_ns", "resid_m2_ns2"}) {
+    sql += std::string("ALTER TABLE aps DROP COLUMN ") + column + ";";
+  }
+  return sql + "DROP TABLE ap_changes;";
 }
 
 // A store as a version-1 build left it (the schema before the ApMap): a fresh
-// store taken back to version 1 by dropping what migration 2 added, with one
-// building and one AP written in version-1 columns.
+// store taken back to version 1 by dropping what migrations 3 and 2 added, with
+// one building and one AP written in version-1 columns.
 TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
   const std::string path = ::testing::TempDir() + "peeploc_store_v1_" +
                            std::to_string(getpid()) + ".db";
   std::remove(path.c_str());
   ASSERT_TRUE(MapStore::Open(path).ok());
   const std::string sql =
+      DropVersion3Sql() +
       "ALTER TABLE aps DROP COLUMN model;"
       "ALTER TABLE buildings DROP COLUMN map_builder;"
       "ALTER TABLE buildings DROP COLUMN map_params;"
@@ -538,7 +708,7 @@ TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
   ASSERT_TRUE(s.ok()) << s.error().ToString();
   auto v = s.value()->SchemaVersion();
   ASSERT_TRUE(v.ok());
-  EXPECT_EQ(v.value(), 2);
+  EXPECT_EQ(v.value(), 3);
   auto map = s.value()->Load("hall");
   ASSERT_TRUE(map.ok()) << map.error().ToString();
   EXPECT_EQ(map->building.map_builder, "peeploc");
@@ -561,6 +731,46 @@ TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
   ASSERT_EQ(m.aps.size(), 1u);
   EXPECT_EQ(m.aps[0].model.slope_ns_per_m, 7.5);
   EXPECT_EQ(m.aps[0].covariance.size(), 9u);
+}
+
+// A store as a version-2 build left it (before change detection), with one
+// building and one AP in version-2 columns: migrated on open to version 3, the
+// map kept, every AP without change history, and updates work on it.
+TEST(StoreSchema, MigratesAVersion2StoreAndKeepsItsMap) {
+  const std::string path = ::testing::TempDir() + "peeploc_store_v2_" +
+                           std::to_string(getpid()) + ".db";
+  std::remove(path.c_str());
+  ASSERT_TRUE(MapStore::Open(path).ok());
+  const std::string sql =
+      DropVersion3Sql() +
+      "UPDATE store_meta SET value = '2' WHERE key = 'schema_version';"
+      "INSERT INTO buildings VALUES ('hall', 0, 0, 30, 20, NULL, NULL, NULL, 1, 1, 1700000000,"
+      " 'peeploc', 'margin_m=0');"
+      "INSERT INTO aps VALUES ('hall', '02:00:00:00:00:07', 12.5, 7.25, 10010, 7.5,"
+      " 0.01, 0.002, 0.3, 0.02, 0.4, 9, 'converged', 120, 130, 1, 1, 1, 1700000000,"
+      " 'rtt_per_ap_slope');";
+  const std::string cmd = "sqlite3 '" + path + "' \"" + sql + "\"";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "sqlite3 shell failed (apt-get install sqlite3)";
+
+  auto s = MapStore::Open(path);
+  ASSERT_TRUE(s.ok()) << s.error().ToString();
+  auto v = s.value()->SchemaVersion();
+  ASSERT_TRUE(v.ok());
+  EXPECT_EQ(v.value(), 3);
+  auto map = s.value()->Load("hall");
+  ASSERT_TRUE(map.ok()) << map.error().ToString();
+  EXPECT_EQ(map->building.map_params, "margin_m=0");
+  ASSERT_EQ(map->aps.size(), 1u);
+  const StoredAp& a = map->aps[0];
+  EXPECT_EQ(a.x_m, 12.5);
+  EXPECT_EQ(a.offset_ns, 10010.0);
+  EXPECT_EQ(a.fit_samples, 120);
+  EXPECT_EQ(a.change_kind, "");
+  EXPECT_EQ(a.changed_batch, 0);
+  EXPECT_EQ(a.moves, 0);
+  EXPECT_FALSE(a.held);
+  EXPECT_EQ(a.resid_batches, 0);
+  EXPECT_TRUE(map->changes.empty());
 }
 
 BuildingMap SmallMap() {

@@ -95,7 +95,11 @@ TEST_F(StoreCli, LocateEqualsRunOnTheSameCrowd) {
   ASSERT_EQ(loc.status, 0) << loc.err;
   const Exec run = Peeploc({"run", "--data", Data(), "--estimators", "peeploc", "--json"});
   ASSERT_EQ(run.status, 0) << run.err;
-  EXPECT_EQ(loc.out, run.out);
+  // locate's JSON is run's plus the APs it held back (none here).
+  const std::string held = ",\n  \"held_aps\": []\n}\n";
+  ASSERT_GE(loc.out.size(), held.size());
+  EXPECT_EQ(loc.out.substr(loc.out.size() - held.size()), held);
+  EXPECT_EQ(loc.out.substr(0, loc.out.size() - held.size()) + "\n}\n", run.out.substr(0, run.out.size() - 1));
   EXPECT_NE(loc.out.find("\"peeploc\""), std::string::npos);
 }
 

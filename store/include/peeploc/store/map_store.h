@@ -44,8 +44,9 @@
 namespace peeploc::store {
 
 // Schema version written by this build; Open() migrates older stores up to it
-// (2: each AP's ranging model and the map's builder and parameters).
-inline constexpr int kStoreSchemaVersion = 2;
+// (2: each AP's ranging model and the map's builder and parameters; 3: change
+// detection, the aps' change state and the ap_changes provenance table).
+inline constexpr int kStoreSchemaVersion = 3;
 
 enum class Backend : uint8_t { kSqlite, kPostgres };
 
@@ -88,6 +89,27 @@ struct StoredAp {
   int64_t last_heard_batch = 0;
   int64_t version = 0;           // bumps when a refit changes the AP
   int64_t updated_unix_s = 0;
+  // Change detection (docs/store.md "Change detection", schema 3).
+  std::string change_kind;       // "", "moved", "replaced" or "removed": the last change
+  int64_t changed_batch = 0;     // batch of the last change (0: none)
+  int64_t moves = 0;             // moves detected
+  bool held = false;             // moved >= hold_after_moves times: not served to locate
+  int64_t heard_batches = 0;     // batches that had samples of the AP
+  // Per-batch median residual of the AP's samples under the map before the
+  // batch (ns): count, mean and sum of squared deviations (Welford) since the
+  // last change; the spread between batches the test is calibrated on.
+  int64_t resid_batches = 0;
+  double resid_mean_ns = 0.0;
+  double resid_m2_ns2 = 0.0;
+};
+
+// One detected change (the ap_changes table, UpdateReport::changes).
+struct ChangeEvent {
+  std::string bssid;
+  std::string kind;      // "moved", "replaced", "removed"
+  int64_t batch = 0;
+  double evidence = 0.0; // |z| of the batch's median residual (moved/replaced); batches silent (removed)
+  double shift_m = 0.0;  // moved/replaced: distance between the old and the re-mapped position
 };
 
 // Offset of one client device model against the APs (device heterogeneity,
@@ -121,6 +143,7 @@ struct BuildingMap {
   std::vector<StoredAp> aps;              // sorted by BSSID
   std::vector<DeviceOffset> devices;      // sorted by ordinal
   std::vector<BatchRecord> batches;       // sorted by batch
+  std::vector<ChangeEvent> changes;       // sorted by (batch, bssid)
 };
 
 struct UpdateOptions {
@@ -132,6 +155,12 @@ struct UpdateOptions {
   std::optional<GeodeticOrigin> origin;
   // Parameters of the `peeploc` estimator for the refit (registry names).
   std::map<std::string, std::string> estimator_params;
+  // Change detection (docs/store.md): per AP and batch, the batch's median
+  // residual under the stored map against the AP's own batch-to-batch spread
+  // (pooled over the building's APs), two-sided at change_false_alarm.
+  bool detect_changes = true;
+  double change_false_alarm = 0.005;  // per AP-batch, in (0, 1)
+  int64_t hold_after_moves = 3;       // moves after which an AP is held (not served)
   // Called at "loaded", "fitted", "written" (inside the transaction, before the
   // commit) and "committed"; for progress output and crash tests.
   std::function<void(std::string_view stage)> on_stage;
@@ -143,6 +172,10 @@ struct UpdateReport {
   int64_t aps_total = 0, aps_new = 0, aps_aged_out = 0, aps_converged = 0;
   int64_t samples_added = 0;
   int64_t devices = 0;
+  std::vector<ChangeEvent> changes;   // detected in this batch
+  double change_threshold = 0.0;      // z threshold used (0: no test possible yet)
+  int64_t aps_tested = 0;             // APs the change test ran on in this batch
+  std::vector<StoredAp> aps;          // the APs after the update (status per AP)
 };
 
 class MapStore {

@@ -1,0 +1,165 @@
+#!/usr/bin/python3
+"""Change detection in the map store (docs/store.md "Change detection", issue 21).
+
+For each seed, scenarios/store/ap_changes.yaml (40 walks, three AP changes) and
+scenarios/store/ap_changes_none.yaml (the same world unchanged) are simulated,
+their crowds fed to fresh SQLite stores as 10 daily batches of 4 walks
+(`map update --walks`), with change detection and with --no-detect-changes, and
+after every batch `locate --json` scores the test points (simulated in the
+final state) against the stored map. Measured:
+
+  * the share of the scenario's changes reported in the first or second batch
+    after them (and whether the kind was right),
+  * false alarms per tested AP-batch (a change reported on an AP that had not
+    changed since its last report; tested = batches with a calibrated threshold),
+  * the median client error per batch: changed world with / without detection,
+    unchanged world.
+
+    /usr/bin/python3 scenarios/studies/store_changes_study.py \\
+        --cli build/app/peeploc --seeds 20 -o out/store_changes
+
+Writes store_changes.csv (per seed and batch), store_changes_summary.txt and
+store_changes.png.
+"""
+import argparse
+import csv
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from multiprocessing import Pool
+
+import h5py
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+BATCHES = 10
+WALKS_PER_BATCH = 4
+KINDS = {0: "moved", 1: "replaced", 2: "removed"}
+
+
+def run(cmd):
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit("failed (%d): %s\n%s" % (r.returncode, " ".join(cmd), r.stderr))
+    return r.stdout
+
+
+def feed(cli, data, db, flags):
+    """Updates after every batch: (update JSON, client median error)."""
+    out = []
+    for b in range(BATCHES):
+        walks = "%d:%d" % (b * WALKS_PER_BATCH, (b + 1) * WALKS_PER_BATCH)
+        upd = json.loads(run([cli, "map", "update", "--store", db, "--data", data, "--walks", walks,
+                              "--json"] + flags))
+        loc = json.loads(run([cli, "locate", "--store", db, "--data", data, "--json"]))
+        out.append((upd, loc["estimators"]["peeploc"]["client"]["median_m"]))
+    return out
+
+
+def one_seed(args):
+    cli, seed, tmp = args
+    d = os.path.join(tmp, "s%d" % seed)
+    os.makedirs(d, exist_ok=True)
+    changed = os.path.join(d, "changed.h5")
+    none = os.path.join(d, "none.h5")
+    run([cli, "simulate", os.path.join(ROOT, "scenarios/store/ap_changes.yaml"), "-o", changed,
+         "--seed", str(seed)])
+    run([cli, "simulate", os.path.join(ROOT, "scenarios/store/ap_changes_none.yaml"), "-o", none,
+         "--seed", str(seed)])
+    with h5py.File(changed, "r") as f:
+        bssids = [b.decode() if isinstance(b, bytes) else b for b in f["/aps/bssid"][:]]
+        ch = f["/truth/ap_changes"]
+        truth = [(bssids[int(a)], int(w), KINDS[int(k)])
+                 for a, w, k in zip(ch["ap"][:], ch["after_walk"][:], ch["kind"][:])]
+    det = feed(cli, changed, os.path.join(d, "det.db"), [])
+    nodet = feed(cli, changed, os.path.join(d, "nodet.db"), ["--no-detect-changes"])
+    ref = feed(cli, none, os.path.join(d, "none.db"), [])
+    return seed, truth, det, nodet, ref
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--cli", default=os.path.join(ROOT, "build/app/peeploc"))
+    p.add_argument("--seeds", type=int, default=20)
+    p.add_argument("--first-seed", type=int, default=1)
+    p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("-o", "--out", default="out/store_changes")
+    a = p.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir="/dev/shm" if os.path.isdir("/dev/shm") else None) as tmp:
+        with Pool(a.jobs) as pool:
+            results = pool.map(one_seed, [(a.cli, s, tmp) for s in
+                                          range(a.first_seed, a.first_seed + a.seeds)])
+    changes = reported = kind_right = 0
+    tested = false_alarms = 0
+    rows = []
+    for seed, truth, det, nodet, ref in results:
+        # first batch (1-based) whose walks hear the change
+        first = {bssid: w // WALKS_PER_BATCH + 1 for bssid, w, _ in truth}
+        kind = {bssid: k for bssid, _, k in truth}
+        seen = set()
+        for upd, _ in det:
+            b = upd["batch"]
+            for c in upd["changes"]:
+                ap = c["ap"]
+                if ap in first and ap not in seen and b >= first[ap]:
+                    seen.add(ap)
+                    if b - first[ap] < 2:
+                        reported += 1
+                        kind_right += c["kind"] == kind[ap]
+                else:
+                    false_alarms += 1
+            if upd["change_threshold"] > 0:
+                # AP-batches the test could run on: converged APs not in a
+                # changed state awaiting their report
+                tested += sum(1 for s in upd["aps"] if s["status"] == "converged"
+                              and not (s["bssid"] in first and s["bssid"] not in seen
+                                       and b >= first[s["bssid"]]))
+        changes += len(truth)
+        for i in range(BATCHES):
+            rows.append({"seed": seed, "batch": i + 1, "detect_m": det[i][1],
+                         "no_detect_m": nodet[i][1], "unchanged_m": ref[i][1]})
+    with open(os.path.join(a.out, "store_changes.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+    mean = {}
+    for key in ("detect_m", "no_detect_m", "unchanged_m"):
+        mean[key] = [sum(r[key] for r in rows if r["batch"] == b) / a.seeds
+                     for b in range(1, BATCHES + 1)]
+    lines = ["seeds %d, changes %d" % (a.seeds, changes),
+             "reported within 2 batches: %d/%d = %.1f%% (kind right %d)" % (
+                 reported, changes, 100.0 * reported / changes, kind_right),
+             "false alarms: %d / %d tested AP-batches = %.2f%%" % (
+                 false_alarms, tested, 100.0 * false_alarms / max(1, tested)),
+             "batch  detect_m  no_detect_m  unchanged_m  (mean over seeds of the client median error)"]
+    for b in range(BATCHES):
+        lines.append("%5d  %8.3f  %11.3f  %11.3f" % (b + 1, mean["detect_m"][b],
+                                                      mean["no_detect_m"][b], mean["unchanged_m"][b]))
+    text = "\n".join(lines) + "\n"
+    open(os.path.join(a.out, "store_changes_summary.txt"), "w").write(text)
+    sys.stdout.write(text)
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        x = list(range(1, BATCHES + 1))
+        ax.plot(x, mean["detect_m"], "o-", label="changes, detection on")
+        ax.plot(x, mean["no_detect_m"], "s--", label="changes, --no-detect-changes")
+        ax.plot(x, mean["unchanged_m"], "^:", label="no changes")
+        for w, name in ((16, "AP 2 moves"), (20, "AP 4 replaced"), (24, "AP 6 moves")):
+            ax.axvline(w / WALKS_PER_BATCH + 0.5, color="grey", lw=0.5)
+        ax.set_xlabel("batch (day, 4 walks)")
+        ax.set_ylabel("client median error (m)")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(a.out, "store_changes.png"), dpi=120)
+    except ImportError:
+        pass
+
+
+if __name__ == "__main__":
+    main()
