@@ -3,7 +3,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <initializer_list>
 #include <string>
+#include <utility>
 
 #include "commands.h"
 #include "peeploc/analysis/errors.h"
@@ -136,30 +138,32 @@ std::string ChangeMark(const store::StoredAp& a) {
 }
 
 // `map update --json`: peeploc-map-update/1 (docs/store.md).
+using IntFields = std::initializer_list<std::pair<const char*, int64_t>>;
+using NumberFields = std::initializer_list<std::pair<const char*, double>>;
+void WriteFields(analysis::JsonWriter& w, IntFields ints, NumberFields numbers) {
+  for (const auto& [key, value] : ints) w.Key(key).Int(value);
+  for (const auto& [key, value] : numbers) w.Key(key).Number(value);
+}
+
 std::string UpdateJson(const store::UpdateReport& r) {
   analysis::JsonWriter w;
   w.BeginObject();
   w.Key("schema").String("peeploc-map-update/1");
   w.Key("building").String(r.building_id);
-  w.Key("batch").Int(r.batch);
-  w.Key("aps_total").Int(r.aps_total);
-  w.Key("aps_new").Int(r.aps_new);
-  w.Key("aps_aged_out").Int(r.aps_aged_out);
-  w.Key("aps_converged").Int(r.aps_converged);
-  w.Key("samples_added").Int(r.samples_added);
-  w.Key("change_threshold").Number(r.change_threshold);
+  WriteFields(w,
+              {{"batch", r.batch}, {"aps_total", r.aps_total}, {"aps_new", r.aps_new},
+               {"aps_aged_out", r.aps_aged_out}, {"aps_converged", r.aps_converged},
+               {"samples_added", r.samples_added}},
+              {{"change_threshold", r.change_threshold}});
   w.Key("aps_tested").Int(r.aps_tested);
   w.Key("aps").BeginArray();
   for (const auto& a : r.aps) {
     w.BeginObject();
     w.Key("bssid").String(a.bssid);
     w.Key("status").String(est::ToString(a.status));
-    w.Key("x_m").Number(a.x_m);
-    w.Key("y_m").Number(a.y_m);
-    w.Key("offset_ns").Number(a.offset_ns);
+    WriteFields(w, {}, {{"x_m", a.x_m}, {"y_m", a.y_m}, {"offset_ns", a.offset_ns}});
     w.Key("change_kind").String(a.change_kind);
-    w.Key("changed_batch").Int(a.changed_batch);
-    w.Key("moves").Int(a.moves);
+    WriteFields(w, {{"changed_batch", a.changed_batch}, {"moves", a.moves}}, {});
     w.Key("held").Bool(a.held);
     w.EndObject();
   }
@@ -169,9 +173,7 @@ std::string UpdateJson(const store::UpdateReport& r) {
     w.BeginObject();
     w.Key("ap").String(c.bssid);
     w.Key("kind").String(c.kind);
-    w.Key("batch").Int(c.batch);
-    w.Key("evidence").Number(c.evidence);
-    w.Key("shift_m").Number(c.shift_m);
+    WriteFields(w, {{"batch", c.batch}}, {{"evidence", c.evidence}, {"shift_m", c.shift_m}});
     w.EndObject();
   }
   w.EndArray();

@@ -735,7 +735,7 @@ TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
 
 // A store as a version-2 build left it (before change detection), with one
 // building and one AP in version-2 columns: migrated on open to version 3, the
-// map kept, every AP without change history, and updates work on it.
+// map kept and every AP without change history.
 TEST(StoreSchema, MigratesAVersion2StoreAndKeepsItsMap) {
   const std::string path = ::testing::TempDir() + "peeploc_store_v2_" +
                            std::to_string(getpid()) + ".db";
