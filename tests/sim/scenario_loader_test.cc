@@ -298,8 +298,8 @@ TEST(ScenarioLoaderErrors, UnknownNestedKeyListsValidKeysAtThatLevel) {
             "outlier_scale_ns, sigma_ns");
   // A key indented under the wrong parent.
   EXPECT_EQ(LoadError(std::string(kBase) + "  interior_material: plaster\n"),
-            "bad.yaml:8:3: aps.interior_material: unknown key; valid keys: counts, height_m, list, "
-            "min_spacing_m, placement, wall_clearance_m");
+            "bad.yaml:8:3: aps.interior_material: unknown key; valid keys: changes, counts, height_m, "
+            "list, min_spacing_m, placement, wall_clearance_m");
 }
 
 TEST(ScenarioLoaderErrors, WrongTypeNamesWhatWasFound) {
