@@ -99,6 +99,10 @@ TEST_F(StoreCli, LocateEqualsRunOnTheSameCrowd) {
   auto but_provenance = [](const std::string& json) { return json.substr(0, json.find(",\n  \"provenance\": {")); };
   EXPECT_EQ(but_provenance(loc.out), but_provenance(run.out));
   EXPECT_NE(loc.out.find("\"command_line\": \"peeploc locate --store "), std::string::npos) << loc.out;
+  // locate's JSON ends with the APs it held back (none here), after the provenance.
+  const std::string held = ",\n  \"held_aps\": []\n}\n";
+  ASSERT_GE(loc.out.size(), held.size());
+  EXPECT_EQ(loc.out.substr(loc.out.size() - held.size()), held);
   EXPECT_NE(loc.out.find("\"peeploc\""), std::string::npos);
 }
 
