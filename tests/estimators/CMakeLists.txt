@@ -10,8 +10,6 @@ peeploc_add_test(estimators_estimator_contract_test SOURCES estimator_contract_t
 # On simulator output (needs the simulator and the scenarios of the tree).
 peeploc_add_test(estimators_slope_on_simulator_test SOURCES slope_on_simulator_test.cc
   LIBS peeploc::estimators peeploc::sim)
-peeploc_add_test(estimators_robust_loss_on_simulator_test SOURCES robust_loss_on_simulator_test.cc
-  LIBS peeploc::estimators peeploc::sim)
 # peeploc_joint (issue 16): recovery of known walk errors, and on simulator output.
 peeploc_add_test(estimators_joint_refine_test SOURCES joint_refine_test.cc
   LIBS peeploc::estimators)

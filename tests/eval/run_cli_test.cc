@@ -10,6 +10,7 @@
 
 #include "common/cli_runner.h"
 #include "common/temp_dir.h"
+#include "common/without_provenance.h"
 
 namespace {
 
@@ -64,7 +65,8 @@ TEST_F(RunCliTest, SeedsPoolBothLabelsWithIntervalsWhateverTheThreads) {
   const CommandResult two =
       RunPeeploc("run " + kMinimal + " --seed-list 1,2,3 " + kVariants + " --json -j 2");
   ASSERT_EQ(two.status, 0) << two.out;
-  EXPECT_EQ(one.out, two.out);
+  // The same document but for the provenance, which records each command line.
+  EXPECT_EQ(peeploc::test::WithoutProvenance(one.out), peeploc::test::WithoutProvenance(two.out));
 }
 
 // The pooled table of one's own scenario: intervals, no paper Table 3 columns
