@@ -312,10 +312,17 @@ void RefitNoise(const std::vector<double>& r, const JointOptions& o, double* sig
   *mean_ns = m;
 }
 
+// A parameter block: a view into the arena that holds every block (below).
+struct BlockRef {
+  double* p = nullptr;
+  double* data() const { return p; }
+  double& operator[](size_t i) const { return p[i]; }
+};
+
 struct WalkBlocks {
-  double offset[2] = {0.0, 0.0};
-  double rot_scale[2] = {0.0, 0.0};  // (theta, k)
-  std::vector<std::array<double, 2>> knots;
+  double* offset = nullptr;     // 2
+  double* rot_scale = nullptr;  // 2: (theta, k)
+  std::vector<BlockRef> knots;  // 2 each
   bool used = false;
 };
 
@@ -420,20 +427,44 @@ Result<JointSolution> RefineJoint(const Observations& obs, const ApMap& init,
     }
   }
 
-  // Parameter blocks.
-  std::vector<std::array<double, 4>> ap(m);
+  // Parameter blocks, all in one arena in a fixed order (every AP, then per
+  // walk its offset, rotation/scale and knots). ceres::Covariance orders the
+  // blocks by address: with blocks in separate heap allocations, whose relative
+  // order depends on what other threads allocated and freed before, the
+  // covariance changed in its last bits from one process to the next
+  // (peeploc run scenarios/examples/minimal.yaml, every estimator, -j 2).
+  std::vector<size_t> knot_count(walks);
+  size_t arena_size = 4 * m;
+  for (size_t w = 0; w < walks; ++w) {
+    knot_count[w] = static_cast<size_t>(std::floor(pdr_end_s[w] / o.knot_interval_s)) + 2;
+    arena_size += 4 + 2 * knot_count[w];
+  }
+  std::vector<double> arena(arena_size, 0.0);
+  double* next = arena.data();
+  auto take = [&next](size_t size) {
+    double* block = next;
+    next += size;
+    return block;
+  };
+  std::vector<BlockRef> ap(m);
   std::vector<uint8_t> active(m, 0);
   std::vector<EmgResidual> emg(m);
   for (size_t j = 0; j < m; ++j) {
+    ap[j].p = take(4);
     const MappedAp& a = init.aps[j];
     if (a.status != FitStatus::kConverged) continue;
     active[j] = 1;
-    ap[j] = {a.x_m, a.y_m, a.offset_ns, a.model.slope_ns_per_m};
+    ap[j][0] = a.x_m;
+    ap[j][1] = a.y_m;
+    ap[j][2] = a.offset_ns;
+    ap[j][3] = a.model.slope_ns_per_m;
   }
   std::vector<WalkBlocks> wb(walks);
   for (size_t w = 0; w < walks; ++w) {
-    const size_t knots = static_cast<size_t>(std::floor(pdr_end_s[w] / o.knot_interval_s)) + 2;
-    wb[w].knots.assign(knots, {0.0, 0.0});
+    wb[w].offset = take(2);
+    wb[w].rot_scale = take(2);
+    wb[w].knots.resize(knot_count[w]);
+    for (BlockRef& knot : wb[w].knots) knot.p = take(2);
   }
   std::vector<double> sigma(m, 1.0), mean(m, 0.0);
   for (size_t j = 0; j < m; ++j) {
@@ -531,7 +562,7 @@ Result<JointSolution> RefineJoint(const Observations& obs, const ApMap& init,
       problem.SetParameterUpperBound(wb[w].rot_scale, 0, max_theta);
       problem.SetParameterLowerBound(wb[w].rot_scale, 1, -o.max_scale);
       problem.SetParameterUpperBound(wb[w].rot_scale, 1, o.max_scale);
-      std::vector<std::array<double, 2>>& kn = wb[w].knots;
+      const std::vector<BlockRef>& kn = wb[w].knots;
       for (size_t i = 1; i < kn.size(); ++i) {
         // Every knot enters the chain, so knots no reading touches stay at
         // their prior mean and the problem has no free block.
@@ -542,10 +573,23 @@ Result<JointSolution> RefineJoint(const Observations& obs, const ApMap& init,
     for (size_t j = 0; j < m; ++j) {
       if (active[j] == 0 || !problem.HasParameterBlock(ap[j].data())) continue;
       double* b = ap[j].data();
-      problem.SetParameterLowerBound(b, 0, o.bounds.min.x);
-      problem.SetParameterUpperBound(b, 0, o.bounds.max.x);
-      problem.SetParameterLowerBound(b, 1, o.bounds.min.y);
-      problem.SetParameterUpperBound(b, 1, o.bounds.max.y);
+      // Ceres refuses a bound pair with lower == upper (a zero-area building,
+      // tests/estimators/edge_cases_test.cc): such an axis is held at the
+      // initial map's value (already inside the collapsed box) instead.
+      std::vector<int> held_axes;
+      if (o.bounds.max.x > o.bounds.min.x) {
+        problem.SetParameterLowerBound(b, 0, o.bounds.min.x);
+        problem.SetParameterUpperBound(b, 0, o.bounds.max.x);
+      } else {
+        held_axes.push_back(0);
+      }
+      if (o.bounds.max.y > o.bounds.min.y) {
+        problem.SetParameterLowerBound(b, 1, o.bounds.min.y);
+        problem.SetParameterUpperBound(b, 1, o.bounds.max.y);
+      } else {
+        held_axes.push_back(1);
+      }
+      if (!held_axes.empty()) problem.SetManifold(b, new ceres::SubsetManifold(4, held_axes));
       problem.SetParameterLowerBound(b, 2, o.offset_min_ns);
       problem.SetParameterUpperBound(b, 2, o.offset_max_ns);
       problem.SetParameterLowerBound(b, 3, o.slope_min_ns_per_m);
@@ -598,6 +642,11 @@ Result<JointSolution> RefineJoint(const Observations& obs, const ApMap& init,
       // (J^T J of the signed roots and the priors), bounds ignored.
       ceres::Covariance::Options co;
       co.num_threads = std::max(1, o.threads);
+      // Eigen's sparse QR, not SuiteSparseQR (the default): SPQR gave different
+      // last bits of the covariance from one process to the next under
+      // `peeploc run -j 2` (scenarios/examples/minimal.yaml, positions identical),
+      // and results must be identical whatever the thread count.
+      co.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
       std::vector<std::pair<const double*, const double*>> blocks;
       if (o.ap_covariance) {
         for (size_t j = 0; j < m; ++j) {

@@ -24,16 +24,16 @@ std::string CreateError(const Registry& r, std::string_view name,
 
 TEST(Registry, BuiltinNamesAreSorted) {
   EXPECT_EQ(Builtins().names(),
-            (std::vector<std::string>{"naive", "oracle_naive", "oracle_slope", "peeploc", "peeploc_nlos"}));
+            (std::vector<std::string>{"naive", "oracle_naive", "oracle_slope", "peeploc", "peeploc_joint", "peeploc_nlos"}));
 }
 
 TEST(Registry, UnknownEstimatorListsValidNames) {
   EXPECT_EQ(CreateError(Builtins(), "foo", {}),
-            "unknown estimator \"foo\"; valid: naive, oracle_naive, oracle_slope, peeploc, peeploc_nlos");
+            "unknown estimator \"foo\"; valid: naive, oracle_naive, oracle_slope, peeploc, peeploc_joint, peeploc_nlos");
   auto specs = Builtins().specs("foo");
   ASSERT_FALSE(specs.ok());
   EXPECT_EQ(specs.error().message,
-            "unknown estimator \"foo\"; valid: naive, oracle_naive, oracle_slope, peeploc, peeploc_nlos");
+            "unknown estimator \"foo\"; valid: naive, oracle_naive, oracle_slope, peeploc, peeploc_joint, peeploc_nlos");
 }
 
 TEST(Registry, UnknownParameterListsValidParameters) {
@@ -237,13 +237,13 @@ TEST(Composition, ALocatorNeedingAModelTheMapLacksIsAnErrorNamingBoth) {
             "makes rtt_fixed_slope");
   EXPECT_EQ(CreateError(r, "nope:naive", {}),
             "unknown map builder \"nope\" in \"nope:naive\"; valid: oracle_naive, oracle_slope, "
-            "peeploc, peeploc_nlos");
+            "peeploc, peeploc_joint, peeploc_nlos");
   EXPECT_EQ(CreateError(r, "peeploc:nope", {}),
             "unknown locator \"nope\" in \"peeploc:nope\"; valid: naive, peeploc, peeploc_nlos");
   EXPECT_TRUE(r.contains("oracle_slope:naive"));
   EXPECT_FALSE(r.contains("oracle_naive:peeploc"));
-  EXPECT_EQ(r.names(), (std::vector<std::string>{"naive", "oracle_naive", "oracle_slope", "peeploc", "peeploc_nlos"}));
-  EXPECT_EQ(r.builder_names(), (std::vector<std::string>{"oracle_naive", "oracle_slope", "peeploc", "peeploc_nlos"}));
+  EXPECT_EQ(r.names(), (std::vector<std::string>{"naive", "oracle_naive", "oracle_slope", "peeploc", "peeploc_joint", "peeploc_nlos"}));
+  EXPECT_EQ(r.builder_names(), (std::vector<std::string>{"oracle_naive", "oracle_slope", "peeploc", "peeploc_joint", "peeploc_nlos"}));
   EXPECT_EQ(r.locator_names(), (std::vector<std::string>{"naive", "peeploc", "peeploc_nlos"}));
 }
 

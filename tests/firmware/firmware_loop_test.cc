@@ -187,6 +187,11 @@ TEST_F(FirmwareLoopTest, EstimatorsGiveTheSameResults) {
   for (double& r : reference.crowd.rssi_dbm) r = FirmwareRssi(r);
   for (double& r : reference.test.rssi_dbm) r = FirmwareRssi(r);
   const Observations& recorded = fil_->obs;
+  // And with the GPS-to-PDR hand-off time as the trajectory log gives it (its
+  // last GPS-sourced sample, firmware/host/src/ingest.cc), not the simulator's
+  // exact switch: peeploc_joint anchors each walk's correction there.
+  ASSERT_EQ(recorded.walks.switch_ns.size(), reference.walks.switch_ns.size());
+  reference.walks.switch_ns = recorded.walks.switch_ns;
   const Rect& outline = sim_->obs.world.bounds;
   ASSERT_EQ(recorded.world.bounds.min.x, outline.min.x);
   ASSERT_EQ(recorded.world.bounds.min.y, outline.min.y);
