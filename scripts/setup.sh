@@ -17,7 +17,7 @@ packages=(
   g++ cmake ninja-build pkg-config git
   libeigen3-dev libceres-dev libyaml-cpp-dev libhdf5-dev
   libgtest-dev libgmock-dev libbenchmark-dev libgeographiclib-dev
-  libxgboost-dev libsqlite3-dev libpq-dev
+  libxgboost-dev libsqlite3-dev libpq-dev sqlite3
   python3 python3-numpy python3-scipy python3-h5py python3-matplotlib python3-pandas python3-yaml
   "$@"
 )
