@@ -18,7 +18,11 @@ failed=0
 for t in "${targets[@]}"; do
   bin="$build/bench/$t"
   echo "== $t"
-  if ! "$bin" --benchmark_min_time=0.01 >/dev/null 2>"$build/$t.stderr"; then
+  # The joint solve's 100-walk crowd takes minutes per iteration (docs/benchmarks.md):
+  # the smoke run keeps floorplan A's 10 walks, which exercise the same code.
+  filter=()
+  [[ $t == joint_benchmark ]] && filter=(--benchmark_filter='BM_JointSolve/10/')
+  if ! "$bin" --benchmark_min_time=0.01 "${filter[@]}" >/dev/null 2>"$build/$t.stderr"; then
     echo "bench-smoke: $t failed:" >&2
     tail -20 "$build/$t.stderr" >&2
     failed=1
