@@ -684,14 +684,22 @@ std::string DropVersion3Sql() {
   return sql + "DROP TABLE ap_changes;";
 }
 
+// A fresh store at a temporary path (named by `version`), then taken back to an
+// older schema by `sql` through the sqlite3 shell (scripts/setup.sh installs it).
+// Returns the path, or "" when the shell failed.
+std::string OldStore(const std::string& version, const std::string& sql) {
+  const std::string path = ::testing::TempDir() + "peeploc_store_" + version + "_" +
+                           std::to_string(getpid()) + ".db";
+  std::remove(path.c_str());
+  if (!MapStore::Open(path).ok()) return "";
+  const std::string cmd = "sqlite3 '" + path + "' \"" + sql + "\"";
+  return std::system(cmd.c_str()) == 0 ? path : "";
+}
+
 // A store as a version-1 build left it (the schema before the ApMap): a fresh
 // store taken back to version 1 by dropping what migrations 3 and 2 added, with
 // one building and one AP written in version-1 columns.
 TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
-  const std::string path = ::testing::TempDir() + "peeploc_store_v1_" +
-                           std::to_string(getpid()) + ".db";
-  std::remove(path.c_str());
-  ASSERT_TRUE(MapStore::Open(path).ok());
   const std::string sql =
       DropVersion3Sql() +
       "ALTER TABLE aps DROP COLUMN model;"
@@ -701,8 +709,8 @@ TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
       "INSERT INTO buildings VALUES ('hall', 0, 0, 30, 20, NULL, NULL, NULL, 1, 1, 1700000000);"
       "INSERT INTO aps VALUES ('hall', '02:00:00:00:00:07', 12.5, 7.25, 10010, 7.5,"
       " 0.01, 0.002, 0.3, 0.02, 0.4, 9, 'converged', 120, 130, 1, 1, 1, 1700000000);";
-  const std::string cmd = "sqlite3 '" + path + "' \"" + sql + "\" 2>/dev/null";
-  if (std::system(cmd.c_str()) != 0) GTEST_SKIP() << "sqlite3 shell not installed";
+  const std::string path = OldStore("v1", sql);
+  if (path.empty()) GTEST_SKIP() << "sqlite3 shell not installed";
 
   auto s = MapStore::Open(path);
   ASSERT_TRUE(s.ok()) << s.error().ToString();
@@ -737,10 +745,6 @@ TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
 // building and one AP in version-2 columns: migrated on open to version 3, the
 // map kept and every AP without change history.
 TEST(StoreSchema, MigratesAVersion2StoreAndKeepsItsMap) {
-  const std::string path = ::testing::TempDir() + "peeploc_store_v2_" +
-                           std::to_string(getpid()) + ".db";
-  std::remove(path.c_str());
-  ASSERT_TRUE(MapStore::Open(path).ok());
   const std::string sql =
       DropVersion3Sql() +
       "UPDATE store_meta SET value = '2' WHERE key = 'schema_version';"
@@ -749,8 +753,8 @@ TEST(StoreSchema, MigratesAVersion2StoreAndKeepsItsMap) {
       "INSERT INTO aps VALUES ('hall', '02:00:00:00:00:07', 12.5, 7.25, 10010, 7.5,"
       " 0.01, 0.002, 0.3, 0.02, 0.4, 9, 'converged', 120, 130, 1, 1, 1, 1700000000,"
       " 'rtt_per_ap_slope');";
-  const std::string cmd = "sqlite3 '" + path + "' \"" + sql + "\"";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << "sqlite3 shell failed (apt-get install sqlite3)";
+  const std::string path = OldStore("v2", sql);
+  ASSERT_FALSE(path.empty()) << "sqlite3 shell failed (apt-get install sqlite3)";
 
   auto s = MapStore::Open(path);
   ASSERT_TRUE(s.ok()) << s.error().ToString();
