@@ -19,6 +19,9 @@
 // (`rounds`): a block-coordinate ascent of the same likelihood.
 #include "peeploc/estimators/joint_refine.h"
 
+#include <Eigen/Dense>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
 #include <ceres/ceres.h>
 
 #include <algorithm>
@@ -134,14 +137,29 @@ Vec2 Reading(const EmgResidual& emg, double sqrt_weight, const double* ap, doubl
   return {d_rho * rt.d_p[0], d_rho * rt.d_p[1]};
 }
 
-// A reading of the walk's PDR part: blocks ap(4), offset(2), (theta, k)(2),
-// drift knots i and i + 1 (2 each).
-class PdrReadingCost final : public ceres::SizedCostFunction<1, 4, 2, 2, 2, 2> {
+// The readings of one walk to one AP that share every parameter block, as one
+// residual block of one residual per reading. Why grouped: Ceres' per-block
+// work (Jacobian layout, evaluation dispatch, Schur bookkeeping) dominated
+// with one block per reading (~70,000 on floorplan A); grouped by (walk, AP,
+// knot segment) there are a few thousand, with the same residuals and
+// Jacobians. The AP's EMG is read through a pointer, so that the rounds'
+// (sigma, mu) refits need no new problem.
+//
+// PDR readings (t >= t_h): blocks ap(4), offset(2), (theta, k)(2), drift knots
+// i and i + 1 (2 each); p = h + d + (1 + k) R(theta) (q - h) + w_a D_i + w_b D_i+1.
+struct PdrRow {
+  double sqrt_weight = 1.0, t_ns = 0.0;
+  Vec2 rel;            // q - h
+  double w_a = 1.0, w_b = 0.0;
+};
+
+class PdrGroupCost final : public ceres::CostFunction {
  public:
-  PdrReadingCost(const EmgResidual& emg, double sqrt_weight, double t_ns, Vec2 anchor, Vec2 rel,
-                 double w_a, double w_b)
-      : emg_(emg), sqrt_weight_(sqrt_weight), t_ns_(t_ns), anchor_(anchor), rel_(rel), w_a_(w_a),
-        w_b_(w_b) {}
+  PdrGroupCost(const EmgResidual* emg, Vec2 anchor, std::vector<PdrRow> rows)
+      : emg_(emg), anchor_(anchor), rows_(std::move(rows)) {
+    set_num_residuals(static_cast<int>(rows_.size()));
+    *mutable_parameter_block_sizes() = {4, 2, 2, 2, 2};
+  }
 
   bool Evaluate(double const* const* p, double* residuals, double** jac) const override {
     const double* ap = p[0];
@@ -150,67 +168,74 @@ class PdrReadingCost final : public ceres::SizedCostFunction<1, 4, 2, 2, 2, 2> {
     const double* ka = p[3];
     const double* kb = p[4];
     const double c = std::cos(theta), s = std::sin(theta);
-    const double rx = c * rel_.x - s * rel_.y, ry = s * rel_.x + c * rel_.y;  // R(theta) u
-    const double px = anchor_.x + off[0] + (1.0 + k) * rx + w_a_ * ka[0] + w_b_ * kb[0];
-    const double py = anchor_.y + off[1] + (1.0 + k) * ry + w_a_ * ka[1] + w_b_ * kb[1];
-    const Vec2 g = Reading(emg_, sqrt_weight_, ap, px, py, t_ns_, residuals,
-                           jac != nullptr ? jac[0] : nullptr);  // g = d rho / d p
-    if (jac == nullptr) return true;
-    const double gx = g.x, gy = g.y;
-    if (jac[1] != nullptr) {
-      jac[1][0] = gx;
-      jac[1][1] = gy;
-    }
-    if (jac[2] != nullptr) {
-      // d/dtheta R(theta) u = (-ry, rx); d/dk = R(theta) u.
-      jac[2][0] = (1.0 + k) * (gx * -ry + gy * rx);
-      jac[2][1] = gx * rx + gy * ry;
-    }
-    if (jac[3] != nullptr) {
-      jac[3][0] = w_a_ * gx;
-      jac[3][1] = w_a_ * gy;
-    }
-    if (jac[4] != nullptr) {
-      jac[4][0] = w_b_ * gx;
-      jac[4][1] = w_b_ * gy;
+    for (size_t r = 0; r < rows_.size(); ++r) {
+      const PdrRow& row = rows_[r];
+      const double rx = c * row.rel.x - s * row.rel.y, ry = s * row.rel.x + c * row.rel.y;  // R u
+      const double px = anchor_.x + off[0] + (1.0 + k) * rx + row.w_a * ka[0] + row.w_b * kb[0];
+      const double py = anchor_.y + off[1] + (1.0 + k) * ry + row.w_a * ka[1] + row.w_b * kb[1];
+      const Vec2 g = Reading(*emg_, row.sqrt_weight, ap, px, py, row.t_ns, residuals + r,
+                             jac != nullptr && jac[0] != nullptr ? jac[0] + 4 * r : nullptr);
+      if (jac == nullptr) continue;
+      if (jac[1] != nullptr) {
+        jac[1][2 * r] = g.x;
+        jac[1][2 * r + 1] = g.y;
+      }
+      if (jac[2] != nullptr) {
+        // d/dtheta R(theta) u = (-ry, rx); d/dk = R(theta) u.
+        jac[2][2 * r] = (1.0 + k) * (g.x * -ry + g.y * rx);
+        jac[2][2 * r + 1] = g.x * rx + g.y * ry;
+      }
+      if (jac[3] != nullptr) {
+        jac[3][2 * r] = row.w_a * g.x;
+        jac[3][2 * r + 1] = row.w_a * g.y;
+      }
+      if (jac[4] != nullptr) {
+        jac[4][2 * r] = row.w_b * g.x;
+        jac[4][2 * r + 1] = row.w_b * g.y;
+      }
     }
     return true;
   }
 
  private:
-  EmgResidual emg_;
-  double sqrt_weight_;
-  double t_ns_;
-  Vec2 anchor_, rel_;
-  double w_a_, w_b_;
+  const EmgResidual* emg_;
+  Vec2 anchor_;
+  std::vector<PdrRow> rows_;
 };
 
-// A reading before the hand-off: p = q + rho_gps d.
-class GpsReadingCost final : public ceres::SizedCostFunction<1, 4, 2> {
+// Readings before the hand-off: blocks ap(4), offset(2); p = q + rho_gps d.
+struct GpsRow {
+  double sqrt_weight = 1.0, t_ns = 0.0;
+  Vec2 q;
+  double rho = 0.0;  // exp(-(t_h - t) / tau_gps)
+};
+
+class GpsGroupCost final : public ceres::CostFunction {
  public:
-  GpsReadingCost(const EmgResidual& emg, double sqrt_weight, double t_ns, Vec2 q, double weight)
-      : emg_(emg), sqrt_weight_(sqrt_weight), t_ns_(t_ns), q_(q), weight_(weight) {}
+  GpsGroupCost(const EmgResidual* emg, std::vector<GpsRow> rows) : emg_(emg), rows_(std::move(rows)) {
+    set_num_residuals(static_cast<int>(rows_.size()));
+    *mutable_parameter_block_sizes() = {4, 2};
+  }
 
   bool Evaluate(double const* const* p, double* residuals, double** jac) const override {
     const double* ap = p[0];
     const double* off = p[1];
-    const Vec2 g = Reading(emg_, sqrt_weight_, ap, q_.x + weight_ * off[0],
-                           q_.y + weight_ * off[1], t_ns_, residuals,
-                           jac != nullptr ? jac[0] : nullptr);
-    if (jac == nullptr) return true;
-    if (jac[1] != nullptr) {
-      jac[1][0] = g.x * weight_;
-      jac[1][1] = g.y * weight_;
+    for (size_t r = 0; r < rows_.size(); ++r) {
+      const GpsRow& row = rows_[r];
+      const Vec2 g = Reading(*emg_, row.sqrt_weight, ap, row.q.x + row.rho * off[0],
+                             row.q.y + row.rho * off[1], row.t_ns, residuals + r,
+                             jac != nullptr && jac[0] != nullptr ? jac[0] + 4 * r : nullptr);
+      if (jac != nullptr && jac[1] != nullptr) {
+        jac[1][2 * r] = g.x * row.rho;
+        jac[1][2 * r + 1] = g.y * row.rho;
+      }
     }
     return true;
   }
 
  private:
-  EmgResidual emg_;
-  double sqrt_weight_;
-  double t_ns_;
-  Vec2 q_;
-  double weight_;
+  const EmgResidual* emg_;
+  std::vector<GpsRow> rows_;
 };
 
 // (D_i - D_{i-1}) / (s_q sqrt(L)): the random-walk prior between knots.
@@ -326,6 +351,88 @@ struct WalkBlocks {
   bool used = false;
 };
 
+// The covariance of chosen parameter blocks from the Gauss-Newton information
+// H = J^T J of `problem` at its current values (bounds ignored), the same
+// quantity ceres::Covariance returns, in the blocks' ambient coordinates.
+// Why not ceres::Covariance: its sparse QR factorises the whole ~70,000-row
+// Jacobian and was 1.8 s of floorplan A's 3 s solve; H has only a few hundred
+// columns (per AP 4, per walk 4 + 2 per knot), so forming it and solving
+// H X = E for the wanted columns with a sparse LDL^T costs a few ms, in one
+// thread and a fixed order (bit-identical whatever the thread count).
+class GaussNewtonCovariance {
+ public:
+  // False if H is singular (a pivot below 1e-14 of the largest), as
+  // ceres::Covariance is for a rank-deficient Jacobian.
+  bool Compute(const std::vector<double*>& wanted, ceres::Problem* problem) {
+    std::vector<double*> all;
+    problem->GetParameterBlocks(&all);
+    std::vector<double*> variable;
+    int cols = 0;
+    for (double* b : all) {
+      if (problem->IsParameterBlockConstant(b)) continue;
+      variable.push_back(b);
+      column_[b] = cols;
+      cols += problem->ParameterBlockTangentSize(b);
+    }
+    ceres::Problem::EvaluateOptions eo;
+    eo.parameter_blocks = variable;
+    ceres::CRSMatrix crs;
+    if (cols == 0 || !problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs)) return false;
+    const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> jac(
+        crs.num_rows, crs.num_cols, static_cast<Eigen::Index>(crs.values.size()),
+        crs.rows.data(), crs.cols.data(), crs.values.data());
+    const Eigen::SparseMatrix<double> j_col = jac;
+    const Eigen::SparseMatrix<double> h = j_col.transpose() * j_col;
+    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(h);
+    if (ldlt.info() != Eigen::Success) return false;
+    const Eigen::VectorXd d = ldlt.vectorD();
+    if (!(d.minCoeff() > 1e-14 * d.maxCoeff())) return false;
+    // The wanted blocks' columns of H^-1.
+    int k = 0;
+    for (double* b : wanted) {
+      if (column_.count(b) == 0 || wanted_.count(b) != 0) continue;
+      wanted_[b] = k;
+      k += problem->ParameterBlockTangentSize(b);
+    }
+    Eigen::MatrixXd e = Eigen::MatrixXd::Zero(cols, k);
+    for (const auto& [b, at] : wanted_) {
+      for (int i = 0; i < problem->ParameterBlockTangentSize(b); ++i) e(column_[b] + i, at + i) = 1.0;
+    }
+    inverse_columns_ = ldlt.solve(e);
+    // Tangent -> ambient: P, the manifold's plus Jacobian (identity without one).
+    for (const auto& [b, at] : wanted_) {
+      (void)at;
+      const int ambient = problem->ParameterBlockSize(b);
+      const int tangent = problem->ParameterBlockTangentSize(b);
+      Eigen::MatrixXd p = Eigen::MatrixXd::Identity(ambient, tangent);
+      if (const ceres::Manifold* mf = problem->GetManifold(b); mf != nullptr) {
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> pj(ambient, tangent);
+        if (!mf->PlusJacobian(b, pj.data())) return false;
+        p = pj;
+      }
+      plus_[b] = p;
+    }
+    return true;
+  }
+
+  // Row-major (size a) x (size b) block of the covariance of blocks a and b,
+  // both among Compute's `wanted`.
+  void Block(const double* a, const double* b, double* out) const {
+    const Eigen::MatrixXd& pa = plus_.at(a);
+    const Eigen::MatrixXd& pb = plus_.at(b);
+    const Eigen::MatrixXd c_tan =
+        inverse_columns_.block(column_.at(a), wanted_.at(b), pa.cols(), pb.cols());
+    const Eigen::MatrixXd c = pa * c_tan * pb.transpose();
+    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+        out, c.rows(), c.cols()) = c;
+  }
+
+ private:
+  std::map<const double*, int> column_, wanted_;  // tangent column of a block in H; in X
+  std::map<const double*, Eigen::MatrixXd> plus_;
+  Eigen::MatrixXd inverse_columns_;  // X = H^-1 E
+};
+
 }  // namespace
 
 Vec2 RefinedPosition(const WalkCorrection& w, const JointOptions& options, int64_t time_ns,
@@ -428,8 +535,9 @@ Result<JointSolution> RefineJoint(const Observations& obs, const ApMap& init,
   }
 
   // Parameter blocks, all in one arena in a fixed order (every AP, then per
-  // walk its offset, rotation/scale and knots). ceres::Covariance orders the
-  // blocks by address: with blocks in separate heap allocations, whose relative
+  // walk its offset, rotation/scale and knots). ceres::Covariance (used before
+  // GaussNewtonCovariance) ordered the blocks by address, as that class's maps
+  // still do: with blocks in separate heap allocations, whose relative
   // order depends on what other threads allocated and freed before, the
   // covariance changed in its last bits from one process to the next
   // (peeploc run scenarios/examples/minimal.yaml, every estimator, -j 2).
@@ -528,29 +636,67 @@ Result<JointSolution> RefineJoint(const Observations& obs, const ApMap& init,
       if (active[j] != 0) emg[j] = EmgResidual::Make(sigma[j], mean[j]);
     }
     ceres::Problem problem;
-    for (const size_t k : rows) {
-      const size_t j = static_cast<size_t>(crowd.ap[k]);
-      const size_t w = static_cast<size_t>(crowd.walk[k]);
-      const Vec2 q{crowd.est_x_m[k], crowd.est_y_m[k]};
-      const int64_t th = obs.walks.switch_ns[w];
-      if (crowd.time_ns[k] >= th) {
-        size_t i = 0;
-        double f = 0.0;
-        knot_of(w, crowd.time_ns[k], &i, &f);
-        const Vec2 anchor = sol.walks[w].anchor;
-        problem.AddResidualBlock(
-            new PdrReadingCost(emg[j], sqrt_weight[k], t_corr[k], anchor, {q.x - anchor.x, q.y - anchor.y},
-                               1.0 - f, f),
-            nullptr, ap[j].data(), wb[w].offset, wb[w].rot_scale, wb[w].knots[i].data(),
-            wb[w].knots[i + 1].data());
-      } else {
-        const double weight =
-            o.gps_correlation_s > 0.0
-                ? std::exp(-static_cast<double>(th - crowd.time_ns[k]) / kNsPerS /
-                           o.gps_correlation_s)
-                : 0.0;
-        problem.AddResidualBlock(new GpsReadingCost(emg[j], sqrt_weight[k], t_corr[k], q, weight), nullptr,
-                                 ap[j].data(), wb[w].offset);
+    // One residual block per (walk, AP, knot segment) of PDR readings and per
+    // (walk, AP) of GPS readings, in the order of their first row.
+    {
+      std::map<std::tuple<size_t, size_t, size_t>, size_t> pdr_index;
+      std::map<std::pair<size_t, size_t>, size_t> gps_index;
+      struct PdrGroup {
+        size_t w, j, i;
+        std::vector<PdrRow> rows;
+      };
+      struct GpsGroup {
+        size_t w, j;
+        std::vector<GpsRow> rows;
+      };
+      std::vector<PdrGroup> pdr;
+      std::vector<GpsGroup> gps;
+      // Groups in the order of their first row; a residual block per group.
+      std::vector<std::pair<bool, size_t>> order;  // (is PDR, index)
+      for (const size_t k : rows) {
+        const size_t j = static_cast<size_t>(crowd.ap[k]);
+        const size_t w = static_cast<size_t>(crowd.walk[k]);
+        const Vec2 q{crowd.est_x_m[k], crowd.est_y_m[k]};
+        const int64_t th = obs.walks.switch_ns[w];
+        if (crowd.time_ns[k] >= th) {
+          size_t i = 0;
+          double f = 0.0;
+          knot_of(w, crowd.time_ns[k], &i, &f);
+          const Vec2 anchor = sol.walks[w].anchor;
+          auto [it, fresh] = pdr_index.try_emplace(std::make_tuple(w, j, i), pdr.size());
+          if (fresh) {
+            pdr.push_back(PdrGroup{w, j, i, {}});
+            order.emplace_back(true, it->second);
+          }
+          pdr[it->second].rows.push_back(
+              PdrRow{sqrt_weight[k], t_corr[k], {q.x - anchor.x, q.y - anchor.y}, 1.0 - f, f});
+        } else {
+          const double rho =
+              o.gps_correlation_s > 0.0
+                  ? std::exp(-static_cast<double>(th - crowd.time_ns[k]) / kNsPerS /
+                             o.gps_correlation_s)
+                  : 0.0;
+          auto [it, fresh] = gps_index.try_emplace(std::make_pair(w, j), gps.size());
+          if (fresh) {
+            gps.push_back(GpsGroup{w, j, {}});
+            order.emplace_back(false, it->second);
+          }
+          gps[it->second].rows.push_back(GpsRow{sqrt_weight[k], t_corr[k], q, rho});
+        }
+      }
+      for (const auto& [is_pdr, g] : order) {
+        if (is_pdr) {
+          PdrGroup& pg = pdr[g];
+          const size_t w = pg.w;
+          problem.AddResidualBlock(
+              new PdrGroupCost(&emg[pg.j], sol.walks[w].anchor, std::move(pg.rows)), nullptr,
+              ap[pg.j].data(), wb[w].offset, wb[w].rot_scale, wb[w].knots[pg.i].data(),
+              wb[w].knots[pg.i + 1].data());
+        } else {
+          GpsGroup& gg = gps[g];
+          problem.AddResidualBlock(new GpsGroupCost(&emg[gg.j], std::move(gg.rows)), nullptr,
+                                   ap[gg.j].data(), wb[gg.w].offset);
+        }
       }
     }
     for (size_t w = 0; w < walks; ++w) {
@@ -640,38 +786,26 @@ Result<JointSolution> RefineJoint(const Observations& obs, const ApMap& init,
     if (last) {
       // Covariances from the Gauss-Newton information of this problem
       // (J^T J of the signed roots and the priors), bounds ignored.
-      ceres::Covariance::Options co;
-      co.num_threads = std::max(1, o.threads);
-      // Eigen's sparse QR, not SuiteSparseQR (the default): SPQR gave different
-      // last bits of the covariance from one process to the next under
-      // `peeploc run -j 2` (scenarios/examples/minimal.yaml, positions identical),
-      // and results must be identical whatever the thread count.
-      co.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
-      std::vector<std::pair<const double*, const double*>> blocks;
+      std::vector<double*> blocks;
       if (o.ap_covariance) {
         for (size_t j = 0; j < m; ++j) {
-          if (active[j] != 0 && problem.HasParameterBlock(ap[j].data())) {
-            blocks.emplace_back(ap[j].data(), ap[j].data());
-          }
+          if (active[j] != 0 && problem.HasParameterBlock(ap[j].data())) blocks.push_back(ap[j].data());
         }
       }
       if (o.walk_covariance) {
         for (size_t w = 0; w < walks; ++w) {
           if (!wb[w].used) continue;
-          blocks.emplace_back(wb[w].offset, wb[w].offset);
-          if (problem.HasParameterBlock(wb[w].rot_scale)) {
-            blocks.emplace_back(wb[w].offset, wb[w].rot_scale);
-            blocks.emplace_back(wb[w].rot_scale, wb[w].rot_scale);
-          }
+          blocks.push_back(wb[w].offset);
+          if (problem.HasParameterBlock(wb[w].rot_scale)) blocks.push_back(wb[w].rot_scale);
         }
       }
-      ceres::Covariance cov(co);
+      GaussNewtonCovariance cov;
       const bool have_cov = !blocks.empty() && cov.Compute(blocks, &problem);
       if (have_cov && o.ap_covariance) {
         for (size_t j = 0; j < m; ++j) {
           if (active[j] == 0 || !problem.HasParameterBlock(ap[j].data())) continue;
           double c4[16];
-          cov.GetCovarianceBlock(ap[j].data(), ap[j].data(), c4);
+          cov.Block(ap[j].data(), ap[j].data(), c4);
           MappedAp& a = sol.map.aps[j];
           a.covariance.assign(9, 0.0);
           for (int r = 0; r < 3; ++r) {
@@ -684,12 +818,12 @@ Result<JointSolution> RefineJoint(const Observations& obs, const ApMap& init,
           if (!wb[w].used) continue;
           std::array<double, 16>& out = sol.walks[w].covariance;
           double dd[4];
-          cov.GetCovarianceBlock(wb[w].offset, wb[w].offset, dd);
+          cov.Block(wb[w].offset, wb[w].offset, dd);
           out[0] = dd[0], out[1] = dd[1], out[4] = dd[2], out[5] = dd[3];
           if (!problem.HasParameterBlock(wb[w].rot_scale)) continue;
           double dr[4], rr[4];
-          cov.GetCovarianceBlock(wb[w].offset, wb[w].rot_scale, dr);
-          cov.GetCovarianceBlock(wb[w].rot_scale, wb[w].rot_scale, rr);
+          cov.Block(wb[w].offset, wb[w].rot_scale, dr);
+          cov.Block(wb[w].rot_scale, wb[w].rot_scale, rr);
           for (int r = 0; r < 2; ++r) {
             for (int c = 0; c < 2; ++c) {
               out[r * 4 + 2 + c] = dr[r * 2 + c];

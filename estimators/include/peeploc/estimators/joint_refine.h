@@ -67,8 +67,8 @@ struct JointOptions {
   int max_iterations = 50;   // Ceres iterations per round
   int threads = 1;           // > 1 gives up bit reproducibility (Ceres' threaded Schur)
   bool sparse_schur = true;  // else SPARSE_NORMAL_CHOLESKY
-  bool walk_covariance = false;  // ceres::Covariance of (d, theta, k) per walk
-  bool ap_covariance = true;     // ceres::Covariance of (x, y, c) per AP (else peeploc_nlos's)
+  bool walk_covariance = false;  // Gauss-Newton covariance (J^T J)^-1 of (d, theta, k) per walk
+  bool ap_covariance = true;     // the same of (x, y, c) per AP (else peeploc_nlos's)
   // AP bounds (from the builder's parameters).
   Rect bounds;
   double offset_min_ns = 8000.0, offset_max_ns = 12000.0;
