@@ -6,9 +6,18 @@
 // refits and the AP covariance) on floorplan A simulated with that many walks,
 // from the peeploc_nlos map (built once, outside the timing). The counters give
 // the problem size: crowd rows and parameter blocks' walks.
+//
+// BM_JointScale/<threads>: the same on scenarios/scale/scale_1k.yaml (1,000
+// walks, 300 APs; its crowd row budget keeps 2,000 rows per AP, which is what
+// bounds the joint problem's memory and time); peak_rss_mb is the process's
+// peak resident set (getrusage) after the solve, the simulated dataset and
+// the peeploc_nlos map included. Not in bench-smoke (.ci/tiers/bench-smoke.sh
+// runs BM_JointSolve/10/ only): simulating the crowd alone takes minutes.
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #include <map>
+#include <utility>
 #include <memory>
 #include <string>
 
@@ -27,14 +36,14 @@ struct Prepared {
   ApMap init;
 };
 
-const Prepared& FloorplanA(int walks) {
-  static std::map<int, std::unique_ptr<Prepared>> cache;
-  auto& slot = cache[walks];
+// `walks` <= 0: the scenario's own crowd.
+const Prepared& Scenario(const std::string& file, int walks) {
+  static std::map<std::pair<std::string, int>, std::unique_ptr<Prepared>> cache;
+  auto& slot = cache[{file, walks}];
   if (!slot) {
-    auto scenario = sim::LoadScenarioFile(peeploc::bench::SourceDir() +
-                                          "/scenarios/paper/A.yaml");
+    auto scenario = sim::LoadScenarioFile(peeploc::bench::SourceDir() + "/scenarios/" + file);
     PEEPLOC_CHECK(scenario.ok(), "scenario");
-    scenario->crowd.walks = walks;
+    if (walks > 0) scenario->crowd.walks = walks;
     auto d = sim::Simulate(scenario.value(), sim::SimulateOptions{});
     PEEPLOC_CHECK(d.ok(), "simulate");
     Registry r;
@@ -49,7 +58,7 @@ const Prepared& FloorplanA(int walks) {
 }
 
 void BM_JointSolve(benchmark::State& state) {
-  const Prepared& p = FloorplanA(static_cast<int>(state.range(0)));
+  const Prepared& p = Scenario("paper/A.yaml", static_cast<int>(state.range(0)));
   JointOptions o;
   o.bounds = p.data.obs.world.bounds;
   o.threads = static_cast<int>(state.range(1));
@@ -65,6 +74,27 @@ BENCHMARK(BM_JointSolve)
     ->ArgsProduct({{10, 100}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+void BM_JointScale(benchmark::State& state) {
+  const Prepared& p = Scenario("scale/scale_1k.yaml", 0);
+  JointOptions o;
+  o.bounds = p.data.obs.world.bounds;
+  o.threads = static_cast<int>(state.range(0));
+  int iterations = 0;
+  for (auto _ : state) {
+    auto sol = RefineJoint(p.data.obs, p.init, o);
+    PEEPLOC_CHECK(sol.ok(), "solve");
+    iterations = sol->iterations;
+    benchmark::DoNotOptimize(sol);
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["crowd_rows"] = static_cast<double>(p.data.obs.crowd.size());
+  state.counters["walks"] = static_cast<double>(p.data.obs.walks.size());
+  state.counters["ceres_iterations"] = iterations;
+  state.counters["peak_rss_mb"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+BENCHMARK(BM_JointScale)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 }  // namespace peeploc::est

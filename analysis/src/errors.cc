@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <set>
 
 namespace peeploc::analysis {
@@ -112,6 +113,15 @@ Result<EstimatorErrors> ComputeEstimatorErrors(const std::string& name,
     }
     out.ap_resolved = static_cast<int64_t>(resolved.size());
     out.ap_unresolved = static_cast<int64_t>(dataset.obs.aps.size()) - out.ap_resolved;
+  }
+  if (output.refined_walks) {
+    Result<std::optional<WalkErrors>> walks = ComputeWalkErrors(dataset, *output.refined_walks);
+    if (!walks.ok()) {
+      Error e = walks.error();
+      e.key = "estimators." + name + "." + e.key;
+      return e;
+    }
+    out.walks = walks.value();
   }
   return out;
 }

@@ -318,6 +318,7 @@ std::string RunJson(const RunErrors& run) {
       }
       WriteEfficiency(w, run.crlb.basis, present, errors_m, crlb_m);
     }
+    if (e.walks) WriteWalkErrorsMember(w, *e.walks);
     w.EndObject();
   }
   w.EndObject();

@@ -10,6 +10,7 @@
 #include "peeploc/core/provenance.h"
 #include "peeploc/io/dataset_io.h"
 #include "peeploc/io/h5.h"
+#include "refined_walks_h5.h"
 
 namespace peeploc::analysis {
 namespace {
@@ -327,6 +328,7 @@ Status WriteResults(const std::string& path, const Dataset& dataset,
         WriteEstimator(w, outputs[i], rows[i], run->estimators[i], run->has_truth, dataset, run->crlb));
   }
   if (!run->crlb.empty()) ANALYSIS_RETURN_IF_ERROR(WriteCrlb(w, run->crlb));
+  ANALYSIS_RETURN_IF_ERROR(WriteRefinedWalks(w, dataset, outputs, run->estimators));
   return w.Commit();
 }
 

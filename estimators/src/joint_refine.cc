@@ -29,6 +29,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -850,6 +851,18 @@ Result<JointSolution> RefineJoint(const Observations& obs, const ApMap& init,
     }
   }
 
+  // The refined walks: every trajectory row through its walk's correction.
+  const TrajectoryTable& tr = obs.trajectory;
+  sol.trajectory_x_m.assign(tr.est_x_m.begin(), tr.est_x_m.end());
+  sol.trajectory_y_m.assign(tr.est_y_m.begin(), tr.est_y_m.end());
+  for (size_t i = 0; i < tr.size(); ++i) {
+    const int32_t w = tr.walk[i];
+    if (w < 0 || static_cast<size_t>(w) >= walks) continue;
+    const Vec2 p = RefinedPosition(sol.walks[static_cast<size_t>(w)], o, tr.time_ns[i],
+                                   {tr.est_x_m[i], tr.est_y_m[i]});
+    sol.trajectory_x_m[i] = p.x;
+    sol.trajectory_y_m[i] = p.y;
+  }
   for (size_t j = 0; j < m; ++j) {
     if (active[j] == 0) continue;
     MappedAp& a = sol.map.aps[j];
@@ -887,6 +900,10 @@ class JointMapBuilder final : public MapBuilder {
   std::string_view name() const override { return label_; }
   RangingModelKind model() const override { return RangingModelKind::kRttPerApSlope; }
   Result<ApMap> Build(const Observations& obs, const ApTruthView* truth) const override {
+    return BuildRefiningWalks(obs, truth, nullptr);
+  }
+  Result<ApMap> BuildRefiningWalks(const Observations& obs, const ApTruthView* truth,
+                                   std::optional<RefinedWalks>* walks) const override {
     (void)truth;
     Result<ApMap> init = init_->Build(obs, nullptr);
     if (!init.ok()) return init.error();
@@ -900,6 +917,10 @@ class JointMapBuilder final : public MapBuilder {
     map.provenance.data += ", " + std::to_string(obs.walks.size()) + " walk(s) refined in " +
                            std::to_string(sol.value().iterations) + " Ceres iteration(s)" +
                            (sol.value().converged ? "" : " (iteration limit)");
+    if (walks != nullptr) {
+      *walks = RefinedWalks{std::move(sol.value().trajectory_x_m),
+                            std::move(sol.value().trajectory_y_m)};
+    }
     return map;
   }
 

@@ -308,7 +308,9 @@ class StagedEstimator final : public Estimator {
 
   Result<EstimatorOutput> Run(const Observations& obs, const ApTruthView* oracle) const override {
     // The truth goes to the builder only: no locator ever sees it.
-    auto map = builder_->Build(obs, builder_->needs_ap_truth() ? oracle : nullptr);
+    std::optional<RefinedWalks> walks;
+    auto map = builder_->BuildRefiningWalks(obs, builder_->needs_ap_truth() ? oracle : nullptr,
+                                            &walks);
     if (!map.ok()) return map.error();
     if (!ModelProvides(map->model, locator_->required_model())) {
       return MakeError("locator \"" + std::string(locator_->name()) + "\" needs a " +
@@ -322,6 +324,7 @@ class StagedEstimator final : public Estimator {
     out.has_ap_map = map->estimated;
     out.aps = ApEstimatesOf(map.value());
     out.fixes = std::move(fixes).value();
+    out.refined_walks = std::move(walks);
     for (const DeviceOffsetEstimate& d : map->devices) {
       out.device_offset_ns.push_back(d.offset_ns);
       out.device_offset_known.push_back(d.known ? 1 : 0);

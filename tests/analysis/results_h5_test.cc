@@ -249,5 +249,46 @@ TEST(ReadResultsMap, ReadsTheEstimatorsMapBackAndNamesAMissingColumn) {
   EXPECT_EQ(none.error().message, "no such estimator group");
 }
 
+// /refined_walks (docs/results-schema.md, "Walks"): an estimator that refined
+// the walks gets its table, aligned with /trajectory, and the ATE/RTE
+// attributes; one whose table is not aligned is an error before any file.
+TEST(WriteResults, RefinedWalksTableAlignedWithTheTrajectory) {
+  const std::string path = TempPath("walks.h5");
+  const Dataset dataset = SmallDataset();
+  est::EstimatorOutput joint = MappingOutput();
+  // SmallDataset: row 0 before the hand-off (t = 0 < 1 s), row 1 indoor with
+  // truth (1.6, 0.9) and believed (1.5, 1.0).
+  joint.refined_walks = est::RefinedWalks{{0.5, 1.6}, {0.5, 0.9}};
+  const Status st =
+      WriteResults(path, dataset, {{"peeploc", MappingOutput()}, {"peeploc_joint", joint}});
+  ASSERT_TRUE(st.ok()) << st.error().ToString();
+  auto opened = io::H5Reader::Open(path);
+  ASSERT_TRUE(opened.ok());
+  const io::H5Reader& r = opened.value();
+  EXPECT_FALSE(r.HasGroup("/refined_walks/peeploc"));
+  const std::string g = "/refined_walks/peeploc_joint/";
+  EXPECT_EQ(r.ReadStringAttribute("/refined_walks", "order").value(), "peeploc_joint");
+  EXPECT_EQ(Column<int32_t>(r, g + "walk"), (std::vector<int32_t>{0, 0}));
+  EXPECT_EQ(Column<int64_t>(r, g + "time_ns"), (std::vector<int64_t>{0, 1'000'000'000}));
+  EXPECT_EQ(Column<double>(r, g + "x_m"), (std::vector<double>{0.5, 1.6}));
+  EXPECT_EQ(Column<double>(r, g + "y_m"), (std::vector<double>{0.5, 0.9}));
+  EXPECT_EQ(r.ReadInt64Attribute(g.substr(0, g.size() - 1), "indoor_samples").value(), 1);
+  EXPECT_NEAR(r.ReadDoubleAttribute(g.substr(0, g.size() - 1), "ate_raw_pdr_m").value(),
+              std::hypot(0.1, 0.1), 1e-12);
+  EXPECT_EQ(r.ReadDoubleAttribute(g.substr(0, g.size() - 1), "ate_refined_m").value(), 0.0);
+  EXPECT_EQ(r.ReadInt64Attribute(g.substr(0, g.size() - 1), "rte_pairs").value(), 0);
+  EXPECT_NE(r.ReadStringAttribute("/estimators", "run_json").value().find("\"walks\""),
+            std::string::npos);
+  std::filesystem::remove(path);
+
+  joint.refined_walks = est::RefinedWalks{{0.5}, {0.5}};
+  const Status bad = WriteResults(path, dataset, {{"peeploc_joint", joint}});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().ToString(),
+            path + ": estimators.peeploc_joint.refined_walks: refined walks have 1 x and 1 y "
+                   "values for 2 trajectory rows");
+  EXPECT_FALSE(std::filesystem::exists(path));
+}
+
 }  // namespace
 }  // namespace peeploc::analysis

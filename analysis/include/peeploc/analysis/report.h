@@ -29,6 +29,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -37,6 +38,7 @@
 #include "peeploc/analysis/efficiency.h"
 #include "peeploc/analysis/json.h"
 #include "peeploc/analysis/stats.h"
+#include "peeploc/analysis/walk_errors.h"
 
 namespace peeploc::analysis {
 
@@ -60,6 +62,9 @@ struct EstimatorErrors {
   std::vector<int32_t> client_points;
   std::vector<int32_t> ap_indices;
   std::map<std::string, std::string> params = {};  // resolved parameters (provenance)
+  // The walks' ATE/RTE, raw PDR and refined (walk_errors.h): estimators that
+  // refine the walks, with truth.
+  std::optional<WalkErrors> walks = {};
 };
 
 struct RunErrors {

@@ -63,6 +63,13 @@ struct ClientFix {
   std::array<double, 4> covariance{};
 };
 
+// The crowd's walks as a map builder refined them (peeploc_joint, issue 16):
+// the refined position of every Observations::trajectory row, aligned with it
+// (rows it did not move keep the believed position).
+struct RefinedWalks {
+  std::vector<double> x_m, y_m;
+};
+
 struct EstimatorOutput {
   // True when `aps` holds estimates to be scored against the truth. Oracles set
   // it false: their `aps` echo the given true values (plus fitted slopes).
@@ -78,6 +85,8 @@ struct EstimatorOutput {
   // The map itself, for estimators made of a map builder and a locator
   // (stages.h); `aps`, `has_ap_map` and the device offsets above are views of it.
   std::optional<ApMap> map;
+  // Set by builders that refine the walks (MapBuilder::BuildRefiningWalks).
+  std::optional<RefinedWalks> refined_walks;
 };
 
 // The only ground truth an estimator may see, built by MakeApTruthView.

@@ -99,6 +99,7 @@ struct JointSolution {
   ApMap map;
   std::vector<WalkCorrection> walks;  // by walk index
   std::vector<double> crowd_x_m, crowd_y_m;  // refined position of every crowd row
+  std::vector<double> trajectory_x_m, trajectory_y_m;  // of every trajectory row
   int iterations = 0;                        // Ceres iterations, all rounds
   double initial_cost = 0.0, final_cost = 0.0;  // Ceres' cost, first and last round
   bool converged = false;                        // last round ended by a tolerance

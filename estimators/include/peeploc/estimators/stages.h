@@ -87,6 +87,13 @@ class MapBuilder {
   // The same fit from crowd samples alone (the map store). The default is an
   // error naming the builder: not every builder can work without Observations.
   virtual Result<ApMap> BuildFromCrowd(const CrowdSamples& crowd) const;
+  // Build, and for builders that refine the crowd's walks with the map
+  // (peeploc_joint) the refined walks in `*walks`; the default leaves it empty.
+  virtual Result<ApMap> BuildRefiningWalks(const Observations& obs, const ApTruthView* truth,
+                                           std::optional<RefinedWalks>* walks) const {
+    (void)walks;
+    return Build(obs, truth);
+  }
 };
 
 class Locator {
