@@ -1,6 +1,6 @@
 // peeploc_joint (issue 16): on exact walks with a known heading bias and PDR
 // scale error applied, the joint solve recovers each walk's correction within
-// tolerances taken from its own covariance (ceres::Covariance).
+// tolerances taken from its own Gauss-Newton covariance (J^T J)^-1 (joint_refine.cc).
 //
 // Data drawn from the estimator's own model: per AP t = c + alpha d + N(0, s^2)
 // + Exp(mu) (nlos_fit.h), readings independent (decorrelation_s = 0, so that
