@@ -395,11 +395,26 @@ class GaussNewtonCovariance {
       wanted_[b] = k;
       k += problem->ParameterBlockTangentSize(b);
     }
-    Eigen::MatrixXd e = Eigen::MatrixXd::Zero(cols, k);
+    // Solved in chunks of columns, keeping only the wanted rows: memory k^2
+    // plus a chunk, not cols x k (the 1,000-walk crowd has ~15,000 columns
+    // and k = 1,200). Each column's solve is independent of the chunking.
+    std::vector<int> wanted_rows(static_cast<size_t>(k));  // H column of each
     for (const auto& [b, at] : wanted_) {
-      for (int i = 0; i < problem->ParameterBlockTangentSize(b); ++i) e(column_[b] + i, at + i) = 1.0;
+      for (int i = 0; i < problem->ParameterBlockTangentSize(b); ++i) {
+        wanted_rows[static_cast<size_t>(at + i)] = column_[b] + i;
+      }
     }
-    inverse_columns_ = ldlt.solve(e);
+    inverse_ = Eigen::MatrixXd::Zero(k, k);
+    constexpr int kChunk = 64;
+    for (int c0 = 0; c0 < k; c0 += kChunk) {
+      const int n = std::min(kChunk, k - c0);
+      Eigen::MatrixXd e = Eigen::MatrixXd::Zero(cols, n);
+      for (int c = 0; c < n; ++c) e(wanted_rows[static_cast<size_t>(c0 + c)], c) = 1.0;
+      const Eigen::MatrixXd x = ldlt.solve(e);
+      for (int r = 0; r < k; ++r) {
+        inverse_.block(r, c0, 1, n) = x.row(wanted_rows[static_cast<size_t>(r)]);
+      }
+    }
     // Tangent -> ambient: P, the manifold's plus Jacobian (identity without one).
     for (const auto& [b, at] : wanted_) {
       (void)at;
@@ -422,16 +437,16 @@ class GaussNewtonCovariance {
     const Eigen::MatrixXd& pa = plus_.at(a);
     const Eigen::MatrixXd& pb = plus_.at(b);
     const Eigen::MatrixXd c_tan =
-        inverse_columns_.block(column_.at(a), wanted_.at(b), pa.cols(), pb.cols());
+        inverse_.block(wanted_.at(a), wanted_.at(b), pa.cols(), pb.cols());
     const Eigen::MatrixXd c = pa * c_tan * pb.transpose();
     Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
         out, c.rows(), c.cols()) = c;
   }
 
  private:
-  std::map<const double*, int> column_, wanted_;  // tangent column of a block in H; in X
+  std::map<const double*, int> column_, wanted_;  // tangent column of a block in H; in inverse_
   std::map<const double*, Eigen::MatrixXd> plus_;
-  Eigen::MatrixXd inverse_columns_;  // X = H^-1 E
+  Eigen::MatrixXd inverse_;  // H^-1 restricted to the wanted blocks' rows and columns
 };
 
 }  // namespace
