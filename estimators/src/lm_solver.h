@@ -30,6 +30,9 @@ struct LmResult {
   int iterations = 0;
   bool converged = false;
   LmTermination termination = LmTermination::kIterationLimit;
+  // The problem's matrices at theta (Normal's jtj and hessian), so that a
+  // covariance at the optimum needs no further pass over the data.
+  Mat<N> jtj = Mat<N>::Zero(), hessian = Mat<N>::Zero();
 };
 
 template <int N>
@@ -99,6 +102,19 @@ bool StepBelow(const Vec<N>& step, const Vec<N>& theta, double tol) {
   return true;
 }
 
+// A problem with a true `fused_trial` member has BoundedLm evaluate trial
+// points with Normal instead of Cost, so that an accepted step needs no second
+// pass over the data (worth it where one pass is expensive and nearly every
+// step is accepted: FitApNlos's polish on all samples).
+template <typename Problem>
+bool FusedTrial(const Problem& problem) {
+  if constexpr (requires { problem.fused_trial; }) {
+    return problem.fused_trial;
+  } else {
+    return false;
+  }
+}
+
 // Bounded Levenberg-Marquardt. `problem` provides
 //   double Cost(const Vec<N>&) const
 //   double Normal(const Vec<N>&, Mat<N>* jtj, Vec<N>* jtr, Mat<N>* hessian) const
@@ -149,6 +165,8 @@ LmResult<N> BoundedLm(const Problem& problem, Vec<N> theta, const Vec<N>& lo,
     out.cost = cost;
     out.converged = converged;
     out.termination = why;
+    out.jtj = jtj;
+    out.hessian = hessian;
     return out;
   };
   // First-order judgement of an iterate that stopped for another reason.
@@ -174,7 +192,11 @@ LmResult<N> BoundedLm(const Problem& problem, Vec<N> theta, const Vec<N>& lo,
     while (!accepted) {
       const Vec<N> step = ProjectedStep<N>(a, jtr, frozen, theta, lo, hi, lambda);
       const Vec<N> trial = theta + step;
-      const double trial_cost = problem.Cost(trial);
+      const bool fused = FusedTrial(problem);
+      Mat<N> trial_jtj, trial_hessian;
+      Vec<N> trial_jtr;
+      const double trial_cost = fused ? problem.Normal(trial, &trial_jtj, &trial_jtr, &trial_hessian)
+                                      : problem.Cost(trial);
       // Predicted decrease of cost = sum r^2 under the quadratic model.
       const double predicted = 2.0 * jtr.dot(step) - step.dot(a * step);
       const double actual = cost - trial_cost;
@@ -185,7 +207,14 @@ LmResult<N> BoundedLm(const Problem& problem, Vec<N> theta, const Vec<N>& lo,
         const bool small_step = StepBelow<N>(step, theta, kStepTolerance);
         const bool small_decrease = actual <= kCostTolerance * std::abs(cost);
         theta = trial;
-        cost = problem.Normal(theta, &jtj, &jtr, &hessian);
+        if (fused) {
+          cost = trial_cost;
+          jtj = trial_jtj;
+          jtr = trial_jtr;
+          hessian = trial_hessian;
+        } else {
+          cost = problem.Normal(theta, &jtj, &jtr, &hessian);
+        }
         const double f = 2.0 * rho - 1.0;
         lambda = std::max(lambda * std::max(1.0 / 3.0, 1.0 - f * f * f), 1e-15);
         nu = 2.0;

@@ -34,10 +34,14 @@ using lm::Grid;
 using lm::kMaxStarts;
 using lm::LmResult;
 using lm::MakeGrid;
+using lm::StepBelow;
 using lm::Mat;
 using lm::Vec;
 
 constexpr double kHalfLog2Pi = 0.91893853320467274178;  // log(2 pi) / 2
+
+// The relative distance below which FitApNlos's two subset optima count as one.
+constexpr double kSameOptimum = 1e-6;
 
 // log Phi(z) and the Mills ratio h(z) = phi(z) / Phi(z), and z + h(z) (which
 // h'(z) = -h (z + h) needs; it cancels for z -> -inf, so the continued
@@ -126,6 +130,48 @@ inline Geometry ReadingGeometry(double px, double py, double t, double ax, doubl
 
 constexpr int kP = kNlosApParams;
 
+// The per-iterate constants of the EMG log density at (sigma, mu), hoisted out
+// of the per-reading loops: the log, the reciprocals and sigma^2 / (2 mu^2)
+// are the same for every reading of an AP.
+struct EmgConstants {
+  double sigma, is, is2, im, im2, im3, s_over_m, log_mu, half_s2_m2;
+  EmgConstants(double s, double m)
+      : sigma(s), is(1.0 / s), is2(is * is), im(1.0 / m), im2(im * im), im3(im2 * im),
+        s_over_m(s * im), log_mu(std::log(m)), half_s2_m2(0.5 * s_over_m * s_over_m) {}
+};
+
+// log f alone (the solver's trial costs): above z = -5 log Phi(z) needs no
+// Mills ratio, so one erfc and one log; below, EmgLogF's cancellation-free form.
+inline double EmgLogFOnly(double r, const EmgConstants& k) {
+  const double z = r * k.is - k.s_over_m;
+  if (z > -5.0) {
+    return -k.log_mu + k.half_s2_m2 - r * k.im + std::log(0.5 * std::erfc(-z * 0.70710678118654752440));
+  }
+  const LogPhi lp = LogNormalCdf(z);
+  return -k.log_mu - 0.5 * (r * k.is) * (r * k.is) - kHalfLog2Pi - std::log(lp.h);
+}
+
+// EmgLogDensity's terms with the constants of `k` (the same formulas, see there).
+inline EmgTerms EmgTermsAt(double r, const EmgConstants& k) {
+  const double z = r * k.is - k.s_over_m;
+  const LogPhi lp = LogNormalCdf(z);
+  const double h = lp.h, hp = -lp.h * lp.z_plus_h;
+  const double zs = -r * k.is2 - k.im, zm = k.sigma * k.im2;
+  EmgTerms e;
+  e.log_f = z <= -5.0 ? -k.log_mu - 0.5 * (r * k.is) * (r * k.is) - kHalfLog2Pi - std::log(h)
+                      : -k.log_mu + k.half_s2_m2 - r * k.im + lp.log_phi;
+  e.d_r = -k.im + h * k.is;
+  e.d_s = zm + h * zs;
+  e.d_m = -k.im - k.sigma * zm * k.im + r * k.im2 + h * zm;
+  e.d_rr = hp * k.is2;
+  e.d_rs = hp * k.is * zs - h * k.is2;
+  e.d_rm = k.im2 + hp * k.is * zm;
+  e.d_ss = k.im2 + hp * zs * zs + h * 2.0 * r * k.is2 * k.is;
+  e.d_sm = -2.0 * k.sigma * k.im3 + hp * zs * zm + h * k.im2;
+  e.d_mm = k.im2 + 3.0 * zm * zm - 2.0 * r * k.im3 + hp * zm * zm - h * 2.0 * k.sigma * k.im3;
+  return e;
+}
+
 // The AP likelihood over theta = (x, y, c, alpha, sigma, mu), in the solver's
 // convention (lm_solver.h): cost = 2 NLL, jtr = -grad(NLL), hessian = Hess(NLL),
 // and jtj the positive semi-definite model used where the Hessian is not
@@ -137,6 +183,10 @@ constexpr int kP = kNlosApParams;
 // that the positive-definiteness test that picks the model judges the free
 // parameters (noise-free data put sigma and mu on their bounds, where the
 // likelihood's curvature in them is not positive).
+// `stride` > 1 evaluates the likelihood of the strided subset i = 0, stride,
+// 2 stride, ... only (FitApNlos's multi-start). `fused_trial`: the solver
+// evaluates trial points with Normal (lm_solver.h), which pays off where
+// nearly every step is accepted (the polish on all samples).
 struct ApNlosProblem {
   const double* x;
   const double* y;
@@ -144,70 +194,112 @@ struct ApNlosProblem {
   size_t n;
   const Vec<kP>* lo = nullptr;
   const Vec<kP>* hi = nullptr;
+  size_t stride = 1;
+  bool fused_trial = false;
 
   double Cost(const Vec<kP>& th) const {
+    const EmgConstants k(th[4], th[5]);
     double nll = 0.0;
-    for (size_t i = 0; i < n; ++i) {
+    for (size_t i = 0; i < n; i += stride) {
       const double d = PlanarDistanceM(x[i], y[i], th[0], th[1]);
-      nll -= Reading(t[i] - th[2] - th[3] * d, th[4], th[5]).log_f;
+      nll -= EmgLogFOnly(t[i] - th[2] - th[3] * d, k);
     }
     return 2.0 * nll;
   }
 
   double Normal(const Vec<kP>& th, Mat<kP>* jtj, Vec<kP>* jtr, Mat<kP>* hessian) const {
-    Mat<kP> h = Mat<kP>::Zero(), f = Mat<kP>::Zero();
-    Vec<kP> grad = Vec<kP>::Zero();
+    const EmgConstants k(th[4], th[5]);
+    // Lower triangles, accumulated in scalars: (x, y, c, alpha) of the
+    // Hessian h and of the Gauss-Newton part f, the (sigma, mu) rows.
+    double h00 = 0, h10 = 0, h11 = 0, h30 = 0, h31 = 0;  // -l_r d^2 r (zero in c, and in alpha^2)
+    double gg00 = 0, gg10 = 0, gg11 = 0, gg20 = 0, gg21 = 0, gg22 = 0, gg30 = 0, gg31 = 0, gg32 = 0,
+           gg33 = 0;
+    double hs[4] = {0, 0, 0, 0}, hm[4] = {0, 0, 0, 0};
+    double hss = 0, hsm = 0, hmm = 0, fss = 0, fsm = 0, fmm = 0;
+    double grad[kP] = {0, 0, 0, 0, 0, 0};
     double nll = 0.0;
-    for (size_t i = 0; i < n; ++i) {
+    for (size_t i = 0; i < n; i += stride) {
       const Geometry q = ReadingGeometry(x[i], y[i], t[i], th[0], th[1], th[2], th[3]);
-      const EmgTerms e = EmgLogDensity(q.r, th[4], th[5]);
+      const EmgTerms e = EmgTermsAt(q.r, k);
       nll -= e.log_f;
-      Vec<kP> s;  // score of this reading, d log f / d theta
-      for (int k = 0; k < 4; ++k) s[k] = e.d_r * q.g[k];
-      s[4] = e.d_s;
-      s[5] = e.d_m;
-      grad -= s;
-      // -(l_rr g g^T + l_r d^2 r) on (x, y, c, alpha).
+      const double* g = q.g;
+      for (int a = 0; a < 4; ++a) grad[a] -= e.d_r * g[a];
+      grad[4] -= e.d_s;
+      grad[5] -= e.d_m;
+      // -l_rr g g^T on (x, y, c, alpha): in both h and f.
+      const double w = -e.d_rr;
+      const double w0 = w * g[0], w1 = w * g[1], w2 = w * g[2], w3 = w * g[3];
+      gg00 += w0 * g[0];
+      gg10 += w1 * g[0];
+      gg11 += w1 * g[1];
+      gg20 += w2 * g[0];
+      gg21 += w2 * g[1];
+      gg22 += w2 * g[2];
+      gg30 += w3 * g[0];
+      gg31 += w3 * g[1];
+      gg32 += w3 * g[2];
+      gg33 += w3 * g[3];
+      fss += e.d_s * e.d_s;
+      fsm += e.d_m * e.d_s;
+      fmm += e.d_m * e.d_m;
+      if (q.d > 1e-9) {  // -l_r d^2 r
+        const double kk = th[3] / q.d;  // d^2 r / d(x, y)^2 = -kk (I - u u^T)
+        h00 += e.d_r * kk * (1.0 - q.ux * q.ux);
+        h10 -= e.d_r * kk * q.ux * q.uy;
+        h11 += e.d_r * kk * (1.0 - q.uy * q.uy);
+        h30 += e.d_r * q.ux;  // d^2 r / dx d alpha = -u_x
+        h31 += e.d_r * q.uy;
+      }
       for (int a = 0; a < 4; ++a) {
-        for (int b = 0; b <= a; ++b) {
-          h(a, b) -= e.d_rr * q.g[a] * q.g[b];
-          f(a, b) -= e.d_rr * q.g[a] * q.g[b];
-        }
+        hs[a] -= e.d_rs * g[a];
+        hm[a] -= e.d_rm * g[a];
       }
-      f(4, 4) += s[4] * s[4];
-      f(5, 4) += s[5] * s[4];
-      f(5, 5) += s[5] * s[5];
-      if (q.d > 1e-9) {
-        const double k = th[3] / q.d;  // d^2 r / d(x, y)^2 = -k (I - u u^T)
-        h(0, 0) += e.d_r * k * (1.0 - q.ux * q.ux);
-        h(1, 0) -= e.d_r * k * q.ux * q.uy;
-        h(1, 1) += e.d_r * k * (1.0 - q.uy * q.uy);
-        h(3, 0) += e.d_r * q.ux;  // d^2 r / dx d alpha = -u_x
-        h(3, 1) += e.d_r * q.uy;
-      }
-      for (int a = 0; a < 4; ++a) {
-        h(4, a) -= e.d_rs * q.g[a];
-        h(5, a) -= e.d_rm * q.g[a];
-      }
-      h(4, 4) -= e.d_ss;
-      h(5, 4) -= e.d_sm;
-      h(5, 5) -= e.d_mm;
+      hss -= e.d_ss;
+      hsm -= e.d_sm;
+      hmm -= e.d_mm;
     }
+    Mat<kP> h, f = Mat<kP>::Zero();
+    f(0, 0) = gg00;
+    f(1, 0) = gg10;
+    f(1, 1) = gg11;
+    f(2, 0) = gg20;
+    f(2, 1) = gg21;
+    f(2, 2) = gg22;
+    f(3, 0) = gg30;
+    f(3, 1) = gg31;
+    f(3, 2) = gg32;
+    f(3, 3) = gg33;
+    f(4, 4) = fss;
+    f(5, 4) = fsm;
+    f(5, 5) = fmm;
+    h = f;
+    h(0, 0) += h00;
+    h(1, 0) += h10;
+    h(1, 1) += h11;
+    h(3, 0) += h30;
+    h(3, 1) += h31;
+    for (int a = 0; a < 4; ++a) {
+      h(4, a) = hs[a];
+      h(5, a) = hm[a];
+    }
+    h(4, 4) = hss;
+    h(5, 4) = hsm;
+    h(5, 5) = hmm;
     h = h.selfadjointView<Eigen::Lower>();
     f = f.selfadjointView<Eigen::Lower>();
     if (lo != nullptr && hi != nullptr) {
-      for (int k = 0; k < kP; ++k) {
-        const double tol = 1e-12 * (1.0 + std::abs(th[k]));
-        if (th[k] > (*lo)[k] + tol && th[k] < (*hi)[k] - tol) continue;
-        const double diag = std::max({std::abs(h(k, k)), f(k, k), 1e-12});
+      for (int kk = 0; kk < kP; ++kk) {
+        const double tol = 1e-12 * (1.0 + std::abs(th[kk]));
+        if (th[kk] > (*lo)[kk] + tol && th[kk] < (*hi)[kk] - tol) continue;
+        const double diag = std::max({std::abs(h(kk, kk)), f(kk, kk), 1e-12});
         for (Mat<kP>* m : {&h, &f}) {
-          m->row(k).setZero();
-          m->col(k).setZero();
-          (*m)(k, k) = diag;
+          m->row(kk).setZero();
+          m->col(kk).setZero();
+          (*m)(kk, kk) = diag;
         }
       }
     }
-    *jtr = -grad;
+    for (int a = 0; a < kP; ++a) (*jtr)[a] = -grad[a];
     *jtj = f;
     if (hessian != nullptr) *hessian = h;
     return 2.0 * nll;
@@ -408,15 +500,20 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
   const double alpha0 = std::clamp(k0, a_lo, a_hi);
   const Rect& box = options.ap.bounds;
 
-  // Spread of the Eq. 6 residuals: the scale of the noise plus the excess.
-  double s1 = 0.0, s2 = 0.0;
+  // Moments of the Eq. 6 residuals: spread (noise plus excess) and skewness
+  // (the excess alone: the EMG's third central moment is 2 mu^3).
+  double s1 = 0.0, s2 = 0.0, s3 = 0.0;
   for (size_t i = 0; i < n; ++i) {
     const double r = ws.t[i] - start.offset_ns - k0 * PlanarDistanceM(ws.x[i], ws.y[i], start.x_m, start.y_m);
     s1 += r;
     s2 += r * r;
+    s3 += r * r * r;
   }
-  const double mean = s1 / static_cast<double>(n);
-  const double spread = std::sqrt(std::max(s2 / static_cast<double>(n) - mean * mean, 0.0));
+  const double inv_n = 1.0 / static_cast<double>(n);
+  const double mean = s1 * inv_n;
+  const double var = std::max(s2 * inv_n - mean * mean, 0.0);
+  const double spread = std::sqrt(var);
+  const double third = s3 * inv_n - 3.0 * mean * s2 * inv_n + 2.0 * mean * mean * mean;
 
   if (options.excess == ExcessModel::kNone) {
     const ApLsProblem problem{ws.x.data(), ws.y.data(), ws.t.data(), n};
@@ -463,30 +560,62 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
   Vec<kP> lo, hi;
   lo << box.min.x, box.min.y, options.ap.offset_min_ns, a_lo, s_lo, m_lo;
   hi << box.max.x, box.max.y, options.ap.offset_max_ns, a_hi, s_hi, m_hi;
-  const ApNlosProblem problem{ws.x.data(), ws.y.data(), ws.t.data(), n, &lo, &hi};
-  // Start: split the Eq. 6 residual spread evenly between noise and excess
-  // (var = sigma^2 + mu^2 for the EMG) and move c down by the excess mean, so
-  // that the start keeps the Eq. 6 fit's mean prediction.
-  const double half = spread / std::sqrt(2.0);
-  const double sigma0 = std::clamp(half, s_lo, s_hi), mu0 = std::clamp(half, m_lo, m_hi);
-  const double c0 = start.offset_ns - mu0;
+  // The starts run on a strided subset of about options.start_samples readings and
+  // only their optima are polished on all samples: the likelihood is the
+  // expensive part (an erfc, a log and an exp per reading); the subset optimum
+  // lies within a few of its standard errors of the full one, from where the
+  // Newton steps need about 5 full passes (10k samples from a 1k subset: the
+  // Newton decrement 79, 2.9, 5e-3, 2e-8, 4e-16). Distinct subset optima are
+  // all polished, so the best of the starts is still judged on all samples.
+  const size_t m = options.start_samples > 0 ? static_cast<size_t>(options.start_samples) : n;
+  const size_t stride = n >= 2 * m ? (n + m - 1) / m : 1;
+  const ApNlosProblem problem{ws.x.data(), ws.y.data(), ws.t.data(), n, &lo, &hi, stride};
+  // Start by the method of moments of the EMG on the Eq. 6 residuals: mu from
+  // the third central moment 2 mu^3 (at most 0.9 of the spread), sigma from
+  // var = sigma^2 + mu^2, and c moved down by the excess mean so that the
+  // start keeps the Eq. 6 fit's mean prediction (mean = c + mu).
+  const double mu_mom = std::min(std::cbrt(std::max(third, 0.0) / 2.0), 0.9 * spread);
+  const double mu0 = std::clamp(mu_mom, m_lo, m_hi);
+  const double sigma0 = std::clamp(std::sqrt(std::max(var - mu_mom * mu_mom, 0.0)), s_lo, s_hi);
+  const double c0 = start.offset_ns + mean - mu0;
   const double alpha7 = FitApSlope(ws.x, ws.y, ws.t, start.x_m, start.y_m, c0, a_lo, a_hi);
-  LmResult<kP> best;
-  best.cost = std::numeric_limits<double>::infinity();
+  std::array<LmResult<kP>, 2> subset;
+  int n_subset = 0;
   for (const double a0 : {alpha0, alpha7}) {
     Vec<kP> th0;
     th0 << start.x_m, start.y_m, c0, a0, sigma0, mu0;
-    const LmResult<kP> r = BoundedLm<kP>(problem, th0, lo, hi, options.ap.max_iterations);
-    if (r.cost < best.cost) best = r;
+    subset[n_subset++] = BoundedLm<kP>(problem, th0, lo, hi, options.ap.max_iterations);
+  }
+  LmResult<kP> best;
+  best.cost = std::numeric_limits<double>::infinity();
+  if (stride == 1) {
+    for (const LmResult<kP>& r : subset) {
+      if (r.cost < best.cost) best = r;
+    }
+  } else {
+    // Both starts usually reach one subset optimum (to the solver's
+    // tolerance): polish it once.
+    if (StepBelow<kP>(subset[1].theta - subset[0].theta, subset[0].theta, kSameOptimum)) n_subset = 1;
+    ApNlosProblem full = problem;
+    full.stride = 1;
+    full.fused_trial = true;
+    for (int s = 0; s < n_subset; ++s) {
+      if (!std::isfinite(subset[s].cost)) continue;
+      LmResult<kP> r = BoundedLm<kP>(full, subset[s].theta, lo, hi, options.ap.max_iterations);
+      r.iterations += subset[s].iterations;
+      if (r.cost < best.cost) best = r;
+    }
   }
   if (!std::isfinite(best.cost)) {
     fit.status = FitStatus::kNoConvergence;
     return fit;
   }
-  Mat<kP> bhhh, hess;
-  Vec<kP> jtr;
-  const ApNlosProblem plain{ws.x.data(), ws.y.data(), ws.t.data(), n};
-  const double cost = plain.Normal(best.theta, &bhhh, &jtr, &hess);
+  // The solver's matrices at the optimum: they differ from the plain
+  // likelihood's only in the rows of parameters on a bound (decoupled, see
+  // ApNlosProblem), which FreeInverse leaves out.
+  const Mat<kP>& bhhh = best.jtj;
+  const Mat<kP>& hess = best.hessian;
+  const double cost = best.cost;
   Mat<kP> cov;
   if (!FreeInverse<kP>(hess, best.theta, lo, hi, &cov) &&
       !FreeInverse<kP>(bhhh, best.theta, lo, hi, &cov)) {

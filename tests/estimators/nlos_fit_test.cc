@@ -239,6 +239,32 @@ TEST(FitApNlos, ExcessNoneIsFourParameterLeastSquares) {
   EXPECT_GT(fit.offset_ns - emg.offset_ns, 3.0);
 }
 
+// The starts on a strided subset (start_samples) change only the cost: the
+// polish on all samples ends at the optimum the starts on all samples reach,
+// to the solver's tolerance (step 1e-10 (1 + |theta|): the 1e-6 m and 1e-4 ns
+// below are its usable tolerance), with the same likelihood and covariance.
+TEST(FitApNlos, StartsOnASubsetReachTheFullDataOptimum) {
+  const Samples s = Draw(31, 4000, 26.0, 8.0, 10300.0, 1.2 * kTwoOverC_ns_per_m, 3.0, 7.0);
+  NlosFitOptions all = Options();
+  all.start_samples = 0;
+  NlosFitOptions sub = Options();
+  sub.start_samples = 500;  // stride 8
+  const NlosApFit a = FitApNlos(s.x, s.y, s.t, s.rssi, all);
+  const NlosApFit b = FitApNlos(s.x, s.y, s.t, s.rssi, sub);
+  ASSERT_EQ(a.status, FitStatus::kConverged);
+  ASSERT_EQ(b.status, FitStatus::kConverged);
+  EXPECT_NEAR(a.x_m, b.x_m, 1e-6);
+  EXPECT_NEAR(a.y_m, b.y_m, 1e-6);
+  EXPECT_NEAR(a.offset_ns, b.offset_ns, 1e-4);
+  EXPECT_NEAR(a.slope_ns_per_m, b.slope_ns_per_m, 1e-7);  // as in ExcessNone: via c
+  EXPECT_NEAR(a.sigma_ns, b.sigma_ns, 1e-6);
+  EXPECT_NEAR(a.excess_mean_ns, b.excess_mean_ns, 1e-6);
+  EXPECT_NEAR(a.neg_log_likelihood, b.neg_log_likelihood, 1e-8 * std::abs(a.neg_log_likelihood));
+  for (int k = 0; k < 36; ++k) {
+    EXPECT_NEAR(a.covariance[k], b.covariance[k], 1e-5 * std::abs(a.covariance[(k / 6) * 7])) << k;
+  }
+}
+
 TEST(FitApNlos, TooFewSamplesAndDegenerateGeometry) {
   const Samples s = Draw(3, 9, 12.0, 7.0, 10000.0, kTwoOverC_ns_per_m, 1.0, 2.0);
   const NlosApFit a = FitApNlos(s.x, s.y, s.t, s.rssi, Options());

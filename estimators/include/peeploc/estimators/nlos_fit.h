@@ -71,6 +71,11 @@ struct NlosFitOptions {
   double excess_mean_min_ns = 0.1;
   double excess_mean_max_ns = 500.0;
   ExcessModel excess = ExcessModel::kExponential;
+  // The starts run on a strided subset of about this many readings (when the
+  // AP has at least twice as many), then their optima are polished on all
+  // samples; <= 0: the starts run on all samples. Only the cost changes: the
+  // polish converges to the full likelihood's optimum (benchmarks.md).
+  int start_samples = 1000;
 };
 
 inline constexpr int kNlosApParams = 6;  // (x, y, c, alpha, sigma, mu)
@@ -92,7 +97,8 @@ struct NlosApFit {
 
 // One AP's samples (non-finite ones ignored, as in FitApLocation). Starts: the
 // Eq. 6 fit (FitApLocation, itself multi-start) with alpha = 2/c and with the
-// Eq. 7 slope there; the best likelihood wins. Failed fits have zero values.
+// Eq. 7 slope there, (sigma, mu, c) by the EMG's method of moments on its
+// residuals; the best likelihood wins. Failed fits have zero values.
 NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
                     std::span<const double> rtt_ns, std::span<const double> rssi_dbm,
                     const NlosFitOptions& options, FitWorkspace* workspace = nullptr);
