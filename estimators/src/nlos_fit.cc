@@ -212,8 +212,7 @@ struct ApNlosProblem {
     // Lower triangles, accumulated in scalars: (x, y, c, alpha) of the
     // Hessian h and of the Gauss-Newton part f, the (sigma, mu) rows.
     double h00 = 0, h10 = 0, h11 = 0, h30 = 0, h31 = 0;  // -l_r d^2 r (zero in c, and in alpha^2)
-    double gg00 = 0, gg10 = 0, gg11 = 0, gg20 = 0, gg21 = 0, gg22 = 0, gg30 = 0, gg31 = 0, gg32 = 0,
-           gg33 = 0;
+    double gg[4][4] = {};  // lower triangle
     double hs[4] = {0, 0, 0, 0}, hm[4] = {0, 0, 0, 0};
     double hss = 0, hsm = 0, hmm = 0, fss = 0, fsm = 0, fmm = 0;
     double grad[kP] = {0, 0, 0, 0, 0, 0};
@@ -228,17 +227,10 @@ struct ApNlosProblem {
       grad[5] -= e.d_m;
       // -l_rr g g^T on (x, y, c, alpha): in both h and f.
       const double w = -e.d_rr;
-      const double w0 = w * g[0], w1 = w * g[1], w2 = w * g[2], w3 = w * g[3];
-      gg00 += w0 * g[0];
-      gg10 += w1 * g[0];
-      gg11 += w1 * g[1];
-      gg20 += w2 * g[0];
-      gg21 += w2 * g[1];
-      gg22 += w2 * g[2];
-      gg30 += w3 * g[0];
-      gg31 += w3 * g[1];
-      gg32 += w3 * g[2];
-      gg33 += w3 * g[3];
+      for (int a = 0; a < 4; ++a) {
+        const double wa = w * g[a];
+        for (int b = 0; b <= a; ++b) gg[a][b] += wa * g[b];
+      }
       fss += e.d_s * e.d_s;
       fsm += e.d_m * e.d_s;
       fmm += e.d_m * e.d_m;
@@ -259,16 +251,9 @@ struct ApNlosProblem {
       hmm -= e.d_mm;
     }
     Mat<kP> h, f = Mat<kP>::Zero();
-    f(0, 0) = gg00;
-    f(1, 0) = gg10;
-    f(1, 1) = gg11;
-    f(2, 0) = gg20;
-    f(2, 1) = gg21;
-    f(2, 2) = gg22;
-    f(3, 0) = gg30;
-    f(3, 1) = gg31;
-    f(3, 2) = gg32;
-    f(3, 3) = gg33;
+    for (int a = 0; a < 4; ++a) {
+      for (int b = 0; b <= a; ++b) f(a, b) = gg[a][b];
+    }
     f(4, 4) = fss;
     f(5, 4) = fsm;
     f(5, 5) = fmm;
