@@ -135,12 +135,6 @@ std::vector<std::vector<std::string>> Migrations() {
       "CREATE TABLE ap_changes (building_id TEXT NOT NULL, bssid TEXT NOT NULL,"
       " batch BIGINT NOT NULL, kind TEXT NOT NULL, evidence DOUBLE PRECISION NOT NULL,"
       " shift_m DOUBLE PRECISION NOT NULL, PRIMARY KEY (building_id, bssid, batch))",
-  }, {
-      // Version 4 (issue 21, the paired-cell change test): the resid_* history
-      // now holds q_jb, the RMS of the paired cell differences
-      // (change_detection.h), not the median absolute residual; a version-3
-      // history is of another statistic, so it restarts.
-      "UPDATE aps SET resid_batches = 0, resid_mean_ns = 0, resid_m2_ns2 = 0",
   }};
 }
 
@@ -631,20 +625,16 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
   struct Detected {
     std::string bssid;
     double z = 0.0;
-    bool moved = false;
-    double old_x_m = 0.0, old_y_m = 0.0;  // as stored before the batch
+    double old_x_m = 0.0, old_y_m = 0.0;
+    std::vector<double> x, y, t, o;  // the batch's samples
   };
   std::vector<Detected> detected;
+  std::map<std::string, StoredAp> stored_before;  // detected APs as stored before the batch
   double change_threshold = 0.0;
   int64_t aps_tested = 0;
   if (options.detect_changes) {
     std::map<std::string, std::vector<size_t>> rows_of;
     for (size_t i = 0; i < n; ++i) rows_of[obs.aps.bssid[crowd.ap[i]]].push_back(i);
-    const auto device_offset = [&](int32_t ordinal_k) {
-      const auto k = static_cast<size_t>(ordinal_k);
-      const bool known = options.learn_device_offsets && k < old.devices.size() && old.devices[k].known;
-      return known ? old.devices[k].offset_ns : 0.0;
-    };
     std::vector<const StoredAp*> history;
     for (const auto& [bssid, st] : aps) history.push_back(&st.ap);
     const internal::ChangeTest test =
@@ -654,35 +644,28 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
       auto it = aps.find(bssid);
       if (it == aps.end() || it->second.ap.status != est::FitStatus::kConverged) continue;
       StoredAp& ap = it->second.ap;
-      internal::ApSamples batch;
+      std::vector<double> x, y, t, o;
       for (size_t i : rows) {
-        batch.x_m.push_back(crowd.est_x_m[i]);
-        batch.y_m.push_back(crowd.est_y_m[i]);
-        batch.rtt_ns.push_back(crowd.rtt_ns[i]);
-        batch.device_offset_ns.push_back(device_offset(walk_ordinal[crowd.walk[i]]));
-        batch.pass.push_back(static_cast<uint64_t>(crowd.walk[i]));
+        x.push_back(crowd.est_x_m[i]);
+        y.push_back(crowd.est_y_m[i]);
+        t.push_back(crowd.rtt_ns[i]);
+        const auto k = static_cast<size_t>(walk_ordinal[crowd.walk[i]]);
+        const bool known = options.learn_device_offsets && k < old.devices.size() && old.devices[k].known;
+        o.push_back(known ? old.devices[k].offset_ns : 0.0);
       }
-      internal::ApSamples stored;
-      for (const Sample& smp : it->second.reservoir) {
-        stored.x_m.push_back(smp.x_m);
-        stored.y_m.push_back(smp.y_m);
-        stored.rtt_ns.push_back(smp.rtt_ns);
-        stored.device_offset_ns.push_back(device_offset(smp.device));
-        stored.pass.push_back(smp.key >> 32);  // the batch
-      }
-      const internal::CellDiffs cells = internal::PairCells(ap, batch, stored);
-      if (cells.z.size() < internal::kMinCells) continue;
-      const double q = internal::CellRmsNs(cells);
+      const std::vector<double> residuals = internal::ResidualsNs(ap, x, y, t, o);
+      const double median = internal::MedianAbsNs(residuals);
       const bool testable = test.threshold > 0.0 && ap.resid_batches >= internal::kMinApHistory;
       aps_tested += testable;
-      const double z = testable ? internal::ChangeZ(ap, q, cells.z.size(), test) : 0.0;
-      if (testable && z > test.threshold) {
-        detected.push_back({bssid, z, internal::ClassifyMoved(ap, cells), ap.x_m, ap.y_m});
+      const double z = testable ? internal::ChangeZ(ap, median, test) : 0.0;
+      if (z > test.threshold && test.threshold > 0.0) {
+        detected.push_back({bssid, z, ap.x_m, ap.y_m, x, y, t, o});
+        stored_before.emplace(bssid, ap);
         it->second.reservoir.clear();
         ap.seen_samples = 0;
         internal::ResetResiduals(&ap);
       } else {
-        internal::AddResidual(&ap, q);
+        internal::AddResidual(&ap, median);
       }
     }
   }
@@ -819,15 +802,16 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
     }
     converged += e.status == est::FitStatus::kConverged;
   }
-  // The kind of each detected change (internal::ClassifyMoved on the batch
-  // refit against the AP as stored before it); the AP itself is re-mapped
+  // The kind of each detected change (internal::ClassifyMoved on the batch's
+  // samples against the AP as stored before it); the AP itself is re-mapped
   // from post-change samples only.
   for (const Detected& d : detected) {
     StoredAp& a = aps.at(d.bssid).ap;
     const double shift_m = std::hypot(a.x_m - d.old_x_m, a.y_m - d.old_y_m);
-    a.change_kind = d.moved ? "moved" : "replaced";
+    const bool moved = internal::ClassifyMoved(stored_before.at(d.bssid), d.x, d.y, d.t, d.o);
+    a.change_kind = moved ? "moved" : "replaced";
     a.changed_batch = batch_no;
-    if (d.moved && ++a.moves >= options.hold_after_moves) a.held = true;
+    if (moved && ++a.moves >= options.hold_after_moves) a.held = true;
     events.push_back(ChangeEvent{d.bssid, a.change_kind, batch_no, d.z, shift_m});
   }
   std::sort(events.begin(), events.end(),

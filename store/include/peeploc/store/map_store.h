@@ -45,9 +45,8 @@ namespace peeploc::store {
 
 // Schema version written by this build; Open() migrates older stores up to it
 // (2: each AP's ranging model and the map's builder and parameters; 3: change
-// detection, the aps' change state and the ap_changes provenance table; 4: the
-// resid_* history holds the paired-cell statistic, restarted on migration).
-inline constexpr int kStoreSchemaVersion = 4;
+// detection, the aps' change state and the ap_changes provenance table).
+inline constexpr int kStoreSchemaVersion = 3;
 
 enum class Backend : uint8_t { kSqlite, kPostgres };
 
@@ -96,9 +95,8 @@ struct StoredAp {
   int64_t moves = 0;             // moves detected
   bool held = false;             // moved >= hold_after_moves times: not served to locate
   int64_t heard_batches = 0;     // batches that had samples of the AP
-  // Per-batch q_jb (change_detection.h: RMS of the batch's paired cell
-  // residual differences against the reservoir under the map before the
-  // batch, ns): count, mean and sum of squared deviations (Welford) since the
+  // Per-batch median residual of the AP's samples under the map before the
+  // batch (ns): count, mean and sum of squared deviations (Welford) since the
   // last change; the spread between batches the test is calibrated on.
   int64_t resid_batches = 0;
   double resid_mean_ns = 0.0;
@@ -110,7 +108,7 @@ struct ChangeEvent {
   std::string bssid;
   std::string kind;      // "moved", "replaced", "removed"
   int64_t batch = 0;
-  double evidence = 0.0; // z of the batch's q_jb (moved/replaced); 1 (removed)
+  double evidence = 0.0; // |z| of the batch's median residual (moved/replaced); batches silent (removed)
   double shift_m = 0.0;  // moved/replaced: distance between the old and the re-mapped position
 };
 
@@ -157,10 +155,9 @@ struct UpdateOptions {
   std::optional<GeodeticOrigin> origin;
   // Parameters of the `peeploc` estimator for the refit (registry names).
   std::map<std::string, std::string> estimator_params;
-  // Change detection (docs/store.md): per AP and batch, the batch's residuals
-  // paired cell by cell with the reservoir's under the stored map, against the
-  // AP's own batch-to-batch spread (pooled over the building's APs), one-sided
-  // at change_false_alarm.
+  // Change detection (docs/store.md): per AP and batch, the batch's median
+  // residual under the stored map against the AP's own batch-to-batch spread
+  // (pooled over the building's APs), two-sided at change_false_alarm.
   bool detect_changes = true;
   double change_false_alarm = 0.005;  // per AP-batch, in (0, 1)
   int64_t hold_after_moves = 3;       // moves after which an AP is held (not served)
