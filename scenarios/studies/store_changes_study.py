@@ -18,8 +18,10 @@ final state) against the stored map. Measured:
     /usr/bin/python3 scenarios/studies/store_changes_study.py \\
         --cli build/app/peeploc --seeds 20 -o out/store_changes
 
-Writes store_changes.csv (per seed and batch), store_changes_summary.txt and
-store_changes.png.
+Writes store_changes.csv (per seed and batch), store_changes_events.csv (per
+seed and change: first changed batch, batch and kind reported, crowd samples of
+the AP within 5 m of its new place in the first two changed batches),
+store_changes_summary.txt and store_changes.png.
 """
 import argparse
 import csv
@@ -37,6 +39,7 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 BATCHES = 10
 WALKS_PER_BATCH = 4
 KINDS = {0: "moved", 1: "replaced", 2: "removed"}
+NEAR_M = 5.0
 
 
 def run(cmd):
@@ -73,10 +76,23 @@ def one_seed(args):
         ch = f["/truth/ap_changes"]
         truth = [(bssids[int(a)], int(w), KINDS[int(k)])
                  for a, w, k in zip(ch["ap"][:], ch["after_walk"][:], ch["kind"][:])]
+        # How well the first two changed batches see each change: crowd
+        # samples of the AP within NEAR_M of its new position (the /truth AP
+        # table holds the final state).
+        crowd = f["/crowd"]
+        ap_col, walk = crowd["ap"][:], crowd["walk"][:]
+        ex, ey = crowd["est_x_m"][:], crowd["est_y_m"][:]
+        tx, ty = f["/truth/aps/x_m"][:], f["/truth/aps/y_m"][:]
+        near = {}
+        for a, w in zip(ch["ap"][:], ch["after_walk"][:]):
+            first_walk = (int(w) // WALKS_PER_BATCH) * WALKS_PER_BATCH
+            sel = (ap_col == a) & (walk >= first_walk) & (walk < first_walk + 2 * WALKS_PER_BATCH)
+            d = ((ex[sel] - tx[a]) ** 2 + (ey[sel] - ty[a]) ** 2) ** 0.5
+            near[bssids[int(a)]] = int((d < NEAR_M).sum())
     det = feed(cli, changed, os.path.join(d, "det.db"), [])
     nodet = feed(cli, changed, os.path.join(d, "nodet.db"), ["--no-detect-changes"])
     ref = feed(cli, none, os.path.join(d, "none.db"), [])
-    return seed, truth, det, nodet, ref
+    return seed, truth, near, det, nodet, ref
 
 
 def main():
@@ -95,22 +111,29 @@ def main():
     changes = reported = kind_right = 0
     tested = false_alarms = 0
     rows = []
-    for seed, truth, det, nodet, ref in results:
+    events = []
+    for seed, truth, near, det, nodet, ref in results:
         # first batch (1-based) whose walks hear the change
         first = {bssid: w // WALKS_PER_BATCH + 1 for bssid, w, _ in truth}
         kind = {bssid: k for bssid, _, k in truth}
-        seen = set()
+        seen = {}
         for upd, _ in det:
             b = upd["batch"]
             for c in upd["changes"]:
                 ap = c["ap"]
                 if ap in first and ap not in seen and b >= first[ap]:
-                    seen.add(ap)
+                    seen[ap] = (b, c["kind"])
                     if b - first[ap] < 2:
                         reported += 1
                         kind_right += c["kind"] == kind[ap]
                 else:
                     false_alarms += 1
+        for bssid, w, k in truth:
+            b, got = seen.get(bssid, (0, ""))
+            events.append({"seed": seed, "ap": bssid, "after_walk": w, "kind": k,
+                           "first_batch": first[bssid], "reported_batch": b, "reported_kind": got,
+                           "within_2": int(b > 0 and b - first[bssid] < 2),
+                           "samples_near_new_m": near[bssid]})
             if upd["change_threshold"] > 0:
                 # AP-batches the test could run on: converged APs not in a
                 # changed state awaiting their report
@@ -125,6 +148,10 @@ def main():
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
         w.writeheader()
         w.writerows(rows)
+    with open(os.path.join(a.out, "store_changes_events.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(events[0].keys()))
+        w.writeheader()
+        w.writerows(events)
     mean = {}
     for key in ("detect_m", "no_detect_m", "unchanged_m"):
         mean[key] = [sum(r[key] for r in rows if r["batch"] == b) / a.seeds
@@ -134,7 +161,17 @@ def main():
                  reported, changes, 100.0 * reported / changes, kind_right),
              "false alarms: %d / %d tested AP-batches = %.2f%%" % (
                  false_alarms, tested, 100.0 * false_alarms / max(1, tested)),
-             "batch  detect_m  no_detect_m  unchanged_m  (mean over seeds of the client median error)"]
+             ]
+    # Per change (AP, kind): share reported within 2 batches, and the same
+    # split by whether the first two changed batches had a sample within
+    # NEAR_M of the AP's new place.
+    for ap in sorted({e["ap"] for e in events}):
+        es = [e for e in events if e["ap"] == ap]
+        seen_near = [e for e in es if e["samples_near_new_m"] > 0]
+        lines.append("  %s %-8s within 2 batches %2d/%2d; with samples < %.0f m of the new place: %d/%d" % (
+            ap, es[0]["kind"], sum(e["within_2"] for e in es), len(es), NEAR_M,
+            sum(e["within_2"] for e in seen_near), len(seen_near)))
+    lines.append("batch  detect_m  no_detect_m  unchanged_m  (mean over seeds of the client median error)")
     for b in range(BATCHES):
         lines.append("%5d  %8.3f  %11.3f  %11.3f" % (b + 1, mean["detect_m"][b],
                                                       mean["no_detect_m"][b], mean["unchanged_m"][b]))
