@@ -87,8 +87,8 @@ def one_seed(args):
         for a, w in zip(ch["ap"][:], ch["after_walk"][:]):
             first_walk = (int(w) // WALKS_PER_BATCH) * WALKS_PER_BATCH
             sel = (ap_col == a) & (walk >= first_walk) & (walk < first_walk + 2 * WALKS_PER_BATCH)
-            d = ((ex[sel] - tx[a]) ** 2 + (ey[sel] - ty[a]) ** 2) ** 0.5
-            near[bssids[int(a)]] = int((d < NEAR_M).sum())
+            dist_m = ((ex[sel] - tx[a]) ** 2 + (ey[sel] - ty[a]) ** 2) ** 0.5
+            near[bssids[int(a)]] = int((dist_m < NEAR_M).sum())
     det = feed(cli, changed, os.path.join(d, "det.db"), [])
     nodet = feed(cli, changed, os.path.join(d, "nodet.db"), ["--no-detect-changes"])
     ref = feed(cli, none, os.path.join(d, "none.db"), [])
@@ -109,7 +109,7 @@ def main():
             results = pool.map(one_seed, [(a.cli, s, tmp) for s in
                                           range(a.first_seed, a.first_seed + a.seeds)])
     changes = reported = kind_right = 0
-    tested = false_alarms = 0
+    tested = tested_run = false_alarms = 0
     rows = []
     events = []
     for seed, truth, near, det, nodet, ref in results:
@@ -128,18 +128,23 @@ def main():
                         kind_right += c["kind"] == kind[ap]
                 else:
                     false_alarms += 1
+            if upd["change_threshold"] > 0:
+                # AP-batches the test could run on: converged APs not in a
+                # changed state awaiting their report
+                awaiting = sum(1 for s in upd["aps"] if s["status"] == "converged"
+                               and s["bssid"] in first and s["bssid"] not in seen
+                               and b >= first[s["bssid"]])
+                tested += sum(1 for s in upd["aps"] if s["status"] == "converged") - awaiting
+                # AP-batches it did run on (the update's aps_tested: heard,
+                # with kMinApHistory batches since the AP's last change), less
+                # the awaiting ones (all counted as tested: a lower bound)
+                tested_run += max(0, upd["aps_tested"] - awaiting)
         for bssid, w, k in truth:
             b, got = seen.get(bssid, (0, ""))
             events.append({"seed": seed, "ap": bssid, "after_walk": w, "kind": k,
                            "first_batch": first[bssid], "reported_batch": b, "reported_kind": got,
                            "within_2": int(b > 0 and b - first[bssid] < 2),
                            "samples_near_new_m": near[bssid]})
-            if upd["change_threshold"] > 0:
-                # AP-batches the test could run on: converged APs not in a
-                # changed state awaiting their report
-                tested += sum(1 for s in upd["aps"] if s["status"] == "converged"
-                              and not (s["bssid"] in first and s["bssid"] not in seen
-                                       and b >= first[s["bssid"]]))
         changes += len(truth)
         for i in range(BATCHES):
             rows.append({"seed": seed, "batch": i + 1, "detect_m": det[i][1],
@@ -159,8 +164,10 @@ def main():
     lines = ["seeds %d, changes %d" % (a.seeds, changes),
              "reported within 2 batches: %d/%d = %.1f%% (kind right %d)" % (
                  reported, changes, 100.0 * reported / changes, kind_right),
-             "false alarms: %d / %d tested AP-batches = %.2f%%" % (
+             "false alarms: %d / %d converged AP-batches = %.2f%%" % (
                  false_alarms, tested, 100.0 * false_alarms / max(1, tested)),
+             "false alarms: %d / %d AP-batches the test ran on (at least) = %.2f%% (at most)" % (
+                 false_alarms, tested_run, 100.0 * false_alarms / max(1, tested_run)),
              ]
     # Per change (AP, kind): share reported within 2 batches, and the same
     # split by whether the first two changed batches had a sample within

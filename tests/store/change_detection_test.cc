@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "change_detection.h"
-#include "peeploc/core/units.h"
 
 namespace peeploc::store::internal {
 namespace {
@@ -56,6 +55,27 @@ double Median(const StoredAp& ap, const Batch& b) {
   return MedianAbsNs(ResidualsNs(ap, b.x, b.y, b.t, b.o));
 }
 
+// `count` unchanged APs `spacing_m` apart with `batches` batches of `n`
+// readings in their history.
+std::vector<StoredAp> WithHistory(std::mt19937_64& rng, int count, double spacing_m, int batches,
+                                  int n) {
+  std::vector<StoredAp> aps;
+  for (int j = 0; j < count; ++j) aps.push_back(Ap(spacing_m * j, 0.0));
+  for (int batch = 0; batch < batches; ++batch) {
+    for (StoredAp& a : aps) {
+      AddResidual(&a, Median(a, Readings(rng, a.x_m, a.y_m, a.x_m, a.y_m, kOffsetNs, n)));
+    }
+  }
+  return aps;
+}
+
+// The building's calibration at `p`.
+ChangeTest Calibrate(const std::vector<StoredAp>& aps, double p) {
+  std::vector<const StoredAp*> history;
+  for (const StoredAp& a : aps) history.push_back(&a);
+  return CalibrateChangeTest(history, p);
+}
+
 TEST(ChangeDetection, NullFalseAlarmRateMatchesTheStudentTClosedForm) {
   // 1500 independent buildings of 4 unchanged APs with 3 batches of history
   // each (pooled dof 4 x 2 = 8), then one more batch on which AP 0 is tested
@@ -71,16 +91,8 @@ TEST(ChangeDetection, NullFalseAlarmRateMatchesTheStudentTClosedForm) {
   std::mt19937_64 rng(20261);
   int64_t tested = 0, alarms = 0;
   for (int building = 0; building < kBuildings; ++building) {
-    std::vector<StoredAp> aps;
-    for (int j = 0; j < 4; ++j) aps.push_back(Ap(10.0 * j, 0.0));
-    for (int batch = 0; batch < 3; ++batch) {
-      for (StoredAp& a : aps) {
-        AddResidual(&a, Median(a, Readings(rng, a.x_m, a.y_m, a.x_m, a.y_m, kOffsetNs, 100)));
-      }
-    }
-    std::vector<const StoredAp*> history;
-    for (const StoredAp& a : aps) history.push_back(&a);
-    const ChangeTest test = CalibrateChangeTest(history, kP);
+    const std::vector<StoredAp> aps = WithHistory(rng, 4, 10.0, 3, 100);
+    const ChangeTest test = Calibrate(aps, kP);
     ASSERT_EQ(test.dof, 8);
     const StoredAp& a = aps[0];
     ASSERT_GE(a.resid_batches, kMinApHistory);
@@ -118,16 +130,8 @@ TEST(ChangeDetection, CalibrationNeedsPooledHistory) {
 TEST(ChangeDetection, DetectsAReplacedAndAMovedApAndTellsThemApart) {
   constexpr double kP = 0.005;
   std::mt19937_64 rng(7);
-  std::vector<StoredAp> aps;
-  for (int j = 0; j < 6; ++j) aps.push_back(Ap(40.0 * j, 0.0));
-  for (int batch = 0; batch < 4; ++batch) {
-    for (StoredAp& a : aps) {
-      AddResidual(&a, Median(a, Readings(rng, a.x_m, a.y_m, a.x_m, a.y_m, kOffsetNs, 300)));
-    }
-  }
-  std::vector<const StoredAp*> history;
-  for (const StoredAp& a : aps) history.push_back(&a);
-  const ChangeTest test = CalibrateChangeTest(history, kP);
+  const std::vector<StoredAp> aps = WithHistory(rng, 6, 40.0, 4, 300);
+  const ChangeTest test = Calibrate(aps, kP);
   ASSERT_GT(test.threshold, 0.0);
   // AP 0 replaced by a model 150 ns slower (another t_proc, Eq. 1): every
   // residual shifts by 150 ns.
