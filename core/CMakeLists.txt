@@ -10,6 +10,7 @@ add_custom_target(peeploc_git_commit
   COMMENT "" VERBATIM)
 peeploc_add_library(core SOURCES
   src/ap_map.cc
+  src/ap_map_fields.cc
   src/geometry.cc
   src/provenance.cc
   src/random.cc

@@ -27,10 +27,11 @@ draws oracles (given the true AP map) dashed. Curves that coincide (identical er
 e.g. naive's AP map is peeploc's) are drawn so both stay visible (the later one dotted
 with offset markers over the first) and the legend says which coincide.
 
-The paper's numbers (the 1.43 m AP median, Table 3) and figure numbers ("Fig. 9a") are
-overlaid only when every file is one of the paper's scenarios (the resolved scenario
-kept in the file, /meta scenario_text, equals scenarios/paper/<name>.yaml as YAML), or
-with --paper-overlay; --no-paper-overlay turns them off.
+The paper's numbers (the AP median, Table 3: analysis/paper_numbers.csv, their one
+source) and figure numbers ("Fig. 9a") are overlaid only when every file is one of the
+paper's scenarios (the resolved scenario kept in the file, /meta scenario_text, equals
+scenarios/paper/<name>.yaml as YAML), or with --paper-overlay; --no-paper-overlay turns
+them off.
 
 Statistics follow analysis/include/peeploc/analysis/stats.h: percentiles by numpy's
 'linear' method, std with ddof=1, rmse = sqrt(mean(e^2)); count and discarded are sums
@@ -60,16 +61,26 @@ import peeploc_style  # noqa: E402
 
 STAT_NAMES = peeploc_data.STAT_NAMES
 FORMATS = ("png", "pdf", "svg")
-PAPER_AP_MEDIAN_M = 1.43
 PAPER_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scenarios", "paper")
-# Table 3 of the paper: system, closest registry name (None: no counterpart),
-# mean, median, std (metres).
-PAPER_TABLE3 = [
-    ("Core Location (iOS)", None, 13.33, 13.77, 5.03),
-    ("DumbLoc", "fingerprint_xgb", 11.01, 10.50, 6.70),
-    ("Fused Location Provider + OpenLocate", "ftm_openlocate", 7.71, 6.74, 3.98),
-    ("PeepLoc", "peeploc", 3.41, 3.06, 1.63),
-]
+# The paper's numbers from their one source (the C++ `paper` output is generated
+# from the same file).
+PAPER_NUMBERS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "paper_numbers.csv")
+
+
+def read_paper_numbers(path=PAPER_NUMBERS):
+    """(AP median in metres, Table 3 rows) of analysis/paper_numbers.csv; a row is
+    (system, closest registry name or None, mean, median, std) in metres."""
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    ap_median = [float(r["median_m"]) for r in rows if r["figure"] == "ap_median"]
+    table3 = [(r["system"], r["estimator"] or None, float(r["mean_m"]), float(r["median_m"]),
+               float(r["std_m"])) for r in rows if r["figure"] == "table3"]
+    if len(ap_median) != 1 or not table3:
+        raise ValueError(f"{path}: needs one ap_median row and the table3 rows")
+    return ap_median[0], table3
+
+
+PAPER_AP_MEDIAN_M, PAPER_TABLE3 = read_paper_numbers()
 ABLATION = ["peeploc", "naive", "oracle_slope", "oracle_naive"]
 ABLATION_LABELS = {
     "peeploc": "peeploc (per-AP slope, Eq. 7)",

@@ -2,6 +2,8 @@
 // docs/results-schema.md).
 #include "peeploc/analysis/report.h"
 
+#include "paper_numbers.inc"  // generated from analysis/paper_numbers.csv
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -328,17 +330,15 @@ std::string RunJson(const RunErrors& run) {
 
 std::span<const PaperClientFigure> PaperTable3() {
   // Table 3 of the paper ("End-to-end client location accuracy statistics"),
-  // in the paper's row order. DumbLoc is XGBoost + random forest on the 5
-  // strongest APs' RSSI: our closest is fingerprint_xgb. Core Location has no
-  // counterpart among our estimators.
-  static constexpr std::array<PaperClientFigure, 4> kRows = {{
-      {"Core Location (iOS)", "", 13.33, 13.77, 5.03},
-      {"DumbLoc", "fingerprint_xgb", 11.01, 10.50, 6.70},
-      {"Fused Location Provider + OpenLocate", "ftm_openlocate", 7.71, 6.74, 3.98},
-      {"PeepLoc", "peeploc", 3.41, 3.06, 1.63},
-  }};
+  // in the paper's row order, from analysis/paper_numbers.csv. DumbLoc is
+  // XGBoost + random forest on the 5 strongest APs' RSSI: our closest is
+  // fingerprint_xgb. Core Location has no counterpart among our estimators.
+  static constexpr std::array<PaperClientFigure, PEEPLOC_PAPER_TABLE3_COUNT> kRows = {{
+      PEEPLOC_PAPER_TABLE3_ROWS}};
   return kRows;
 }
+
+double PaperApMedianM() { return PEEPLOC_PAPER_AP_MEDIAN_M; }
 
 std::string PaperJson(std::span<const RunErrors> runs) {
   Group pooled;
@@ -371,7 +371,7 @@ std::string PaperJson(std::span<const RunErrors> runs) {
   w.EndObject();
   w.Key("paper").BeginObject();
   w.Key("source").String("PeepLoc paper, Section 6.2 and Table 3");
-  w.Key("ap").BeginObject().Key("median_m").Number(kPaperApMedianM).EndObject();
+  w.Key("ap").BeginObject().Key("median_m").Number(PaperApMedianM()).EndObject();
   w.Key("client").BeginArray();
   for (const PaperClientFigure& f : PaperTable3()) {
     w.BeginObject();
@@ -548,7 +548,7 @@ std::string PaperTableText(std::span<const RunErrors> runs, bool paper_figures) 
   const bool any_ap = std::any_of(pooled.pools.begin(), pooled.pools.end(),
                                   [](const Pool& p) { return p.present[kApBlock]; });
   if (any_ap) {
-    out += paper_figures ? "AP error (m); paper median " + Fixed2(kPaperApMedianM) + "\n"
+    out += paper_figures ? "AP error (m); paper median " + Fixed2(PaperApMedianM()) + "\n"
                          : "AP error (m)\n";
     out += Pad("estimator", nw, true) + " " + Pad("count", 6) + " " + Pad("unres", 5) + " " +
            Pad("mean", 7) + " " + Pad("median", 7) + " " + Pad("p90", 7) + "\n";

@@ -8,21 +8,13 @@
 #include "peeploc/analysis/report.h"
 #include "peeploc/analysis/stats.h"
 #include "peeploc/core/provenance.h"
+#include "peeploc/estimators/stages.h"
+#include "peeploc/io/ap_map_h5.h"
 #include "peeploc/io/dataset_io.h"
 #include "peeploc/io/h5.h"
 
 namespace peeploc::analysis {
 namespace {
-
-// Every FitStatus code, for the `names` attribute of the status columns.
-std::string StatusNames() {
-  std::string out;
-  for (int code = 0; code <= 5; ++code) {
-    if (code > 0) out += ",";
-    out += std::to_string(code) + "=" + est::ToString(static_cast<est::FitStatus>(code));
-  }
-  return out;
-}
 
 #define ANALYSIS_RETURN_IF_ERROR(expr) \
   do {                                 \
@@ -59,14 +51,6 @@ ApMap MapOf(const NamedOutput& named, const Dataset& dataset) {
   map.bounds = dataset.obs.world.bounds;
   map.estimated = named.output.has_ap_map;
   map.provenance.builder = named.name;
-  for (const est::ApEstimate& a : named.output.aps) {
-    const std::string bssid = a.ap >= 0 && static_cast<size_t>(a.ap) < dataset.obs.aps.size()
-                                  ? dataset.obs.aps.bssid[a.ap]
-                                  : std::string();
-    MappedAp m = EmptyMappedAp(map.model, bssid, a.ap);
-    m.model.slope_ns_per_m = a.slope_ns_per_m;
-    map.aps.push_back(std::move(m));
-  }
   for (size_t d = 0; d < named.output.device_offset_ns.size(); ++d) {
     map.devices.push_back({DeviceModelName(dataset.obs.device_names, static_cast<int32_t>(d)),
                            named.output.device_offset_ns[d], false});
@@ -74,10 +58,23 @@ ApMap MapOf(const NamedOutput& named, const Dataset& dataset) {
   return map;
 }
 
-std::string JoinParams(const std::map<std::string, std::string>& params) {
-  std::string out;
-  for (const auto& [k, v] : params) out += (out.empty() ? "" : ";") + k + "=" + v;
-  return out;
+// The map's AP for each row of the output's `aps` (by directory index, else by
+// BSSID); a row the map lacks (no map) is its ApEstimate as an rtt_per_ap_slope AP.
+std::vector<MappedAp> MapRows(const est::EstimatorOutput& out, const ApMap& map, const Observations& obs) {
+  std::vector<MappedAp> rows;
+  for (const est::ApEstimate& a : out.aps) {
+    const bool in_dir = a.ap >= 0 && static_cast<size_t>(a.ap) < obs.aps.size();
+    const std::string bssid = in_dir ? obs.aps.bssid[a.ap] : std::string();
+    const MappedAp* found = nullptr;
+    for (const MappedAp& m : map.aps) {
+      if (m.index >= 0 ? m.index == a.ap : (!bssid.empty() && m.bssid == bssid)) {
+        found = &m;
+        break;
+      }
+    }
+    rows.push_back(found != nullptr ? *found : est::MappedApOf(a, bssid));
+  }
+  return rows;
 }
 
 // The bound of each row's index (NaN outside the bounds or without them).
@@ -124,72 +121,23 @@ Status WriteEstimator(io::H5Writer& w, const NamedOutput& named, const RowErrors
   ANALYSIS_RETURN_IF_ERROR(w.CreateGroup(base));
   ANALYSIS_RETURN_IF_ERROR(w.SetInt64Attribute(base, "has_ap_map", out.has_ap_map ? 1 : 0));
   ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(base, "note", out.note));
-  ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(base, "params", JoinParams(named.params)));
-  const std::string status_names = StatusNames();
+  ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(base, "params", FormatMapParams(named.params)));
+  const std::string status_names = io::FitStatusCodeNames();
 
-  {  // aps
+  {  // aps: every ApMap field (core/ap_map_fields.h), then the run's columns
     const std::string g = base + "/aps";
-    const size_t n = out.aps.size();
-    std::vector<int32_t> ap(n), samples(n);
-    std::vector<double> x(n), y(n), offset(n), slope(n);
-    std::vector<double> cxx(n), cxy(n), cxc(n), cyy(n), cyc(n), ccc(n);
-    std::vector<uint8_t> status(n);
-    std::vector<std::string> status_name(n);
-    for (size_t i = 0; i < n; ++i) {
-      const est::ApEstimate& a = out.aps[i];
-      ap[i] = a.ap;
-      x[i] = a.x_m;
-      y[i] = a.y_m;
-      offset[i] = a.offset_ns;
-      slope[i] = a.slope_ns_per_m;
-      // Row-major 3x3 over (x_m, y_m, offset_ns); symmetric, so the upper
-      // triangle is stored.
-      cxx[i] = a.covariance[0];
-      cxy[i] = a.covariance[1];
-      cxc[i] = a.covariance[2];
-      cyy[i] = a.covariance[4];
-      cyc[i] = a.covariance[5];
-      ccc[i] = a.covariance[8];
-      samples[i] = a.samples;
-      status[i] = static_cast<uint8_t>(a.status);
-      status_name[i] = est::ToString(a.status);
-    }
+    std::vector<int32_t> ap;
+    for (const est::ApEstimate& a : out.aps) ap.push_back(a.ap);
     using D = std::span<const double>;
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "ap", std::span<const int32_t>(ap), ""));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "x_m", D(x), "m"));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "y_m", D(y), "m"));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "offset_ns", D(offset), "ns"));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "slope_ns_per_m", D(slope), "ns/m"));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "cov_xx_m2", D(cxx), "m^2"));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "cov_xy_m2", D(cxy), "m^2"));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "cov_xc_m_ns", D(cxc), "m*ns"));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "cov_yy_m2", D(cyy), "m^2"));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "cov_yc_m_ns", D(cyc), "m*ns"));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "cov_cc_ns2", D(ccc), "ns^2"));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "samples", std::span<const int32_t>(samples), "1"));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "status", std::span<const uint8_t>(status), ""));
-    ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g + "/status", "names", status_names));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "status_name", status_name, ""));
+    ANALYSIS_RETURN_IF_ERROR(io::WriteApMapColumns(w, g, MapRows(out, map, dataset.obs)));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "error_m", D(rows.ap_error_m), "m"));
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(
         g, "crlb_m", D(RowBounds(out.aps, [](const est::ApEstimate& a) { return a.ap; }, crlb.ap_m)), "m"));
-    // The ApMap fields beyond ApEstimate (schema version 2).
-    std::vector<std::string> bssid(n), model(n);
-    std::vector<double> ref_rssi(n, 0.0), exponent(n, 0.0);
-    for (size_t i = 0; i < n && i < map.aps.size(); ++i) {
-      bssid[i] = map.aps[i].bssid;
-      model[i] = ToString(map.aps[i].model.kind);
-      ref_rssi[i] = map.aps[i].model.ref_rssi_dbm;
-      exponent[i] = map.aps[i].model.path_loss_exponent;
-    }
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "bssid", bssid, ""));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "model", model, ""));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "ref_rssi_dbm", D(ref_rssi), "dBm"));
-    ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "path_loss_exponent", D(exponent), ""));
     ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g, "model", ToString(map.model)));
     ANALYSIS_RETURN_IF_ERROR(w.SetInt64Attribute(g, "estimated", map.estimated ? 1 : 0));
     ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g, "builder", map.provenance.builder));
-    ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g, "params", JoinParams(map.provenance.params)));
+    ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g, "params", FormatMapParams(map.provenance.params)));
     ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(g, "data", map.provenance.data));
     ANALYSIS_RETURN_IF_ERROR(w.SetDoubleArrayAttribute(
         g, "bounds_m",
@@ -346,27 +294,14 @@ Result<ApMap> ReadResultsMap(const std::string& path, const std::string& estimat
     e.message = "no such estimator group";
     return e;
   }
-  // Every column and attribute is required: a version-1 file lacks bssid,
+  // Every column and attribute is required but the optional fields of
+  // core/ap_map_fields.h (0 when absent): a version-1 file lacks bssid,
   // model, ... and the reader's error names the first missing one.
 #define READ_OR_RETURN(var, expr) \
   auto var = (expr);              \
   if (!var.ok()) return var.error()
   READ_OR_RETURN(ap, r.ReadColumn<int32_t>(g + "/ap"));
-  std::map<std::string, std::vector<double>> col;
-  for (const char* name : {"x_m", "y_m", "offset_ns", "slope_ns_per_m", "cov_xx_m2", "cov_xy_m2",
-                           "cov_xc_m_ns", "cov_yy_m2", "cov_yc_m_ns", "cov_cc_ns2",
-                           "ref_rssi_dbm", "path_loss_exponent"}) {
-    auto c = r.ReadColumn<double>(g + "/" + name);
-    if (!c.ok()) return c.error();
-    if (c->size() != ap->size()) {
-      return Error{path, 0, 0, g + "/" + name, "columns of unequal length"};
-    }
-    col[name] = std::move(c).value();
-  }
-  READ_OR_RETURN(samples, r.ReadColumn<int32_t>(g + "/samples"));
-  READ_OR_RETURN(status, r.ReadColumn<std::string>(g + "/status_name"));
-  READ_OR_RETURN(bssid, r.ReadColumn<std::string>(g + "/bssid"));
-  READ_OR_RETURN(model, r.ReadColumn<std::string>(g + "/model"));
+  READ_OR_RETURN(rows, io::ReadApMapColumns(r, g));
   READ_OR_RETURN(map_model, r.ReadStringAttribute(g, "model"));
   READ_OR_RETURN(estimated, r.ReadInt64Attribute(g, "estimated"));
   READ_OR_RETURN(builder, r.ReadStringAttribute(g, "builder"));
@@ -385,10 +320,7 @@ Result<ApMap> ReadResultsMap(const std::string& path, const std::string& estimat
     e.message = message;
     return e;
   };
-  const size_t n = ap->size();
-  for (const size_t len : {samples->size(), status->size(), bssid->size(), model->size()}) {
-    if (len != n) return bad(g, "columns of unequal length");
-  }
+  if (rows->size() != ap->size()) return bad(g + "/ap", "columns of unequal length");
   if (bounds->size() != 4) return bad(g + "/bounds_m", "needs 4 numbers");
   auto kind = ParseRangingModelKind(map_model.value());
   if (!kind.ok()) return bad(g + "/model", kind.error().message);
@@ -398,36 +330,10 @@ Result<ApMap> ReadResultsMap(const std::string& path, const std::string& estimat
   map.bounds = Rect{{bounds.value()[0], bounds.value()[1]}, {bounds.value()[2], bounds.value()[3]}};
   map.provenance.builder = builder.value();
   map.provenance.data = data.value();
-  const std::string& p = params.value();
-  for (size_t b = 0; b < p.size();) {
-    size_t e = p.find(';', b);
-    if (e == std::string::npos) e = p.size();
-    const std::string item = p.substr(b, e - b);
-    const size_t eq = item.find('=');
-    if (eq != std::string::npos) map.provenance.params[item.substr(0, eq)] = item.substr(eq + 1);
-    b = e + 1;
-  }
-  for (size_t i = 0; i < n; ++i) {
-    auto k = ParseRangingModelKind(model.value()[i]);
-    if (!k.ok()) return bad(g + "/model[" + std::to_string(i) + "]", k.error().message);
-    auto st = ParseFitStatus(status.value()[i]);
-    if (!st.ok()) return bad(g + "/status_name[" + std::to_string(i) + "]", st.error().message);
-    MappedAp a = EmptyMappedAp(k.value(), bssid.value()[i], ap.value()[i]);
-    a.x_m = col["x_m"][i];
-    a.y_m = col["y_m"][i];
-    a.offset_ns = col["offset_ns"][i];
-    a.model.slope_ns_per_m = col["slope_ns_per_m"][i];
-    a.model.ref_rssi_dbm = col["ref_rssi_dbm"][i];
-    a.model.path_loss_exponent = col["path_loss_exponent"][i];
-    if (a.covariance.size() == 9) {
-      a.covariance = {col["cov_xx_m2"][i], col["cov_xy_m2"][i], col["cov_xc_m_ns"][i], col["cov_xy_m2"][i], col["cov_yy_m2"][i],
-                      col["cov_yc_m_ns"][i], col["cov_xc_m_ns"][i], col["cov_yc_m_ns"][i], col["cov_cc_ns2"][i]};
-    } else {
-      a.covariance = {col["cov_xx_m2"][i], col["cov_xy_m2"][i], col["cov_xy_m2"][i], col["cov_yy_m2"][i]};
-    }
-    a.samples = samples.value()[i];
-    a.status = st.value();
-    map.aps.push_back(std::move(a));
+  map.provenance.params = ParseMapParams(params.value());
+  for (size_t i = 0; i < rows->size(); ++i) {
+    rows.value()[i].index = ap.value()[i];
+    map.aps.push_back(std::move(rows.value()[i]));
   }
   for (size_t i = 0; i < dev_offset->size() && i < dev_known->size() && i < dev_model->size(); ++i) {
     map.devices.push_back({dev_model.value()[i], dev_offset.value()[i], dev_known.value()[i] != 0});

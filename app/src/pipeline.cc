@@ -318,8 +318,8 @@ CommandSpec PaperSpec() {
           "and pooled (over the concatenated per-point errors of all floorplans and\n"
           "seeds, as the paper pools its floorplans into one CDF) the AP and client\n"
           "error statistics, the per-seed means with a 95% confidence interval across\n"
-          "seeds, and the paper's own figures beside ours (AP median 1.43 m; Table 3),\n"
-          "and each estimator's efficiency against the Cramer-Rao bound (docs/crlb.md).\n"
+          "seeds, and the paper's own figures beside ours (AP median and Table 3, from\n"
+          "analysis/paper_numbers.csv), and each estimator's efficiency against the Cramer-Rao bound (docs/crlb.md).\n"
           "Writes no file unless -o DIR is given (one results.h5 per floorplan and seed).",
           {},
           {{"seeds", 'n', "N", "number of seeds, 1..N (default 10)"},

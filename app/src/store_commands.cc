@@ -12,6 +12,7 @@
 #include "peeploc/analysis/json.h"
 #include "peeploc/analysis/report.h"
 #include "peeploc/eval/crlb.h"
+#include "peeploc/eval/run.h"
 #include "peeploc/io/dataset_io.h"
 #include "peeploc/store/map_store.h"
 
@@ -419,15 +420,16 @@ int RunLocate(const ParsedArgs& args) {
   if (!output.ok()) return Fail("locate", output.error(), 2);
   std::vector<analysis::NamedOutput> outputs;
   outputs.push_back({"peeploc", std::move(output).value(), options.estimator_params});
-  auto errors = analysis::ComputeRunErrors(dataset.value(), outputs);
-  if (!errors.ok()) return Fail("locate", errors.error(), 1);
-  errors->scenario = dataset->obs.meta.scenario_name;
+  // Scored by the eval library's path, as `peeploc run --data` scores.
+  auto outcome = eval::ScoreOutputs(dataset.value(), std::move(outputs), dataset->obs.meta.scenario_name);
+  if (!outcome.ok()) return Fail("locate", outcome.error(), 1);
+  analysis::RunErrors* errors = &outcome->errors;
   // The Cramér-Rao bounds, as `peeploc run` attaches them (docs/crlb.md).
-  if (auto st = eval::AttachCrlb(nullptr, dataset.value(), &errors.value()); !st.ok())
+  if (auto st = eval::AttachCrlb(nullptr, dataset.value(), errors); !st.ok())
     return Fail("locate", st.error(), 1);
   if (args.Has("json")) {
     // peeploc-results/1 plus `held_aps`: the BSSIDs not served (docs/store.md).
-    std::string json = analysis::RunJson(errors.value());
+    std::string json = analysis::RunJson(*errors);
     std::string held;
     for (const auto& a : map->aps) {
       if (a.held) held += (held.empty() ? "" : ", ") + analysis::JsonQuote(a.bssid);
@@ -440,7 +442,7 @@ int RunLocate(const ParsedArgs& args) {
     std::fputs(json.c_str(), stdout);
     std::fputc('\n', stdout);
   } else {
-    std::fputs(analysis::RunTable(errors.value()).c_str(), stdout);
+    std::fputs(analysis::RunTable(*errors).c_str(), stdout);
   }
   return 0;
 }

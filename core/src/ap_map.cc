@@ -74,6 +74,25 @@ MappedAp EmptyMappedAp(RangingModelKind kind, std::string bssid, int32_t index) 
   return a;
 }
 
+std::string FormatMapParams(const std::map<std::string, std::string>& params) {
+  std::string out;
+  for (const auto& [k, v] : params) out += (out.empty() ? "" : ";") + k + "=" + v;
+  return out;
+}
+
+std::map<std::string, std::string> ParseMapParams(std::string_view text) {
+  std::map<std::string, std::string> out;
+  for (size_t b = 0; b < text.size();) {
+    size_t e = text.find(';', b);
+    if (e == std::string_view::npos) e = text.size();
+    const std::string_view item = text.substr(b, e - b);
+    const size_t eq = item.find('=');
+    if (eq != std::string_view::npos) out[std::string(item.substr(0, eq))] = std::string(item.substr(eq + 1));
+    b = e + 1;
+  }
+  return out;
+}
+
 std::string DeviceModelName(const std::vector<std::string>& device_names, int32_t d) {
   if (d >= 0 && static_cast<size_t>(d) < device_names.size()) return device_names[d];
   return "device" + std::to_string(d);

@@ -296,6 +296,18 @@ std::vector<ApEstimate> ApEstimatesOf(const ApMap& map) {
   return out;
 }
 
+MappedAp MappedApOf(const ApEstimate& e, std::string bssid) {
+  MappedAp a = EmptyMappedAp(RangingModelKind::kRttPerApSlope, std::move(bssid), e.ap);
+  a.x_m = e.x_m;
+  a.y_m = e.y_m;
+  a.offset_ns = e.offset_ns;
+  a.model.slope_ns_per_m = e.slope_ns_per_m;
+  a.covariance.assign(e.covariance.begin(), e.covariance.end());
+  a.samples = e.samples;
+  a.status = e.status;
+  return a;
+}
+
 namespace {
 
 class StagedEstimator final : public Estimator {

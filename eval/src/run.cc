@@ -40,6 +40,13 @@ Result<Evaluation> EvaluateDataset(const Dataset& dataset,
     }
     outcome.outputs.push_back({e.name, std::move(output).value(), e.estimator->params()});
   }
+  return ScoreOutputs(dataset, std::move(outcome.outputs), run_name);
+}
+
+Result<Evaluation> ScoreOutputs(const Dataset& dataset, std::vector<analysis::NamedOutput> outputs,
+                                const std::string& run_name) {
+  Evaluation outcome;
+  outcome.outputs = std::move(outputs);
   auto errors = analysis::ComputeRunErrors(dataset, outcome.outputs);
   if (!errors.ok()) return errors.error();
   outcome.errors = std::move(errors).value();

@@ -13,6 +13,7 @@
 #include <string>
 #include <utility>
 
+#include "peeploc/core/ap_map_fields.h"
 #include "peeploc/core/provenance.h"
 #include "peeploc/core/ranging_model.h"
 #include "peeploc/estimators/registry.h"
@@ -20,38 +21,65 @@
 
 namespace peeploc::store {
 
+MappedAp ToMappedAp(const StoredAp& a) {
+  MappedAp m = EmptyMappedAp(a.model, a.bssid, -1);
+  m.x_m = a.x_m;
+  m.y_m = a.y_m;
+  m.offset_ns = a.offset_ns;
+  m.model.slope_ns_per_m = a.slope_ns_per_m;
+  m.model.ref_rssi_dbm = a.ref_rssi_dbm;
+  m.model.path_loss_exponent = a.path_loss_exponent;
+  m.model.noise_sigma_ns = a.noise_sigma_ns;
+  m.model.excess_mean_ns = a.excess_mean_ns;
+  // StoredAp keeps (x, y, c) as 3x3; a 2x2 model's (x, y) block is its upper left.
+  const auto& c = a.covariance;
+  if (m.covariance.size() == c.size()) {
+    m.covariance.assign(c.begin(), c.end());
+  } else if (m.covariance.size() == 4) {
+    m.covariance = {c[0], c[1], c[3], c[4]};
+  }
+  m.samples = static_cast<int32_t>(a.fit_samples);
+  m.status = a.status;
+  return m;
+}
+
+void SetMapped(StoredAp* a, const MappedAp& m) {
+  a->bssid = m.bssid;
+  a->x_m = m.x_m;
+  a->y_m = m.y_m;
+  a->offset_ns = m.offset_ns;
+  a->slope_ns_per_m = m.model.slope_ns_per_m;
+  a->ref_rssi_dbm = m.model.ref_rssi_dbm;
+  a->path_loss_exponent = m.model.path_loss_exponent;
+  a->noise_sigma_ns = m.model.noise_sigma_ns;
+  a->excess_mean_ns = m.model.excess_mean_ns;
+  a->model = m.model.kind;
+  a->covariance = {};
+  const auto& c = m.covariance;
+  if (c.size() == a->covariance.size()) {
+    std::copy(c.begin(), c.end(), a->covariance.begin());
+  } else if (c.size() == 4) {
+    a->covariance[0] = c[0];
+    a->covariance[1] = c[1];
+    a->covariance[3] = c[2];
+    a->covariance[4] = c[3];
+  }
+  a->fit_samples = m.samples;
+  a->status = m.status;
+}
+
 ApMap ToApMap(const BuildingMap& map) {
   ApMap out;
   out.model = RangingModelKind::kRttPerApSlope;
   out.bounds = map.building.bounds;
   out.estimated = true;
   out.provenance.builder = map.building.map_builder;
-  // "name=value;..." back into the map (FormatMapParams).
-  for (size_t b = 0; b < map.building.map_params.size();) {
-    size_t e = map.building.map_params.find(';', b);
-    if (e == std::string::npos) e = map.building.map_params.size();
-    const std::string item = map.building.map_params.substr(b, e - b);
-    const size_t eq = item.find('=');
-    if (eq != std::string::npos) out.provenance.params[item.substr(0, eq)] = item.substr(eq + 1);
-    b = e + 1;
-  }
+  out.provenance.params = ParseMapParams(map.building.map_params);
   if (!map.aps.empty()) out.model = map.aps.front().model;
   out.provenance.data = "map store building \"" + map.building.id + "\" version " +
                         std::to_string(map.building.map_version) + ", " +
                         std::to_string(map.building.batches) + " batch(es)";
-  for (const StoredAp& a : map.aps) {
-    MappedAp m = EmptyMappedAp(a.model, a.bssid, -1);
-    m.x_m = a.x_m;
-    m.y_m = a.y_m;
-    m.offset_ns = a.offset_ns;
-    m.model.slope_ns_per_m = a.slope_ns_per_m;
-    if (m.covariance.size() == a.covariance.size()) {  // (x, y, c) kinds
-      m.covariance.assign(a.covariance.begin(), a.covariance.end());
-    }
-    m.samples = static_cast<int32_t>(a.fit_samples);
-    m.status = a.status;
-    out.aps.push_back(std::move(m));
-  }
+  for (const StoredAp& a : map.aps) out.aps.push_back(ToMappedAp(a));
   for (const DeviceOffset& d : map.devices) {
     out.devices.push_back(DeviceOffsetEstimate{d.device_model, d.offset_ns, d.known});
   }
@@ -156,17 +184,23 @@ std::string CsvField(const std::string& s) {
 }  // namespace
 
 std::string MapCsv(const BuildingMap& map) {
-  std::string out =
-      "building,bssid,x_m,y_m,offset_ns,slope_ns_per_m,cov_xx,cov_xy,cov_xc,cov_yy,cov_yc,cov_cc,"
-      "status,fit_samples,seen_samples,first_batch,last_heard_batch,version\n";
+  // building, the ApMap fields (core/ap_map_fields.h), then the store's own.
+  std::string out = "building";
+  // Appended field by field (GCC 12's -Wrestrict misfires on "," + string here).
+  auto field = [&out](const std::string& text) {
+    out += ',';
+    out += text;
+  };
+  for (const ApMapField& f : ApMapFields()) field(f.name);
+  out += ",seen_samples,first_batch,last_heard_batch,version\n";
   for (const StoredAp& a : map.aps) {
-    const auto& c = a.covariance;
-    out += CsvField(map.building.id) + "," + CsvField(a.bssid) + "," + Num(a.x_m) + "," +
-           Num(a.y_m) + "," + Num(a.offset_ns) + "," + Num(a.slope_ns_per_m) + "," + Num(c[0]) +
-           "," + Num(c[1]) + "," + Num(c[2]) + "," + Num(c[4]) + "," + Num(c[5]) + "," +
-           Num(c[8]) + "," + est::ToString(a.status) + "," + std::to_string(a.fit_samples) + "," +
-           std::to_string(a.seen_samples) + "," + std::to_string(a.first_batch) + "," +
-           std::to_string(a.last_heard_batch) + "," + std::to_string(a.version) + "\n";
+    out += CsvField(map.building.id);
+    const MappedAp m = ToMappedAp(a);
+    for (const ApMapField& f : ApMapFields()) field(CsvField(FormatMapFieldValue(f.get(m))));
+    for (const int64_t v : {a.seen_samples, a.first_batch, a.last_heard_batch, a.version}) {
+      field(std::to_string(v));
+    }
+    out += '\n';
   }
   return out;
 }
@@ -189,19 +223,20 @@ std::string MapJson(const BuildingMap& map) {
          ", \"map_params\": " + JsonString(b.map_params) + "},\n \"aps\": [";
   for (size_t i = 0; i < map.aps.size(); ++i) {
     const StoredAp& a = map.aps[i];
-    out += std::string(i ? ",\n  " : "\n  ") + "{\"bssid\": " + JsonString(a.bssid) +
-           ", \"x_m\": " + Num(a.x_m) + ", \"y_m\": " + Num(a.y_m) +
-           ", \"offset_ns\": " + Num(a.offset_ns) + ", \"slope_ns_per_m\": " +
-           Num(a.slope_ns_per_m) + ", \"covariance\": [";
-    for (size_t k = 0; k < 9; ++k) out += (k ? ", " : "") + Num(a.covariance[k]);
-    out += "], \"status\": \"" + std::string(est::ToString(a.status)) +
-           "\", \"fit_samples\": " + std::to_string(a.fit_samples) +
-           ", \"seen_samples\": " + std::to_string(a.seen_samples) +
+    // The ApMap fields (core/ap_map_fields.h), then the store's own.
+    const MappedAp m = ToMappedAp(a);
+    out += i ? ",\n  {" : "\n  {";
+    for (const ApMapField& f : ApMapFields()) {
+      out += (f.name == ApMapFields()[0].name ? "\"" : ", \"") + std::string(f.name) + "\": ";
+      const MapFieldValue v = f.get(m);
+      out += std::holds_alternative<std::string>(v) ? JsonString(std::get<std::string>(v))
+                                                    : FormatMapFieldValue(v);
+    }
+    out += ", \"seen_samples\": " + std::to_string(a.seen_samples) +
            ", \"first_batch\": " + std::to_string(a.first_batch) +
            ", \"last_heard_batch\": " + std::to_string(a.last_heard_batch) +
            ", \"version\": " + std::to_string(a.version) +
-           ", \"updated_unix_s\": " + std::to_string(a.updated_unix_s) +
-           ", \"model\": \"" + ToString(a.model) + "\"}";
+           ", \"updated_unix_s\": " + std::to_string(a.updated_unix_s) + "}";
   }
   out += "],\n \"device_offsets\": [";
   for (size_t i = 0; i < map.devices.size(); ++i) {

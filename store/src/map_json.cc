@@ -1,11 +1,13 @@
-// Reader of the map export JSON ("peeploc-map/2", and "peeploc-map/1" whose
-// maps were all `peeploc` per-AP-slope maps), so that a command can take an
-// exported map as input. JSON is read with yaml-cpp (a YAML 1.2 parser reads
+// Reader of the map export JSON ("peeploc-map/3", whose APs carry the ApMap
+// fields of core/ap_map_fields.h by name; "peeploc-map/2" with the covariance as
+// 9 numbers and fit_samples; "peeploc-map/1", whose maps were all `peeploc`
+// per-AP-slope maps), so that a command can take an exported map as input. JSON is read with yaml-cpp (a YAML 1.2 parser reads
 // JSON); every field is checked for presence and type, and an error names it.
 #include <yaml-cpp/yaml.h>
 
 #include <string>
 
+#include "peeploc/core/ap_map_fields.h"
 #include "peeploc/store/map_store.h"
 
 namespace peeploc::store {
@@ -69,6 +71,37 @@ Status ForEachOf(const YAML::Node& root, const std::string& name, F&& fn) {
     lhs = std::move(_r).value();     \
   } while (0)
 
+// One AP of peeploc-map/3: the ApMap fields (core/ap_map_fields.h) by name,
+// then the store's own.
+Status ReadApV3(const Fields& f, const YAML::Node& node, BuildingMap* map) {
+  const std::string key = "aps[" + std::to_string(map->aps.size()) + "]";
+  MappedAp m = EmptyMappedAp(RangingModelKind::kRttPerApSlope, "", -1);
+  for (const ApMapField& field : ApMapFields()) {
+    auto as_value = [](auto r) -> Result<MapFieldValue> {
+      if (!r.ok()) return r.error();
+      return MapFieldValue(std::move(r).value());
+    };
+    const Result<MapFieldValue> v =
+        field.type == MapFieldType::kReal
+            ? as_value(field.optional ? f.Get<double>(field.name, 0.0) : f.Get<double>(field.name))
+        : field.type == MapFieldType::kInteger ? as_value(f.Get<int64_t>(field.name))
+                                               : as_value(f.Get<std::string>(field.name));
+    if (!v.ok()) return v.error();
+    if (Status s = field.set(&m, v.value()); !s.ok()) {
+      return FieldError(key + "." + field.name, s.error().message, node[field.name]);
+    }
+  }
+  StoredAp a;
+  SetMapped(&a, m);
+  MAP_JSON_ASSIGN(a.seen_samples, f.Get<int64_t>("seen_samples"));
+  MAP_JSON_ASSIGN(a.first_batch, f.Get<int64_t>("first_batch"));
+  MAP_JSON_ASSIGN(a.last_heard_batch, f.Get<int64_t>("last_heard_batch"));
+  MAP_JSON_ASSIGN(a.version, f.Get<int64_t>("version"));
+  MAP_JSON_ASSIGN(a.updated_unix_s, f.Get<int64_t>("updated_unix_s"));
+  map->aps.push_back(std::move(a));
+  return Status::Ok();
+}
+
 }  // namespace
 
 Result<BuildingMap> ParseMapJson(const std::string& text) {
@@ -86,9 +119,9 @@ Result<BuildingMap> ParseMapJson(const std::string& text) {
   const Fields top(root, "");
   std::string schema;
   MAP_JSON_ASSIGN(schema, top.Get<std::string>("schema"));
-  const bool v1 = schema == "peeploc-map/1";
-  if (!v1 && schema != kMapJsonSchema) {
-    return FieldError("schema", "\"" + schema + "\" is not peeploc-map/1 or " +
+  const bool v3 = schema == kMapJsonSchema;
+  if (!v3 && schema != "peeploc-map/1" && schema != "peeploc-map/2") {
+    return FieldError("schema", "\"" + schema + "\" is not peeploc-map/1, peeploc-map/2 or " +
                                     std::string(kMapJsonSchema), root["schema"]);
   }
   BuildingMap map;
@@ -116,6 +149,7 @@ Result<BuildingMap> ParseMapJson(const std::string& text) {
   MAP_JSON_ASSIGN(info.map_params, bf.Get<std::string>("map_params", std::string()));
 
   Status read = ForEachOf(root, "aps", [&](const Fields& f, const YAML::Node& node) -> Status {
+    if (v3) return ReadApV3(f, node, &map);
     StoredAp a;
     MAP_JSON_ASSIGN(a.bssid, f.Get<std::string>("bssid"));
     MAP_JSON_ASSIGN(a.x_m, f.Get<double>("x_m"));

@@ -15,6 +15,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "peeploc/core/ap_map_fields.h"
 #include "peeploc/core/random.h"
 #include "peeploc/core/ranging_model.h"
 #include "peeploc/core/text.h"
@@ -135,6 +136,22 @@ std::vector<std::vector<std::string>> Migrations() {
       "CREATE TABLE ap_changes (building_id TEXT NOT NULL, bssid TEXT NOT NULL,"
       " batch BIGINT NOT NULL, kind TEXT NOT NULL, evidence DOUBLE PRECISION NOT NULL,"
       " shift_m DOUBLE PRECISION NOT NULL, PRIMARY KEY (building_id, bssid, batch))",
+  }, {
+      // Version 4 (issue 14, one serialization): the aps columns take the
+      // names of core/ap_map_fields.h (the results HDF5's and peeploc-map/3's),
+      // and the rest of each AP's ranging model is kept (0: not fitted, which
+      // is what every version 3 map's was: the store refits with `peeploc`).
+      "ALTER TABLE aps RENAME COLUMN cov_xx TO cov_xx_m2",
+      "ALTER TABLE aps RENAME COLUMN cov_xy TO cov_xy_m2",
+      "ALTER TABLE aps RENAME COLUMN cov_xc TO cov_xc_m_ns",
+      "ALTER TABLE aps RENAME COLUMN cov_yy TO cov_yy_m2",
+      "ALTER TABLE aps RENAME COLUMN cov_yc TO cov_yc_m_ns",
+      "ALTER TABLE aps RENAME COLUMN cov_cc TO cov_cc_ns2",
+      "ALTER TABLE aps RENAME COLUMN fit_samples TO samples",
+      "ALTER TABLE aps ADD COLUMN ref_rssi_dbm DOUBLE PRECISION NOT NULL DEFAULT 0",
+      "ALTER TABLE aps ADD COLUMN path_loss_exponent DOUBLE PRECISION NOT NULL DEFAULT 0",
+      "ALTER TABLE aps ADD COLUMN noise_sigma_ns DOUBLE PRECISION NOT NULL DEFAULT 0",
+      "ALTER TABLE aps ADD COLUMN excess_mean_ns DOUBLE PRECISION NOT NULL DEFAULT 0",
   }};
 }
 
@@ -209,13 +226,6 @@ std::string DeviceName(const Observations& obs, int32_t d) {
   return "device" + std::to_string(d);
 }
 
-// An unknown status text (a store written by hand) reads as no_convergence:
-// the AP is then not used, as for any fit that did not converge.
-est::FitStatus StatusFromText(const std::string& s) {
-  auto status = ParseFitStatus(s);
-  return status.ok() ? status.value() : est::FitStatus::kNoConvergence;
-}
-
 // Change detection (docs/store.md): a removal needs an AP this close heard in
 // the batch.
 constexpr double kRemovalNeighbourM = 30.0;
@@ -224,51 +234,65 @@ constexpr int64_t kRemovalMinHeard = 3;
 
 // ---- Row <-> struct -----------------------------------------------------------------
 
-constexpr const char* kApColumns =
-    "bssid, x_m, y_m, offset_ns, slope_ns_per_m, cov_xx, cov_xy, cov_xc, cov_yy, cov_yc, "
-    "cov_cc, status, fit_samples, seen_samples, first_batch, last_heard_batch, version, "
-    "updated_unix_s, model, change_kind, changed_batch, moves, held, heard_batches, "
-    "resid_batches, resid_mean_ns, resid_m2_ns2";
-constexpr size_t kApRowWidth = 28;  // building_id + kApColumns
+// The aps table: building_id, the ApMap fields (core/ap_map_fields.h, by
+// their names, schema 4) and the store's own columns.
+constexpr const char* kStoreApColumns[] = {
+    "seen_samples",  "first_batch", "last_heard_batch", "version",       "updated_unix_s",
+    "change_kind",   "changed_batch", "moves",          "held",          "heard_batches",
+    "resid_batches", "resid_mean_ns", "resid_m2_ns2"};
+const std::string kApColumns = [] {
+  std::string out;
+  for (const ApMapField& f : ApMapFields()) out += (out.empty() ? "" : ", ") + std::string(f.name);
+  for (const char* c : kStoreApColumns) out += ", " + std::string(c);
+  return out;
+}();
+const size_t kApRowWidth = 1 + ApMapFields().size() + std::size(kStoreApColumns);
 
 StoredAp ApFromRow(const SqlRow& r) {
+  MappedAp m = EmptyMappedAp(RangingModelKind::kRttPerApSlope, "", -1);
+  size_t k = 0;
+  for (const ApMapField& f : ApMapFields()) {
+    const SqlValue& v = r[k++];
+    const MapFieldValue value = f.type == MapFieldType::kReal      ? MapFieldValue(AsDouble(v))
+                                : f.type == MapFieldType::kInteger ? MapFieldValue(AsInt(v))
+                                                                   : MapFieldValue(AsText(v));
+    if (f.set(&m, value).ok()) continue;
+    // A store written by hand: an unknown status reads as no_convergence (the
+    // AP is then not used, as for any fit that did not converge), an unknown
+    // model as rtt_per_ap_slope (what schema 1 maps all were).
+    if (f.type == MapFieldType::kStatus) m.status = est::FitStatus::kNoConvergence;
+  }
   StoredAp a;
-  a.bssid = AsText(r[0]);
-  a.x_m = AsDouble(r[1]);
-  a.y_m = AsDouble(r[2]);
-  a.offset_ns = AsDouble(r[3]);
-  a.slope_ns_per_m = AsDouble(r[4]);
-  const double xx = AsDouble(r[5]), xy = AsDouble(r[6]), xc = AsDouble(r[7]),
-               yy = AsDouble(r[8]), yc = AsDouble(r[9]), cc = AsDouble(r[10]);
-  a.covariance = {xx, xy, xc, xy, yy, yc, xc, yc, cc};
-  a.status = StatusFromText(AsText(r[11]));
-  a.fit_samples = AsInt(r[12]);
-  a.seen_samples = AsInt(r[13]);
-  a.first_batch = AsInt(r[14]);
-  a.last_heard_batch = AsInt(r[15]);
-  a.version = AsInt(r[16]);
-  a.updated_unix_s = AsInt(r[17]);
-  auto model = ParseRangingModelKind(AsText(r[18]));
-  a.model = model.ok() ? model.value() : RangingModelKind::kRttPerApSlope;
-  a.change_kind = AsText(r[19]);
-  a.changed_batch = AsInt(r[20]);
-  a.moves = AsInt(r[21]);
-  a.held = AsInt(r[22]) != 0;
-  a.heard_batches = AsInt(r[23]);
-  a.resid_batches = AsInt(r[24]);
-  a.resid_mean_ns = AsDouble(r[25]);
-  a.resid_m2_ns2 = AsDouble(r[26]);
+  SetMapped(&a, m);
+  a.seen_samples = AsInt(r[k++]);
+  a.first_batch = AsInt(r[k++]);
+  a.last_heard_batch = AsInt(r[k++]);
+  a.version = AsInt(r[k++]);
+  a.updated_unix_s = AsInt(r[k++]);
+  a.change_kind = AsText(r[k++]);
+  a.changed_batch = AsInt(r[k++]);
+  a.moves = AsInt(r[k++]);
+  a.held = AsInt(r[k++]) != 0;
+  a.heard_batches = AsInt(r[k++]);
+  a.resid_batches = AsInt(r[k++]);
+  a.resid_mean_ns = AsDouble(r[k++]);
+  a.resid_m2_ns2 = AsDouble(r[k++]);
   return a;
 }
 
 std::vector<SqlValue> ApRow(const std::string& building, const StoredAp& a) {
-  const auto& c = a.covariance;
-  return {building, a.bssid, a.x_m, a.y_m, a.offset_ns, a.slope_ns_per_m, c[0], c[1], c[2],
-          c[4], c[5], c[8], std::string(est::ToString(a.status)), a.fit_samples, a.seen_samples,
-          a.first_batch, a.last_heard_batch, a.version, a.updated_unix_s,
-          std::string(ToString(a.model)), a.change_kind, a.changed_batch, a.moves,
-          static_cast<int64_t>(a.held), a.heard_batches, a.resid_batches, a.resid_mean_ns,
-          a.resid_m2_ns2};
+  std::vector<SqlValue> row = {building};
+  const MappedAp m = ToMappedAp(a);
+  for (const ApMapField& f : ApMapFields()) {
+    std::visit([&](const auto& v) { row.emplace_back(v); }, f.get(m));
+  }
+  for (const SqlValue& v : std::initializer_list<SqlValue>{
+           a.seen_samples, a.first_batch, a.last_heard_batch, a.version, a.updated_unix_s,
+           a.change_kind, a.changed_batch, a.moves, static_cast<int64_t>(a.held), a.heard_batches,
+           a.resid_batches, a.resid_mean_ns, a.resid_m2_ns2}) {
+    row.push_back(v);
+  }
+  return row;
 }
 
 // ---- The store ------------------------------------------------------------------------
@@ -782,20 +806,17 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
   for (size_t j = 0; j < order.size(); ++j) {
     const MappedAp& e = out->aps[j];
     StoredAp& a = order[j]->ap;
-    std::array<double, 9> covariance{};
-    std::copy_n(e.covariance.begin(), std::min<size_t>(9, e.covariance.size()), covariance.begin());
-    const bool changed = a.version == 0 || a.x_m != e.x_m || a.y_m != e.y_m ||
-                         a.offset_ns != e.offset_ns ||
-                         a.slope_ns_per_m != e.model.slope_ns_per_m || a.status != e.status ||
-                         a.covariance != covariance;
-    a.x_m = e.x_m;
-    a.y_m = e.y_m;
-    a.offset_ns = e.offset_ns;
-    a.slope_ns_per_m = e.model.slope_ns_per_m;
-    a.covariance = covariance;
-    a.model = e.model.kind;
-    a.status = e.status;
-    a.fit_samples = e.samples;
+    // A new version when the fit moved: every ApMap field but the sample count
+    // (and the BSSID, the key).
+    const MappedAp before = ToMappedAp(a);
+    bool changed = a.version == 0;
+    for (const ApMapField& f : ApMapFields()) {
+      const std::string_view name = f.name;
+      if (name != "samples" && name != "bssid") changed = changed || f.get(before) != f.get(e);
+    }
+    const std::string bssid = a.bssid;
+    SetMapped(&a, e);
+    a.bssid = bssid;
     if (changed) {
       ++a.version;
       a.updated_unix_s = now;
@@ -957,12 +978,6 @@ Status SqlMapStore::Import(const BuildingMap& map) {
 }
 
 }  // namespace
-
-std::string FormatMapParams(const std::map<std::string, std::string>& params) {
-  std::string out;
-  for (const auto& [k, v] : params) out += (out.empty() ? "" : ";") + k + "=" + v;
-  return out;
-}
 
 // ---- Public functions ---------------------------------------------------------------------
 

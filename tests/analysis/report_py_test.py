@@ -31,6 +31,21 @@ import numpy as np
 FAILURES = []
 
 
+def paper_numbers():
+    """The paper's AP median and PeepLoc's Table 3 row, as 2-decimal text, read
+    here from their one source (analysis/paper_numbers.csv) rather than retyped."""
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "analysis",
+                        "paper_numbers.csv")
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    ap = ["%.2f" % float(r["median_m"]) for r in rows if r["figure"] == "ap_median"][0]
+    peeploc = [r for r in rows if r["figure"] == "table3" and r["estimator"] == "peeploc"][0]
+    return ap, "| %.2f | %.2f | %.2f |" % tuple(float(peeploc[k]) for k in ("mean_m", "median_m", "std_m"))
+
+
+PAPER_AP_MEDIAN, PAPER_PEEPLOC_CELLS = paper_numbers()
+
+
 def check(cond, message):
     if not cond:
         FAILURES.append(message)
@@ -287,7 +302,7 @@ def main():
           "AP CDF curves: %s" % spy.figures["ap_error_cdf"]["colours"])
     # Not the paper's scenario: no paper numbers or figure numbers anywhere.
     all_texts = " ".join(t for f in spy.figures.values() for t in f["texts"])
-    check("Fig." not in all_texts and "1.43" not in all_texts and "paper" not in all_texts,
+    check("Fig." not in all_texts and PAPER_AP_MEDIAN not in all_texts and "paper" not in all_texts,
           "paper overlay on a scenario that is not the paper's: %s" % all_texts)
     check("pooled over 5 files: synthetic (seeds 1, 2, 3, 4, 5)" in all_texts,
           "titles do not say what is pooled: %s" % all_texts)
@@ -361,7 +376,7 @@ def main():
     code, spy = run_in_process(python_dir, [pa, "-o", os.path.join(work, "report_paper")])
     check(code == 0, "paper report exit %d" % code)
     ap_texts = " ".join(spy.figures.get("ap_error_cdf", {"texts": []})["texts"])
-    check("paper median 1.43 m" in ap_texts and "(paper Fig. 9a)" in ap_texts,
+    check("paper median %s m" % PAPER_AP_MEDIAN in ap_texts and "(paper Fig. 9a)" in ap_texts,
           "paper overlay missing on the paper's scenario: %s" % ap_texts)
     # The same text changed in one value is no longer the paper's scenario.
     pb = os.path.join(work, "notpaperA.h5")
@@ -369,7 +384,7 @@ def main():
     check("walks: 10" in text, "scenarios/paper/A.yaml no longer has walks: 10 (update the test)")
     code, spy = run_in_process(python_dir, [pb, "-o", os.path.join(work, "report_notpaper")])
     texts = " ".join(t for f in spy.figures.values() for t in f["texts"])
-    check(code == 0 and "Fig." not in texts and "1.43" not in texts,
+    check(code == 0 and "Fig." not in texts and PAPER_AP_MEDIAN not in texts,
           "overlay drawn on a modified paper scenario: %s" % texts)
     # --paper-overlay forces it, with the paper's Table 3 beside the labels.
     out3 = os.path.join(work, "report_forced")
@@ -378,10 +393,10 @@ def main():
     check(proc.returncode == 0, "--paper-overlay exit %d: %s" % (proc.returncode, proc.stderr))
     summary = open(os.path.join(out3, "summary.md"), encoding="utf-8").read()
     peeploc_row = [l for l in summary.splitlines() if l.startswith("| peeploc |")]
-    check(peeploc_row and peeploc_row[0].endswith("| 3.41 | 3.06 | 1.63 |"),
+    check(peeploc_row and peeploc_row[0].endswith(PAPER_PEEPLOC_CELLS),
           "paper Table 3 figures not beside peeploc")
     check("Core Location (iOS) (paper only)" in summary, "paper-only rows missing")
-    check("paper: median 1.43 m" in summary, "AP paper median missing")
+    check("paper: median %s m" % PAPER_AP_MEDIAN in summary, "AP paper median missing")
     check(os.path.isfile(os.path.join(out3, "ap_error_cdf.png")), "default format is not png")
     ap = np.concatenate([errs[0]["peeploc"][1], errs[1]["peeploc"][1]])
     ap_row = [l for l in summary.split("## AP error")[-1].splitlines() if l.startswith("| peeploc |")]
@@ -424,7 +439,7 @@ def main():
               "peeploc report --format pdf,svg: %s" % (os.listdir(out4) if os.path.isdir(out4) else "-"))
         s4 = open(os.path.join(out4, "summary.md"), encoding="utf-8").read() \
             if os.path.isfile(os.path.join(out4, "summary.md")) else ""
-        check("pooled over 3 files" in s4 and "paper: median 1.43 m" in s4,
+        check("pooled over 3 files" in s4 and "paper: median %s m" % PAPER_AP_MEDIAN in s4,
               "peeploc report did not pass the files or --paper-overlay")
         proc = subprocess.run([peeploc, "report", paths[0], "-o", out4, "--format", "tiff"],
                               capture_output=True, text=True)

@@ -3,13 +3,41 @@
 #include <gtest/gtest.h>
 
 #include "peeploc/core/provenance.h"
+#include "peeploc/core/text.h"
 #include "peeploc/core/version.h"
 
+#include <cstdio>
+#include <fstream>
 #include <string>
 #include <vector>
 
 namespace peeploc::analysis {
 namespace {
+
+// analysis/paper_numbers.csv, the one source of the paper's numbers, read with
+// a parser of its own (the library's table is generated from it at build time).
+struct PaperNumbers {
+  double ap_median_m = 0.0;
+  struct Row {
+    std::string system, estimator;
+    double mean_m, median_m, std_m;
+  };
+  std::vector<Row> table3;
+};
+PaperNumbers ReadPaperNumbers() {
+  PaperNumbers out;
+  std::ifstream in(std::string(PEEPLOC_SOURCE_DIR) + "/analysis/paper_numbers.csv");
+  EXPECT_TRUE(in.good()) << "analysis/paper_numbers.csv missing";
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#' || line.rfind("figure,", 0) == 0) continue;
+    const std::vector<std::string> f = SplitList(line);
+    EXPECT_EQ(f.size(), 6u) << line;
+    if (f.size() != 6) continue;
+    if (f[0] == "ap_median") out.ap_median_m = std::stod(f[4]);
+    if (f[0] == "table3") out.table3.push_back({f[1], f[2], std::stod(f[3]), std::stod(f[4]), std::stod(f[5])});
+  }
+  return out;
+}
 
 EstimatorErrors Make(std::string name, bool maps_aps, std::vector<double> client, int64_t failed,
                      std::vector<double> ap, int64_t unresolved) {
@@ -227,11 +255,14 @@ TEST(PaperJson, PoolsConcatenatedErrorsAndIntervalsAcrossSeeds) {
   EXPECT_NEAR(std::stod(tail.substr(low + 14)), 3.75 - 3.1765511841080237, 1e-9);
   const size_t high = tail.find("\"ci95_high_m\": ");
   EXPECT_NEAR(std::stod(tail.substr(high + 15)), 3.75 + 3.1765511841080237, 1e-9);
-  // The paper's own figures.
-  EXPECT_NE(tail.find("\"median_m\": 1.43"), std::string::npos);
-  EXPECT_NE(tail.find("\"system\": \"PeepLoc\",\n        \"estimator\": \"peeploc\",\n"
-                      "        \"mean_m\": 3.41,\n        \"median_m\": 3.06,\n"
-                      "        \"std_m\": 1.63"),
+  // The paper's own figures, from their one source.
+  const PaperNumbers paper = ReadPaperNumbers();
+  EXPECT_NE(tail.find("\"median_m\": " + FormatNumber(paper.ap_median_m)), std::string::npos);
+  const auto& p = paper.table3.back();
+  EXPECT_NE(tail.find("\"system\": \"" + p.system + "\",\n        \"estimator\": \"" + p.estimator +
+                      "\",\n        \"mean_m\": " + FormatNumber(p.mean_m) +
+                      ",\n        \"median_m\": " + FormatNumber(p.median_m) +
+                      ",\n        \"std_m\": " + FormatNumber(p.std_m)),
             std::string::npos)
       << tail;
   EXPECT_NE(tail.find("\"system\": \"Core Location (iOS)\",\n        \"estimator\": null,"),
@@ -246,19 +277,22 @@ TEST(PaperJson, DeterministicWhateverTheRunOrder) {
   EXPECT_EQ(PaperJson(runs), PaperJson(swapped));
 }
 
-TEST(PaperTable3, PaperFigures) {
+// The generated table is the file's, row for row (the file read here with
+// its own parser, so a generator that drops or reorders rows fails).
+TEST(PaperTable3, PaperFiguresAreTheOneSources) {
+  const PaperNumbers paper = ReadPaperNumbers();
   const auto rows = PaperTable3();
-  ASSERT_EQ(rows.size(), 4u);
+  ASSERT_EQ(rows.size(), paper.table3.size());
+  ASSERT_EQ(rows.size(), 4u);  // Table 3 has four systems
   EXPECT_EQ(rows[3].system, "PeepLoc");
-  // Mean, median and std (m) of each row, in the paper's row order.
-  constexpr double kFigures[4][3] = {
-      {13.33, 13.77, 5.03}, {11.01, 10.50, 6.70}, {7.71, 6.74, 3.98}, {3.41, 3.06, 1.63}};
   for (size_t r = 0; r < rows.size(); ++r) {
-    EXPECT_EQ(rows[r].mean_m, kFigures[r][0]) << rows[r].system;
-    EXPECT_EQ(rows[r].median_m, kFigures[r][1]) << rows[r].system;
-    EXPECT_EQ(rows[r].std_m, kFigures[r][2]) << rows[r].system;
+    EXPECT_EQ(rows[r].system, paper.table3[r].system);
+    EXPECT_EQ(rows[r].estimator, paper.table3[r].estimator) << rows[r].system;
+    EXPECT_EQ(rows[r].mean_m, paper.table3[r].mean_m) << rows[r].system;
+    EXPECT_EQ(rows[r].median_m, paper.table3[r].median_m) << rows[r].system;
+    EXPECT_EQ(rows[r].std_m, paper.table3[r].std_m) << rows[r].system;
   }
-  EXPECT_EQ(kPaperApMedianM, 1.43);
+  EXPECT_EQ(PaperApMedianM(), paper.ap_median_m);
 }
 
 TEST(TextTables, OneRowPerEstimatorWithPaperFiguresBeside) {
@@ -269,16 +303,22 @@ TEST(TextTables, OneRowPerEstimatorWithPaperFiguresBeside) {
   EXPECT_NE(run_table.find("2.00"), std::string::npos);  // mean of {1, 3}
 
   const std::string paper = PaperTableText(runs);
-  // Ours: mean 3.75, median 3.5; paper's 3.41 3.06 1.63 on the same row.
+  // Ours: mean 3.75, median 3.5; the paper's PeepLoc mean and median on the same row.
+  const PaperNumbers numbers = ReadPaperNumbers();
+  auto fixed2 = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.2f", v);
+    return std::string(buf);
+  };
   const size_t row = paper.find("peeploc ");
   ASSERT_NE(row, std::string::npos) << paper;
   const std::string line = paper.substr(row, paper.find('\n', row) - row);
   EXPECT_NE(line.find("3.75"), std::string::npos) << line;
-  EXPECT_NE(line.find("3.41"), std::string::npos) << line;
-  EXPECT_NE(line.find("3.06"), std::string::npos) << line;
+  EXPECT_NE(line.find(fixed2(numbers.table3.back().mean_m)), std::string::npos) << line;
+  EXPECT_NE(line.find(fixed2(numbers.table3.back().median_m)), std::string::npos) << line;
   EXPECT_NE(line.find("[0.57, 6.93]"), std::string::npos) << line;
   EXPECT_NE(paper.find("Core Location (iOS)"), std::string::npos);
-  EXPECT_NE(paper.find("paper median 1.43"), std::string::npos);
+  EXPECT_NE(paper.find("paper median " + fixed2(numbers.ap_median_m)), std::string::npos);
 }
 
 }  // namespace

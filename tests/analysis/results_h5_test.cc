@@ -10,6 +10,9 @@
 
 #include "peeploc/io/dataset_io.h"
 #include "peeploc/io/h5.h"
+#include "common/every_field_map.h"
+#include "peeploc/core/ap_map_fields.h"
+#include "peeploc/estimators/stages.h"
 #include "test_dataset.h"
 
 namespace peeploc::analysis {
@@ -47,7 +50,7 @@ TEST(WriteResults, WritesEstimatesErrorsStatsAndCdfsThatReadBack) {
 
   // Root of the estimators, with the run's provenance and order.
   EXPECT_EQ(r.ReadStringAttribute("/estimators", "schema").value(), "peeploc-results-h5");
-  EXPECT_EQ(r.ReadInt64Attribute("/estimators", "schema_version").value(), 3);
+  EXPECT_EQ(r.ReadInt64Attribute("/estimators", "schema_version").value(), 4);
   EXPECT_EQ(r.ReadStringAttribute("/estimators", "order").value(), "peeploc,fingerprint_knn");
   EXPECT_EQ(r.ReadUint64Attribute("/estimators", "seed").value(), 42u);
   EXPECT_EQ(r.ReadInt64Attribute("/estimators", "test_points_discarded_lt3_aps").value(), 2);
@@ -192,17 +195,7 @@ TEST(ReadResultsMap, ReadsTheEstimatorsMapBackAndNamesAMissingColumn) {
   map.model = RangingModelKind::kRttPerApSlope;
   map.bounds = dataset.obs.world.bounds;
   map.provenance = {"peeploc", {{"starts", "3"}, {"loss", "huber"}}, "1 crowd device(s)"};
-  for (const est::ApEstimate& a : out.aps) {
-    MappedAp m = EmptyMappedAp(map.model, dataset.obs.aps.bssid[a.ap], a.ap);
-    m.x_m = a.x_m;
-    m.y_m = a.y_m;
-    m.offset_ns = a.offset_ns;
-    m.model.slope_ns_per_m = a.slope_ns_per_m;
-    m.covariance.assign(a.covariance.begin(), a.covariance.end());
-    m.samples = a.samples;
-    m.status = a.status;
-    map.aps.push_back(m);
-  }
+  for (const est::ApEstimate& a : out.aps) map.aps.push_back(est::MappedApOf(a, dataset.obs.aps.bssid[a.ap]));
   map.devices = {{DeviceModelName(dataset.obs.device_names, 0), 0.0, true}};
   out.map = map;
   ASSERT_TRUE(WriteResults(path, dataset, {{"peeploc", out}}).ok());
@@ -241,12 +234,75 @@ TEST(ReadResultsMap, ReadsTheEstimatorsMapBackAndNamesAMissingColumn) {
   }
   auto e = ReadResultsMap(old, "peeploc");
   ASSERT_FALSE(e.ok());
-  EXPECT_NE(e.error().ToString().find("/estimators/peeploc/aps/x_m: missing"), std::string::npos)
+  EXPECT_NE(e.error().ToString().find("/estimators/peeploc/aps/bssid: missing"), std::string::npos)
       << e.error().ToString();
   auto none = ReadResultsMap(path, "naive");
   ASSERT_FALSE(none.ok());
   EXPECT_EQ(none.error().key, "/estimators/naive/aps");
   EXPECT_EQ(none.error().message, "no such estimator group");
+}
+
+// Every ApMap field (core/ap_map_fields.h) through /estimators/<name>/aps and
+// ReadResultsMap, exactly; a row the map lacks is the output's ApEstimate. A
+// version-3 file (no noise_sigma_ns / excess_mean_ns columns) reads them as 0.
+TEST(ReadResultsMap, EveryApMapFieldRoundTripsExactly) {
+  ApMap map;
+  map.aps = test_maps::EveryFieldAps();  // indices 0 and 1; the output has 3 rows
+  est::EstimatorOutput out = MappingOutput();
+  out.map = map;
+  const Dataset dataset = SmallDataset();
+  const std::string path = TempPath("fields.h5");
+  ASSERT_TRUE(WriteResults(path, dataset, {{"peeploc", out}}).ok());
+  auto back = ReadResultsMap(path, "peeploc");
+  ASSERT_TRUE(back.ok()) << back.error().ToString();
+  ASSERT_EQ(back->aps.size(), 3u);
+  for (size_t j = 0; j < 2; ++j) {
+    test_maps::ExpectSameApFields(map.aps[j], back->aps[j], "results.h5");
+    EXPECT_EQ(back->aps[j].index, map.aps[j].index);
+  }
+  EXPECT_EQ(back->aps[2].bssid, dataset.obs.aps.bssid[2]);
+  EXPECT_EQ(back->aps[2].samples, out.aps[2].samples);
+  EXPECT_EQ(back->aps[2].status, out.aps[2].status);
+
+  // The same file as a version-3 writer left it: without the two columns.
+  const std::string old = TempPath("v3.h5");
+  {
+    auto r = io::H5Reader::Open(path);
+    ASSERT_TRUE(r.ok());
+    auto w = io::H5Writer::Create(old);
+    ASSERT_TRUE(w.ok());
+    const std::string g = "/estimators/peeploc/aps";
+    for (const ApMapField& f : ApMapFields()) {
+      if (f.optional) continue;
+      if (f.type == MapFieldType::kReal) {
+        auto c = r->ReadColumn<double>(g + "/" + f.name);
+        ASSERT_TRUE(w->WriteColumn(g, f.name, std::span<const double>(c.value()), f.unit).ok());
+      } else if (f.type == MapFieldType::kInteger) {
+        auto c = r->ReadColumn<int32_t>(g + "/" + f.name);
+        ASSERT_TRUE(w->WriteColumn(g, f.name, std::span<const int32_t>(c.value()), f.unit).ok());
+      } else {
+        const std::string name = std::string(f.name) + (f.type == MapFieldType::kStatus ? "_name" : "");
+        ASSERT_TRUE(w->WriteColumn(g, name, r->ReadColumn<std::string>(g + "/" + name).value(), "").ok());
+      }
+    }
+    auto ap = r->ReadColumn<int32_t>(g + "/ap");
+    ASSERT_TRUE(w->WriteColumn(g, "ap", std::span<const int32_t>(ap.value()), "").ok());
+    ASSERT_TRUE(w->SetStringAttribute(g, "model", "rtt_per_ap_slope").ok());
+    ASSERT_TRUE(w->SetInt64Attribute(g, "estimated", 1).ok());
+    for (const char* a : {"builder", "params", "data"}) ASSERT_TRUE(w->SetStringAttribute(g, a, "").ok());
+    ASSERT_TRUE(w->SetDoubleArrayAttribute(g, "bounds_m", std::vector<double>{0, 0, 1, 1}).ok());
+    const std::string d = "/estimators/peeploc/device_offsets";
+    ASSERT_TRUE(w->WriteColumn(d, "offset_ns", std::span<const double>(), "ns").ok());
+    ASSERT_TRUE(w->WriteColumn(d, "known", std::span<const uint8_t>(), "").ok());
+    ASSERT_TRUE(w->WriteColumn(d, "device_model", std::vector<std::string>{}, "").ok());
+    ASSERT_TRUE(w->Commit().ok());
+  }
+  auto v3 = ReadResultsMap(old, "peeploc");
+  ASSERT_TRUE(v3.ok()) << v3.error().ToString();
+  EXPECT_EQ(v3->aps[0].model.noise_sigma_ns, 0.0);
+  EXPECT_EQ(v3->aps[0].model.excess_mean_ns, 0.0);
+  EXPECT_EQ(v3->aps[0].x_m, map.aps[0].x_m);
+  EXPECT_EQ(v3->aps[0].covariance, map.aps[0].covariance);
 }
 
 }  // namespace

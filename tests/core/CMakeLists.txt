@@ -1,4 +1,4 @@
-foreach(unit geometry walls provenance random ranging_model status text statistics)
+foreach(unit ap_map_fields geometry walls provenance random ranging_model status text statistics)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${unit}_test.cc)
     peeploc_add_test(core_${unit}_test SOURCES ${unit}_test.cc LIBS peeploc::core)
   endif()

@@ -16,6 +16,8 @@
 #include <map>
 #include <string>
 
+#include "common/every_field_map.h"
+#include "peeploc/core/ap_map_fields.h"
 #include "peeploc/estimators/registry.h"
 #include "peeploc/sim/scenario_loader.h"
 #include "peeploc/sim/simulate.h"
@@ -497,6 +499,32 @@ std::vector<UpdateReport> Feed(MapStore& store, const Observations& obs, const s
   return reports;
 }
 
+// Every ApMap field (core/ap_map_fields.h), including the ranging-model
+// parameters a refit with `peeploc` never sets (sigma_j, mu_j, A_j, n_j),
+// survives Import + Load exactly, on both backends.
+TEST_P(StoreTest, EveryApMapFieldRoundTripsExactly) {
+  auto store = Open(NewUri("fields"));
+  ASSERT_NE(store, nullptr);
+  BuildingMap map;
+  map.building.id = UniqueId("fields");
+  map.building.bounds = Rect{{0.0, 0.0}, {30.0, 20.0}};
+  const std::vector<MappedAp> want = test_maps::EveryFieldAps();
+  for (const MappedAp& m : want) {
+    StoredAp a;
+    SetMapped(&a, m);
+    map.aps.push_back(a);
+  }
+  ASSERT_TRUE(store->Import(map).ok());
+  auto back = store->Load(map.building.id);
+  ASSERT_TRUE(back.ok()) << back.error().ToString();
+  ASSERT_EQ(back->aps.size(), want.size());
+  for (size_t j = 0; j < want.size(); ++j) {
+    MappedAp expected = want[j];
+    expected.index = -1;  // the store keys APs by BSSID
+    test_maps::ExpectSameApFields(expected, ToMappedAp(back->aps[j]), "store");
+  }
+}
+
 TEST_P(StoreTest, DetectsMovedAndReplacedApsAndRemapsThemFromNewSamples) {
   // AP 1 replaced after walk 12 (first heard changed in batch 5), AP 3 moved
   // 8 m after walk 15 (batch 6).
@@ -670,11 +698,27 @@ TEST(StoreSchema, RefusesAStoreFromANewerBuild) {
   auto s = MapStore::Open(path);
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.error().key, "store_meta.schema_version");
-  EXPECT_EQ(s.error().message, "store schema version 99 is newer than this build (reads up to 3)");
+  EXPECT_EQ(s.error().message, "store schema version 99 is newer than this build (reads up to " +
+                                  std::to_string(kStoreSchemaVersion) + ")");
 }
 
 // What migration 3 (change detection) added, dropped again: a fresh store
 // taken back to version 2.
+// Back from version 4: the aps columns' old names, without the model parameters.
+std::string DropVersion4Sql() {
+  std::string sql;
+  for (const char* column : {"ref_rssi_dbm", "path_loss_exponent", "noise_sigma_ns", "excess_mean_ns"}) {
+    sql += std::string("ALTER TABLE aps DROP COLUMN ") + column + ";";
+  }
+  for (const auto& [now, was] : {std::pair{"cov_xx_m2", "cov_xx"}, std::pair{"cov_xy_m2", "cov_xy"},
+                                 std::pair{"cov_xc_m_ns", "cov_xc"}, std::pair{"cov_yy_m2", "cov_yy"},
+                                 std::pair{"cov_yc_m_ns", "cov_yc"}, std::pair{"cov_cc_ns2", "cov_cc"},
+                                 std::pair{"samples", "fit_samples"}}) {
+    sql += std::string("ALTER TABLE aps RENAME COLUMN ") + now + " TO " + was + ";";
+  }
+  return sql;
+}
+
 std::string DropVersion3Sql() {
   std::string sql;
   for (const char* column : {"change_kind", "changed_batch", "moves", "held", "heard_batches",
@@ -696,12 +740,23 @@ std::string OldStore(const std::string& version, const std::string& sql) {
   return std::system(cmd.c_str()) == 0 ? path : "";
 }
 
+// Opens an old store (migrating it) and loads its building "hall"; `version`:
+// the schema version the store reports after the migration.
+Result<BuildingMap> MigrateAndLoad(const std::string& path, int* version) {
+  auto s = MapStore::Open(path);
+  if (!s.ok()) return s.error();
+  auto v = s.value()->SchemaVersion();
+  if (!v.ok()) return v.error();
+  *version = v.value();
+  return s.value()->Load("hall");
+}
+
 // A store as a version-1 build left it (the schema before the ApMap): a fresh
 // store taken back to version 1 by dropping what migrations 3 and 2 added, with
 // one building and one AP written in version-1 columns.
 TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
   const std::string sql =
-      DropVersion3Sql() +
+      DropVersion4Sql() + DropVersion3Sql() +
       "ALTER TABLE aps DROP COLUMN model;"
       "ALTER TABLE buildings DROP COLUMN map_builder;"
       "ALTER TABLE buildings DROP COLUMN map_params;"
@@ -712,13 +767,10 @@ TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
   const std::string path = OldStore("v1", sql);
   if (path.empty()) GTEST_SKIP() << "sqlite3 shell not installed";
 
-  auto s = MapStore::Open(path);
-  ASSERT_TRUE(s.ok()) << s.error().ToString();
-  auto v = s.value()->SchemaVersion();
-  ASSERT_TRUE(v.ok());
-  EXPECT_EQ(v.value(), 3);
-  auto map = s.value()->Load("hall");
+  int version = 0;
+  auto map = MigrateAndLoad(path, &version);
   ASSERT_TRUE(map.ok()) << map.error().ToString();
+  EXPECT_EQ(version, kStoreSchemaVersion);
   EXPECT_EQ(map->building.map_builder, "peeploc");
   EXPECT_EQ(map->building.map_params, "");
   ASSERT_EQ(map->aps.size(), 1u);
@@ -742,11 +794,11 @@ TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
 }
 
 // A store as a version-2 build left it (before change detection), with one
-// building and one AP in version-2 columns: migrated on open to version 3, the
+// building and one AP in version-2 columns: migrated on open to the latest, the
 // map kept and every AP without change history.
 TEST(StoreSchema, MigratesAVersion2StoreAndKeepsItsMap) {
   const std::string sql =
-      DropVersion3Sql() +
+      DropVersion4Sql() + DropVersion3Sql() +
       "UPDATE store_meta SET value = '2' WHERE key = 'schema_version';"
       "INSERT INTO buildings VALUES ('hall', 0, 0, 30, 20, NULL, NULL, NULL, 1, 1, 1700000000,"
       " 'peeploc', 'margin_m=0');"
@@ -756,13 +808,10 @@ TEST(StoreSchema, MigratesAVersion2StoreAndKeepsItsMap) {
   const std::string path = OldStore("v2", sql);
   ASSERT_FALSE(path.empty()) << "sqlite3 shell failed (apt-get install sqlite3)";
 
-  auto s = MapStore::Open(path);
-  ASSERT_TRUE(s.ok()) << s.error().ToString();
-  auto v = s.value()->SchemaVersion();
-  ASSERT_TRUE(v.ok());
-  EXPECT_EQ(v.value(), 3);
-  auto map = s.value()->Load("hall");
+  int version = 0;
+  auto map = MigrateAndLoad(path, &version);
   ASSERT_TRUE(map.ok()) << map.error().ToString();
+  EXPECT_EQ(version, kStoreSchemaVersion);
   EXPECT_EQ(map->building.map_params, "margin_m=0");
   ASSERT_EQ(map->aps.size(), 1u);
   const StoredAp& a = map->aps[0];
@@ -775,6 +824,37 @@ TEST(StoreSchema, MigratesAVersion2StoreAndKeepsItsMap) {
   EXPECT_FALSE(a.held);
   EXPECT_EQ(a.resid_batches, 0);
   EXPECT_TRUE(map->changes.empty());
+}
+
+// A store as a version-3 build left it (before the one serialization): its
+// covariance and sample columns renamed on open, the model parameters 0.
+TEST(StoreSchema, MigratesAVersion3StoreAndKeepsItsMap) {
+  const std::string sql =
+      DropVersion4Sql() +
+      "UPDATE store_meta SET value = '3' WHERE key = 'schema_version';"
+      "INSERT INTO buildings VALUES ('hall', 0, 0, 30, 20, NULL, NULL, NULL, 1, 1, 1700000000,"
+      " 'peeploc', 'margin_m=0');"
+      "INSERT INTO aps VALUES ('hall', '02:00:00:00:00:07', 12.5, 7.25, 10010, 7.5,"
+      " 0.01, 0.002, 0.3, 0.02, 0.4, 9, 'converged', 120, 130, 1, 1, 1, 1700000000,"
+      " 'rtt_per_ap_slope', 'moved', 1, 1, 0, 1, 2, 0.5, 0.25);";
+  const std::string path = OldStore("v3", sql);
+  ASSERT_FALSE(path.empty()) << "sqlite3 shell failed (apt-get install sqlite3)";
+
+  int version = 0;
+  auto map = MigrateAndLoad(path, &version);
+  ASSERT_TRUE(map.ok()) << map.error().ToString();
+  EXPECT_EQ(version, kStoreSchemaVersion);
+  ASSERT_EQ(map->aps.size(), 1u);
+  const StoredAp& a = map->aps[0];
+  EXPECT_EQ(a.covariance, (std::array<double, 9>{0.01, 0.002, 0.3, 0.002, 0.02, 0.4, 0.3, 0.4, 9}));
+  EXPECT_EQ(a.fit_samples, 120);
+  EXPECT_EQ(a.seen_samples, 130);
+  EXPECT_EQ(a.change_kind, "moved");
+  EXPECT_EQ(a.resid_m2_ns2, 0.25);
+  EXPECT_EQ(a.noise_sigma_ns, 0.0);
+  EXPECT_EQ(a.excess_mean_ns, 0.0);
+  EXPECT_EQ(a.ref_rssi_dbm, 0.0);
+  EXPECT_EQ(a.path_loss_exponent, 0.0);
 }
 
 BuildingMap SmallMap() {
@@ -810,7 +890,7 @@ BuildingMap SmallMap() {
 TEST(MapJson, RoundTripsExactly) {
   const BuildingMap map = SmallMap();
   const std::string text = MapJson(map);
-  EXPECT_NE(text.find("\"schema\": \"peeploc-map/2\""), std::string::npos);
+  EXPECT_NE(text.find("\"schema\": \"peeploc-map/3\""), std::string::npos);
   auto back = ParseMapJson(text);
   ASSERT_TRUE(back.ok()) << back.error().ToString();
   EXPECT_EQ(MapJson(back.value()), text);
@@ -821,9 +901,64 @@ TEST(MapJson, RoundTripsExactly) {
   EXPECT_FALSE(back->devices[1].known);
 }
 
-TEST(MapJson, ReadsVersion1AndNamesBadFields) {
-  std::string v1 = MapJson(SmallMap());
-  // What a version-1 export looked like: no model, builder or parameters.
+// Every ApMap field (core/ap_map_fields.h) through peeploc-map/3 and back, and
+// the CSV export's columns are the table's names with the same values.
+TEST(MapJson, EveryApMapFieldRoundTripsExactly) {
+  BuildingMap map = SmallMap();
+  map.aps.clear();
+  const std::vector<MappedAp> want = test_maps::EveryFieldAps();
+  for (const MappedAp& m : want) {
+    StoredAp a;
+    SetMapped(&a, m);
+    map.aps.push_back(a);
+  }
+  auto back = ParseMapJson(MapJson(map));
+  ASSERT_TRUE(back.ok()) << back.error().ToString();
+  ASSERT_EQ(back->aps.size(), want.size());
+  for (size_t j = 0; j < want.size(); ++j) {
+    MappedAp expected = want[j];
+    expected.index = -1;
+    test_maps::ExpectSameApFields(expected, ToMappedAp(back->aps[j]), "peeploc-map/3");
+  }
+
+  const std::string csv = MapCsv(map);
+  const std::string header = csv.substr(0, csv.find('\n'));
+  std::string expected_header = "building";
+  for (const ApMapField& f : ApMapFields()) expected_header.append(",").append(f.name);
+  EXPECT_EQ(header, expected_header + ",seen_samples,first_batch,last_heard_batch,version");
+  const std::string row = csv.substr(header.size() + 1, csv.find('\n', header.size() + 1) - header.size() - 1);
+  std::string expected_row = "\"hall \"\"A\"\"\"";
+  for (const ApMapField& f : ApMapFields()) expected_row.append(",").append(FormatMapFieldValue(f.get(want[0])));
+  EXPECT_EQ(row, expected_row + ",0,0,0,0");
+}
+
+// peeploc-map/2 as a version-2 build wrote it (covariance as 9 numbers,
+// fit_samples) and peeploc-map/1 (no model, builder or parameters) still read.
+std::string Version2Json() {
+  return "{\"schema\": \"peeploc-map/2\", \"building\": {\"id\": \"hall\", \"bounds_m\": [-1.5, 0, 30, 20.25],"
+         " \"origin\": null, \"batches\": 2, \"map_version\": 3, \"updated_unix_s\": 1700000001,"
+         " \"map_builder\": \"peeploc\", \"map_params\": \"margin_m=0;starts=3\"},\n \"aps\": [\n"
+         "  {\"bssid\": \"02:00:00:00:00:01\", \"x_m\": 0.10000000000000001, \"y_m\": 0.33333333333333331,"
+         " \"offset_ns\": 10012.345678901234, \"slope_ns_per_m\": 7, \"covariance\": [1, 2, 3, 2, 5, 6, 3, 6, 9],"
+         " \"status\": \"degenerate_geometry\", \"fit_samples\": 10, \"seen_samples\": 11, \"first_batch\": 1,"
+         " \"last_heard_batch\": 2, \"version\": 2, \"updated_unix_s\": 1700000000, \"model\": \"rtt_per_ap_slope\"}],\n"
+         " \"device_offsets\": [{\"device_model\": \"esp32\", \"ordinal\": 0, \"ap_model\": \"*\", \"offset_ns\": 0,"
+         " \"known\": true, \"updated_batch\": 2}],\n \"batches\": []}\n";
+}
+
+TEST(MapJson, ReadsVersions1And2AndNamesBadFields) {
+  auto v2 = ParseMapJson(Version2Json());
+  ASSERT_TRUE(v2.ok()) << v2.error().ToString();
+  const StoredAp& a = v2->aps[0];
+  EXPECT_EQ(a.x_m, 0.1);
+  EXPECT_EQ(a.y_m, 1.0 / 3.0);
+  EXPECT_EQ(a.covariance, (std::array<double, 9>{1, 2, 3, 2, 5, 6, 3, 6, 9}));
+  EXPECT_EQ(a.fit_samples, 10);
+  EXPECT_EQ(a.status, est::FitStatus::kDegenerateGeometry);
+  EXPECT_EQ(a.noise_sigma_ns, 0.0);
+  EXPECT_EQ(v2->building.map_params, "margin_m=0;starts=3");
+
+  std::string v1 = Version2Json();
   auto erase = [&](const std::string& what) {
     const size_t p = v1.find(what);
     ASSERT_NE(p, std::string::npos) << what;
@@ -840,8 +975,8 @@ TEST(MapJson, ReadsVersion1AndNamesBadFields) {
   EXPECT_EQ(old->aps[0].x_m, 0.1);
 
   std::string missing = MapJson(SmallMap());
-  const std::string x = "\"x_m\": 0.10000000000000001, ";
-  ASSERT_NE(missing.find(x), std::string::npos);
+  const std::string x = "\"x_m\": 0.1, ";
+  ASSERT_NE(missing.find(x), std::string::npos) << missing;
   missing.erase(missing.find(x), x.size());
   auto e = ParseMapJson(missing);
   ASSERT_FALSE(e.ok());
@@ -849,19 +984,31 @@ TEST(MapJson, ReadsVersion1AndNamesBadFields) {
   EXPECT_EQ(e.error().message, "missing");
 
   std::string typed = MapJson(SmallMap());
-  const std::string samples = "\"fit_samples\": 10";
-  typed.replace(typed.find(samples), samples.size(), "\"fit_samples\": \"ten\"");
+  const std::string samples = "\"samples\": 10";
+  ASSERT_NE(typed.find(samples), std::string::npos) << typed;
+  typed.replace(typed.find(samples), samples.size(), "\"samples\": \"ten\"");
   auto t = ParseMapJson(typed);
   ASSERT_FALSE(t.ok());
-  EXPECT_EQ(t.error().key, "aps[0].fit_samples");
+  EXPECT_EQ(t.error().key, "aps[0].samples");
   EXPECT_EQ(t.error().message, "has the wrong type");
 
+  std::string model = MapJson(SmallMap());
+  const std::string kind = "\"model\": \"rtt_per_ap_slope\"";
+  ASSERT_NE(model.find(kind), std::string::npos) << model;
+  model.replace(model.find(kind), kind.size(), "\"model\": \"rtt\"");
+  auto k = ParseMapJson(model);
+  ASSERT_FALSE(k.ok());
+  EXPECT_EQ(k.error().key, "aps[0].model");
+  EXPECT_EQ(k.error().message.rfind("unknown ranging model \"rtt\"; valid: position, ", 0), 0u)
+      << k.error().message;
+
   std::string newer = MapJson(SmallMap());
-  newer.replace(newer.find("peeploc-map/2"), 13, "peeploc-map/3");
+  newer.replace(newer.find("peeploc-map/3"), 13, "peeploc-map/4");
   auto n = ParseMapJson(newer);
   ASSERT_FALSE(n.ok());
   EXPECT_EQ(n.error().key, "schema");
-  EXPECT_EQ(n.error().message, "\"peeploc-map/3\" is not peeploc-map/1 or peeploc-map/2");
+  EXPECT_EQ(n.error().message,
+            "\"peeploc-map/4\" is not peeploc-map/1, peeploc-map/2 or peeploc-map/3");
 }
 
 }  // namespace

@@ -106,11 +106,18 @@ TEST_F(StoreCli, LocateEqualsRunOnTheSameCrowd) {
   EXPECT_NE(loc.out.find("\"peeploc\""), std::string::npos);
 }
 
-// Sums column `col` (0-based) of a CSV export.
-long long SumColumn(const std::string& csv, int col) {
+// Sums the column called `name` of a CSV export (no quoted cells before it).
+long long SumColumn(const std::string& csv, const std::string& name) {
   std::istringstream in(csv);
   std::string line;
   std::getline(in, line);  // header
+  int col = 0;
+  {
+    std::istringstream h(line);
+    std::string cell;
+    while (std::getline(h, cell, ',') && cell != name) ++col;
+    EXPECT_EQ(cell, name) << "no column " << name << " in " << line;
+  }
   long long sum = 0;
   while (std::getline(in, line)) {
     std::istringstream f(line);
@@ -156,7 +163,7 @@ void ConcurrentUpdatersLoseNothing(const std::string& concurrent, const std::str
   ASSERT_EQ(s.status, 0) << s.err;
   // Every crowd row of every batch reached a reservoir, and the map is the one
   // the same batches give one after the other.
-  EXPECT_EQ(SumColumn(c.out, 14), rows);  // seen_samples
+  EXPECT_EQ(SumColumn(c.out, "seen_samples"), rows);
   EXPECT_EQ(c.out, s.out);
   const Exec show = Peeploc({"map", "show", "--store", concurrent, "--building", building});
   ASSERT_EQ(show.status, 0);

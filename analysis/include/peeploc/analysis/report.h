@@ -9,7 +9,7 @@
 //          pooled over all of them, the statistics over the concatenated
 //          per-point errors, the per-seed means with a 95% confidence interval
 //          across seeds (Student t, n_seeds - 1 dof), and the paper's own figures
-//          (Section 6.2: AP median 1.43 m; Table 3) for comparison.
+//          (Section 6.2: the AP median; Table 3; analysis/paper_numbers.csv) for comparison.
 //
 // Counting, chosen to follow the paper (Section 6.1: "we discard test points in
 // which we detect less than 3 APs"): test points the simulator discarded for
@@ -125,8 +125,10 @@ void WriteProvenance(JsonWriter& w, std::span<const RunErrors> runs);
 // The "peeploc-paper/1" document over runs of several floorplans and seeds.
 std::string PaperJson(std::span<const RunErrors> runs);
 
-// The paper's own numbers (Section 6.2 and Table 3), metres.
-inline constexpr double kPaperApMedianM = 1.43;
+// The paper's own numbers (Section 6.2 and Table 3), metres, generated from
+// their one source analysis/paper_numbers.csv (the report script and the tests
+// read the same file).
+double PaperApMedianM();
 struct PaperClientFigure {
   std::string_view system;     // as named in Table 3
   std::string_view estimator;  // our registry name closest to it; "" if none

@@ -44,7 +44,9 @@
 namespace peeploc::analysis {
 
 inline constexpr const char* kResultsH5SchemaName = "peeploc-results-h5";
-inline constexpr int kResultsH5SchemaVersion = 3;  // 2: the ApMap fields; 3: crlb_m, /crlb
+// 2: the ApMap fields; 3: crlb_m, /crlb; 4: aps/noise_sigma_ns and excess_mean_ns
+// (every field of core/ap_map_fields.h; a version 2-3 file reads them as 0).
+inline constexpr int kResultsH5SchemaVersion = 4;
 
 struct ResultsWriteOptions {
   // false (--no-measurements): leave out the raw /crowd and /test rows (and

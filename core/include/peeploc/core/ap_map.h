@@ -118,6 +118,12 @@ struct ApMap {
 // A MappedAp of `kind` with the covariance sized for it (zeros).
 MappedAp EmptyMappedAp(RangingModelKind kind, std::string bssid, int32_t index);
 
+// MapProvenance::params as every format stores them: "name=value;..." in name
+// order (the results HDF5's `params` attributes, the store's map_params, the
+// map JSON's map_params), and back (items without '=' are skipped).
+std::string FormatMapParams(const std::map<std::string, std::string>& params);
+std::map<std::string, std::string> ParseMapParams(std::string_view text);
+
 // The device name the maps use for device index d of a data set: its
 // device_names entry, or "device<d>" beyond them.
 std::string DeviceModelName(const std::vector<std::string>& device_names, int32_t d);

@@ -117,6 +117,10 @@ double AggregateReadings(std::vector<double>& values, bool median);
 
 // EstimatorOutput::aps of a map (ApEstimate per AP; covariance when 3x3).
 std::vector<ApEstimate> ApEstimatesOf(const ApMap& map);
+// The inverse for one AP: an rtt_per_ap_slope MappedAp (3x3 covariance) of an
+// estimate, for outputs without an ApMap (the results HDF5 writes every row
+// through the ApMap field table).
+MappedAp MappedApOf(const ApEstimate& estimate, std::string bssid);
 
 // An Estimator that builds the map and then locates: what Registry::Create
 // returns for a registered pair or a MAP:LOCATOR composition. Its output's

@@ -40,6 +40,12 @@ Result<Evaluation> EvaluateDataset(const Dataset& dataset,
                                    std::span<const ConfiguredEstimator> estimators,
                                    const std::string& run_name);
 
+// EvaluateDataset's scoring of outputs already run: the map store's `locate`
+// (its locator runs against a stored map, not through an Estimator) is scored
+// by exactly the path `run` uses.
+Result<Evaluation> ScoreOutputs(const Dataset& dataset, std::vector<analysis::NamedOutput> outputs,
+                                const std::string& run_name);
+
 // Which estimators a run configures: EstimatorSelection (configure.h; the
 // scenario's own `estimators:` section is one of its levels).
 

@@ -45,8 +45,11 @@ namespace peeploc::store {
 
 // Schema version written by this build; Open() migrates older stores up to it
 // (2: each AP's ranging model and the map's builder and parameters; 3: change
-// detection, the aps' change state and the ap_changes provenance table).
-inline constexpr int kStoreSchemaVersion = 3;
+// detection, the aps' change state and the ap_changes provenance table; 4: the
+// aps columns named as core/ap_map_fields.h names every ApMap field, and the
+// ranging-model parameters ref_rssi_dbm, path_loss_exponent, noise_sigma_ns and
+// excess_mean_ns).
+inline constexpr int kStoreSchemaVersion = 4;
 
 enum class Backend : uint8_t { kSqlite, kPostgres };
 
@@ -70,7 +73,7 @@ struct BuildingInfo {
   int64_t map_version = 0;              // bumps with every update
   int64_t updated_unix_s = 0;
   // Provenance of the stored map (ApMap's MapProvenance): the builder and its
-  // resolved parameters as "name=value;..." (FormatMapParams).
+  // resolved parameters as "name=value;..." (core/ap_map.h FormatMapParams).
   std::string map_builder = "peeploc";
   std::string map_params;
 };
@@ -81,6 +84,10 @@ struct StoredAp {
   double offset_ns = 0.0;        // c_j (Eq. 6), relative to the reference device
   double slope_ns_per_m = 0.0;   // alpha_j (Eq. 7)
   RangingModelKind model = RangingModelKind::kRttPerApSlope;
+  // The rest of the AP's RangingModel (core/ap_map.h; schema 4): log-distance
+  // A_j, n_j and peeploc_nlos' sigma_j, mu_j (0: not fitted).
+  double ref_rssi_dbm = 0.0, path_loss_exponent = 0.0;
+  double noise_sigma_ns = 0.0, excess_mean_ns = 0.0;
   std::array<double, 9> covariance{};  // of (x, y, c), row-major
   est::FitStatus status = est::FitStatus::kTooFewSamples;
   int64_t fit_samples = 0;       // samples the fit used (reservoir size)
@@ -208,6 +215,12 @@ struct LocateOptions {
   std::map<std::string, std::string> estimator_params;
 };
 
+// The ApMap fields of a stored AP (core/ap_map_fields.h) and back: the one
+// place the store's fields meet the ApMap's (the aps table, the map JSON and
+// CSV, ToApMap and the refit all go through these). ToMappedAp's index is -1.
+MappedAp ToMappedAp(const StoredAp& a);
+void SetMapped(StoredAp* a, const MappedAp& m);
+
 // A stored building as the ApMap the builders make and the locators take
 // (model rtt_per_ap_slope, APs by BSSID with index -1, devices by ordinal).
 ApMap ToApMap(const BuildingMap& map);
@@ -219,14 +232,13 @@ ApMap ToApMap(const BuildingMap& map);
 Result<est::EstimatorOutput> Locate(const BuildingMap& map, const Observations& test,
                                     const LocateOptions& options);
 
-// "name=value;..." in name order: BuildingInfo::map_params.
-std::string FormatMapParams(const std::map<std::string, std::string>& params);
-
-// Export: CSV (one row per AP, header first) and JSON ("peeploc-map/2",
-// docs/store.md), and the JSON's reader, which also reads "peeploc-map/1" (its
-// maps were all `peeploc` per-AP-slope maps). A missing or mistyped field is
-// an error naming it (key "aps[3].x_m"); a newer schema is an error naming it.
-inline constexpr const char* kMapJsonSchema = "peeploc-map/2";
+// Export: CSV (one row per AP, header first) and JSON ("peeploc-map/3",
+// docs/store.md), both with the ApMap fields of core/ap_map_fields.h by their
+// names, and their readers; ParseMapJson also reads "peeploc-map/2" and
+// "peeploc-map/1" (covariance as 9 numbers, fit_samples; /1 maps were all
+// `peeploc` per-AP-slope maps). A missing or mistyped field is an error naming
+// it (key "aps[3].x_m"); a newer schema is an error naming it.
+inline constexpr const char* kMapJsonSchema = "peeploc-map/3";
 std::string MapCsv(const BuildingMap& map);
 std::string MapJson(const BuildingMap& map);
 Result<BuildingMap> ParseMapJson(const std::string& text);
