@@ -740,15 +740,26 @@ std::string OldStore(const std::string& version, const std::string& sql) {
   return std::system(cmd.c_str()) == 0 ? path : "";
 }
 
-// Opens an old store (migrating it) and loads its building "hall"; `version`:
-// the schema version the store reports after the migration.
-Result<BuildingMap> MigrateAndLoad(const std::string& path, int* version) {
+// Opens an old store (migrating it) and loads its building "hall"; an error
+// too when the store does not report kStoreSchemaVersion after the migration.
+Result<BuildingMap> MigrateAndLoad(const std::string& path) {
   auto s = MapStore::Open(path);
   if (!s.ok()) return s.error();
   auto v = s.value()->SchemaVersion();
   if (!v.ok()) return v.error();
-  *version = v.value();
+  if (v.value() != kStoreSchemaVersion) return MakeError("migrated to version " + std::to_string(v.value()));
   return s.value()->Load("hall");
+}
+
+// The rows the old-store tests write: building "hall" (with the version-2
+// provenance columns) and its AP in version-1 columns plus `extra` columns.
+const char* const kHallRow =
+    "INSERT INTO buildings VALUES ('hall', 0, 0, 30, 20, NULL, NULL, NULL, 1, 1, 1700000000,"
+    " 'peeploc', 'margin_m=0');";
+std::string HallApRow(const std::string& extra) {
+  return "INSERT INTO aps VALUES ('hall', '02:00:00:00:00:07', 12.5, 7.25, 10010, 7.5,"
+         " 0.01, 0.002, 0.3, 0.02, 0.4, 9, 'converged', 120, 130, 1, 1, 1, 1700000000" +
+         extra + ");";
 }
 
 // A store as a version-1 build left it (the schema before the ApMap): a fresh
@@ -761,16 +772,13 @@ TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
       "ALTER TABLE buildings DROP COLUMN map_builder;"
       "ALTER TABLE buildings DROP COLUMN map_params;"
       "UPDATE store_meta SET value = '1' WHERE key = 'schema_version';"
-      "INSERT INTO buildings VALUES ('hall', 0, 0, 30, 20, NULL, NULL, NULL, 1, 1, 1700000000);"
-      "INSERT INTO aps VALUES ('hall', '02:00:00:00:00:07', 12.5, 7.25, 10010, 7.5,"
-      " 0.01, 0.002, 0.3, 0.02, 0.4, 9, 'converged', 120, 130, 1, 1, 1, 1700000000);";
+      "INSERT INTO buildings VALUES ('hall', 0, 0, 30, 20, NULL, NULL, NULL, 1, 1, 1700000000);" +
+      HallApRow("");
   const std::string path = OldStore("v1", sql);
   if (path.empty()) GTEST_SKIP() << "sqlite3 shell not installed";
 
-  int version = 0;
-  auto map = MigrateAndLoad(path, &version);
+  auto map = MigrateAndLoad(path);
   ASSERT_TRUE(map.ok()) << map.error().ToString();
-  EXPECT_EQ(version, kStoreSchemaVersion);
   EXPECT_EQ(map->building.map_builder, "peeploc");
   EXPECT_EQ(map->building.map_params, "");
   ASSERT_EQ(map->aps.size(), 1u);
@@ -799,19 +807,13 @@ TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
 TEST(StoreSchema, MigratesAVersion2StoreAndKeepsItsMap) {
   const std::string sql =
       DropVersion4Sql() + DropVersion3Sql() +
-      "UPDATE store_meta SET value = '2' WHERE key = 'schema_version';"
-      "INSERT INTO buildings VALUES ('hall', 0, 0, 30, 20, NULL, NULL, NULL, 1, 1, 1700000000,"
-      " 'peeploc', 'margin_m=0');"
-      "INSERT INTO aps VALUES ('hall', '02:00:00:00:00:07', 12.5, 7.25, 10010, 7.5,"
-      " 0.01, 0.002, 0.3, 0.02, 0.4, 9, 'converged', 120, 130, 1, 1, 1, 1700000000,"
-      " 'rtt_per_ap_slope');";
+      "UPDATE store_meta SET value = '2' WHERE key = 'schema_version';" + kHallRow +
+      HallApRow(", 'rtt_per_ap_slope'");
   const std::string path = OldStore("v2", sql);
   ASSERT_FALSE(path.empty()) << "sqlite3 shell failed (apt-get install sqlite3)";
 
-  int version = 0;
-  auto map = MigrateAndLoad(path, &version);
+  auto map = MigrateAndLoad(path);
   ASSERT_TRUE(map.ok()) << map.error().ToString();
-  EXPECT_EQ(version, kStoreSchemaVersion);
   EXPECT_EQ(map->building.map_params, "margin_m=0");
   ASSERT_EQ(map->aps.size(), 1u);
   const StoredAp& a = map->aps[0];
@@ -831,19 +833,13 @@ TEST(StoreSchema, MigratesAVersion2StoreAndKeepsItsMap) {
 TEST(StoreSchema, MigratesAVersion3StoreAndKeepsItsMap) {
   const std::string sql =
       DropVersion4Sql() +
-      "UPDATE store_meta SET value = '3' WHERE key = 'schema_version';"
-      "INSERT INTO buildings VALUES ('hall', 0, 0, 30, 20, NULL, NULL, NULL, 1, 1, 1700000000,"
-      " 'peeploc', 'margin_m=0');"
-      "INSERT INTO aps VALUES ('hall', '02:00:00:00:00:07', 12.5, 7.25, 10010, 7.5,"
-      " 0.01, 0.002, 0.3, 0.02, 0.4, 9, 'converged', 120, 130, 1, 1, 1, 1700000000,"
-      " 'rtt_per_ap_slope', 'moved', 1, 1, 0, 1, 2, 0.5, 0.25);";
+      "UPDATE store_meta SET value = '3' WHERE key = 'schema_version';" + kHallRow +
+      HallApRow(", 'rtt_per_ap_slope', 'moved', 1, 1, 0, 1, 2, 0.5, 0.25");
   const std::string path = OldStore("v3", sql);
   ASSERT_FALSE(path.empty()) << "sqlite3 shell failed (apt-get install sqlite3)";
 
-  int version = 0;
-  auto map = MigrateAndLoad(path, &version);
+  auto map = MigrateAndLoad(path);
   ASSERT_TRUE(map.ok()) << map.error().ToString();
-  EXPECT_EQ(version, kStoreSchemaVersion);
   ASSERT_EQ(map->aps.size(), 1u);
   const StoredAp& a = map->aps[0];
   EXPECT_EQ(a.covariance, (std::array<double, 9>{0.01, 0.002, 0.3, 0.002, 0.02, 0.4, 0.3, 0.4, 9}));
