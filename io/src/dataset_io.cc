@@ -236,6 +236,63 @@ void VisitOptionalTables(ObsT& o, Visitor& v, Include include) {
   }
 }
 
+// Multi-floor groups (docs/hdf5-schema.md "Floors"): optional like the
+// baseline tables, so single-floor datasets are byte for byte as before and old
+// files read as one floor. `crowd_rows` / `test_rows` false leaves out the
+// groups aligned with the omitted rows.
+template <typename ObsT, typename Visitor, typename Include>
+void VisitFloorTables(ObsT& o, Visitor& v, Include include) {
+  if (include("/floors", o.floors.floor_base_z_m.size())) {
+    v.Begin("/floors", false);
+    v.Col("base_z_m", o.floors.floor_base_z_m, "m");
+    v.End();
+  }
+  if (include("/trajectory_baro", o.floors.trajectory_baro_height_m.size())) {
+    v.Begin("/trajectory_baro", false);
+    v.Col("height_m", o.floors.trajectory_baro_height_m, "m");
+    v.End();
+  }
+  if (include("/test_point_baro", o.floors.test_baro_height_m.size())) {
+    v.Begin("/test_point_baro", false);
+    v.Col("height_m", o.floors.test_baro_height_m, "m");
+    v.End();
+  }
+}
+
+template <typename TruthT, typename Visitor, typename Include>
+void VisitFloorTruthTables(TruthT& t, bool crowd_rows, bool test_rows, Visitor& v, Include include) {
+  auto& f = t.floors;
+  if (include("/truth/ap_floors", f.ap_floor.size())) {
+    v.Begin("/truth/ap_floors", false);
+    v.Col("floor", f.ap_floor, "");
+    v.End();
+  }
+  if (crowd_rows && include("/truth/crowd_floors", f.crowd_z_m.size())) {
+    v.Begin("/truth/crowd_floors", false);
+    v.Col("z_m", f.crowd_z_m, "m");
+    v.Col("floor", f.crowd_floor, "");
+    v.Col("slabs", f.crowd_slabs, "");
+    v.End();
+  }
+  if (include("/truth/trajectory_floors", f.trajectory_z_m.size())) {
+    v.Begin("/truth/trajectory_floors", false);
+    v.Col("z_m", f.trajectory_z_m, "m");
+    v.Col("floor", f.trajectory_floor, "");
+    v.End();
+  }
+  if (include("/truth/test_point_floors", f.test_z_m.size())) {
+    v.Begin("/truth/test_point_floors", false);
+    v.Col("z_m", f.test_z_m, "m");
+    v.Col("floor", f.test_floor, "");
+    v.End();
+  }
+  if (test_rows && include("/truth/test_slabs", f.test_slabs.size())) {
+    v.Begin("/truth/test_slabs", false);
+    v.Col("slabs", f.test_slabs, "");
+    v.End();
+  }
+}
+
 std::string ColumnPath(const std::string& group, const std::string& name) {
   return group + "/" + name;
 }
@@ -463,6 +520,55 @@ Status CheckReferences(const std::string& file, const Dataset& dataset) {
   return Status::Ok();
 }
 
+// The multi-floor groups' alignment with the tables they annotate (each only
+// when present) and their floors in range.
+Status CheckFloorReferences(const std::string& file, const Dataset& dataset) {
+  const Observations& o = dataset.obs;
+  const FloorObservations& f = o.floors;
+  if (!f.trajectory_baro_height_m.empty()) {
+    PEEPLOC_RETURN_IF_ERROR(CheckAligned(file, "/trajectory_baro/height_m",
+                                         f.trajectory_baro_height_m.size(), "/trajectory/walk",
+                                         o.trajectory.size()));
+  }
+  if (!f.test_baro_height_m.empty()) {
+    PEEPLOC_RETURN_IF_ERROR(CheckAligned(file, "/test_point_baro/height_m",
+                                         f.test_baro_height_m.size(), "/test_points/device",
+                                         o.test_points.size()));
+  }
+  if (!dataset.truth.has_value()) return Status::Ok();
+  const FloorTruth& t = dataset.truth->floors;
+  const auto floors = static_cast<size_t>(f.count());
+  if (!t.ap_floor.empty()) {
+    PEEPLOC_RETURN_IF_ERROR(
+        CheckAligned(file, "/truth/ap_floors/floor", t.ap_floor.size(), "/aps/bssid", o.aps.size()));
+    PEEPLOC_RETURN_IF_ERROR(CheckIndex(file, "/truth/ap_floors/floor", t.ap_floor, floors, "/floors"));
+  }
+  if (!t.crowd_z_m.empty()) {
+    PEEPLOC_RETURN_IF_ERROR(CheckAligned(file, "/truth/crowd_floors/z_m", t.crowd_z_m.size(),
+                                         "/crowd/time_ns", o.crowd.size()));
+    PEEPLOC_RETURN_IF_ERROR(
+        CheckIndex(file, "/truth/crowd_floors/floor", t.crowd_floor, floors, "/floors"));
+  }
+  if (!t.trajectory_z_m.empty()) {
+    PEEPLOC_RETURN_IF_ERROR(CheckAligned(file, "/truth/trajectory_floors/z_m",
+                                         t.trajectory_z_m.size(), "/trajectory/walk",
+                                         o.trajectory.size()));
+    PEEPLOC_RETURN_IF_ERROR(
+        CheckIndex(file, "/truth/trajectory_floors/floor", t.trajectory_floor, floors, "/floors"));
+  }
+  if (!t.test_z_m.empty()) {
+    PEEPLOC_RETURN_IF_ERROR(CheckAligned(file, "/truth/test_point_floors/z_m", t.test_z_m.size(),
+                                         "/test_points/device", o.test_points.size()));
+    PEEPLOC_RETURN_IF_ERROR(
+        CheckIndex(file, "/truth/test_point_floors/floor", t.test_floor, floors, "/floors"));
+  }
+  if (!t.test_slabs.empty()) {
+    PEEPLOC_RETURN_IF_ERROR(CheckAligned(file, "/truth/test_slabs/slabs", t.test_slabs.size(),
+                                         "/test/point", o.test.size()));
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status ValidateDataset(const Dataset& dataset, const std::string& file) {
@@ -470,13 +576,17 @@ Status ValidateDataset(const Dataset& dataset, const std::string& file) {
   LengthVisitor lengths(file);
   VisitObservationTables(world, dataset.obs, true, true, lengths);
   VisitOptionalTables(dataset.obs, lengths, [](const std::string&, size_t) { return true; });
+  VisitFloorTables(dataset.obs, lengths, [](const std::string&, size_t) { return true; });
   if (dataset.truth.has_value()) {
     VisitTruthTables(*dataset.truth, true, true, lengths);
     VisitOptionalTruthTables(*dataset.truth, lengths, [](const std::string&, size_t) { return true; });
+    VisitFloorTruthTables(*dataset.truth, true, true, lengths,
+                          [](const std::string&, size_t) { return true; });
   }
   PEEPLOC_RETURN_IF_ERROR(lengths.status());
   PEEPLOC_RETURN_IF_ERROR(CheckWorldIndices(file, world));
-  return CheckReferences(file, dataset);
+  PEEPLOC_RETURN_IF_ERROR(CheckReferences(file, dataset));
+  return CheckFloorReferences(file, dataset);
 }
 
 Status WriteObservationsTo(H5Writer& writer, const Observations& observations,
@@ -508,6 +618,7 @@ Status WriteObservationsTo(H5Writer& writer, const Observations& observations,
                          options.include_test_rows, visitor);
   VisitOptionalTables(observations, visitor,
                       [](const std::string&, size_t rows) { return rows > 0; });
+  VisitFloorTables(observations, visitor, [](const std::string&, size_t rows) { return rows > 0; });
   PEEPLOC_RETURN_IF_ERROR(visitor.status());
   return writer.SetInt64Attribute("/test_points", "discarded", observations.test_points.discarded);
 }
@@ -516,6 +627,8 @@ Status WriteTruthTo(H5Writer& writer, const Truth& truth, const DatasetWriteOpti
   WriteVisitor visitor(writer);
   VisitTruthTables(truth, options.include_crowd_rows, options.include_test_rows, visitor);
   VisitOptionalTruthTables(truth, visitor, [](const std::string&, size_t rows) { return rows > 0; });
+  VisitFloorTruthTables(truth, options.include_crowd_rows, options.include_test_rows, visitor,
+                        [](const std::string&, size_t rows) { return rows > 0; });
   return visitor.status();
 }
 
@@ -593,6 +706,9 @@ Result<Dataset> ReadDatasetFrom(const H5Reader& reader, const DatasetReadOptions
   VisitOptionalTables(dataset.obs, visitor, [&reader](const std::string& group, size_t) {
     return reader.HasGroup(group);
   });
+  VisitFloorTables(dataset.obs, visitor, [&reader](const std::string& group, size_t) {
+    return reader.HasGroup(group);
+  });
   if (!visitor.status()) return visitor.status().error();
   if (Status s = CheckWorldIndices(file, world); !s) return s.error();
   FromColumns(world, &dataset.obs.world);
@@ -608,10 +724,13 @@ Result<Dataset> ReadDatasetFrom(const H5Reader& reader, const DatasetReadOptions
     VisitOptionalTruthTables(truth, truth_visitor, [&reader](const std::string& group, size_t) {
       return reader.HasGroup(group);
     });
+    VisitFloorTruthTables(truth, true, true, truth_visitor,
+                          [&reader](const std::string& group, size_t) { return reader.HasGroup(group); });
     if (!truth_visitor.status()) return truth_visitor.status().error();
     dataset.truth = std::move(truth);
   }
   if (Status s = CheckReferences(file, dataset); !s) return s.error();
+  if (Status s = CheckFloorReferences(file, dataset); !s) return s.error();
   return dataset;
 }
 

@@ -81,9 +81,9 @@ void DrawDevice(const Scenario& scenario, uint64_t seed, size_t j, const std::st
 }
 
 bool Admissible(const Building& building, const std::vector<SimAp>& placed, Vec2 p,
-                double min_spacing_m, double clearance_m) {
+                double min_spacing_m, double clearance_m, int32_t floor) {
   for (const SimAp& other : placed) {
-    if (Distance(other.position, p) < min_spacing_m) return false;
+    if (other.floor == floor && Distance(other.position, p) < min_spacing_m) return false;
   }
   return WallClearance(building, p) >= clearance_m;
 }
@@ -118,6 +118,7 @@ Result<std::vector<SimAp>> PlaceAps(const Scenario& scenario, const Building& bu
       SimAp ap;
       ap.position = entry.position;
       ap.z_m = entry.z_m;
+      ap.floor = entry.floor;
       DrawDevice(scenario, seed, j, entry.model, &ap);
       aps.push_back(ap);
     }
@@ -139,6 +140,13 @@ Result<std::vector<SimAp>> PlaceAps(const Scenario& scenario, const Building& bu
     }
     for (int i = 0; i < count; ++i) models.push_back(name);
   }
+  // Multi-floor (building.floors.count > 1): aps.counts is per floor, floor
+  // by floor from the ground up; the spacing holds between APs of one floor.
+  const size_t per_floor = models.size();
+  for (int f = 1; f < scenario.building.floors.count; ++f) {
+    for (size_t i = 0; i < per_floor; ++i) models.push_back(models[i]);
+  }
+  auto floor_of = [&](size_t j) { return per_floor == 0 ? 0 : static_cast<int32_t>(j / per_floor); };
   std::vector<size_t> rooms, all;
   for (size_t r = 0; r < building.regions.size(); ++r) {
     all.push_back(r);
@@ -164,12 +172,12 @@ Result<std::vector<SimAp>> PlaceAps(const Scenario& scenario, const Building& bu
     bool ok = false;
     for (int t = 0; t < kTriesPerRoom && !ok; ++t) {
       ok = DrawIn(building.regions[room].rect, cfg.wall_clearance_m, rng, &p) &&
-           Admissible(building, aps, p, cfg.min_spacing_m, cfg.wall_clearance_m);
+           Admissible(building, aps, p, cfg.min_spacing_m, cfg.wall_clearance_m, floor_of(j));
     }
     for (int t = 0; t < kTriesAnywhere && !ok; ++t) {
       const size_t r = all[rng.UniformInt(all.size())];
       ok = DrawIn(building.regions[r].rect, cfg.wall_clearance_m, rng, &p) &&
-           Admissible(building, aps, p, cfg.min_spacing_m, cfg.wall_clearance_m);
+           Admissible(building, aps, p, cfg.min_spacing_m, cfg.wall_clearance_m, floor_of(j));
     }
     if (!ok) {
       return KeyError("aps.min_spacing_m",
@@ -180,6 +188,7 @@ Result<std::vector<SimAp>> PlaceAps(const Scenario& scenario, const Building& bu
     SimAp ap;
     ap.position = p;
     ap.z_m = cfg.height_m;
+    ap.floor = floor_of(j);
     DrawDevice(scenario, seed, j, models[j], &ap);
     aps.push_back(ap);
   }

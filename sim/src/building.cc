@@ -537,6 +537,57 @@ Result<Building> BuildExplicit(const Scenario& scenario, const MaterialTable& ta
   }
   return out;
 }
+// building.floors: repeat the one-floor graph on every floor and join the
+// floors by their links (building.h). A link node connects to every node of its
+// floor within kLinkReachM in plain sight, so it is reached along the corridor
+// it stands in; none in sight is an error naming the link.
+Status AddFloors(const Scenario& scenario, Building* b) {
+  constexpr double kLinkReachM = 12.0;
+  const FloorsConfig& cfg = scenario.building.floors;
+  const size_t n = b->nav_nodes.size();
+  b->floor_count = std::max(1, cfg.count);
+  b->nav_floor.assign(n, 0);
+  if (cfg.count <= 1) return Status::Ok();
+  for (int32_t f = 1; f < cfg.count; ++f) {
+    const auto offset = static_cast<int32_t>(static_cast<size_t>(f) * n);
+    for (size_t i = 0; i < n; ++i) {
+      b->nav_nodes.push_back(b->nav_nodes[i]);
+      b->nav_kind.push_back(b->nav_kind[i]);
+      b->nav_floor.push_back(f);
+      std::vector<int32_t> adjacency = b->nav_adjacency[i];
+      for (int32_t& j : adjacency) j += offset;
+      b->nav_adjacency.push_back(std::move(adjacency));
+    }
+  }
+  NavBuilder nav(b);
+  for (size_t l = 0; l < cfg.links.size(); ++l) {
+    const FloorLinkConfig& link = cfg.links[l];
+    const NavKind kind = link.kind == FloorLinkKind::kElevator ? NavKind::kElevator : NavKind::kStairs;
+    int32_t below = -1;
+    for (int32_t f = 0; f < cfg.count; ++f) {
+      const int32_t node = nav.AddNode(link.position, kind);
+      b->nav_floor.push_back(f);
+      bool linked = false;
+      for (size_t i = 0; i < n; ++i) {
+        const auto j = static_cast<int32_t>(static_cast<size_t>(f) * n + i);
+        if (Distance(b->nav_nodes[static_cast<size_t>(j)], link.position) <= kLinkReachM) {
+          linked = nav.AddEdge(node, j) || linked;
+        }
+      }
+      if (!linked) {
+        return KeyError("building.floors.links[" + std::to_string(l) + "].position",
+                        "no navigation node within " + FormatG(kLinkReachM) +
+                            " m in plain sight of the link");
+      }
+      if (below >= 0) {  // the vertical leg: same 2-D point, no wall to test
+        b->nav_adjacency[static_cast<size_t>(node)].push_back(below);
+        b->nav_adjacency[static_cast<size_t>(below)].push_back(node);
+      }
+      below = node;
+    }
+  }
+  return Status::Ok();
+}
 
 }  // namespace
 
@@ -573,6 +624,7 @@ Result<Building> BuildBuilding(const Scenario& scenario) {
                                ? BuildCorridorRooms(scenario, table, std::move(b))
                                : BuildExplicit(scenario, table, std::move(b));
   if (!built.ok()) return built;
+  if (Status floors = AddFloors(scenario, &built.value()); !floors.ok()) return floors.error();
   const Building& out = built.value();
   // Invariant of the generators: one connected graph containing every entrance.
   const std::vector<char> seen = Reachable(out, out.entrances.front().nav_node);

@@ -355,6 +355,10 @@ Result<FirmwareRecording> SimulateFirmwareInTheLoop(const Scenario& scenario,
     return Error{scenario.source_file, 0, 0, "aps.changes",
                  "not supported with firmware in the loop (the firmware replay has one AP state)"};
   }
+  if (scenario.building.floors.count > 1) {
+    return Error{scenario.source_file, 0, 0, "building.floors.count",
+                 "not supported with firmware in the loop yet (its phones have no height)"};
+  }
   World world;
   if (Status built = BuildWorld(scenario, seed, &world); !built.ok()) return built.error();
   const Building& building = world.building;

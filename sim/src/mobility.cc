@@ -30,6 +30,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -86,8 +87,9 @@ size_t FindSegment(const std::vector<int64_t>& time, int64_t t, size_t* hint) {
   return i;
 }
 
-Vec2 Interpolate(const std::vector<int64_t>& time, const std::vector<Vec2>& pos, int64_t t,
-                 size_t* hint) {
+template <typename T>
+T Interpolate(const std::vector<int64_t>& time, const std::vector<T>& pos, int64_t t,
+              size_t* hint) {
   // The usual sequential query: t still in the hinted segment (strictly
   // inside the range, so it is FindSegment's answer and the checks below would
   // pass). The same formula, so the same bits.
@@ -99,7 +101,7 @@ Vec2 Interpolate(const std::vector<int64_t>& time, const std::vector<Vec2>& pos,
       return pos[h] + f * (pos[h + 1] - pos[h]);
     }
   }
-  if (time.empty()) return {};
+  if (time.empty() || pos.empty()) return T{};
   if (time.size() == 1 || t <= time.front()) return pos.front();
   if (t >= time.back()) return pos.back();
   const size_t i = FindSegment(time, t, hint);
@@ -117,9 +119,15 @@ Vec2 WalkSamples::EstimateAt(int64_t t_ns, size_t* hint) const {
   return Interpolate(time_ns, est_position, t_ns, hint);
 }
 
+double WalkSamples::TrueZAt(int64_t t_ns, size_t* hint) const {
+  if (true_z_m.empty()) return std::numeric_limits<double>::quiet_NaN();
+  return Interpolate(time_ns, true_z_m, t_ns, hint);
+}
+
 std::vector<Vec2> PlanRoute(const Building& building, const CrowdConfig& crowd,
-                            RandomStream& rng) {
+                            RandomStream& rng, std::vector<int32_t>* floors) {
   std::vector<Vec2> route;
+  if (floors != nullptr) floors->clear();
   if (building.entrances.empty()) return route;
   const Entrance& e =
       building.entrances[rng.UniformInt(building.entrances.size())];
@@ -136,6 +144,7 @@ std::vector<Vec2> PlanRoute(const Building& building, const CrowdConfig& crowd,
   if (Distance(start, e.outside) > kMinPieceM) route.push_back(e.outside);
   route.push_back(e.gap);
   route.push_back(e.inside);
+  if (floors != nullptr) floors->assign(route.size(), 0);
   if (e.nav_node < 0) return route;
 
   // Random walk on the navigation graph (see the header for the rules).
@@ -205,6 +214,9 @@ std::vector<Vec2> PlanRoute(const Building& building, const CrowdConfig& crowd,
     }
     length_m += Distance(a, b);
     route.push_back(b);
+    if (floors != nullptr) {
+      floors->push_back(building.nav_floor.empty() ? 0 : building.nav_floor[static_cast<size_t>(next)]);
+    }
     prev = cur;
     cur = next;
   }
@@ -226,18 +238,38 @@ WalkSamples SimulateWalk(const Scenario& scenario, const Building& building, uin
   PEEPLOC_CHECK(crowd.speed_mean_mps > 0.0, "crowd.speed_mean_mps must be > 0");
 
   WalkSamples out;
-  const std::vector<Vec2> route = PlanRoute(building, crowd, route_rng);
+  // Multi-floor (sim/floors.h): the waypoints' floors, the phone's height and
+  // the walking-equivalent length of each stair or elevator leg.
+  const FloorsConfig& floors_cfg = scenario.building.floors;
+  const bool multi_floor = floors_cfg.count > 1;
+  std::vector<int32_t> route_floor;
+  const std::vector<Vec2> route =
+      PlanRoute(building, crowd, route_rng, multi_floor ? &route_floor : nullptr);
+  auto leg_length_m = [&](size_t i) {  // waypoints i - 1 -> i
+    if (!multi_floor || route_floor[i] == route_floor[i - 1]) return Distance(route[i - 1], route[i]);
+    double per_floor_m = 0.0;
+    for (const FloorLinkConfig& link : floors_cfg.links) {
+      if (link.position == route[i]) per_floor_m = link.length_m;
+    }
+    return per_floor_m * std::abs(route_floor[i] - route_floor[i - 1]);
+  };
+  auto height_m = [&](size_t seg, double f) {  // along segment seg at fraction f
+    const double f0 = route_floor[seg];
+    const double f1 = route_floor[seg + 1];
+    return (f0 + f * (f1 - f0)) * floors_cfg.height_m + scenario.client.height_m;
+  };
   if (route.size() < 2) {
     out.time_ns.push_back(0);
     out.true_position.push_back(route.empty() ? Vec2{} : route.front());
     out.est_position.push_back(out.true_position.front());
     out.source.push_back(static_cast<uint8_t>(PositionSource::kGps));
+    if (multi_floor) out.true_z_m.push_back(scenario.client.height_m);
     return out;
   }
   // Cumulative arc length at each waypoint; the gap waypoint is where the path
   // enters the outline (PlanRoute: start, [outside], gap, inside, ...).
   std::vector<double> arc(route.size(), 0.0);
-  for (size_t i = 1; i < route.size(); ++i) arc[i] = arc[i - 1] + Distance(route[i - 1], route[i]);
+  for (size_t i = 1; i < route.size(); ++i) arc[i] = arc[i - 1] + leg_length_m(i);
   const size_t gap_index = route.size() >= 4 && Distance(route[1], route[2]) > 0.0 &&
                                    !building.outline.Contains(route[1])
                                ? 2
@@ -271,7 +303,9 @@ WalkSamples SimulateWalk(const Scenario& scenario, const Building& building, uin
     const double g = std::max(0.0, 1.0 - d / kFacadeZoneM);
     return (gps.outage_bias_m * g) * bias_dir;
   };
+  double z_now = scenario.client.height_m;  // multi-floor: the height of the next push
   auto push = [&](int64_t t, Vec2 truth, Vec2 est, PositionSource src) {
+    if (multi_floor) out.true_z_m.push_back(z_now);
     out.time_ns.push_back(t);
     out.true_position.push_back(truth);
     out.est_position.push_back(est);
@@ -303,6 +337,7 @@ WalkSamples SimulateWalk(const Scenario& scenario, const Building& building, uin
       const double seg_len = arc[seg + 1] - arc[seg];
       const double f = seg_len > 0.0 ? (a_end - arc[seg]) / seg_len : 1.0;
       const Vec2 truth = route[seg] + std::clamp(f, 0.0, 1.0) * (route[seg + 1] - route[seg]);
+      if (multi_floor) z_now = height_m(seg, std::clamp(f, 0.0, 1.0));
       const int64_t t = std::llround(a_end * ns_per_m);
       const double ds = a_end - a_prev;
       const double accuracy =
@@ -317,7 +352,9 @@ WalkSamples SimulateWalk(const Scenario& scenario, const Building& building, uin
       if (on_pdr) {
         const double ds_est = ds * step_factor;
         est = est + ds_est * Rotate(seg_dir, bias_rad + heading_walk);
-        pdr_distance += ds_est;
+        // A stair or elevator leg holds the 2-D estimate (seg_dir is 0 there)
+        // and adds no PDR distance; heading bias and walk carry on through it.
+        if (!multi_floor || route_floor[seg] == route_floor[seg + 1]) pdr_distance += ds_est;
         push(t, truth, est, PositionSource::kPdr);
         done = pdr_distance >= crowd.pdr_limit_m;
       } else {

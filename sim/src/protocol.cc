@@ -60,6 +60,8 @@ void MeasurementRows::Clear() {
   true_y_m.clear();
   walls.clear();
   los.clear();
+  true_z_m.clear();
+  slabs.clear();
 }
 
 void MeasurementRows::Reserve(size_t rows) {
@@ -182,13 +184,19 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
     return radio.SameWalls(static_cast<int32_t>(ap), from, to, &angle);
   };
   const bool bound_beacons = radio.walls_only_attenuate();
-  auto full_path = [&](size_t ap, Vec2 position) -> const PathGeometry& {
-    PathMemo& m = memo_[ap];
-    if (!(m.position == position)) {
-      radio.PathWithoutWalls(static_cast<int32_t>(ap), position, &m.path);
+  const bool multi_floor = radio.slabs().multi_floor();
+  // The phone's height (sim/floors.h): client.height_m on one floor.
+  auto path_without_walls = [&](PathMemo& m, size_t ap, Vec2 position, double z_m) {
+    if (!(m.position == position) || !(m.z_m == z_m)) {
+      radio.PathWithoutWalls(static_cast<int32_t>(ap), position, z_m, &m.path);
       m.position = position;
+      m.z_m = z_m;
       m.has_walls = false;
     }
+  };
+  auto full_path = [&](size_t ap, Vec2 position, double z_m) -> const PathGeometry& {
+    PathMemo& m = memo_[ap];
+    path_without_walls(m, ap, position, z_m);
     if (!m.has_walls) {
       if (walls_unchanged(ap, m.walls_position, position)) {
         RadioModel::SetWalls(m.walls, &m.path);  // == AddWalls(ap, position, &m.path)
@@ -238,12 +246,9 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
         const size_t j = next->target;
         ++local.beacons;
         const Vec2 position = phone.TrueAt(now);
+        const double z_m = radio.PhoneZ(phone.TrueZAt(now));
         PathMemo& m = memo_[j];
-        if (!(m.position == position)) {
-          radio.PathWithoutWalls(static_cast<int32_t>(j), position, &m.path);
-          m.position = position;
-          m.has_walls = false;
-        }
+        path_without_walls(m, j, position, z_m);
         const double fading_db = radio.FadingDb(beacon_rng);
         // A beacon under the cutoff is ignored whether or not it was decoded,
         // so the reception draw is only made for the ones that could count.
@@ -252,7 +257,7 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
         double rssi = 0.0;
         int16_t rssi_fw = 0;
         if (!below) {
-          rssi = full_path(j, position).mean_rssi_dbm + fading_db;  // == SampleRssi
+          rssi = full_path(j, position, z_m).mean_rssi_dbm + fading_db;  // == SampleRssi
           rssi_fw = RssiToFirmware(rssi);
           below = rssi_fw < table.cutoff_dbm();
         }
@@ -286,7 +291,8 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
         if (frame.generation != plan_generation) break;  // a superseded plan
         const size_t j = plan_ap[frame.target];
         const Vec2 position = phone.TrueAt(now);
-        const PathGeometry& path = full_path(j, position);
+        const double z_m = radio.PhoneZ(phone.TrueZAt(now));
+        const PathGeometry& path = full_path(j, position, z_m);
         // Re-sends follow an ACK timeout (100 us: the phone moves ~0.1 mm), so
         // they share the first attempt's path and true position.
         for (int attempt = 0; attempt <= config_.max_retries; ++attempt) {
@@ -308,7 +314,11 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
             rows->true_x_m.push_back(position.x);
             rows->true_y_m.push_back(position.y);
             rows->walls.push_back(path.crossings.count);
-            rows->los.push_back(path.crossings.count == 0 ? 1 : 0);
+            rows->los.push_back(path.crossings.count == 0 && path.slabs.count == 0 ? 1 : 0);
+            if (multi_floor) {  // sim/floors.h: the row's height and slabs
+              rows->true_z_m.push_back(z_m);
+              rows->slabs.push_back(path.slabs.count);
+            }
           }
           break;
         }

@@ -60,9 +60,13 @@ class PhysicalNlos final : public NlosModel {
 
  private:
   double DoExcessNs(const PathGeometry& path, double rssi_dbm) const override {
-    const double wall_delay_ns = path.crossings.excess_delay_ns;
-    const double multipath_ns = kTwoOverC_ns_per_m * path.slant_range_m *
-                                std::min(path.crossings.multipath_excess, cap_);
+    double wall_delay_ns = path.crossings.excess_delay_ns;
+    double multipath = path.crossings.multipath_excess;
+    if (path.slabs.count > 0) {  // slabs add like walls (sim/floors.h)
+      wall_delay_ns += path.slabs.excess_delay_ns;
+      multipath += path.slabs.multipath_excess;
+    }
+    const double multipath_ns = kTwoOverC_ns_per_m * path.slant_range_m * std::min(multipath, cap_);
     const double low_rssi_ns = low_rssi_ns_per_db_ * std::max(0.0, low_rssi_ref_dbm_ - rssi_dbm);
     return scale_ * (wall_delay_ns + multipath_ns + low_rssi_ns);
   }
@@ -117,6 +121,7 @@ RadioModel::RadioModel(const Scenario& scenario, const WallIndex& walls,
       aps_(&aps),
       seed_(seed),
       phone_height_m_(scenario.client.height_m),
+      slabs_(MakeSlabModel(scenario)),
       nlos_(MakeNlosModel(scenario.radio.nlos)) {
   const PathLossConfig& pl = scenario.radio.path_loss;
   ap_constants_.reserve(aps.size());
@@ -124,7 +129,8 @@ RadioModel::RadioModel(const Scenario& scenario, const WallIndex& walls,
     const SimAp& ap = aps[j];
     ApConstants k;
     k.position = ap.position;
-    k.dz_m = ap.z_m - phone_height_m_;
+    // Multi-floor: the mounting height is above the AP's own floor.
+    k.z_m = slabs_.multi_floor() ? slabs_.FloorBaseZ(ap.floor) + ap.z_m : ap.z_m;
     k.processing_ns = ap.processing_ns;
     const auto model = scenario.ap_models.find(ap.model_name);
     k.jitter_ns = model != scenario.ap_models.end() ? std::max(0.0, model->second.proc_jitter_ns) : 0.0;
@@ -275,10 +281,22 @@ PathGeometry RadioModel::PathWithoutWalls(int32_t ap, Vec2 phone) const {
 }
 
 void RadioModel::PathWithoutWalls(int32_t ap, Vec2 phone, PathGeometry* path) const {
+  PathWithoutWalls(ap, phone, phone_height_m_, path);
+}
+
+PathGeometry RadioModel::Path(int32_t ap, Vec2 phone, double z_m) const {
+  PathGeometry path;
+  PathWithoutWalls(ap, phone, z_m, &path);
+  AddWalls(ap, phone, &path);
+  return path;
+}
+
+void RadioModel::PathWithoutWalls(int32_t ap, Vec2 phone, double z_m, PathGeometry* path) const {
   const ApConstants& k = ap_constants_[static_cast<size_t>(ap)];
   const Vec2 delta = phone - k.position;
   const double planar2 = delta.x * delta.x + delta.y * delta.y;
-  const double slant2 = planar2 + k.dz_m * k.dz_m;
+  const double dz_m = k.z_m - z_m;  // on one floor: AP height minus client.height_m, as before
+  const double slant2 = planar2 + dz_m * dz_m;
   path->planar_range_m = std::sqrt(planar2);
   path->slant_range_m = std::sqrt(slant2);
   path->crossings = Crossings{};
@@ -290,7 +308,12 @@ void RadioModel::PathWithoutWalls(int32_t ap, Vec2 phone, PathGeometry* path) co
   // dependency) and through log2, which glibc evaluates several times faster
   // than log10 (the two agree to within a few ulps).
   const double path_loss_db = path_loss_db_per_log2_d2_ * std::log2(std::max(slant2, 1.0));
-  const double free_rssi_dbm = k.rssi_at_1m_dbm - path_loss_db + shadowing_db;
+  double free_rssi_dbm = k.rssi_at_1m_dbm - path_loss_db + shadowing_db;
+  path->slabs = Crossings{};
+  if (slabs_.multi_floor()) {
+    path->slabs = slabs_.Slabs(slabs_.SlabsCrossed(k.position, k.z_m, phone, z_m));
+    if (path->slabs.count > 0) free_rssi_dbm -= path->slabs.attenuation_db;
+  }
   path->free_rssi_dbm = free_rssi_dbm;
   path->mean_rssi_dbm = free_rssi_dbm;
 }

@@ -318,6 +318,10 @@ class Parser {
       } else if (rel == "building.walls") {
         ReadItems(value, mark, full, "a list of walls", internal::WallFields(), "material",
                   scenario.building.walls, wall_material_given);
+      } else if (rel == "building.floors.links") {
+        std::vector<bool> length_given;
+        ReadItems(value, mark, full, "a list of stairs and elevators", internal::FloorLinkFields(),
+                  "length_m", scenario.building.floors.links, length_given);
       } else if (rel == "building.entrance_points") {
         ForEachItem(value, mark, full, "a list of [x, y]",
                     [&](const YAML::Node& item, const std::string& path) {

@@ -50,6 +50,13 @@ const std::vector<Field<Scenario>>& ScenarioFields() {
       PEEPLOC_F(S, kString, building.exterior_material),
       PEEPLOC_CUSTOM(S, "building.walls", "list of walls"),
       PEEPLOC_CUSTOM(S, "building.entrance_points", "list of [x, y]"),
+      // building.floors (sim/floors.h)
+      PEEPLOC_F(S, kInt, building.floors.count, Closed(1, 200)),
+      PEEPLOC_F(S, kNumber, building.floors.height_m, OpenClosed(0, 100)),
+      PEEPLOC_F(S, kString, building.floors.slab_material),
+      PEEPLOC_F(S, kNumber, building.floors.slab_loss_db, Closed(0, 100)),
+      PEEPLOC_F(S, kNumber, building.floors.slab_loss_extra_db, Closed(0, 100)),
+      PEEPLOC_CUSTOM(S, "building.floors.links", "list of stairs and elevators"),
       // device tables (merged over the defaults)
       PEEPLOC_CUSTOM(S, "materials", "mapping"),
       PEEPLOC_CUSTOM(S, "ap_models", "mapping"),
@@ -128,6 +135,11 @@ const std::vector<Field<Scenario>>& ScenarioFields() {
       PEEPLOC_F(S, kNumber, ftm.pair_offset_sigma_m, Closed(0, 100)),
       PEEPLOC_F(S, kNumber, ftm.min_rssi_dbm, Closed(-150, 30)),
       PEEPLOC_F(S, kNumber, openlocate.gps_bias_sigma_m, Closed(0, 1000)),
+      // barometer (multi-floor buildings, sim/floors.h)
+      PEEPLOC_F(S, kNumber, barometer.noise_pa, Closed(0, 1000)),
+      PEEPLOC_F(S, kNumber, barometer.drift_pa_per_sqrt_s, Closed(0, 100)),
+      PEEPLOC_F(S, kNumber, barometer.bias_sigma_pa, Closed(0, 10000)),
+      PEEPLOC_F(S, kNumber, barometer.reference_age_s, Closed(0, 86400)),
       // estimators (validated by the estimator registry)
       PEEPLOC_CUSTOM(S, "estimators", "list of {name, label, params}"),
   };
@@ -172,6 +184,7 @@ const std::vector<Field<ExplicitAp>>& ExplicitApFields() {
       {"y_m", Kind::kNumber, [](ExplicitAp& a) -> void* { return &a.position.y; }, Any(), {}, true},
       PEEPLOC_F(ExplicitAp, kNumber, z_m, Closed(0, 100)),
       PEEPLOC_F(ExplicitAp, kString, model, Any(), {}, true),
+      PEEPLOC_F(ExplicitAp, kInt, floor, Closed(0, 199)),
   };
   return fields;
 }
@@ -185,6 +198,16 @@ const std::vector<Field<ApChange>>& ApChangeFields() {
       PEEPLOC_F(ApChange, kVec2, move_m),
       PEEPLOC_F(ApChange, kString, replace_with),
       PEEPLOC_F(ApChange, kBool, remove),
+  };
+  return fields;
+}
+
+// building.floors.links[]: one stair or elevator shaft through every floor.
+const std::vector<Field<FloorLinkConfig>>& FloorLinkFields() {
+  static const std::vector<Field<FloorLinkConfig>> fields = {
+      PEEPLOC_F(FloorLinkConfig, kVec2, position, Any(), {}, true),
+      PEEPLOC_ENUM(FloorLinkConfig, kind, {"stairs", "elevator"}),
+      PEEPLOC_F(FloorLinkConfig, kNumber, length_m, OpenClosed(0, 1000)),
   };
   return fields;
 }
@@ -322,6 +345,7 @@ std::vector<ScenarioKeyInfo> AllScenarioKeys() {
   AppendKeys(ExplicitApFields(), "aps.list[]", keys);
   AppendKeys(ApChangeFields(), "aps.changes[]", keys);
   AppendKeys(WallFields(), "building.walls[]", keys);
+  AppendKeys(FloorLinkFields(), "building.floors.links[]", keys);
   keys.push_back({"building.entrance_points[]", "[x, y]", "on the outline", false});
   keys.push_back({"estimators[].name", "string", "a registered estimator", true});
   keys.push_back({"estimators[].label", "string", "[A-Za-z0-9_:-]+, unique", false});

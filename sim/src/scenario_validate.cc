@@ -45,6 +45,63 @@ std::string PointText(Vec2 p) {
   return text;
 }
 
+// building.floors: a slab material that exists, links inside the outline
+// (their free space is the building generator's check), at least one link when
+// there is more than one floor (walks enter on the ground floor and reach the
+// others only by a link), explicit APs on existing floors and below the slab.
+void ValidateFloors(const Scenario& s, ErrorSink& errors) {
+  const FloorsConfig& f = s.building.floors;
+  for (size_t i = 0; i < f.links.size(); ++i) {
+    CheckRanges(f.links[i], FloorLinkFields(), "building.floors.links[" + std::to_string(i) + "]",
+                errors);
+  }
+  if (f.count <= 1) {
+    if (!f.links.empty()) errors.Key("building.floors.links", "only used when building.floors.count > 1");
+  } else {
+    if (!s.materials.contains(f.slab_material)) {
+      errors.Key("building.floors.slab_material", "unknown material \"" + f.slab_material +
+                                                      "\"; defined materials: " + JoinKeys(s.materials));
+    }
+    if (f.links.empty()) {
+      errors.Key("building.floors.links", "a building with " + std::to_string(f.count) +
+                                              " floors needs at least one stair or elevator");
+    }
+    const Rect outline{{0.0, 0.0}, {s.building.length_m, s.building.width_m}};
+    for (size_t i = 0; i < f.links.size(); ++i) {
+      if (!outline.Contains(f.links[i].position)) {
+        errors.Key("building.floors.links[" + std::to_string(i) + "].position",
+                   PointText(f.links[i].position) + " is outside the building outline");
+      }
+    }
+    if (s.crowd.max_samples_per_ap > 0) {
+      errors.Key("crowd.max_samples_per_ap", "the crowd row budget does not carry the floors' "
+                                             "truth columns yet: use 0 with building.floors.count > 1");
+    }
+    if (!(s.aps.height_m < f.height_m)) {
+      errors.Key("aps.height_m", "must be < building.floors.height_m (" + FormatNumber(f.height_m) +
+                                     ", an AP hangs below the slab above), got " +
+                                     FormatNumber(s.aps.height_m));
+    }
+    if (!(s.client.height_m < f.height_m)) {
+      errors.Key("client.height_m", "must be < building.floors.height_m (" +
+                                        FormatNumber(f.height_m) + "), got " +
+                                        FormatNumber(s.client.height_m));
+    }
+  }
+  for (size_t i = 0; i < s.aps.list.size(); ++i) {
+    const ExplicitAp& ap = s.aps.list[i];
+    const std::string key = "aps.list[" + std::to_string(i) + "]";
+    if (ap.floor >= f.count) {
+      errors.Key(key + ".floor", "must be < building.floors.count (" + std::to_string(f.count) +
+                                     "), got " + std::to_string(ap.floor));
+    }
+    if (f.count > 1 && !(ap.z_m < f.height_m)) {
+      errors.Key(key + ".z_m", "must be < building.floors.height_m (" + FormatNumber(f.height_m) +
+                                   "), got " + FormatNumber(ap.z_m));
+    }
+  }
+}
+
 // aps.changes: indices, walks and models; a removed AP changes no more.
 void ValidateApChanges(const Scenario& s, int ap_total, ErrorSink& errors) {
   std::map<int, int> removed_after;  // AP -> after_walk of its removal
@@ -209,6 +266,7 @@ void Validate(const Scenario& s, ErrorSink& errors) {
     if (!s.aps.counts.empty()) errors.Key("aps.counts", "only used by placement: generated");
   }
   ValidateApChanges(s, ap_total, errors);
+  ValidateFloors(s, errors);
   if (ap_total > 0 && s.test_points.min_aps > ap_total) {
     errors.Key("test_points.min_aps", "must be <= the number of APs (" + std::to_string(ap_total) +
                                           "), got " + std::to_string(s.test_points.min_aps));

@@ -28,6 +28,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -40,6 +41,7 @@
 #include "peeploc/sim/aps.h"
 #include "peeploc/sim/baseline_data.h"
 #include "peeploc/sim/building.h"
+#include "peeploc/sim/floors.h"
 #include "peeploc/sim/mobility.h"
 #include "peeploc/sim/protocol.h"
 #include "peeploc/sim/radio.h"
@@ -65,9 +67,11 @@ class WalkTrajectory final : public PhoneTrajectory {
 
  private:
   Vec2 DoTrueAt(int64_t t_ns) override { return samples_->TrueAt(t_ns - start_ns_, &hint_); }
+  double DoTrueZAt(int64_t t_ns) override { return samples_->TrueZAt(t_ns - start_ns_, &z_hint_); }
   const WalkSamples* samples_;
   int64_t start_ns_;
   size_t hint_ = 0;
+  size_t z_hint_ = 0;
 };
 
 struct WalkResult {
@@ -80,6 +84,8 @@ struct WalkResult {
 
 struct CandidateResult {
   Vec2 position;
+  int floor = 0;           // building.floors
+  uint64_t candidate = 0;  // its index (the streams it draws from)
   int32_t device = 0;
   bool kept = false;
   MeasurementRows rows;
@@ -98,6 +104,15 @@ void AddCounters(const ProtocolCounters& c, SimulateStats* stats) {
 template <typename T>
 void Append(std::vector<T>& to, const std::vector<T>& from) {
   to.insert(to.end(), from.begin(), from.end());
+}
+
+// Multi-floor rows (MeasurementRows::true_z_m, empty on one floor): heights and
+// slabs into FloorTruth columns (the floors follow from the heights, Simulate).
+void AppendRowFloors(const MeasurementRows& rows, std::vector<double>* z_m,
+                     std::vector<int32_t>* slabs) {
+  if (rows.true_z_m.empty()) return;
+  Append(*z_m, rows.true_z_m);
+  Append(*slabs, rows.slabs);
 }
 
 // ---- crowd ------------------------------------------------------------------
@@ -160,6 +175,7 @@ class CrowdSample {
     Append(truth->crowd_y_m, rows.true_y_m);
     Append(truth->crowd_walls, rows.walls);
     Append(truth->crowd_los, rows.los);
+    AppendRowFloors(rows, &truth->floors.crowd_z_m, &truth->floors.crowd_slabs);
   }
 
   // Without a budget, room for `more` rows before a chunk is added: exactly
@@ -354,6 +370,10 @@ void SimulateCrowd(const CrowdContext& ctx, int n_walks, int64_t budget, int chu
         truth.trajectory_x_m.push_back(samples.true_position[i].x);
         truth.trajectory_y_m.push_back(samples.true_position[i].y);
       }
+      if (ctx.radio.slabs().multi_floor()) {
+        AppendWalkFloors(ctx.scenario, ctx.radio.slabs(), ctx.seed, w, samples, &obs.floors,
+                         &truth.floors);
+      }
       stats->crowd_measurements += result.counters.measurements;
       AddCounters(result.counters, stats);
     }
@@ -421,6 +441,11 @@ Result<Dataset> Simulate(const Scenario& scenario, const SimulateOptions& option
   }
   truth.device_offset_ns = device_offsets_ns;
   truth.ap_changes = std::move(ap_changes);
+  const SlabModel& slabs = radio.slabs();
+  if (slabs.multi_floor()) {  // sim/floors.h
+    obs.floors.floor_base_z_m = FloorBaseHeights(slabs);
+    for (const SimAp& ap : *final_state.aps) truth.floors.ap_floor.push_back(ap.floor);
+  }
 
   SimulateStats local_stats;
 
@@ -430,6 +455,9 @@ Result<Dataset> Simulate(const Scenario& scenario, const SimulateOptions& option
                              devices->crowd, device_offsets_ns, threads, timeline.value()};
   SimulateCrowd(context, n_walks, scenario.crowd.max_samples_per_ap,
                 std::max(1, options.chunk_walks), options.keep_crowd_rows, &dataset, &local_stats);
+  for (double z : truth.floors.crowd_z_m) {
+    truth.floors.crowd_floor.push_back(slabs.PhoneFloor(z, scenario.client.height_m));
+  }
 
   // ---- test points ------------------------------------------------------------
   const int wanted = std::max(0, scenario.test_points.count);
@@ -463,10 +491,14 @@ Result<Dataset> Simulate(const Scenario& scenario, const SimulateOptions& option
       for (int b = 0; b < batch; ++b) {
         const auto c = static_cast<uint64_t>(next_candidate + b);
         CandidateResult& result = results[static_cast<size_t>(b)];
+        result.candidate = c;
         RandomStream point_rng(seed, EntityKind::kTestPoint, c, Purpose::kTestPoint);
         result.position = DrawTestPoint(building, point_rng);
         result.device = PickDevice(devices->test, seed, EntityKind::kTestPoint, c);
-        FixedPosition phone(result.position);
+        result.floor = DrawTestFloor(slabs, seed, c);
+        FixedPosition phone(result.position, slabs.multi_floor()
+                                                 ? slabs.FloorBaseZ(result.floor) + scenario.client.height_m
+                                                 : std::numeric_limits<double>::quiet_NaN());
         RandomStream beacon_rng(seed, EntityKind::kTestPoint, c, Purpose::kBeacon);
         RandomStream ranging_rng(seed, EntityKind::kTestPoint, c, Purpose::kTestReadings);
         result.rows.Reserve(simulator.MaxRows(duration_ns));
@@ -512,6 +544,13 @@ Result<Dataset> Simulate(const Scenario& scenario, const SimulateOptions& option
     Append(obs.test.rssi_dbm, rows.rssi_dbm);
     Append(truth.test_walls, rows.walls);
     Append(truth.test_los, rows.los);
+    if (slabs.multi_floor()) {
+      truth.floors.test_z_m.push_back(slabs.FloorBaseZ(point.floor) + scenario.client.height_m);
+      truth.floors.test_floor.push_back(point.floor);
+      Append(truth.floors.test_slabs, rows.slabs);
+      obs.floors.test_baro_height_m.push_back(
+          TestBaroHeightM(scenario, slabs, seed, point.candidate, point.floor));
+    }
     local_stats.test_measurements += static_cast<int64_t>(rows.size());
   }
 

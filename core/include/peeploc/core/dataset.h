@@ -138,6 +138,21 @@ struct ApReportedTable {
   size_t size() const { return x_m.size(); }
 };
 
+// ---- Multi-floor buildings (empty on one floor; docs/hdf5-schema.md "Floors") --
+// Floors are numbered 0 = ground up; recorded data map their own labels to that
+// numbering on import (docs/hdf5-schema.md). Old files lack these groups and
+// read as one floor.
+struct FloorObservations {
+  std::vector<double> floor_base_z_m;  // /floors: one row per floor, its floor's height
+  // The phones' barometer heights (m above the walk's first reading, which is
+  // outdoors at ground level), aligned with /trajectory.
+  std::vector<double> trajectory_baro_height_m;
+  // Each test point's barometer height above a ground-level reference reading
+  // of its device, aligned with /test_points.
+  std::vector<double> test_baro_height_m;
+  int32_t count() const { return floor_base_z_m.empty() ? 1 : static_cast<int32_t>(floor_base_z_m.size()); }
+};
+
 struct Observations {
   Meta meta;
   World world;
@@ -156,6 +171,7 @@ struct Observations {
   FtmReadingTable ftm;
   ApReportedTable ap_reported;
   std::vector<int32_t> test_point_floor;  // aligned with test_points when present
+  FloorObservations floors;  // multi-floor buildings only (above)
 };
 
 // ---- Ground truth (analysis only) -------------------------------------------
@@ -183,6 +199,22 @@ struct ApChangeTable {  // /truth/ap_changes (written only when non-empty)
   size_t size() const { return ap.size(); }
 };
 
+// Multi-floor truth (empty on one floor): heights above the ground floor,
+// floors (0 = ground; a phone's is the nearest floor level below its feet
+// plus half a floor, so a stair changes floor at its middle) and the slabs on
+// each measurement's direct path (sim/floors.h).
+struct FloorTruth {
+  std::vector<int32_t> ap_floor;                 // aligned with ApDirectory
+  std::vector<double> crowd_z_m;                 // aligned with Observations::crowd
+  std::vector<int32_t> crowd_floor;
+  std::vector<int32_t> crowd_slabs;
+  std::vector<double> trajectory_z_m;            // aligned with Observations::trajectory
+  std::vector<int32_t> trajectory_floor;
+  std::vector<double> test_z_m;                  // aligned with Observations::test_points
+  std::vector<int32_t> test_floor;
+  std::vector<int32_t> test_slabs;               // aligned with Observations::test
+};
+
 struct Truth {
   std::vector<std::string> ap_model_names;
   ApTruthTable aps;
@@ -201,6 +233,7 @@ struct Truth {
   // Empty unless the scenario changes APs between walks; `aps` above then holds
   // the state after the last change.
   ApChangeTable ap_changes;
+  FloorTruth floors;  // multi-floor buildings only (above)
 };
 
 struct Dataset {

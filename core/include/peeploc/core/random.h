@@ -41,6 +41,9 @@ enum class Purpose : uint32_t {
   kCrowdSample = 106,
   // A replaced AP's new device draw (scenario aps.changes, sim/src/ap_changes.cc).
   kApChange = 107,
+  // Multi-floor buildings (sim/floors.h): a phone's barometer, a test point's floor.
+  kBarometer = 190,
+  kFloor = 191,
 };
 
 enum class EntityKind : uint32_t {

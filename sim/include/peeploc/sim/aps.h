@@ -16,7 +16,8 @@ namespace peeploc::sim {
 struct SimAp {
   std::string bssid;
   Vec2 position;
-  double z_m = 2.5;
+  double z_m = 2.5;             // above its own floor
+  int32_t floor = 0;            // building.floors: 0 = ground
   int32_t model = 0;            // index into ap model names (sorted map order)
   std::string model_name;
   double processing_ns = 10000.0;  // true t_proc

@@ -40,6 +40,8 @@ enum class NavKind : uint8_t {
   kRoom = 2,      // a room's centre
   kEntrance = 3,  // an entrance's inside point that is not a corridor node
   kGrid = 4,      // free-space grid node (explicit layout)
+  kStairs = 5,    // a building.floors.links stair on one floor
+  kElevator = 6,  // an elevator stop on one floor
 };
 
 struct Building {
@@ -54,6 +56,12 @@ struct Building {
   std::vector<Vec2> nav_nodes;
   std::vector<std::vector<int32_t>> nav_adjacency;
   std::vector<NavKind> nav_kind;  // aligned with nav_nodes
+  // building.floors (sim/floors.h): the 2-D graph is repeated on every floor
+  // (floor f's copy of node i is f * nodes_per_floor + i; entrances are floor
+  // 0's), and each link joins its node on floor f to its node on f + 1 (the
+  // only edges between floors). One floor: nav_floor all 0.
+  int32_t floor_count = 1;
+  std::vector<int32_t> nav_floor;  // aligned with nav_nodes
 };
 
 // Deterministic: the same config gives the same building.

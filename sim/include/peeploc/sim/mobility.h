@@ -30,18 +30,26 @@ struct WalkSamples {
   int64_t switch_ns = -1;         // first time on PDR (-1: never switched)
   int64_t end_ns = 0;
   int64_t entry_ns = -1;          // time the true path crosses the outline
+  // Multi-floor buildings only (building.floors.count > 1; empty otherwise):
+  // the phone's true height above the ground floor (sim/floors.h), aligned
+  // with time_ns, linear along a stair or elevator leg.
+  std::vector<double> true_z_m;
 
   // Linear interpolation at time t (clamped to [0, end_ns]); O(log n), or O(1)
   // amortised with the hint (index of the last segment used).
   Vec2 TrueAt(int64_t t_ns, size_t* hint = nullptr) const;
   Vec2 EstimateAt(int64_t t_ns, size_t* hint = nullptr) const;
+  // true_z_m interpolated the same way (NaN when true_z_m is empty).
+  double TrueZAt(int64_t t_ns, size_t* hint = nullptr) const;
 };
 
 // A route of waypoints from the apron through an entrance into the building,
 // long enough that the walk can cover pdr_limit_m indoors. Segments follow the
 // navigation graph, so no segment crosses a wall.
+// With `floors`, also the floor of every waypoint (0 up to the entrance's
+// inside point; the navigation node's floor after, building.h).
 std::vector<Vec2> PlanRoute(const Building& building, const CrowdConfig& crowd,
-                            RandomStream& rng);
+                            RandomStream& rng, std::vector<int32_t>* floors = nullptr);
 
 // Streams (seed, kWalk, walk, kRoute / kGait / kGps / kPdr).
 WalkSamples SimulateWalk(const Scenario& scenario, const Building& building, uint64_t seed,

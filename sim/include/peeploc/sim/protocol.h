@@ -24,6 +24,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "peeploc/core/geometry.h"
@@ -41,18 +42,26 @@ class PhoneTrajectory {
  public:
   virtual ~PhoneTrajectory() = default;
   Vec2 TrueAt(int64_t t_ns) { return DoTrueAt(t_ns); }
+  // Height above the ground floor (sim/floors.h); NaN (the default): on the
+  // ground floor at client.height_m (RadioModel::PhoneZ). Called after TrueAt
+  // with the same time.
+  double TrueZAt(int64_t t_ns) { return DoTrueZAt(t_ns); }
 
  private:
   virtual Vec2 DoTrueAt(int64_t t_ns) = 0;
+  virtual double DoTrueZAt(int64_t /*t_ns*/) { return std::numeric_limits<double>::quiet_NaN(); }
 };
 
 class FixedPosition final : public PhoneTrajectory {
  public:
-  explicit FixedPosition(Vec2 position) : position_(position) {}
+  explicit FixedPosition(Vec2 position, double z_m = std::numeric_limits<double>::quiet_NaN())
+      : position_(position), z_m_(z_m) {}
 
  private:
   Vec2 DoTrueAt(int64_t) override { return position_; }
+  double DoTrueZAt(int64_t) override { return z_m_; }
   Vec2 position_;
+  double z_m_;
 };
 
 // The protocol's timing, derived from the scenario's radio section.
@@ -80,6 +89,10 @@ struct MeasurementRows {
   std::vector<double> true_y_m;
   std::vector<int32_t> walls;
   std::vector<uint8_t> los;
+  // Multi-floor buildings only (empty on one floor): the phone's height and the
+  // slabs on the path (sim/floors.h).
+  std::vector<double> true_z_m;
+  std::vector<int32_t> slabs;
 
   size_t size() const { return time_ns.size(); }
   void Clear();
@@ -123,6 +136,7 @@ class ProtocolSimulator {
   const std::vector<SimAp>* aps_;
   struct PathMemo {
     Vec2 position;           // where `path` was computed
+    double z_m = 0.0;        // ... and at what height
     PathGeometry path;
     bool has_walls = false;  // path.crossings filled (else PathWithoutWalls only)
     Vec2 walls_position;     // where `walls` are exact (NaN: none yet)

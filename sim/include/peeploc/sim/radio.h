@@ -21,6 +21,7 @@
 #include "peeploc/core/random.h"
 #include "peeploc/core/walls.h"
 #include "peeploc/sim/aps.h"
+#include "peeploc/sim/floors.h"
 #include "peeploc/sim/scenario.h"
 
 namespace peeploc::sim {
@@ -35,6 +36,10 @@ struct PathGeometry {
   // crossings.attenuation_db, so free_rssi_dbm >= mean_rssi_dbm whenever
   // attenuations are >= 0 (RadioModel::walls_only_attenuate()).
   double free_rssi_dbm = 0.0;
+  // Multi-floor buildings (sim/floors.h): the slabs on the straight 3-D path;
+  // their P.1238 loss is in free_rssi_dbm (and so in mean_rssi_dbm), their
+  // NLOS excess joins the walls' (docs/nlos-model.md). Zero on one floor.
+  Crossings slabs;
 };
 
 // NLOS excess delay of one path (ns, >= 0).
@@ -68,6 +73,13 @@ class RadioModel {
   // The same written into *path (every field), e.g. a memo's slot without a
   // temporary and its copy.
   void PathWithoutWalls(int32_t ap, Vec2 phone, PathGeometry* path) const;
+  // The same for a phone at height z_m above the ground floor (sim/floors.h;
+  // the overloads without it put the phone at client.height_m, floor 0), with
+  // the slabs between phone and AP. PhoneZ(NaN) = client.height_m.
+  void PathWithoutWalls(int32_t ap, Vec2 phone, double z_m, PathGeometry* path) const;
+  PathGeometry Path(int32_t ap, Vec2 phone, double z_m) const;
+  double PhoneZ(double z_m) const { return z_m == z_m ? z_m : phone_height_m_; }
+  const SlabModel& slabs() const { return slabs_; }
   void AddWalls(int32_t ap, Vec2 phone, PathGeometry* path) const;
   // AddWalls() with crossings known to be this path's (e.g. reused under
   // SameWalls): path->crossings = crossings, mean_rssi_dbm = free_rssi_dbm -
@@ -135,7 +147,7 @@ class RadioModel {
   // look-ups.
   struct ApConstants {
     Vec2 position;
-    double dz_m = 0.0;            // AP height minus phone height
+    double z_m = 0.0;             // AP height above the ground floor
     double processing_ns = 0.0;   // true t_proc
     double jitter_ns = 0.0;       // per-frame turnaround jitter of the AP model
     double rssi_at_1m_dbm = 0.0;  // tx power - reference loss
@@ -158,6 +170,7 @@ class RadioModel {
   const std::vector<SimAp>* aps_;
   uint64_t seed_;
   double phone_height_m_;
+  SlabModel slabs_;
   std::unique_ptr<NlosModel> nlos_;
   std::vector<ApConstants> ap_constants_;
   // Per AP: the walls as seen from the AP (exactly WallIndex::Cross from it).

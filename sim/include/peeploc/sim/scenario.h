@@ -33,6 +33,34 @@ struct WallConfig {  // explicit wall list entry
 
 enum class LayoutKind { kCorridorRooms, kExplicit };  // YAML: corridor_rooms | explicit
 
+// building.floors (docs/scenarios.md "Floors"): floors numbered 0 = ground up,
+// each `height_m` floor-to-floor, the layout repeated on every floor (walls run
+// the full height, so the walls a straight path crosses are those its 2-D
+// projection crosses), one slab at z = k * height_m between floors k - 1 and k.
+// A slab crossed adds attenuation like a wall (ITU-R P.1238 floor penetration
+// loss: slab_loss_db for the first slab, slab_loss_extra_db for each further
+// one) and the NLOS excess of `slab_material` (docs/nlos-model.md). Links
+// (stairs, elevators) join the same 2-D point on every pair of adjacent floors
+// in the navigation graph; count 1 (the default) is today's single floor.
+enum class FloorLinkKind { kStairs, kElevator };  // YAML: stairs | elevator
+
+struct FloorLinkConfig {
+  Vec2 position;                 // in free space on every floor
+  FloorLinkKind kind = FloorLinkKind::kStairs;
+  // Walking-equivalent length of one floor's leg (the walk's clock advances by
+  // length_m / speed): a stair flight's 3-D length, an elevator's ride plus wait.
+  double length_m = 8.0;
+};
+
+struct FloorsConfig {
+  int count = 1;
+  double height_m = 3.5;
+  std::string slab_material = "concrete";
+  double slab_loss_db = 15.0;
+  double slab_loss_extra_db = 4.0;
+  std::vector<FloorLinkConfig> links;
+};
+
 struct BuildingConfig {
   double length_m = 0.0;   // required: extent along x
   double width_m = 0.0;    // required: extent along y
@@ -49,6 +77,7 @@ struct BuildingConfig {
   // explicit layout: interior walls and entrances (points on the outline).
   std::vector<WallConfig> walls;
   std::vector<Vec2> entrance_points;
+  FloorsConfig floors;
 };
 
 // ---- devices ----------------------------------------------------------------
@@ -81,8 +110,9 @@ struct ApPlacementConfig {
   double wall_clearance_m = 0.5;         // generated APs keep this far from walls
   struct Explicit {
     Vec2 position;
-    double z_m = 2.5;
+    double z_m = 2.5;          // above its own floor
     std::string model;
+    int floor = 0;             // building.floors: 0 = ground
   };
   std::vector<Explicit> list;            // explicit placement
   // aps.changes (docs/scenarios.md "AP changes"): AP `ap` (index into the
@@ -244,6 +274,17 @@ struct OpenLocateConfig {
   double gps_bias_sigma_m = 5.0;
 };
 
+// The phones' barometer (docs/scenarios.md "Barometer", sources in
+// docs/parameters.md): pressure = p_ground - rho g (z - z_ground) + device bias
+// + drift + noise, one reading per trajectory sample; the dataset holds the
+// height it implies (sim/floors.h). Only written for multi-floor buildings.
+struct BarometerConfig {
+  double noise_pa = 1.3;               // white noise per reading, 1-sigma
+  double drift_pa_per_sqrt_s = 0.2;    // random-walk drift
+  double bias_sigma_pa = 100.0;        // per-device absolute offset, 1-sigma
+  double reference_age_s = 60.0;       // test points: age of the ground-level reference
+};
+
 struct EstimatorSpec {  // handed on to the estimator registry (estimators/)
   std::string name;
   std::string label;  // as written; empty: the name (checked by eval/configure.h)
@@ -271,6 +312,7 @@ struct Scenario {
   FingerprintConfig fingerprints;
   FtmConfig ftm;
   OpenLocateConfig openlocate;
+  BarometerConfig barometer;
   std::vector<EstimatorSpec> estimators;
 };
 
