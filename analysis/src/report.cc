@@ -321,6 +321,16 @@ std::string RunJson(const RunErrors& run) {
     w.EndObject();
   }
   w.EndObject();
+  if (!run.inapplicable.empty()) {  // docs/results-schema.md, "inapplicable"
+    w.Key("inapplicable").BeginObject();
+    for (const auto& [name, why] : run.inapplicable) {
+      w.Key(name).BeginObject();
+      w.Key("status").String("inapplicable");
+      w.Key("note").String(why);
+      w.EndObject();
+    }
+    w.EndObject();
+  }
   WriteProvenance(w, std::span<const RunErrors>(&run, 1));
   w.EndObject();
   return Document(w);

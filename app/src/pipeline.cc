@@ -86,6 +86,16 @@ std::optional<std::string> InapplicableReason(const eval::ConfiguredEstimator& e
                                     dataset.truth ? &*dataset.truth : nullptr)) {
     return why;
   }
+  // Multi-floor data (core/dataset.h FloorObservations) only for estimators
+  // that declare they handle it: never a silent 2-D answer.
+  if (const int32_t floors = dataset.obs.floors.count(); floors > 1) {
+    auto supports = BuiltinRegistry().supports_floors(estimator.registry_name);
+    if (!supports.ok()) return supports.error().message;
+    if (!supports.value()) {
+      return "the dataset has " + std::to_string(floors) + " floors and " +
+             estimator.registry_name + " is a 2-D estimator (does not support several floors)";
+    }
+  }
   return std::nullopt;
 }
 
@@ -270,8 +280,10 @@ int RunRun(const ParsedArgs& args) {
   // fail the run when the user named them (asking for one that cannot run is
   // a mistake worth an error, not a silently missing row).
   std::vector<eval::ConfiguredEstimator> estimators;
+  std::vector<std::pair<std::string, std::string>> inapplicable;
   for (auto& e : configured.value()) {
     if (auto why = InapplicableReason(e, dataset)) {
+      inapplicable.emplace_back(e.name, *why);
       if (named) {
         return FailCommand(
             "run", UsageError("estimator " + e.name + " cannot run on this dataset: " + *why), 2);
@@ -281,15 +293,19 @@ int RunRun(const ParsedArgs& args) {
     }
     estimators.push_back(std::move(e));
   }
-  if (estimators.empty()) {
+  if (estimators.empty() && dataset.obs.floors.count() <= 1) {
     return FailCommand("run", UsageError("no estimator applies to this dataset"), 2);
   }
   const std::string run_name = dataset.obs.meta.scenario_name;
   auto outcome = eval::EvaluateDataset(dataset, estimators, run_name);
   if (!outcome.ok()) return FailCommand("run", outcome.error(), 1);
-  // Cramér-Rao bounds (docs/crlb.md) where the scenario is known.
-  if (auto s = eval::AttachCrlb(data ? nullptr : &*scenario, dataset, &outcome->errors); !s.ok())
-    return FailCommand("run", s.error(), 1);
+  outcome->errors.inapplicable = std::move(inapplicable);
+  // Cramér-Rao bounds (docs/crlb.md) where the scenario is known (2-D bounds:
+  // none on multi-floor data).
+  if (dataset.obs.floors.count() <= 1) {
+    if (auto s = eval::AttachCrlb(data ? nullptr : &*scenario, dataset, &outcome->errors); !s.ok())
+      return FailCommand("run", s.error(), 1);
+  }
   if (auto out = args.Get("output")) {
     analysis::ResultsWriteOptions options;
     options.include_measurements = !args.Has("no-measurements");

@@ -461,4 +461,24 @@ std::string DescribeParam(const ParamSpec& spec) {
   return s;
 }
 
+Result<bool> Registry::supports_floors(std::string_view name) const {
+  if (!contains(name)) return UnknownName(name);
+  if (auto stages = stages_of(name)) {
+    return builders_.find(stages->first)->second.info.supports_floors &&
+           locators_.find(stages->second)->second.info.supports_floors;
+  }
+  return entries_.find(name)->second.supports_floors;
+}
+
+Status Registry::DeclareSupportsFloors(std::string_view name) {
+  bool found = false;
+  if (auto it = entries_.find(name); it != entries_.end() && it->second.builder.empty()) {
+    it->second.supports_floors = found = true;
+  }
+  if (auto it = builders_.find(name); it != builders_.end()) it->second.info.supports_floors = found = true;
+  if (auto it = locators_.find(name); it != locators_.end()) it->second.info.supports_floors = found = true;
+  if (!found) return UnknownName(name);
+  return Status::Ok();
+}
+
 }  // namespace peeploc::est

@@ -47,6 +47,28 @@ Result<Evaluation> EvaluateDataset(const Dataset& dataset,
   return outcome;
 }
 
+// Multi-floor data: the estimators that do not declare floor support
+// (est::Registry::supports_floors) are taken out, with why, so that no 2-D
+// answer is scored on a building of several floors.
+std::vector<std::pair<std::string, std::string>> DropTwoDimensional(
+    const est::Registry& registry, const Dataset& dataset, std::vector<ConfiguredEstimator>* estimators) {
+  std::vector<std::pair<std::string, std::string>> dropped;
+  const int32_t floors = dataset.obs.floors.count();
+  if (floors <= 1) return dropped;
+  std::vector<ConfiguredEstimator> kept;
+  for (auto& e : *estimators) {
+    auto supports = registry.supports_floors(e.registry_name);
+    if (supports.ok() && supports.value()) {
+      kept.push_back(std::move(e));
+    } else {
+      dropped.emplace_back(e.name, "the dataset has " + std::to_string(floors) + " floors and " +
+                                       e.registry_name + " is a 2-D estimator (does not support several floors)");
+    }
+  }
+  *estimators = std::move(kept);
+  return dropped;
+}
+
 Result<ScenarioRun> RunScenario(const est::Registry& registry, const sim::Scenario& scenario,
                                 uint64_t seed, const EstimatorSelection& selection) {
   // Configured for this run alone, so that no estimator is shared across runs
@@ -58,10 +80,15 @@ Result<ScenarioRun> RunScenario(const est::Registry& registry, const sim::Scenar
   options.threads = 1;  // parallelism is over runs
   auto dataset = sim::Simulate(scenario, options);
   if (!dataset.ok()) return dataset.error();
+  const auto inapplicable = DropTwoDimensional(registry, dataset.value(), &estimators.value());
   auto evaluation = EvaluateDataset(dataset.value(), estimators.value(), scenario.name);
   if (!evaluation.ok()) return evaluation.error();
-  // The Cramér-Rao bounds from this run's truth, the same for every estimator.
-  if (auto s = AttachCrlb(&scenario, dataset.value(), &evaluation->errors); !s.ok()) return s.error();
+  evaluation->errors.inapplicable = inapplicable;
+  // The Cramér-Rao bounds from this run's truth, the same for every estimator
+  // (2-D bounds: none on multi-floor data).
+  if (dataset->obs.floors.count() <= 1) {
+    if (auto s = AttachCrlb(&scenario, dataset.value(), &evaluation->errors); !s.ok()) return s.error();
+  }
   return ScenarioRun{std::move(dataset).value(), std::move(evaluation).value()};
 }
 

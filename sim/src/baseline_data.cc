@@ -29,12 +29,18 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // The deterministic mean RSSI of every AP's path at `truth` (RadioModel::Path,
 // which is a pure function of (AP, position)).
+// `z_m`: the phone's height (sim/floors.h; NaN: client.height_m on floor 0).
 void MeanRssiAt(const RadioModel& radio, size_t ap_count, Vec2 truth,
-                std::vector<double>* mean_dbm) {
+                std::vector<double>* mean_dbm, double z_m = kNaN) {
   mean_dbm->resize(ap_count);
   for (size_t j = 0; j < ap_count; ++j) {
-    (*mean_dbm)[j] = radio.Path(static_cast<int32_t>(j), truth).mean_rssi_dbm;
+    (*mean_dbm)[j] = radio.Path(static_cast<int32_t>(j), truth, radio.PhoneZ(z_m)).mean_rssi_dbm;
   }
+}
+
+// A test point's height on a multi-floor building, else NaN (floor 0).
+double TestPointZ(const Truth& truth, size_t k) {
+  return k < truth.floors.test_z_m.size() ? truth.floors.test_z_m[k] : kNaN;
 }
 
 // One scan labelled (label_x, label_y) at the position whose mean RSSIs
@@ -146,7 +152,7 @@ void GenerateBaselineData(const Scenario& scenario, const Building& building,
     ReserveRows(points * m, &obs.test_scans);
     for (size_t k = 0; k < points; ++k) {
       RandomStream rng(seed, EntityKind::kTestPoint, k, Purpose::kTestScans);
-      MeanRssiAt(radio, m, Vec2{truth.test_x_m[k], truth.test_y_m[k]}, &mean_dbm);
+      MeanRssiAt(radio, m, Vec2{truth.test_x_m[k], truth.test_y_m[k]}, &mean_dbm, TestPointZ(truth, k));
       AppendScan(radio, mean_dbm, kNaN, kNaN, static_cast<int32_t>(k),
                  scenario.fingerprints.sensitivity_dbm, rng, &obs.test_scans);
     }
@@ -159,7 +165,7 @@ void GenerateBaselineData(const Scenario& scenario, const Building& building,
       const int32_t device = obs.test_points.device[k];
       RandomStream rng(seed, EntityKind::kTestPoint, k, Purpose::kFtmRanges);
       for (size_t j = 0; j < m; ++j) {
-        const PathGeometry path = radio.Path(static_cast<int32_t>(j), p);
+        const PathGeometry path = radio.Path(static_cast<int32_t>(j), p, radio.PhoneZ(TestPointZ(truth, k)));
         if (path.mean_rssi_dbm < ftm.min_rssi_dbm) continue;
         // The pair offset is a property of (client model, AP), fixed across points.
         RandomStream pair(seed, EntityKind::kDevice,

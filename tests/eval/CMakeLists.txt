@@ -9,3 +9,5 @@ target_compile_definitions(eval_run_cli_test PRIVATE PEEPLOC_CLI="$<TARGET_FILE:
 add_dependencies(eval_run_cli_test peeploc)
 # The Cramér-Rao bound (eval/crlb.h, docs/crlb.md).
 peeploc_add_test(eval_crlb_test SOURCES crlb_test.cc LIBS peeploc::eval)
+# Multi-floor data: floor support declared per stage, 2-D estimators inapplicable.
+peeploc_add_test(eval_floors_inapplicable_test SOURCES floors_inapplicable_test.cc LIBS peeploc::eval peeploc::app_lib)

@@ -5,3 +5,6 @@ foreach(unit scenario_loader building aps radio radio_exact mobility des protoco
 endforeach()
 # Scenario AP changes (aps.changes): simulation, /truth/ap_changes, its HDF5 round trip.
 peeploc_add_test(sim_ap_changes_test SOURCES ap_changes_test.cc LIBS peeploc::sim peeploc::io)
+# Multi-floor buildings (sim/floors.h): slabs, walks, barometer, dataset groups,
+# the single-floor dataset pinned.
+peeploc_add_test(sim_floors_test SOURCES floors_test.cc LIBS peeploc::sim peeploc::io HDF5::HDF5)

@@ -71,6 +71,9 @@ struct RunErrors {
   // The run's Cramér-Rao bounds (eval/crlb.h), empty when none was computed;
   // the documents then carry no `efficiency` block.
   CrlbBounds crlb;
+  // Estimators configured but not run on this dataset, with why (a 2-D one on
+  // multi-floor data, a missing table): `run --json`'s "inapplicable".
+  std::vector<std::pair<std::string, std::string>> inapplicable;
 };
 
 // Statistics of one block: from the errors with truth, counts only (NaN error

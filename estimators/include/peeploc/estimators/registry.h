@@ -100,6 +100,9 @@ struct StageInfo {
   std::vector<ParamSpec> specs;
   DataNeeds needs = 0;
   RangingModelKind model = RangingModelKind::kPosition;  // made (builder) or required (locator)
+  // Handles data from several floors (docs/estimators.md "Floors"): false
+  // (every stage today) means a 2-D stage, inapplicable on multi-floor data.
+  bool supports_floors = false;
 };
 
 class Registry {
@@ -154,6 +157,11 @@ class Registry {
   Result<StageInfo> locator_info(std::string_view name) const;
   // For a pair or a composition: its builder and locator names.
   std::optional<std::pair<std::string, std::string>> stages_of(std::string_view name) const;
+  // Whether the estimator handles multi-floor data: a single-stage entry's own
+  // declaration, a pair's or composition's when both its stages declare it.
+  Result<bool> supports_floors(std::string_view name) const;
+  // Declares a registered estimator, builder or locator multi-floor capable.
+  Status DeclareSupportsFloors(std::string_view name);
 
  private:
   struct Entry {
@@ -162,6 +170,7 @@ class Registry {
     EstimatorFactory factory;  // single-stage
     DataNeeds needs = 0;
     std::string builder, locator;  // pairs
+    bool supports_floors = false;  // single-stage (pairs: their stages')
   };
   struct BuilderEntry {
     StageInfo info;

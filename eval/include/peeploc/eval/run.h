@@ -15,6 +15,7 @@
 #include <functional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "peeploc/analysis/errors.h"
@@ -51,6 +52,12 @@ struct ScenarioRun {
 };
 Result<ScenarioRun> RunScenario(const est::Registry& registry, const sim::Scenario& scenario,
                                 uint64_t seed, const EstimatorSelection& selection);
+
+// On multi-floor data (FloorObservations::count() > 1) removes the estimators
+// whose registry entry does not support several floors and returns them with
+// why (RunErrors::inapplicable); one floor: nothing removed. RunScenario calls it.
+std::vector<std::pair<std::string, std::string>> DropTwoDimensional(
+    const est::Registry& registry, const Dataset& dataset, std::vector<ConfiguredEstimator>* estimators);
 
 // Configures the estimators of every scenario before any work, so that a bad
 // name or parameter fails at once; `label` names the scenario in the error
