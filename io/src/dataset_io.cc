@@ -538,33 +538,33 @@ Status CheckFloorReferences(const std::string& file, const Dataset& dataset) {
   if (!dataset.truth.has_value()) return Status::Ok();
   const FloorTruth& t = dataset.truth->floors;
   const auto floors = static_cast<size_t>(f.count());
-  if (!t.ap_floor.empty()) {
-    PEEPLOC_RETURN_IF_ERROR(
-        CheckAligned(file, "/truth/ap_floors/floor", t.ap_floor.size(), "/aps/bssid", o.aps.size()));
-    PEEPLOC_RETURN_IF_ERROR(CheckIndex(file, "/truth/ap_floors/floor", t.ap_floor, floors, "/floors"));
-  }
-  if (!t.crowd_z_m.empty()) {
-    PEEPLOC_RETURN_IF_ERROR(CheckAligned(file, "/truth/crowd_floors/z_m", t.crowd_z_m.size(),
-                                         "/crowd/time_ns", o.crowd.size()));
-    PEEPLOC_RETURN_IF_ERROR(
-        CheckIndex(file, "/truth/crowd_floors/floor", t.crowd_floor, floors, "/floors"));
-  }
-  if (!t.trajectory_z_m.empty()) {
-    PEEPLOC_RETURN_IF_ERROR(CheckAligned(file, "/truth/trajectory_floors/z_m",
-                                         t.trajectory_z_m.size(), "/trajectory/walk",
-                                         o.trajectory.size()));
-    PEEPLOC_RETURN_IF_ERROR(
-        CheckIndex(file, "/truth/trajectory_floors/floor", t.trajectory_floor, floors, "/floors"));
-  }
-  if (!t.test_z_m.empty()) {
-    PEEPLOC_RETURN_IF_ERROR(CheckAligned(file, "/truth/test_point_floors/z_m", t.test_z_m.size(),
-                                         "/test_points/device", o.test_points.size()));
-    PEEPLOC_RETURN_IF_ERROR(
-        CheckIndex(file, "/truth/test_point_floors/floor", t.test_floor, floors, "/floors"));
-  }
-  if (!t.test_slabs.empty()) {
-    PEEPLOC_RETURN_IF_ERROR(CheckAligned(file, "/truth/test_slabs/slabs", t.test_slabs.size(),
-                                         "/test/point", o.test.size()));
+  // Each truth group (when present): its first column aligned with the table
+  // it annotates, its floor column (if any) inside /floors.
+  struct Group {
+    const char* column;
+    size_t rows;
+    const char* reference;
+    size_t reference_rows;
+    const std::vector<int32_t>* floor;  // nullptr: no floor column
+    const char* floor_column;
+  };
+  const Group groups[] = {
+      {"/truth/ap_floors/floor", t.ap_floor.size(), "/aps/bssid", o.aps.size(), &t.ap_floor,
+       "/truth/ap_floors/floor"},
+      {"/truth/crowd_floors/z_m", t.crowd_z_m.size(), "/crowd/time_ns", o.crowd.size(),
+       &t.crowd_floor, "/truth/crowd_floors/floor"},
+      {"/truth/trajectory_floors/z_m", t.trajectory_z_m.size(), "/trajectory/walk",
+       o.trajectory.size(), &t.trajectory_floor, "/truth/trajectory_floors/floor"},
+      {"/truth/test_point_floors/z_m", t.test_z_m.size(), "/test_points/device",
+       o.test_points.size(), &t.test_floor, "/truth/test_point_floors/floor"},
+      {"/truth/test_slabs/slabs", t.test_slabs.size(), "/test/point", o.test.size(), nullptr, ""},
+  };
+  for (const Group& g : groups) {
+    if (g.rows == 0) continue;
+    PEEPLOC_RETURN_IF_ERROR(CheckAligned(file, g.column, g.rows, g.reference, g.reference_rows));
+    if (g.floor != nullptr) {
+      PEEPLOC_RETURN_IF_ERROR(CheckIndex(file, g.floor_column, *g.floor, floors, "/floors"));
+    }
   }
   return Status::Ok();
 }

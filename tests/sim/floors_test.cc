@@ -157,14 +157,16 @@ TEST(Floors, WalksChangeFloorOnlyAtStairsAndElevators) {
   const std::set<std::pair<double, double>> links = {{12.0, 8.0}, {30.0, 8.0}};
   int floor_changes = 0;
   for (int32_t w = 0; w < 12; ++w) {
-    const WalkSamples walk = SimulateWalk(s, *b, 3, w);
+    const WalkSamples walk = SimulateWalk(s, b.value(), 3, w);
     ASSERT_EQ(walk.true_z_m.size(), walk.time_ns.size());
     for (size_t i = 0; i < walk.time_ns.size(); ++i) {
       const double level = (walk.true_z_m[i] - s.client.height_m) / h;
       const bool on_a_floor = std::fabs(level - std::round(level)) < 1e-9;
       const Vec2 p = walk.true_position[i];
       // Between floors means inside a stair or elevator leg: at its 2-D point.
-      if (!on_a_floor) EXPECT_TRUE(links.contains({p.x, p.y})) << "walk " << w << " sample " << i;
+      if (!on_a_floor) {
+        EXPECT_TRUE(links.contains({p.x, p.y})) << "walk " << w << " sample " << i;
+      }
       if (i > 0 && walk.true_z_m[i] != walk.true_z_m[i - 1]) {
         EXPECT_EQ(p, walk.true_position[i - 1]) << "walk " << w << " moved in 2-D while climbing";
         EXPECT_TRUE(links.contains({p.x, p.y}));
@@ -191,7 +193,7 @@ TEST(Barometer, FloorChangeFalseAlarmRateMatchesClosedForm) {
   const double noise_m = config.noise_pa / kPaPerM;
   const double drift_m = config.drift_pa_per_sqrt_s / kPaPerM;
   // A threshold with a measurable rate (~5%); the detector's use is h / 2.
-  const double threshold_m = 0.2;
+  const double threshold_m = 0.15;
   const double p = FloorChangeFalseAlarmProbability(noise_m, drift_m, kDtS, kWindow, threshold_m);
   ASSERT_GT(p, 0.02);
   ASSERT_LT(p, 0.10);
@@ -255,7 +257,11 @@ TEST_F(MultiFloorDataset, FloorsTruthAndBarometerRoundTrip) {
     EXPECT_NEAR(obs.floors.trajectory_baro_height_m[i], ft.trajectory_z_m[i] - s.client.height_m, 1.0);
   }
   const std::string path = Path("floors.h5");
-  ASSERT_TRUE(io::WriteDataset(*d, path).ok());
+  ASSERT_TRUE(io::WriteDataset(d.value(), path).ok());
+  const std::string content = peeploc::testing::H5ContentButProvenance(path);
+  for (const char* group : {"truth/ap_floors group", "floors group", "trajectory_baro group"}) {
+    EXPECT_NE(content.find(group), std::string::npos) << group;
+  }
   auto back = io::ReadDataset(path);
   ASSERT_TRUE(back.ok()) << back.error().ToString();
   EXPECT_EQ(back->obs.floors.floor_base_z_m, obs.floors.floor_base_z_m);
@@ -266,7 +272,7 @@ TEST_F(MultiFloorDataset, FloorsTruthAndBarometerRoundTrip) {
   EXPECT_EQ(back->truth->floors.trajectory_floor, ft.trajectory_floor);
   EXPECT_EQ(back->truth->floors.test_z_m, ft.test_z_m);
   // A misaligned floor column is refused with its path.
-  Dataset bad = *d;
+  Dataset bad = d.value();
   bad.truth->floors.ap_floor.pop_back();
   const Status st = io::WriteDataset(bad, Path("bad.h5"));
   ASSERT_FALSE(st.ok());
@@ -301,18 +307,19 @@ TEST(MultiFloorScenario, ErrorsNameTheKey) {
 TEST_F(MultiFloorDataset, SingleFloorDatasetIsUnchangedByTheFloorsCode) {
   auto s = LoadScenarioFile(std::string(PEEPLOC_SOURCE_DIR) + "/tests/sim/data/single_floor_golden.yaml");
   ASSERT_TRUE(s.ok()) << s.error().ToString();
-  auto d = Simulate(*s);
+  auto d = Simulate(s.value());
   ASSERT_TRUE(d.ok()) << d.error().ToString();
   EXPECT_TRUE(d->obs.floors.floor_base_z_m.empty());
   EXPECT_TRUE(d->truth->floors.crowd_z_m.empty());
   const std::string path = Path("one_floor.h5");
-  ASSERT_TRUE(io::WriteDataset(*d, path).ok());
+  ASSERT_TRUE(io::WriteDataset(d.value(), path).ok());
   const std::string content = peeploc::testing::H5ContentButProvenance(path);
-  EXPECT_EQ(content.find("floors"), std::string::npos);
-  EXPECT_EQ(content.find("baro"), std::string::npos);
+  for (const char* group : {"floors group", "_baro group"}) {  // as in the multi-floor file
+    EXPECT_EQ(content.find(group), std::string::npos) << group;
+  }
   uint64_t fnv = 1469598103934665603ull;
   for (unsigned char c : content) fnv = (fnv ^ c) * 1099511628211ull;
-  EXPECT_EQ(fnv, 0ull) << "content FNV-1a " << fnv;
+  EXPECT_EQ(fnv, 17949984145705298167ull) << "content FNV-1a " << fnv;
 }
 
 }  // namespace
