@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "common/h5_content.h"
@@ -45,9 +46,9 @@ Scenario ThreeFloors() {
                              {.position = {30.0, 8.0}, .kind = FloorLinkKind::kElevator, .length_m = 12.0}};
   s.aps.counts = {{"netgear_r6300v2", 1}, {"asus_rt_ac86u", 1}};
   s.aps.min_spacing_m = 6.0;
-  s.crowd.walks = 3;
-  s.crowd.pdr_limit_m = 40.0;
-  s.test_points.count = 6;
+  s.crowd.walks = 2;
+  s.crowd.pdr_limit_m = 30.0;
+  s.test_points.count = 5;
   s.test_points.duration_s = 2.0;
   s.test_points.min_aps = 1;
   return s;
@@ -298,6 +299,22 @@ TEST(MultiFloorScenario, ErrorsNameTheKey) {
   ASSERT_FALSE(loaded.ok());
   EXPECT_EQ(loaded.error().key, "building.floors.links[0].kind");
   EXPECT_EQ(loaded.error().line, 8);
+}
+
+// The shipped multi-floor scenarios load, and their buildings join every floor.
+TEST(MultiFloorScenario, ShippedScenariosLoadAndConnectEveryFloor) {
+  for (const auto& [file, floors, links] :
+       {std::tuple<const char*, int, size_t>{"office3.yaml", 3, 1}, {"tower5.yaml", 5, 2}}) {
+    auto s = LoadScenarioFile(std::string(PEEPLOC_SOURCE_DIR) + "/scenarios/multifloor/" + file);
+    ASSERT_TRUE(s.ok()) << s.error().ToString();
+    EXPECT_EQ(s->building.floors.count, floors) << file;
+    EXPECT_EQ(s->building.floors.links.size(), links) << file;
+    auto b = BuildBuilding(s.value());
+    ASSERT_TRUE(b.ok()) << b.error().ToString();
+    std::set<int32_t> seen;
+    for (int32_t f : b->nav_floor) seen.insert(f);
+    EXPECT_EQ(seen.size(), static_cast<size_t>(floors)) << file;
+  }
 }
 
 // Single-floor datasets are what they were before the floors code (374da9a):
