@@ -48,6 +48,11 @@ constexpr double kRouteFactor = 1.3;
 constexpr int kMaxRouteHops = 100000;
 constexpr double kMinPieceM = 1e-6;
 constexpr double kDegToRad = std::numbers::pi / 180.0;
+// Multi-floor buildings: at a stair or elevator node a walker takes it (to an
+// adjacent floor, up or down at random where both exist) with this probability;
+// otherwise it walks on as on one floor. A modelling choice (docs/scenarios.md
+// "Floors"): the crowd then covers every floor within its 70 m of PDR.
+constexpr double kTakeLinkProbability = 0.75;
 
 Vec2 Rotate(Vec2 v, double angle_rad) {
   const double c = std::cos(angle_rad), s = std::sin(angle_rad);
@@ -164,6 +169,16 @@ std::vector<Vec2> PlanRoute(const Building& building, const CrowdConfig& crowd,
     const NavKind here = kind[static_cast<size_t>(cur)];
     int32_t next = -1;
     candidates.clear();
+    if (here == NavKind::kStairs || here == NavKind::kElevator) {  // multi-floor only
+      const int32_t floor = building.nav_floor[static_cast<size_t>(cur)];
+      for (int32_t n : nbs) {
+        if (building.nav_floor[static_cast<size_t>(n)] != floor && n != prev) candidates.push_back(n);
+      }
+      if (!candidates.empty() && rng.Bernoulli(kTakeLinkProbability)) {
+        next = candidates[rng.UniformInt(candidates.size())];
+      }
+      candidates.clear();
+    }
     if (here == NavKind::kCorridor) {
       for (int32_t n : nbs) {
         if (n != prev && kind[static_cast<size_t>(n)] == NavKind::kDoor) candidates.push_back(n);
@@ -177,6 +192,11 @@ std::vector<Vec2> PlanRoute(const Building& building, const CrowdConfig& crowd,
       for (int32_t n : nbs) {
         const NavKind k = kind[static_cast<size_t>(n)];
         if (n == prev || k == NavKind::kEntrance) continue;
+        // A link's vertical legs are taken above, never by the straight-on rule.
+        if (!building.nav_floor.empty() &&
+            building.nav_floor[static_cast<size_t>(n)] != building.nav_floor[static_cast<size_t>(cur)]) {
+          continue;
+        }
         if (here == NavKind::kCorridor && k == NavKind::kDoor) continue;
         candidates.push_back(n);
       }
