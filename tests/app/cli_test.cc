@@ -138,7 +138,7 @@ TEST_F(CliTest, BadScenariosGiveTheDocumentedMessageExitTwoAndNoFile) {
   const Case cases[] = {
       {"bad_unknown_key.yaml",
        "5:3: building.colour: unknown key; valid keys: apron_m, corridor_width_m, door_width_m, "
-       "entrance_points, entrance_width_m, entrances, exterior_material, interior_material, layout, "
+       "entrance_points, entrance_width_m, entrances, exterior_material, floors, interior_material, layout, "
        "length_m, room_width_m, walls, width_m"},
       {"bad_wrong_type.yaml", "3:13: building.length_m: expected a number, got \"forty\""},
       {"bad_missing_required.yaml", "3:3: building.width_m: missing required key"},
