@@ -7,7 +7,8 @@ peeploc_add_library(analysis SOURCES
   src/report.cc
   src/errors.cc
   src/results_h5.cc
-  src/efficiency.cc)
+  src/efficiency.cc
+  src/tracking.cc)
 # estimators is PUBLIC: errors.h takes est::EstimatorOutput. io stays PRIVATE
 # (results_h5.cc only); HDF5 never reaches analysis' users.
 target_link_libraries(peeploc_analysis PUBLIC peeploc::core peeploc::estimators PRIVATE peeploc::io)

@@ -7,5 +7,6 @@ peeploc_add_library(estimators SOURCES
   src/ranging_estimators.cc
   src/ranging_fit.cc
   src/registry.cc
-  src/stages.cc)
+  src/stages.cc
+  src/track_ekf.cc)
 target_link_libraries(peeploc_estimators PUBLIC peeploc::core PRIVATE OpenMP::OpenMP_CXX Ceres::ceres)

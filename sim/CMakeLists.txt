@@ -13,6 +13,7 @@ peeploc_add_library(sim SOURCES
   src/simulate.cc
   src/simulate_common.cc
   src/baseline_data.cc
-  src/firmware_loop.cc)
+  src/firmware_loop.cc
+  src/tracking.cc)
 target_link_libraries(peeploc_sim PUBLIC peeploc::core peeploc::firmware_core
   PRIVATE yaml-cpp OpenMP::OpenMP_CXX)

@@ -321,6 +321,7 @@ std::string RunJson(const RunErrors& run) {
     w.EndObject();
   }
   w.EndObject();
+  WriteTrackingMember(w, run.tracking);
   WriteProvenance(w, std::span<const RunErrors>(&run, 1));
   w.EndObject();
   return Document(w);
@@ -480,6 +481,7 @@ std::string RunTable(const RunErrors& run) {
     }
     out += EfficiencyTable(rows, nw, run.crlb.basis);
   }
+  out += TrackingTable(run.tracking);
   return out;
 }
 

@@ -20,6 +20,7 @@
 #include "peeploc/baselines/baselines.h"
 #include "peeploc/eval/crlb.h"
 #include "peeploc/eval/run.h"
+#include "peeploc/eval/tracking.h"
 #include "peeploc/io/dataset_io.h"
 #include "peeploc/io/h5.h"
 #include "peeploc/sim/scenario_loader.h"
@@ -289,6 +290,10 @@ int RunRun(const ParsedArgs& args) {
   if (!outcome.ok()) return FailCommand("run", outcome.error(), 1);
   // Cramér-Rao bounds (docs/crlb.md) where the scenario is known.
   if (auto s = eval::AttachCrlb(data ? nullptr : &*scenario, dataset, &outcome->errors); !s.ok())
+    return FailCommand("run", s.error(), 1);
+  // Walking clients (docs/tracking.md): `tracking` per map and tracker.
+  if (auto s = eval::EvaluateTracking(BuiltinRegistry(), dataset, outcome->outputs, &outcome->errors);
+      !s.ok())
     return FailCommand("run", s.error(), 1);
   if (auto out = args.Get("output")) {
     analysis::ResultsWriteOptions options;

@@ -683,6 +683,7 @@ void RegisterBuiltinEstimators(Registry& registry) {
                                 "true AP positions and offsets, per-AP slope fitted on the crowd "
                                 "(Eq. 7; upper bound, Horn's assumption)",
                                 "oracle_slope", "peeploc"));
+  RegisterBuiltinTrackers(registry);
 }
 
 }  // namespace peeploc::est

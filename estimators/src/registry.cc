@@ -68,7 +68,7 @@ const ParamSpec* FindSpec(const std::vector<ParamSpec>& specs, std::string_view 
 // names the estimator in the messages (registry.h lists them).
 Result<ParamValues> Resolve(const std::vector<ParamSpec>& specs,
                             const std::map<std::string, std::string>& params,
-                            const std::string& est) {
+                            const std::string& est, const char* kind = "estimator") {
   ParamValues values;
   values.estimator = est;
   for (const ParamSpec& s : specs) {
@@ -81,10 +81,11 @@ Result<ParamValues> Resolve(const std::vector<ParamSpec>& specs,
   for (const auto& [key, text] : params) {
     const ParamSpec* spec = FindSpec(specs, key);
     if (spec == nullptr) {
-      return MakeError("unknown parameter \"" + key + "\" for estimator \"" + est +
+      return MakeError("unknown parameter \"" + key + "\" for " + kind + " \"" + est +
                        "\"; valid: " + Join(SpecNames(specs)));
     }
-    const std::string prefix = "parameter \"" + key + "\" of estimator \"" + est + "\": ";
+    const std::string prefix =
+        "parameter \"" + key + "\" of " + kind + " \"" + est + "\": ";
     if (spec->is_choice()) {
       bool found = false;
       for (const auto& c : spec->choices) found = found || c == text;
@@ -459,6 +460,44 @@ std::string DescribeParam(const ParamSpec& spec) {
   s += ", range ";
   s += Range(spec);
   return s;
+}
+
+// ---- trackers (tracker.h) ----------------------------------------------------
+
+Status Registry::RegisterTracker(std::string name, std::string help, std::vector<ParamSpec> specs,
+                                 RangingModelKind model, TrackerFactory factory) {
+  if (trackers_.count(name) != 0) return MakeError("tracker \"" + name + "\" registered twice");
+  if (Status s = CheckSpecs(name, specs); !s.ok()) return s;
+  trackers_[name] = TrackerEntry{StageInfo{std::move(help), std::move(specs), 0, model},
+                                 std::move(factory)};
+  return Status::Ok();
+}
+
+Result<std::unique_ptr<Tracker>> Registry::CreateTracker(
+    std::string_view name, const std::map<std::string, std::string>& params) const {
+  const auto it = trackers_.find(name);
+  if (it == trackers_.end()) {
+    return MakeError("unknown tracker \"" + std::string(name) + "\"; valid: " +
+                     Join(tracker_names()));
+  }
+  auto values = Resolve(it->second.info.specs, params, std::string(name), "tracker");
+  if (!values.ok()) return values.error();
+  return it->second.factory(values.value());
+}
+
+std::vector<std::string> Registry::tracker_names() const {
+  std::vector<std::string> out;
+  for (const auto& [name, entry] : trackers_) out.push_back(name);
+  return out;
+}
+
+Result<StageInfo> Registry::tracker_info(std::string_view name) const {
+  const auto it = trackers_.find(name);
+  if (it == trackers_.end()) {
+    return MakeError("unknown tracker \"" + std::string(name) + "\"; valid: " +
+                     Join(tracker_names()));
+  }
+  return it->second.info;
 }
 
 }  // namespace peeploc::est

@@ -10,6 +10,7 @@
 
 #include "peeploc/core/parallel.h"
 #include "peeploc/eval/crlb.h"
+#include "peeploc/eval/tracking.h"
 #include "peeploc/sim/simulate.h"
 
 namespace peeploc::eval {
@@ -62,6 +63,10 @@ Result<ScenarioRun> RunScenario(const est::Registry& registry, const sim::Scenar
   if (!evaluation.ok()) return evaluation.error();
   // The Cramér-Rao bounds from this run's truth, the same for every estimator.
   if (auto s = AttachCrlb(&scenario, dataset.value(), &evaluation->errors); !s.ok()) return s.error();
+  // The walking clients, when the scenario has `tracking:` (docs/tracking.md).
+  if (auto s = EvaluateTracking(registry, dataset.value(), evaluation->outputs, &evaluation->errors);
+      !s.ok())
+    return s.error();
   return ScenarioRun{std::move(dataset).value(), std::move(evaluation).value()};
 }
 

@@ -193,6 +193,16 @@ void VisitOptionalTruthTables(TruthT& t, Visitor& v, Include include) {
     v.Col("processing_ns", t.ap_changes.processing_ns, "ns");
     v.End();
   }
+  if (include("/truth/tracking/pdr", t.track_pdr_x_m.size())) {
+    v.Begin("/truth/tracking/pdr", false);
+    v.Col("x_m", t.track_pdr_x_m, "m");
+    v.Col("y_m", t.track_pdr_y_m, "m");
+    v.End();
+    v.Begin("/truth/tracking/readings", false);
+    v.Col("walls", t.track_walls, "1");
+    v.Col("los", t.track_los, "");
+    v.End();
+  }
 }
 
 // A FingerprintTable (the training fingerprints and the test scans share it).
@@ -205,6 +215,34 @@ void VisitFingerprintTable(const char* group, TableT& f, Visitor& v) {
   v.Col("floor", f.floor, "");
   v.Col("ap", f.ap, "");
   v.Col("rssi_dbm", f.rssi_dbm, "dBm");
+  v.End();
+}
+
+// Client walks to be tracked (docs/tracking.md): optional, all three groups
+// present exactly when there are such walks.
+template <typename ObsT, typename Visitor, typename Include>
+void VisitTrackingTables(ObsT& o, Visitor& v, Include include) {
+  if (!include("/tracking/walks", o.track_walks.size())) return;
+  v.Begin("/tracking/walks", false);
+  v.Col("device", o.track_walks.device, "");
+  v.Col("start_ns", o.track_walks.start_ns, "ns");
+  v.Col("end_ns", o.track_walks.end_ns, "ns");
+  v.Col("start_known", o.track_walks.start_known, "");
+  v.End();
+  v.Begin("/tracking/pdr", false);
+  v.Col("walk", o.track_pdr.walk, "");
+  v.Col("time_ns", o.track_pdr.time_ns, "ns");
+  v.Col("est_x_m", o.track_pdr.est_x_m, "m");
+  v.Col("est_y_m", o.track_pdr.est_y_m, "m");
+  v.Col("source", o.track_pdr.source, "");
+  v.End();
+  v.Begin("/tracking/readings", false);
+  v.Col("walk", o.track.point, "");
+  v.Col("time_ns", o.track.time_ns, "ns");
+  v.Col("ap", o.track.ap, "");
+  v.Col("rtt_cycles", o.track.rtt_cycles, "cycles");
+  v.Col("rtt_ns", o.track.rtt_ns, "ns");
+  v.Col("rssi_dbm", o.track.rssi_dbm, "dBm");
   v.End();
 }
 
@@ -234,6 +272,7 @@ void VisitOptionalTables(ObsT& o, Visitor& v, Include include) {
     v.Col("floor", o.test_point_floor, "");
     v.End();
   }
+  VisitTrackingTables(o, v, include);
 }
 
 std::string ColumnPath(const std::string& group, const std::string& name) {
@@ -399,6 +438,33 @@ Status CheckWorldIndices(const std::string& file, const WorldColumns& w) {
     if (!peeploc_status) return peeploc_status; \
   } while (0)
 
+// The tracking groups' indices and the alignment of their truth.
+Status CheckTrackingReferences(const std::string& file, const Dataset& dataset) {
+  const Observations& o = dataset.obs;
+  const size_t walks = o.track_walks.size();
+  PEEPLOC_RETURN_IF_ERROR(CheckIndex(file, "/tracking/walks/device", o.track_walks.device,
+                                     o.device_names.size(), "/devices"));
+  PEEPLOC_RETURN_IF_ERROR(
+      CheckFlag(file, "/tracking/walks/start_known", o.track_walks.start_known, 1, "0 or 1"));
+  PEEPLOC_RETURN_IF_ERROR(
+      CheckIndex(file, "/tracking/pdr/walk", o.track_pdr.walk, walks, "/tracking/walks"));
+  PEEPLOC_RETURN_IF_ERROR(CheckFlag(file, "/tracking/pdr/source", o.track_pdr.source, 1,
+                                    "a position source (0 = GPS, 1 = PDR)"));
+  PEEPLOC_RETURN_IF_ERROR(
+      CheckIndex(file, "/tracking/readings/walk", o.track.point, walks, "/tracking/walks"));
+  PEEPLOC_RETURN_IF_ERROR(
+      CheckIndex(file, "/tracking/readings/ap", o.track.ap, o.aps.size(), "/aps"));
+  if (!dataset.truth.has_value()) return Status::Ok();
+  const Truth& t = *dataset.truth;
+  if (t.track_pdr_x_m.empty() && t.track_walls.empty()) return Status::Ok();  // not known
+  PEEPLOC_RETURN_IF_ERROR(CheckAligned(file, "/truth/tracking/pdr/x_m", t.track_pdr_x_m.size(),
+                                       "/tracking/pdr/walk", o.track_pdr.size()));
+  PEEPLOC_RETURN_IF_ERROR(CheckAligned(file, "/truth/tracking/readings/walls",
+                                       t.track_walls.size(), "/tracking/readings/walk",
+                                       o.track.size()));
+  return CheckFlag(file, "/truth/tracking/readings/los", t.track_los, 1, "0 or 1");
+}
+
 // Cross-table checks (index ranges, alignment of truth), after the per-table
 // length checks.
 Status CheckReferences(const std::string& file, const Dataset& dataset) {
@@ -460,7 +526,7 @@ Status CheckReferences(const std::string& file, const Dataset& dataset) {
   PEEPLOC_RETURN_IF_ERROR(CheckIndex(file, "/truth/ap_changes/ap", t.ap_changes.ap, aps, "/aps"));
   PEEPLOC_RETURN_IF_ERROR(CheckFlag(file, "/truth/ap_changes/kind", t.ap_changes.kind, 2,
                                     "a change kind (0 = moved, 1 = replaced, 2 = removed)"));
-  return Status::Ok();
+  return CheckTrackingReferences(file, dataset);
 }
 
 }  // namespace

@@ -212,12 +212,12 @@ std::vector<Vec2> PlanRoute(const Building& building, const CrowdConfig& crowd,
 }
 
 WalkSamples SimulateWalk(const Scenario& scenario, const Building& building, uint64_t seed,
-                         int32_t walk) {
+                         int32_t walk, EntityKind kind) {
   const auto id = static_cast<uint64_t>(walk);
-  RandomStream route_rng(seed, EntityKind::kWalk, id, Purpose::kRoute);
-  RandomStream gait_rng(seed, EntityKind::kWalk, id, Purpose::kGait);
-  RandomStream gps_rng(seed, EntityKind::kWalk, id, Purpose::kGps);
-  RandomStream pdr_rng(seed, EntityKind::kWalk, id, Purpose::kPdr);
+  RandomStream route_rng(seed, kind, id, Purpose::kRoute);
+  RandomStream gait_rng(seed, kind, id, Purpose::kGait);
+  RandomStream gps_rng(seed, kind, id, Purpose::kGps);
+  RandomStream pdr_rng(seed, kind, id, Purpose::kPdr);
   const CrowdConfig& crowd = scenario.crowd;
   const GpsConfig& gps = scenario.gps;
   const PdrConfig& pdr = scenario.pdr;

@@ -130,6 +130,13 @@ const std::vector<Field<Scenario>>& ScenarioFields() {
       PEEPLOC_F(S, kNumber, openlocate.gps_bias_sigma_m, Closed(0, 1000)),
       // estimators (validated by the estimator registry)
       PEEPLOC_CUSTOM(S, "estimators", "list of {name, label, params}"),
+      // tracking (docs/tracking.md)
+      PEEPLOC_F(S, kInt, tracking.walks, Closed(0, 100000)),
+      PEEPLOC_F(S, kNumber, tracking.length_m, OpenClosed(0, 10000)),
+      PEEPLOC_ENUM(S, tracking.start, {"entrance", "inside"}),
+      PEEPLOC_F(S, kNumber, tracking.pdr_error_scale, Closed(0, 100)),
+      PEEPLOC_F(S, kNumber, tracking.ranging_interval_ms, Closed(0, 60000)),
+      PEEPLOC_F(S, kNumber, tracking.max_rate_hz, Closed(0, 1000)),
   };
   return fields;
 }

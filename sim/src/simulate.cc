@@ -46,6 +46,7 @@
 #include "peeploc/sim/scenario_loader.h"
 #include "ap_changes.h"
 #include "simulate_common.h"
+#include "tracking.h"
 
 namespace peeploc::sim {
 namespace {
@@ -514,6 +515,11 @@ Result<Dataset> Simulate(const Scenario& scenario, const SimulateOptions& option
     Append(truth.test_los, rows.los);
     local_stats.test_measurements += static_cast<int64_t>(rows.size());
   }
+
+  // Client walks to be tracked (tracking:, docs/tracking.md); none by default.
+  internal::SimulateTracking({scenario, building, seed, protocol, radio, aps, devices->test,
+                              device_offsets_ns, threads},
+                             &dataset);
 
   // Fingerprints, FTM ranges and OpenLocate AP positions for the baselines.
   GenerateBaselineData(scenario, building, aps, radio, seed, &dataset);

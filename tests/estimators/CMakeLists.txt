@@ -15,3 +15,5 @@ peeploc_add_test(estimators_joint_refine_test SOURCES joint_refine_test.cc
   LIBS peeploc::estimators)
 peeploc_add_test(estimators_joint_on_simulator_test SOURCES joint_on_simulator_test.cc
   LIBS peeploc::estimators peeploc::sim)
+# Trackers (issue 17, docs/tracking.md): synthetic walks from the filter's own model.
+peeploc_add_test(estimators_tracking_test SOURCES tracking_test.cc LIBS peeploc::estimators)

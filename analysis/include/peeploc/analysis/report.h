@@ -37,6 +37,7 @@
 #include "peeploc/analysis/efficiency.h"
 #include "peeploc/analysis/json.h"
 #include "peeploc/analysis/stats.h"
+#include "peeploc/analysis/tracking.h"
 
 namespace peeploc::analysis {
 
@@ -71,6 +72,9 @@ struct RunErrors {
   // The run's Cramér-Rao bounds (eval/crlb.h), empty when none was computed;
   // the documents then carry no `efficiency` block.
   CrlbBounds crlb;
+  // Tracking of the walking clients (analysis/tracking.h), per map and
+  // tracker; empty when the data has no tracking walks.
+  std::vector<TrackingErrors> tracking;
 };
 
 // Statistics of one block: from the errors with truth, counts only (NaN error

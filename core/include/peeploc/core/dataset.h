@@ -138,6 +138,20 @@ struct ApReportedTable {
   size_t size() const { return x_m.size(); }
 };
 
+// Client walks to be tracked (scenario `tracking:`, docs/tracking.md): one row
+// per walk, tracked over [start_ns, end_ns] on the walk's own clock. With
+// start_known the phone's first PDR position is absolute (it entered with a
+// GPS fix); without, its PDR positions are relative to the first one.
+// Their PDR samples are a TrajectoryTable (`walk` indexes this table) and their
+// readings a TestReadingTable (`point` is the walk).
+struct TrackWalkTable {
+  std::vector<int32_t> device;       // client device model
+  std::vector<int64_t> start_ns;
+  std::vector<int64_t> end_ns;
+  std::vector<uint8_t> start_known;  // 1: absolute PDR start, 0: relative
+  size_t size() const { return device.size(); }
+};
+
 struct Observations {
   Meta meta;
   World world;
@@ -156,6 +170,10 @@ struct Observations {
   FtmReadingTable ftm;
   ApReportedTable ap_reported;
   std::vector<int32_t> test_point_floor;  // aligned with test_points when present
+  // Client walks to be tracked (empty unless the scenario has `tracking:`).
+  TrackWalkTable track_walks;
+  TrajectoryTable track_pdr;   // walk = index into track_walks
+  TestReadingTable track;      // point = index into track_walks
 };
 
 // ---- Ground truth (analysis only) -------------------------------------------
@@ -201,6 +219,10 @@ struct Truth {
   // Empty unless the scenario changes APs between walks; `aps` above then holds
   // the state after the last change.
   ApChangeTable ap_changes;
+  // Aligned with Observations::track_pdr (true positions) and ::track.
+  std::vector<double> track_pdr_x_m, track_pdr_y_m;
+  std::vector<int32_t> track_walls;
+  std::vector<uint8_t> track_los;
 };
 
 struct Dataset {

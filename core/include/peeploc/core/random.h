@@ -50,6 +50,7 @@ enum class EntityKind : uint32_t {
   kTestPoint = 4,
   kDevice = 5,
   kRun = 6,
+  kTrackWalk = 7,  // client walks to be tracked (sim/src/tracking.cc)
 };
 
 class RandomStream {

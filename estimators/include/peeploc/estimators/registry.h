@@ -39,6 +39,7 @@
 #include "peeploc/core/status.h"
 #include "peeploc/estimators/estimator.h"
 #include "peeploc/estimators/stages.h"
+#include "peeploc/estimators/tracker.h"
 
 namespace peeploc::est {
 
@@ -87,6 +88,7 @@ using EstimatorFactory =
 using MapBuilderFactory =
     std::function<Result<std::unique_ptr<MapBuilder>>(const ParamValues&)>;
 using LocatorFactory = std::function<Result<std::unique_ptr<Locator>>(const ParamValues&)>;
+using TrackerFactory = std::function<Result<std::unique_ptr<Tracker>>(const ParamValues&)>;
 
 // A builder and a locator made for one estimator name (a pair or a composition).
 struct Stages {
@@ -155,6 +157,16 @@ class Registry {
   // For a pair or a composition: its builder and locator names.
   std::optional<std::pair<std::string, std::string>> stages_of(std::string_view name) const;
 
+  // Trackers (tracker.h; docs/tracking.md), a namespace of their own: `info`
+  // holds the help, the parameters and the model the map must provide.
+  // Parameter errors read as Create's with "tracker" for "estimator".
+  Status RegisterTracker(std::string name, std::string help, std::vector<ParamSpec> specs,
+                         RangingModelKind model, TrackerFactory factory);
+  Result<std::unique_ptr<Tracker>> CreateTracker(
+      std::string_view name, const std::map<std::string, std::string>& params) const;
+  std::vector<std::string> tracker_names() const;  // sorted
+  Result<StageInfo> tracker_info(std::string_view name) const;
+
  private:
   struct Entry {
     std::string help;
@@ -174,6 +186,11 @@ class Registry {
   std::map<std::string, Entry, std::less<>> entries_;
   std::map<std::string, BuilderEntry, std::less<>> builders_;
   std::map<std::string, LocatorEntry, std::less<>> locators_;
+  struct TrackerEntry {
+    StageInfo info;
+    TrackerFactory factory;
+  };
+  std::map<std::string, TrackerEntry, std::less<>> trackers_;
   Error UnknownName(std::string_view name) const;
   Result<Stages> MakeStages(std::string_view name, const std::string& builder,
                             const std::string& locator, bool composed,
@@ -185,5 +202,10 @@ class Registry {
 // Registers naive, oracle_naive, oracle_slope and peeploc (ranging estimators,
 // paper Sections 4.2-4.3). Other modules register theirs the same way.
 void RegisterBuiltinEstimators(Registry& registry);
+
+// Registers the trackers ekf and static (tracker.h, docs/tracking.md);
+// RegisterBuiltinEstimators calls it. `static` creates its locators
+// (peeploc, naive) from `registry`, which must hold them.
+void RegisterBuiltinTrackers(Registry& registry);
 
 }  // namespace peeploc::est

@@ -43,8 +43,9 @@ struct WalkSamples {
 std::vector<Vec2> PlanRoute(const Building& building, const CrowdConfig& crowd,
                             RandomStream& rng);
 
-// Streams (seed, kWalk, walk, kRoute / kGait / kGps / kPdr).
+// Streams (seed, kind, walk, kRoute / kGait / kGps / kPdr); `kind` is kWalk
+// for the crowd and kTrackWalk for the client walks to be tracked.
 WalkSamples SimulateWalk(const Scenario& scenario, const Building& building, uint64_t seed,
-                         int32_t walk);
+                         int32_t walk, EntityKind kind = EntityKind::kWalk);
 
 }  // namespace peeploc::sim

@@ -244,6 +244,25 @@ struct OpenLocateConfig {
   double gps_bias_sigma_m = 5.0;
 };
 
+// Client walks to be tracked (docs/tracking.md, issue 17): walks planned,
+// walked and ranged exactly as the crowd's (mobility.h, protocol.h) on their
+// own random streams (EntityKind::kTrackWalk), tracked from the PDR hand-off
+// to the end of the walk. `start`: entrance = the phone enters with a GPS fix
+// (its PDR continues from it, so the tracker has a prior); inside = the start
+// is unknown (PDR positions relative to the first sample, no prior).
+// 0 for the cadence keys = the radio.ranging value; pdr_error_scale multiplies
+// every sigma of the pdr section (1 = the crowd's error model).
+enum class TrackStart { kEntrance, kInside };
+
+struct TrackingConfig {
+  int walks = 0;                    // 0: no tracking data (the dataset is unchanged)
+  double length_m = 70.0;           // PDR distance walked indoors (crowd.pdr_limit_m's source)
+  TrackStart start = TrackStart::kEntrance;
+  double pdr_error_scale = 1.0;
+  double ranging_interval_ms = 0.0;  // 0: radio.ranging.interval_ms
+  double max_rate_hz = 0.0;          // 0: radio.ranging.max_rate_hz
+};
+
 struct EstimatorSpec {  // handed on to the estimator registry (estimators/)
   std::string name;
   std::string label;  // as written; empty: the name (checked by eval/configure.h)
@@ -272,6 +291,7 @@ struct Scenario {
   FtmConfig ftm;
   OpenLocateConfig openlocate;
   std::vector<EstimatorSpec> estimators;
+  TrackingConfig tracking;
 };
 
 // A scenario with every default filled in (materials, device models, devices),

@@ -1,0 +1,22 @@
+// Tracking in the run loop (docs/tracking.md): every registered tracker
+// (est::Registry::tracker_names, default parameters) on the map of every
+// estimator of the run that made one with an RTT model, scored by
+// analysis/tracking.h into RunErrors::tracking, keyed by the estimator's label
+// and the tracker's name. Nothing happens when the data has no tracking walks.
+#pragma once
+
+#include <vector>
+
+#include "peeploc/analysis/errors.h"
+#include "peeploc/analysis/report.h"
+#include "peeploc/core/dataset.h"
+#include "peeploc/core/status.h"
+#include "peeploc/estimators/registry.h"
+
+namespace peeploc::eval {
+
+Status EvaluateTracking(const est::Registry& registry, const Dataset& dataset,
+                        const std::vector<analysis::NamedOutput>& outputs,
+                        analysis::RunErrors* errors);
+
+}  // namespace peeploc::eval

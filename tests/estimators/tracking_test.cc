@@ -1,0 +1,219 @@
+// The trackers (tracker.h, track_ekf.h; docs/tracking.md) on synthetic walks
+// whose readings come from the filter's own model: convergence without noise,
+// NEES consistency, coasting through a region without APs.
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "peeploc/core/random.h"
+#include "peeploc/core/units.h"
+#include "peeploc/estimators/registry.h"
+#include "peeploc/estimators/track_ekf.h"
+#include "peeploc/estimators/tracker.h"
+
+namespace peeploc::est {
+namespace {
+
+constexpr double kOffsetNs = 10000.0;
+constexpr double kSlope = kTwoOverC_ns_per_m;
+
+struct SyntheticAp {
+  double x, y;
+};
+
+// An Eq. 7 map of the given APs (true positions, c_j = 10 us, alpha = 2/c)
+// and one known device "phone" with offset 0.
+ApMap MakeMap(const std::vector<SyntheticAp>& aps, Rect bounds) {
+  ApMap map;
+  map.model = RangingModelKind::kRttPerApSlope;
+  map.bounds = bounds;
+  for (size_t j = 0; j < aps.size(); ++j) {
+    MappedAp a = EmptyMappedAp(map.model, "02:00:00:00:00:" + std::to_string(10 + j),
+                               static_cast<int32_t>(j));
+    a.x_m = aps[j].x;
+    a.y_m = aps[j].y;
+    a.offset_ns = kOffsetNs;
+    a.model.slope_ns_per_m = kSlope;
+    a.status = FitStatus::kConverged;
+    map.aps.push_back(a);
+  }
+  map.devices.push_back({"phone", 0.0, true});
+  return map;
+}
+
+// One straight walk along y = y0 from x0 at speed v for duration_s, a PDR
+// sample per step (0.5 s, exact), a burst of `per_ap` readings to every AP in
+// range each second (noise sigma_ns), tracked from t = 0 with a known start.
+Observations MakeWalk(const ApMap& map, double x0, double y0, double v, double duration_s,
+                      double range_m, double sigma_ns, RandomStream& rng, int per_ap = 5) {
+  Observations obs;
+  obs.world.bounds = map.bounds;
+  for (const MappedAp& a : map.aps) obs.aps.bssid.push_back(a.bssid);
+  obs.device_names = {"phone"};
+  const auto end_ns = static_cast<int64_t>(duration_s * 1e9);
+  obs.track_walks.device = {0};
+  obs.track_walks.start_ns = {0};
+  obs.track_walks.end_ns = {end_ns};
+  obs.track_walks.start_known = {1};
+  for (int64_t t = 0; t <= end_ns; t += 500'000'000) {
+    obs.track_pdr.walk.push_back(0);
+    obs.track_pdr.time_ns.push_back(t);
+    obs.track_pdr.est_x_m.push_back(x0 + v * static_cast<double>(t) * 1e-9);
+    obs.track_pdr.est_y_m.push_back(y0);
+    obs.track_pdr.source.push_back(1);
+  }
+  for (int64_t t = 100'000'000; t < end_ns; t += 1'000'000'000) {
+    for (int k = 0; k < per_ap; ++k) {
+      const int64_t tk = t + k * 2'000'000;
+      const double x = x0 + v * static_cast<double>(tk) * 1e-9;
+      for (size_t j = 0; j < map.aps.size(); ++j) {
+        const double d = std::hypot(x - map.aps[j].x_m, y0 - map.aps[j].y_m);
+        if (d > range_m) continue;
+        obs.track.point.push_back(0);
+        obs.track.time_ns.push_back(tk);
+        obs.track.ap.push_back(static_cast<int32_t>(j));
+        obs.track.rtt_cycles.push_back(0);
+        obs.track.rtt_ns.push_back(kOffsetNs + kSlope * d + sigma_ns * rng.Normal());
+        obs.track.rssi_dbm.push_back(-50.0);
+      }
+    }
+  }
+  return obs;
+}
+
+Registry Builtins() {
+  Registry r;
+  RegisterBuiltinEstimators(r);
+  return r;
+}
+
+TEST(Tracking, RegistryListsTheTrackers) {
+  const Registry r = Builtins();
+  EXPECT_EQ(r.tracker_names(), (std::vector<std::string>{"ekf", "static"}));
+  auto bad = r.CreateTracker("ekf", {{"nlos", "l1"}});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message,
+            "parameter \"nlos\" of tracker \"ekf\": \"l1\" is not one of huber, gate, none");
+  auto unknown = r.CreateTracker("ukf", {});
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_EQ(unknown.error().message, "unknown tracker \"ukf\"; valid: ekf, static");
+}
+
+TEST(Tracking, NoiseFreeReadingsConvergeToTheTruth) {
+  const Registry r = Builtins();
+  const ApMap map = MakeMap({{0, 0}, {20, 0}, {40, 0}, {0, 20}, {20, 20}, {40, 20}},
+                            Rect{{0, 0}, {40, 20}});
+  RandomStream rng(1);
+  // A 3 m error in the known start: the noise-free ranging must remove it.
+  Observations obs = MakeWalk(map, 5.0, 8.0, 1.2, 25.0, 100.0, 0.0, rng);
+  for (double& x : obs.track_pdr.est_x_m) x += 3.0;
+  // The PDR displacements stay exact; only the absolute start is off.
+  for (const char* nlos : {"none", "huber"}) {
+    auto ekf = r.CreateTracker("ekf", {{"nlos", nlos}});
+    ASSERT_TRUE(ekf.ok());
+    auto track = ekf.value()->Track(map, obs);
+    ASSERT_TRUE(track.ok()) << track.error().ToString();
+    const TrackTable& t = track.value();
+    ASSERT_EQ(t.size(), 25u);
+    for (size_t k = 0; k < t.size(); ++k) {
+      ASSERT_EQ(t.status[k], static_cast<uint8_t>(FitStatus::kConverged));
+      ASSERT_TRUE(std::isfinite(t.x_m[k]) && std::isfinite(t.cov_xx_m2[k]));
+    }
+    const double truth_x = 5.0 + 1.2 * 25.0;
+    EXPECT_NEAR(t.x_m.back(), truth_x, 0.05) << nlos;
+    EXPECT_NEAR(t.y_m.back(), 8.0, 0.05) << nlos;
+  }
+}
+
+// Wilson-Hilferty: the q-quantile of chi-square with `dof` degrees of freedom
+// (z the standard normal quantile), accurate to < 0.1% at dof = 600.
+double ChiSquareQuantile(double dof, double z) {
+  const double a = 2.0 / (9.0 * dof);
+  return dof * std::pow(1.0 - a + z * std::sqrt(a), 3.0);
+}
+
+TEST(Tracking, NeesIsWithinItsChiSquareBandOnTheFiltersOwnModel) {
+  // M runs, each 40 steps of 0.7 m with PDR noise and ranging noise drawn from
+  // exactly the filter's Q and R, the start drawn from its prior. The sum of
+  // the M final position NEES values is chi-square with 2M dof for a
+  // consistent filter: it must lie in its two-sided 99% band.
+  const std::vector<SyntheticAp> aps = {{0, 0}, {30, 0}, {0, 15}, {30, 15}};
+  constexpr int kRuns = 300;
+  constexpr double kSigmaNs = 6.0;
+  constexpr double kPriorM = 2.0;
+  EkfOptions options;
+  options.nlos = NlosHandling::kNone;
+  double nees_sum = 0.0;
+  for (int run = 0; run < kRuns; ++run) {
+    RandomStream rng(1000 + static_cast<uint64_t>(run));
+    RangingEkf ekf(options);
+    double x = 5.0, y = 7.0;
+    ekf.Init(x + kPriorM * rng.Normal(), y + kPriorM * rng.Normal(), kPriorM, 0.0);
+    const double heading = rng.Uniform(0.0, 2.0 * std::numbers::pi);
+    for (int step = 0; step < 40; ++step) {
+      const double ux = 0.5 * std::cos(heading + 0.1 * step), uy = 0.3 * std::sin(heading);
+      const double q = options.pdr_sigma_frac * std::hypot(ux, uy) + options.pdr_sigma_floor_m;
+      // The filter predicts with the PDR step; the truth moves by it minus noise.
+      x += ux + q * rng.Normal();
+      y += uy + q * rng.Normal();
+      ekf.PredictPdr(ux, uy);
+      for (const SyntheticAp& a : aps) {
+        const double d = std::hypot(x - a.x, y - a.y);
+        ekf.Update(ClientAp{a.x, a.y, kOffsetNs, kSlope, kOffsetNs + kSlope * d + kSigmaNs * rng.Normal()},
+                   kSigmaNs * kSigmaNs);
+      }
+    }
+    const Eigen::Vector2d e(ekf.state()(0) - x, ekf.state()(1) - y);
+    const Eigen::Matrix2d p = ekf.covariance().topLeftCorner<2, 2>();
+    nees_sum += e.dot(p.inverse() * e);
+  }
+  const double dof = 2.0 * kRuns;
+  EXPECT_GT(nees_sum, ChiSquareQuantile(dof, -2.576)) << "mean NEES " << nees_sum / kRuns;
+  EXPECT_LT(nees_sum, ChiSquareQuantile(dof, 2.576)) << "mean NEES " << nees_sum / kRuns;
+}
+
+TEST(Tracking, CoastsOnPdrThroughARegionWithoutApsAndRecovers) {
+  // APs around both ends only (heard within 12 m): between x = 22 and x = 48
+  // the phone hears none, so the filter coasts on PDR whose steps are 5% long.
+  const ApMap map = MakeMap({{0, 0}, {10, 0}, {0, 12}, {10, 12}, {60, 0}, {70, 0}, {60, 12}, {70, 12}},
+                            Rect{{0, 0}, {70, 12}});
+  RandomStream rng(7);
+  constexpr double kV = 1.25;
+  Observations obs = MakeWalk(map, 2.0, 6.0, kV, 52.0, 12.0, 3.0, rng);
+  for (double& x : obs.track_pdr.est_x_m) x = 2.0 + (x - 2.0) * 1.05;
+  const Registry r = Builtins();
+  // The filter told the readings' noise (3 ns, no map error).
+  auto ekf = r.CreateTracker("ekf", {{"reading_sigma_ns", "3"}, {"range_sigma_ns", "0.5"}});
+  auto fixed = r.CreateTracker("static", {});
+  ASSERT_TRUE(ekf.ok() && fixed.ok());
+  auto track = ekf.value()->Track(map, obs);
+  auto windows = fixed.value()->Track(map, obs);
+  ASSERT_TRUE(track.ok() && windows.ok());
+  const TrackTable& t = track.value();
+  const TrackTable& s = windows.value();
+  ASSERT_EQ(t.size(), s.size());
+  int coasted = 0, static_failed = 0;
+  for (size_t k = 0; k < t.size(); ++k) {
+    const double truth_x = 2.0 + kV * static_cast<double>(t.time_ns[k]) * 1e-9;
+    ASSERT_EQ(t.status[k], static_cast<uint8_t>(FitStatus::kConverged)) << "epoch " << k;
+    const double err = std::hypot(t.x_m[k] - truth_x, t.y_m[k] - 6.0);
+    if (truth_x > 24.0 && truth_x < 46.0) {
+      ++coasted;
+      EXPECT_EQ(t.aps[k], 0) << "epoch " << k;
+      // PDR's 5% scale error over at most 26 m of coasting, plus the fix before.
+      EXPECT_LT(err, 0.05 * (truth_x - 22.0) + 1.0) << "epoch " << k;
+      static_failed += s.status[k] != static_cast<uint8_t>(FitStatus::kConverged);
+    }
+    if (truth_x > 62.0) {
+      EXPECT_LT(err, 0.8) << "recovered at epoch " << k;
+    }
+  }
+  EXPECT_GE(coasted, 15);
+  EXPECT_EQ(static_failed, coasted);  // the window locator has nothing there
+}
+
+}  // namespace
+}  // namespace peeploc::est
