@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <numbers>
 #include <numeric>
 #include <string>
 #include <utility>
@@ -121,12 +122,36 @@ void RangingEkf::Init(double x_m, double y_m, double sigma_m, double sigma_v_mps
   initialized_ = true;
 }
 
+void RangingEkf::SetPdrBiasPrior(double heading_sigma_rad, double scale_sigma) {
+  s_(2) = s_(3) = 0.0;
+  p_.row(2).setZero();
+  p_.row(3).setZero();
+  p_.col(2).setZero();
+  p_.col(3).setZero();
+  p_(2, 2) = heading_sigma_rad * heading_sigma_rad;
+  p_(3, 3) = scale_sigma * scale_sigma;
+}
+
 void RangingEkf::PredictPdr(double dx_m, double dy_m) {
-  s_(0) += dx_m;
-  s_(1) += dy_m;
-  const double sigma = options_.pdr_sigma_frac * std::hypot(dx_m, dy_m) + options_.pdr_sigma_floor_m;
+  // u' = (1 + s) R(b) u: the PDR step corrected by the estimated heading bias
+  // b = s_(2) and step-scale error s = s_(3) (mobility.h's PDR error model).
+  const double c = std::cos(s_(2)), sn = std::sin(s_(2)), f = 1.0 + s_(3);
+  const double rx = c * dx_m - sn * dy_m, ry = sn * dx_m + c * dy_m;
+  Eigen::Matrix4d jf = Eigen::Matrix4d::Identity();
+  jf(0, 2) = -f * ry;
+  jf(1, 2) = f * rx;
+  jf(0, 3) = rx;
+  jf(1, 3) = ry;
+  s_(0) += f * rx;
+  s_(1) += f * ry;
+  const double step = std::hypot(dx_m, dy_m);
+  const double sigma = options_.pdr_sigma_frac * step + options_.pdr_sigma_floor_m;
+  p_ = jf * p_ * jf.transpose();
   p_(0, 0) += sigma * sigma;
   p_(1, 1) += sigma * sigma;
+  // The biases drift slowly (heading random walk, mobility.h): per metre walked.
+  if (p_(2, 2) > 0.0) p_(2, 2) += options_.bias_walk_rad2_per_m * step;
+  if (p_(3, 3) > 0.0) p_(3, 3) += options_.scale_walk_per_m * step;
 }
 
 void RangingEkf::PredictCv(double dt_s) {
@@ -152,7 +177,11 @@ bool RangingEkf::Update(const ClientAp& ap, double r_ns2) {
   double r = r_ns2;
   const double z = nu / std::sqrt(hph + r);
   if (options_.nlos == NlosHandling::kGate && z * z > options_.gate_chi2) return false;
-  if (options_.nlos == NlosHandling::kHuber && std::fabs(z) > options_.huber_k) {
+  // one_sided: NLOS only lengthens a path (docs/nlos-model.md), so only
+  // readings longer than predicted (z > 0) are down-weighted.
+  const bool robust = options_.nlos == NlosHandling::kHuber ||
+                      (options_.nlos == NlosHandling::kOneSided && z > 0.0);
+  if (robust && std::fabs(z) > options_.huber_k) {
     // Huber weight w = k / |z| as an inflated variance (hph + r) / w.
     r = (hph + r) * std::fabs(z) / options_.huber_k - hph;
   }
@@ -173,11 +202,13 @@ namespace {
 struct EkfTrackerConfig {
   EkfOptions filter;
   double update_ns = 250e6;        // readings of one AP in one window are one measurement
-  double range_sigma_ns = 8.0;     // per-measurement floor: map error + residual NLOS
+  double range_sigma_ns = 60.0;    // per-measurement floor: map error + residual NLOS
   double reading_sigma_ns = 20.0;  // one reading's timing noise (radio.noise.sigma_ns)
   double prior_sigma_m = 3.0;      // known start (GPS at the entrance)
   double init_sigma_m = 5.0;       // start from a window fix (unknown start)
   double margin_m = 0.0;
+  double heading_bias_sigma_rad = 3.0 * std::numbers::pi / 180.0;  // pdr.heading_bias_sigma_deg
+  double step_scale_sigma = 0.03;                                   // pdr.step_scale_sigma
 };
 
 class EkfTracker final : public Tracker {
@@ -233,6 +264,7 @@ Result<TrackTable> EkfTracker::Track(const ApMap& map, const Observations& obs) 
     if (has_pdr && obs.track_walks.start_known[w] != 0) {
       const Vec2 p0 = pdr.At(start);
       filter.Init(p0.x, p0.y, config_.prior_sigma_m, 0.0);
+      filter.SetPdrBiasPrior(config_.heading_bias_sigma_rad, config_.step_scale_sigma);
     }
     int64_t t_filter = start;  // time the filter state refers to
     Vec2 pdr_at = pdr.At(start);
@@ -283,6 +315,7 @@ Result<TrackTable> EkfTracker::Track(const ApMap& map, const Observations& obs) 
         const ClientPosition p0 = FitClientPosition(heard, fit);
         if (p0.status == FitStatus::kConverged) {
           filter.Init(p0.x_m, p0.y_m, config_.init_sigma_m, has_pdr ? 0.0 : 1.0);
+          if (has_pdr) filter.SetPdrBiasPrior(config_.heading_bias_sigma_rad, config_.step_scale_sigma);
         }
       }
       if (filter.initialized()) {
@@ -382,28 +415,35 @@ ParamSpec TrackNum(std::string name, std::string unit, double def, double lo, do
 void RegisterBuiltinTrackers(Registry& registry) {
   ParamSpec nlos;
   nlos.name = "nlos";
-  nlos.help = "NLOS readings: huber (heavy-tailed likelihood), gate (drop beyond gate_chi2) or none";
-  nlos.choices = {"huber", "gate", "none"};
+  nlos.help =
+      "NLOS readings: huber (heavy-tailed likelihood), one_sided (Huber on readings longer than "
+      "predicted only), gate (drop beyond gate_chi2) or none";
+  nlos.choices = {"huber", "one_sided", "gate", "none"};
   nlos.default_choice = "huber";
   Status s = registry.RegisterTracker(
       "ekf",
       "extended Kalman filter: PDR steps as motion (constant velocity without PDR), one update "
       "per AP and window with the map's Eq. 7 model, Huber or gated NLOS handling",
       {TrackNum("update_s", "s", 0.25, 0.01, 10, "window whose readings of one AP are one update"),
-       TrackNum("range_sigma_ns", "ns", 8.0, 0.1, 1e4,
-                "per-update sigma floor (map error and residual NLOS bias)"),
+       TrackNum("range_sigma_ns", "ns", 60.0, 0.1, 1e4,
+                "per-update sigma floor: map error and NLOS bias, which is correlated over "
+                "updates, so each update weighs little (tuned on A_walkers, docs/tracking.md)"),
        TrackNum("reading_sigma_ns", "ns", 20.0, 0.1, 1e4,
                 "one reading's timing noise (radio.noise.sigma_ns); median of n: x1.25/sqrt(n)"),
-       TrackNum("pdr_sigma_frac", "", 0.1, 0.0, 10, "PDR displacement noise per axis, fraction"),
+       TrackNum("pdr_sigma_frac", "", 0.02, 0.0, 10, "PDR displacement noise per axis, fraction"),
        TrackNum("pdr_sigma_floor_m", "m", 0.02, 0.0, 10, "PDR displacement noise floor per update"),
        TrackNum("accel_sigma_mps2", "m/s^2", 0.5, 0.001, 100,
                 "white acceleration of the constant-velocity model (no PDR)"),
        TrackNum("prior_sigma_m", "m", 3.0, 0.01, 1000, "prior sigma of a known (GPS) start"),
        TrackNum("init_sigma_m", "m", 5.0, 0.01, 1000, "sigma of a start from a window fix"),
        nlos,
-       TrackNum("huber_k", "", 2.0, 0.1, 100, "Huber threshold on the normalized innovation"),
+       TrackNum("huber_k", "", 1.0, 0.1, 100, "Huber threshold on the normalized innovation"),
        TrackNum("gate_chi2", "", 9.0, 0.1, 1e6, "gate on the squared normalized innovation"),
-       TrackNum("margin_m", "m", 0.0, 0.0, 1000, "outline margin of the initial window fix")},
+       TrackNum("margin_m", "m", 0.0, 0.0, 1000, "outline margin of the initial window fix"),
+       TrackNum("heading_bias_sigma_deg", "deg", 3.0, 0.0, 180,
+                "prior of the estimated PDR heading bias (pdr.heading_bias_sigma_deg); 0: none"),
+       TrackNum("step_scale_sigma", "", 0.03, 0.0, 1,
+                "prior of the estimated PDR step-scale error (pdr.step_scale_sigma); 0: none")},
       RangingModelKind::kRttFixedSlope, [](const ParamValues& v) -> Result<std::unique_ptr<Tracker>> {
         EkfTrackerConfig c;
         c.update_ns = v.Number("update_s") * 1e9;
@@ -415,11 +455,15 @@ void RegisterBuiltinTrackers(Registry& registry) {
         c.prior_sigma_m = v.Number("prior_sigma_m");
         c.init_sigma_m = v.Number("init_sigma_m");
         const std::string& n = v.Choice("nlos");
-        c.filter.nlos = n == "huber" ? NlosHandling::kHuber
-                                     : (n == "gate" ? NlosHandling::kGate : NlosHandling::kNone);
+        c.filter.nlos = n == "huber"       ? NlosHandling::kHuber
+                        : n == "one_sided" ? NlosHandling::kOneSided
+                        : n == "gate"      ? NlosHandling::kGate
+                                           : NlosHandling::kNone;
         c.filter.huber_k = v.Number("huber_k");
         c.filter.gate_chi2 = v.Number("gate_chi2");
         c.margin_m = v.Number("margin_m");
+        c.heading_bias_sigma_rad = v.Number("heading_bias_sigma_deg") * std::numbers::pi / 180.0;
+        c.step_scale_sigma = v.Number("step_scale_sigma");
         return std::unique_ptr<Tracker>(std::make_unique<EkfTracker>(c));
       });
   PEEPLOC_CHECK(s.ok(), s.ok() ? "" : s.error().message);

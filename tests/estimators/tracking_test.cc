@@ -96,7 +96,7 @@ TEST(Tracking, RegistryListsTheTrackers) {
   auto bad = r.CreateTracker("ekf", {{"nlos", "l1"}});
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.error().message,
-            "parameter \"nlos\" of tracker \"ekf\": \"l1\" is not one of huber, gate, none");
+            "parameter \"nlos\" of tracker \"ekf\": \"l1\" is not one of huber, one_sided, gate, none");
   auto unknown = r.CreateTracker("ukf", {});
   ASSERT_FALSE(unknown.ok());
   EXPECT_EQ(unknown.error().message, "unknown tracker \"ukf\"; valid: ekf, static");
@@ -112,7 +112,8 @@ TEST(Tracking, NoiseFreeReadingsConvergeToTheTruth) {
   for (double& x : obs.track_pdr.est_x_m) x += 3.0;
   // The PDR displacements stay exact; only the absolute start is off.
   for (const char* nlos : {"none", "huber"}) {
-    auto ekf = r.CreateTracker("ekf", {{"nlos", nlos}});
+    // Told there is no noise (a small per-update sigma) it must remove the offset.
+    auto ekf = r.CreateTracker("ekf", {{"nlos", nlos}, {"range_sigma_ns", "1"}, {"reading_sigma_ns", "1"}});
     ASSERT_TRUE(ekf.ok());
     auto track = ekf.value()->Track(map, obs);
     ASSERT_TRUE(track.ok()) << track.error().ToString();

@@ -1,10 +1,13 @@
 // The extended Kalman filter of the `ekf` tracker (docs/tracking.md), exposed
 // for its tests and its benchmark.
 //
-// State s = (x, y, vx, vy), metres and metres per second.
-// Motion, with PDR (the phone's own step estimates, as the crowd's, mobility.h):
-//   (x, y) += u,  u the PDR displacement since the last prediction,
-//   Q = (pdr_sigma_frac |u| + pdr_sigma_floor_m)^2 I  on (x, y); v unused (0).
+// State s = (x, y, vx, vy) without PDR; (x, y, b, k) with PDR: metres, metres
+// per second, and the PDR's heading bias b (rad) and step-scale error k.
+// Motion, with PDR (the phone's own step estimates, as the crowd's, mobility.h,
+// whose errors are a per-walk heading bias and step scale):
+//   (x, y) += (1 + k) R(b) u,  u the PDR displacement since the last prediction,
+//   Q = (pdr_sigma_frac |u| + pdr_sigma_floor_m)^2 I on (x, y), a slow random
+//   walk on b and k (per metre walked).
 // Motion without PDR (constant velocity, white acceleration of sigma_a):
 //   F = [I dt I; 0 I],  Q = sigma_a^2 [dt^3/3 I, dt^2/2 I; dt^2/2 I, dt I].
 // Measurement: one aggregated RTT z_j of AP j, device offset removed, with the
@@ -15,7 +18,8 @@
 // heavy-tailed likelihood or a gate on the normalized innovation
 // nu / sqrt(S):  huber  R inflated by |nu / sqrt(S)| / k beyond k (the Huber
 // M-estimate as an iteratively reweighted update);  gate  the reading is
-// dropped beyond sqrt(gate_chi2);  none  the plain EKF.
+// dropped beyond sqrt(gate_chi2);  one_sided  Huber on z > 0 only (NLOS only
+// lengthens a path);  none  the plain EKF.
 #pragma once
 
 #include <Eigen/Core>
@@ -24,15 +28,17 @@
 
 namespace peeploc::est {
 
-enum class NlosHandling : uint8_t { kNone, kHuber, kGate };
+enum class NlosHandling : uint8_t { kNone, kHuber, kOneSided, kGate };
 
 struct EkfOptions {
-  double pdr_sigma_frac = 0.1;
+  double pdr_sigma_frac = 0.02;
   double pdr_sigma_floor_m = 0.02;
   double accel_sigma_mps2 = 0.5;
   NlosHandling nlos = NlosHandling::kHuber;
-  double huber_k = 2.0;
+  double huber_k = 1.0;
   double gate_chi2 = 9.0;
+  double bias_walk_rad2_per_m = 1e-6;  // heading-bias drift (PDR mode)
+  double scale_walk_per_m = 1e-6;      // step-scale drift (PDR mode)
 };
 
 class RangingEkf {
@@ -43,7 +49,10 @@ class RangingEkf {
   // axis (0 on PDR).
   void Init(double x_m, double y_m, double sigma_m, double sigma_v_mps);
   bool initialized() const { return initialized_; }
-  // (x, y) += (dx, dy) with the PDR process noise.
+  // PDR mode: (vx, vy) become the PDR's heading bias b (rad) and step-scale
+  // error s, estimated with these priors (0: not estimated, the default).
+  void SetPdrBiasPrior(double heading_sigma_rad, double scale_sigma);
+  // (x, y) += (1 + s) R(b) (dx, dy) with the PDR process noise.
   void PredictPdr(double dx_m, double dy_m);
   // Constant velocity over dt_s.
   void PredictCv(double dt_s);
