@@ -5,3 +5,5 @@ foreach(unit scenario_loader building aps radio radio_exact mobility des protoco
 endforeach()
 # Scenario AP changes (aps.changes): simulation, /truth/ap_changes, its HDF5 round trip.
 peeploc_add_test(sim_ap_changes_test SOURCES ap_changes_test.cc LIBS peeploc::sim peeploc::io)
+# Walking clients to be tracked (scenario tracking:, issue 17, docs/tracking.md).
+peeploc_add_test(sim_tracking_sim_test SOURCES tracking_sim_test.cc LIBS peeploc::sim peeploc::io)
