@@ -398,17 +398,6 @@ class StaticTracker final : public Tracker {
   int64_t window_ns_;
 };
 
-ParamSpec TrackNum(std::string name, std::string unit, double def, double lo, double hi,
-                   std::string help) {
-  ParamSpec s;
-  s.name = std::move(name);
-  s.unit = std::move(unit);
-  s.help = std::move(help);
-  s.default_value = def;
-  s.min = lo;
-  s.max = hi;
-  return s;
-}
 
 }  // namespace
 
@@ -424,26 +413,34 @@ void RegisterBuiltinTrackers(Registry& registry) {
       "ekf",
       "extended Kalman filter: PDR steps as motion (constant velocity without PDR), one update "
       "per AP and window with the map's Eq. 7 model, Huber or gated NLOS handling",
-      {TrackNum("update_s", "s", 0.25, 0.01, 10, "window whose readings of one AP are one update"),
-       TrackNum("range_sigma_ns", "ns", 60.0, 0.1, 1e4,
-                "per-update sigma floor: map error and NLOS bias, which is correlated over "
-                "updates, so each update weighs little (tuned on A_walkers, docs/tracking.md)"),
-       TrackNum("reading_sigma_ns", "ns", 20.0, 0.1, 1e4,
-                "one reading's timing noise (radio.noise.sigma_ns); median of n: x1.25/sqrt(n)"),
-       TrackNum("pdr_sigma_frac", "", 0.02, 0.0, 10, "PDR displacement noise per axis, fraction"),
-       TrackNum("pdr_sigma_floor_m", "m", 0.02, 0.0, 10, "PDR displacement noise floor per update"),
-       TrackNum("accel_sigma_mps2", "m/s^2", 0.5, 0.001, 100,
-                "white acceleration of the constant-velocity model (no PDR)"),
-       TrackNum("prior_sigma_m", "m", 3.0, 0.01, 1000, "prior sigma of a known (GPS) start"),
-       TrackNum("init_sigma_m", "m", 5.0, 0.01, 1000, "sigma of a start from a window fix"),
+      {ParamSpec{"update_s", "s",
+                 "window whose readings of one AP are one update", 0.25, 0.01, 10, false, {}, ""},
+       ParamSpec{"range_sigma_ns", "ns",
+                 "per-update sigma floor: map error and NLOS bias, which is correlated over "
+                "updates, so each update weighs little (tuned on A_walkers, docs/tracking.md)", 60.0, 0.1, 1e4, false, {}, ""},
+       ParamSpec{"reading_sigma_ns", "ns",
+                 "one reading's timing noise (radio.noise.sigma_ns); median of n: x1.25/sqrt(n)", 20.0, 0.1, 1e4, false, {}, ""},
+       ParamSpec{"pdr_sigma_frac", "",
+                 "PDR displacement noise per axis, fraction", 0.02, 0.0, 10, false, {}, ""},
+       ParamSpec{"pdr_sigma_floor_m", "m",
+                 "PDR displacement noise floor per update", 0.02, 0.0, 10, false, {}, ""},
+       ParamSpec{"accel_sigma_mps2", "m/s^2",
+                 "white acceleration of the constant-velocity model (no PDR)", 0.5, 0.001, 100, false, {}, ""},
+       ParamSpec{"prior_sigma_m", "m",
+                 "prior sigma of a known (GPS) start", 3.0, 0.01, 1000, false, {}, ""},
+       ParamSpec{"init_sigma_m", "m",
+                 "sigma of a start from a window fix", 5.0, 0.01, 1000, false, {}, ""},
        nlos,
-       TrackNum("huber_k", "", 1.0, 0.1, 100, "Huber threshold on the normalized innovation"),
-       TrackNum("gate_chi2", "", 9.0, 0.1, 1e6, "gate on the squared normalized innovation"),
-       TrackNum("margin_m", "m", 0.0, 0.0, 1000, "outline margin of the initial window fix"),
-       TrackNum("heading_bias_sigma_deg", "deg", 3.0, 0.0, 180,
-                "prior of the estimated PDR heading bias (pdr.heading_bias_sigma_deg); 0: none"),
-       TrackNum("step_scale_sigma", "", 0.03, 0.0, 1,
-                "prior of the estimated PDR step-scale error (pdr.step_scale_sigma); 0: none")},
+       ParamSpec{"huber_k", "",
+                 "Huber threshold on the normalized innovation", 1.0, 0.1, 100, false, {}, ""},
+       ParamSpec{"gate_chi2", "",
+                 "gate on the squared normalized innovation", 9.0, 0.1, 1e6, false, {}, ""},
+       ParamSpec{"margin_m", "m",
+                 "outline margin of the initial window fix", 0.0, 0.0, 1000, false, {}, ""},
+       ParamSpec{"heading_bias_sigma_deg", "deg",
+                 "prior of the estimated PDR heading bias (pdr.heading_bias_sigma_deg); 0: none", 3.0, 0.0, 180, false, {}, ""},
+       ParamSpec{"step_scale_sigma", "",
+                 "prior of the estimated PDR step-scale error (pdr.step_scale_sigma); 0: none", 0.03, 0.0, 1, false, {}, ""}},
       RangingModelKind::kRttFixedSlope, [](const ParamValues& v) -> Result<std::unique_ptr<Tracker>> {
         EkfTrackerConfig c;
         c.update_ns = v.Number("update_s") * 1e9;
@@ -472,7 +469,8 @@ void RegisterBuiltinTrackers(Registry& registry) {
       std::string(kStaticTrackerName),
       "baseline: the map's locator (peeploc's Eq. 8 with alpha_j, naive's 2/c on fixed-slope "
       "maps) on the readings of the last window_s before every epoch",
-      {TrackNum("window_s", "s", 2.0, 0.1, 3600, "sliding window before each epoch")},
+      {ParamSpec{"window_s", "s",
+                 "sliding window before each epoch", 2.0, 0.1, 3600, false, {}, ""}},
       RangingModelKind::kRttFixedSlope, [reg](const ParamValues& v) -> Result<std::unique_ptr<Tracker>> {
         auto slope = reg->CreateLocator("peeploc", {});
         if (!slope.ok()) return slope.error();
