@@ -10,6 +10,7 @@
 
 #include "peeploc/core/parallel.h"
 #include "peeploc/eval/crlb.h"
+#include "peeploc/eval/tracking.h"
 #include "peeploc/sim/simulate.h"
 
 namespace peeploc::eval {
@@ -96,6 +97,10 @@ Result<ScenarioRun> RunScenario(const est::Registry& registry, const sim::Scenar
   if (dataset->obs.floors.count() <= 1) {
     if (auto s = AttachCrlb(&scenario, dataset.value(), &evaluation->errors); !s.ok()) return s.error();
   }
+  // The walking clients, when the scenario has `tracking:` (docs/tracking.md).
+  if (auto s = EvaluateTracking(registry, dataset.value(), evaluation->outputs, &evaluation->errors);
+      !s.ok())
+    return s.error();
   return ScenarioRun{std::move(dataset).value(), std::move(evaluation).value()};
 }
 

@@ -39,6 +39,7 @@
 #include "peeploc/analysis/json.h"
 #include "peeploc/analysis/stats.h"
 #include "peeploc/analysis/walk_errors.h"
+#include "peeploc/analysis/tracking.h"
 
 namespace peeploc::analysis {
 
@@ -79,6 +80,9 @@ struct RunErrors {
   // Estimators configured but not run on this dataset, with why (a 2-D one on
   // multi-floor data, a missing table): `run --json`'s "inapplicable".
   std::vector<std::pair<std::string, std::string>> inapplicable;
+  // Tracking of the walking clients (analysis/tracking.h), per map and
+  // tracker; empty when the data has no tracking walks.
+  std::vector<TrackingErrors> tracking;
 };
 
 // Statistics of one block: from the errors with truth, counts only (NaN error
