@@ -1,4 +1,5 @@
 peeploc_add_library(io SOURCES
   src/h5.cc
-  src/dataset_io.cc)
+  src/dataset_io.cc
+  src/provenance.cc)
 target_link_libraries(peeploc_io PUBLIC peeploc::core PRIVATE HDF5::HDF5)

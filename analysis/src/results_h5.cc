@@ -10,6 +10,7 @@
 #include "peeploc/core/provenance.h"
 #include "peeploc/io/dataset_io.h"
 #include "peeploc/io/h5.h"
+#include "peeploc/io/provenance.h"
 
 namespace peeploc::analysis {
 namespace {
@@ -318,10 +319,7 @@ Status WriteResults(const std::string& path, const Dataset& dataset,
       w.SetInt64Attribute(root, "include_measurements", options.include_measurements ? 1 : 0));
   ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(root, "run_json", RunJson(run.value())));
   // Provenance of the run (the embedded /meta holds the data's producer's).
-  const Provenance provenance = CurrentProvenance();
-  ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(root, "software_version", provenance.software_version));
-  ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(root, "git_commit", provenance.git_commit));
-  ANALYSIS_RETURN_IF_ERROR(w.SetStringAttribute(root, "command_line", provenance.command_line));
+  ANALYSIS_RETURN_IF_ERROR(io::WriteProvenance(w, root, CurrentProvenance()));
   for (size_t i = 0; i < outputs.size(); ++i) {
     ANALYSIS_RETURN_IF_ERROR(
         WriteEstimator(w, outputs[i], rows[i], run->estimators[i], run->has_truth, dataset, run->crlb));

@@ -52,7 +52,7 @@ std::string TopHelp(const std::vector<Command>& commands) {
 
 // The command line as provenance records it (core/provenance.h): "peeploc",
 // the command and its arguments, without the thread option (--threads N,
-// --threads=N, -j N), which changes no result; the ranks of an MPI run come
+// --threads=N, -j N, -jN), which changes no result; the ranks of an MPI run come
 // from the launcher, not from here.
 std::string RecordedCommandLine(const std::string& command, int argc, char** argv) {
   std::vector<std::string> kept = {"peeploc", command};
@@ -62,7 +62,7 @@ std::string RecordedCommandLine(const std::string& command, int argc, char** arg
       ++i;  // and its value
       continue;
     }
-    if (arg.rfind("--threads=", 0) == 0) continue;
+    if (arg.rfind("--threads=", 0) == 0 || (arg.size() > 2 && arg.rfind("-j", 0) == 0)) continue;  // -j2
     kept.push_back(arg);
   }
   return ShellJoin(kept);

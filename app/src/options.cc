@@ -57,6 +57,15 @@ Result<ParsedArgs> ParseArgs(const CommandSpec& spec, int argc, char** argv, int
     } else if (arg.size() == 2 && arg[0] == '-' && arg[1] != '-') {
       option = FindShort(spec, arg[1]);
       if (option == nullptr) return UsageError(spec, "unknown option " + arg);
+    } else if (arg.size() > 2 && arg[0] == '-' && arg[1] != '-' &&
+               FindShort(spec, arg[1]) != nullptr) {
+      // A short option with its value attached, as getopt takes it: -j2 is
+      // -j 2 and -ofile is -o file, in every command alike.
+      option = FindShort(spec, arg[1]);
+      if (option->value_name.empty())
+        return UsageError(spec, "option -" + std::string(1, arg[1]) + " takes no value (got '" + arg + "')");
+      value = arg.substr(2);
+      has_inline_value = true;
     } else {
       out.positionals.push_back(arg);
       continue;

@@ -537,6 +537,8 @@ Result<SweepPlan> LoadSweepText(const std::string& text, const std::string& file
         }
         return ce;
       }
+      for (const eval::ConfiguredEstimator& c : configured.value())
+        plan.points.back().estimators.push_back({c.name, c.registry_name, c.estimator->params()});
     }
   }
   plan.fingerprint = Fingerprint(plan);

@@ -12,9 +12,11 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 #include "peeploc/core/provenance.h"
 #include "peeploc/io/h5.h"
+#include "peeploc/io/provenance.h"
 #include "peeploc/sweep/errors.h"
 
 namespace peeploc::sweep {
@@ -178,6 +180,85 @@ Result<RunResult> ParseRun(const std::string& text, const std::string& file,
 
 // ---- sweep.h5 --------------------------------------------------------------------
 
+namespace {
+
+// /point_estimators (point, label, estimator: one row per point and estimator,
+// in run order) and /point_params (point, label, param, value: one row per
+// declared parameter, by point, estimator, then parameter name), written when
+// the plan was resolved against a registry (always, from `peeploc sweep`).
+Status WritePointEstimators(io::H5Writer& w, const SweepPlan& plan) {
+  std::vector<int64_t> e_point, p_point;
+  std::vector<std::string> e_label, e_estimator, p_label, p_param, p_value;
+  for (size_t p = 0; p < plan.points.size(); ++p) {
+    for (const ResolvedEstimator& e : plan.points[p].estimators) {
+      e_point.push_back(static_cast<int64_t>(p));
+      e_label.push_back(e.label);
+      e_estimator.push_back(e.estimator);
+      for (const auto& [param, value] : e.params) {
+        p_point.push_back(static_cast<int64_t>(p));
+        p_label.push_back(e.label);
+        p_param.push_back(param);
+        p_value.push_back(value);
+      }
+    }
+  }
+  if (e_point.empty()) return Status::Ok();
+  for (const auto& [group, points, label] :
+       {std::tuple{"/point_estimators", &e_point, &e_label}, std::tuple{"/point_params", &p_point, &p_label}}) {
+    if (Status s = w.CreateGroup(group); !s.ok()) return s;
+    if (Status s = w.WriteColumn(group, "point", std::span<const int64_t>(*points), ""); !s.ok()) return s;
+    if (Status s = w.WriteColumn(group, "label", *label, ""); !s.ok()) return s;
+  }
+  if (Status s = w.WriteColumn("/point_estimators", "estimator", e_estimator, ""); !s.ok()) return s;
+  if (Status s = w.WriteColumn("/point_params", "param", p_param, ""); !s.ok()) return s;
+  return w.WriteColumn("/point_params", "value", p_value, "");
+}
+
+// Reads them back into plan->points (a file without them, written before
+// sweep.h5 recorded them, leaves every point's list empty).
+Status ReadPointEstimators(const io::H5Reader& r, SweepPlan* plan) {
+  if (!r.HasGroup("/point_estimators")) return Status::Ok();
+  const int64_t n_points = static_cast<int64_t>(plan->points.size());
+  auto e_point = r.ReadColumn<int64_t>("/point_estimators/point");
+  auto e_label = r.ReadColumn<std::string>("/point_estimators/label");
+  auto e_estimator = r.ReadColumn<std::string>("/point_estimators/estimator");
+  auto p_point = r.ReadColumn<int64_t>("/point_params/point");
+  auto p_label = r.ReadColumn<std::string>("/point_params/label");
+  auto p_param = r.ReadColumn<std::string>("/point_params/param");
+  auto p_value = r.ReadColumn<std::string>("/point_params/value");
+  if (!e_point.ok()) return e_point.error();
+  if (!p_point.ok()) return p_point.error();
+  for (const auto* column : {&e_label, &e_estimator, &p_label, &p_param, &p_value})
+    if (!column->ok()) return column->error();
+  if (e_label->size() != e_point->size() || e_estimator->size() != e_point->size())
+    return r.MakeError("/point_estimators", "columns of different lengths");
+  if (p_label->size() != p_point->size() || p_param->size() != p_point->size() ||
+      p_value->size() != p_point->size())
+    return r.MakeError("/point_params", "columns of different lengths");
+  for (size_t i = 0; i < e_point->size(); ++i) {
+    const int64_t p = e_point.value()[i];
+    if (p < 0 || p >= n_points)
+      return r.MakeError("/point_estimators/point", "row " + std::to_string(i) + ": point " +
+                                                        std::to_string(p) + " out of range");
+    plan->points[static_cast<size_t>(p)].estimators.push_back({e_label.value()[i], e_estimator.value()[i], {}});
+  }
+  for (size_t i = 0; i < p_point->size(); ++i) {
+    const int64_t p = p_point.value()[i];
+    ResolvedEstimator* owner = nullptr;
+    if (p >= 0 && p < n_points)
+      for (ResolvedEstimator& e : plan->points[static_cast<size_t>(p)].estimators)
+        if (e.label == p_label.value()[i]) owner = &e;
+    if (owner == nullptr)
+      return r.MakeError("/point_params", "row " + std::to_string(i) + ": no estimator \"" +
+                                              p_label.value()[i] + "\" at point " + std::to_string(p) +
+                                              " in /point_estimators");
+    owner->params[p_param.value()[i]] = p_value.value()[i];
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status WriteSweepH5(const std::string& path, const SweepPlan& plan, std::span<const RunResult> runs,
                     int64_t shard_index, int64_t shard_count) {
   for (size_t i = 1; i < runs.size(); ++i)
@@ -195,10 +276,7 @@ Status WriteSweepH5(const std::string& path, const SweepPlan& plan, std::span<co
   // Provenance of the process writing the file (the sweep, or the merge of
   // its shards); readers ignore it, so the byte-identity across threads,
   // ranks and shards holds for everything else (docs/hdf5-schema.md).
-  const Provenance provenance = CurrentProvenance();
-  PEEPLOC_TRY(w.SetStringAttribute("/", "software_version", provenance.software_version));
-  PEEPLOC_TRY(w.SetStringAttribute("/", "git_commit", provenance.git_commit));
-  PEEPLOC_TRY(w.SetStringAttribute("/", "command_line", provenance.command_line));
+  PEEPLOC_TRY(io::WriteProvenance(w, "/", CurrentProvenance()));
   PEEPLOC_TRY(w.SetStringAttribute("/", "name", plan.name));
   PEEPLOC_TRY(w.SetStringAttribute("/", "spec", plan.spec_text));
   PEEPLOC_TRY(w.SetStringAttribute("/", "fingerprint", plan.fingerprint));
@@ -232,6 +310,8 @@ Status WriteSweepH5(const std::string& path, const SweepPlan& plan, std::span<co
     for (const auto& p : plan.points) values.push_back(p.values[i]);
     PEEPLOC_TRY(w.WriteColumn("/points", plan.params[i], values, ""));
   }
+
+  PEEPLOC_TRY(WritePointEstimators(w, plan));
 
   // /runs
   std::vector<int64_t> run, point, replicate, seed;
@@ -338,6 +418,7 @@ Result<SweepFile> ReadSweepH5(const std::string& path) {
     if (values.size() != scenarios.size()) return r.MakeError("/points/" + param, "length differs from /points/scenario");
     for (size_t p = 0; p < values.size(); ++p) plan.points[p].values.push_back(values[p]);
   }
+  if (Status s = ReadPointEstimators(r, &plan); !s.ok()) return s.error();
   plan.fingerprint = Fingerprint(plan);
   if (plan.fingerprint != fingerprint)
     return r.MakeError("/", "fingerprint " + fingerprint + " does not match the content (" + plan.fingerprint + ")");

@@ -242,5 +242,103 @@ TEST_F(SweepRunnerTest, SweptEstimatorParameterReachesItsLabel) {
   EXPECT_EQ(file->plan.estimators, plan->estimators);
 }
 
+
+// sweep.h5 records every point's resolved estimators (docs/sweeps.md):
+// /point_estimators one row per point and estimator in run order,
+// /point_params one row per declared parameter (defaults filled in, the point's
+// swept value in place), by point, estimator, then parameter name; both read
+// back, survive a sharded merge byte for byte, and a file without them (an
+// older writer) reads with no recorded estimators.
+TEST_F(SweepRunnerTest, FileRecordsEachPointsResolvedEstimatorParameters) {
+  const est::Registry& registry = app::BuiltinRegistry();
+  auto plan = LoadSweepText("name: est\nbase: " + kBase +
+                                "\nestimators: [peeploc, 'wide=naive(margin_m=5,aggregate=mean)']\n"
+                                "grid:\n  estimators.peeploc.loss: [squared, huber]\n",
+                            "est.yaml", "", &registry);
+  ASSERT_TRUE(plan.ok()) << plan.error().ToString();
+  RunnerOptions options;
+  options.threads = 2;
+  auto runs = RunSweep(plan.value(), registry, Path("est.h5"), false, 0, 1, options);
+  ASSERT_TRUE(runs.ok()) << runs.error().ToString();
+  ASSERT_EQ(runs->size(), 2u);
+  ASSERT_TRUE(WriteSweepH5(Path("est.h5"), plan.value(), runs.value()).ok());
+  auto r = io::H5Reader::Open(Path("est.h5"));
+  ASSERT_TRUE(r.ok());
+  using Strings = std::vector<std::string>;
+  EXPECT_EQ(r->ReadColumn<int64_t>("/point_estimators/point").value(), (std::vector<int64_t>{0, 0, 1, 1}));
+  EXPECT_EQ(r->ReadColumn<std::string>("/point_estimators/label").value(),
+            (Strings{"peeploc", "wide", "peeploc", "wide"}));
+  EXPECT_EQ(r->ReadColumn<std::string>("/point_estimators/estimator").value(),
+            (Strings{"peeploc", "naive", "peeploc", "naive"}));
+
+  // The expected rows: what the registry resolves each point's entries to.
+  std::vector<int64_t> point;
+  Strings label, param, value;
+  const std::vector<std::pair<std::string, std::map<std::string, std::string>>> entries[2] = {
+      {{"peeploc", {{"loss", "squared"}}}, {"naive", {{"margin_m", "5"}, {"aggregate", "mean"}}}},
+      {{"peeploc", {{"loss", "huber"}}}, {"naive", {{"margin_m", "5"}, {"aggregate", "mean"}}}}};
+  for (int p = 0; p < 2; ++p) {
+    for (const auto& [name, given] : entries[p]) {
+      auto made = registry.Create(name, given);
+      ASSERT_TRUE(made.ok());
+      // Every declared parameter, not only the given ones.
+      ASSERT_EQ(made.value()->params().size(), registry.specs(name).value().size()) << name;
+      for (const auto& [k, v] : made.value()->params()) {
+        point.push_back(p);
+        label.push_back(name == "naive" ? "wide" : name);
+        param.push_back(k);
+        value.push_back(v);
+      }
+    }
+  }
+  EXPECT_EQ(r->ReadColumn<int64_t>("/point_params/point").value(), point);
+  EXPECT_EQ(r->ReadColumn<std::string>("/point_params/label").value(), label);
+  EXPECT_EQ(r->ReadColumn<std::string>("/point_params/param").value(), param);
+  const Strings values = r->ReadColumn<std::string>("/point_params/value").value();
+  EXPECT_EQ(values, value);
+  // Spot checks of the layout itself: the swept value and a default.
+  auto at = [&](int64_t p, const std::string& l, const std::string& k) -> std::string {
+    for (size_t i = 0; i < point.size(); ++i)
+      if (point[i] == p && label[i] == l && param[i] == k) return values.at(i);
+    return "<absent>";
+  };
+  EXPECT_EQ(at(0, "peeploc", "loss"), "squared");
+  EXPECT_EQ(at(1, "peeploc", "loss"), "huber");
+  EXPECT_EQ(at(1, "wide", "margin_m"), "5");
+  EXPECT_EQ(at(0, "wide", "aggregate"), "mean");
+  EXPECT_EQ(at(0, "peeploc", "margin_m"), "0");  // peeploc's default
+
+  // Read back, and a sharded sweep merged gives the same bytes.
+  auto file = ReadSweepH5(Path("est.h5"));
+  ASSERT_TRUE(file.ok()) << file.error().ToString();
+  for (size_t p = 0; p < 2; ++p) {
+    ASSERT_EQ(file->plan.points[p].estimators.size(), 2u);
+    for (size_t e = 0; e < 2; ++e) {
+      EXPECT_EQ(file->plan.points[p].estimators[e].label, plan->points[p].estimators[e].label);
+      EXPECT_EQ(file->plan.points[p].estimators[e].estimator, plan->points[p].estimators[e].estimator);
+      EXPECT_EQ(file->plan.points[p].estimators[e].params, plan->points[p].estimators[e].params);
+    }
+  }
+  ASSERT_TRUE(WriteSweepH5(Path("s0.h5"), plan.value(), std::span(runs->data(), 1), 0, 2).ok());
+  ASSERT_TRUE(WriteSweepH5(Path("s1.h5"), plan.value(), std::span(runs->data() + 1, 1), 1, 2).ok());
+  auto merged = MergeSweepFiles({Path("s1.h5"), Path("s0.h5")});
+  ASSERT_TRUE(merged.ok()) << merged.error().ToString();
+  ASSERT_TRUE(WriteSweepH5(Path("merged.h5"), merged->plan, merged->runs).ok());
+  EXPECT_EQ(ReadBytes(Path("merged.h5")), ReadBytes(Path("est.h5")));
+
+  // A plan without resolved estimators (loaded without a registry): no
+  // groups, and such a file (as an older writer's) reads with empty lists.
+  SweepPlan unresolved = plan.value();
+  for (SweepPoint& p : unresolved.points) p.estimators.clear();
+  ASSERT_TRUE(WriteSweepH5(Path("old.h5"), unresolved, runs.value()).ok());
+  auto old_reader = io::H5Reader::Open(Path("old.h5"));
+  ASSERT_TRUE(old_reader.ok());
+  EXPECT_FALSE(old_reader->HasGroup("/point_estimators"));
+  EXPECT_FALSE(old_reader->HasGroup("/point_params"));
+  auto old = ReadSweepH5(Path("old.h5"));
+  ASSERT_TRUE(old.ok()) << old.error().ToString();
+  for (const SweepPoint& p : old->plan.points) EXPECT_TRUE(p.estimators.empty());
+}
+
 }  // namespace
 }  // namespace peeploc::sweep

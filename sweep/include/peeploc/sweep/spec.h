@@ -28,6 +28,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,17 @@ inline constexpr const char* kSweepSchema = "peeploc-sweep/1";
 // docs/hdf5-schema.md): bumped with any change an old reader would misread.
 inline constexpr int64_t kSweepSchemaVersion = 1;
 
+// One estimator of a point as it runs: the label its rows carry, the
+// registry name (or MAP:LOCATOR) and every declared parameter with the
+// defaults filled in (est::Estimator::params(): numbers as FormatNumber
+// writes them), so sweep.h5 says exactly what ran (/point_estimators,
+// /point_params; docs/sweeps.md).
+struct ResolvedEstimator {
+  std::string label;
+  std::string estimator;
+  std::map<std::string, std::string> params;
+};
+
 struct SweepPoint {
   // One text per parameter (SweepPlan::params order): the value as written
   // (scalars verbatim, mappings / lists as flow YAML). A case that does not set
@@ -50,6 +62,10 @@ struct SweepPoint {
   // else "" (the scenario default).
   std::vector<std::string> values;
   std::string scenario_text;  // the resolved scenario YAML of this point
+  // The point's estimators in run order, resolved when the plan was loaded
+  // with a registry (else empty; also empty when read from a file written
+  // before sweep.h5 recorded them).
+  std::vector<ResolvedEstimator> estimators;
 };
 
 struct SweepPlan {
