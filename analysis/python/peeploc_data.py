@@ -230,6 +230,22 @@ def sweep_runs(path):
     return df[[c for c in front if c in df] + [c for c in df if c not in front]]
 
 
+def sweep_estimator_params(path):
+    """Every point's estimators as they ran (/point_estimators joined with /point_params,
+    docs/sweeps.md): point, label, estimator, param, value (every declared parameter, defaults
+    filled in; values as text). Empty for a file written before sweep.h5 recorded them.
+    `df.pivot(index=["point", "label"], columns="param", values="value")` gives one row per
+    point and label."""
+    columns = ["point", "label", "estimator", "param", "value"]
+    with _sweep_file(path) as f:
+        if "point_estimators" not in f:
+            return pd.DataFrame(columns=columns)
+        estimators = _group_frame(f["point_estimators"])
+        params = _group_frame(f["point_params"])
+    out = params.merge(estimators, on=["point", "label"], how="left", validate="many_to_one")
+    return out[columns]
+
+
 def sweep_errors(path):
     """Per-point errors kept by `peeploc sweep --keep-errors` (/errors, docs/sweeps.md), joined
     with their run's key paths: run, point, replicate, estimator, <key paths>, block, error_m

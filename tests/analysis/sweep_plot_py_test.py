@@ -325,6 +325,13 @@ def real_sweep(peeploc, python_dir, work, script):
                       "%s run %d %s: median of kept errors %r != %r"
                       % (block, run, est, float(np.median(ok)), r["%s_median_m" % block]))
     check(set(errs.block) == {"client", "ap"}, "blocks kept: %s" % set(errs.block))
+    # Every point's resolved estimator parameters (/point_estimators, /point_params).
+    params = peeploc_data.sweep_estimator_params(out)
+    for point in range(4):
+        of = params[params.point == point]
+        check(set(of.label) == {"peeploc", "oracle_naive"}, "point %d labels: %s" % (point, set(of.label)))
+        loss = of[(of.label == "peeploc") & (of.param == "loss")].value.tolist()
+        check(loss == ["squared"], "point %d peeploc loss (the default, filled in): %s" % (point, loss))
     proc = plot(script, out, "-o", os.path.join(work, "real.png"))
     check(proc.returncode == 2 and "would be pooled" in proc.stderr, "real sweep pooled silently")
     # Without --keep-errors the file has no /errors (and is otherwise unchanged).

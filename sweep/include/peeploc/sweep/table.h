@@ -7,6 +7,11 @@
 //   /params  name (string), numeric (uint8): the swept key paths in order
 //   /points  point (int64), scenario (string: the resolved YAML), and one string
 //            column per key path with the point's value
+//   /point_estimators  point (int64), label, estimator (string): each point's
+//            estimators in run order (SweepPoint::estimators)
+//   /point_params      point (int64), label, param, value (string): every
+//            declared parameter of each, defaults filled in (absent, both, in
+//            files of a plan resolved without a registry or of older writers)
 //   /runs    the tidy table, one row per run and estimator, ordered by run then
 //            estimator: run, point, replicate, seed (int64), estimator (string),
 //            one column per key path (float64 when every value is a number,
