@@ -18,6 +18,7 @@
 #include "commands.h"
 #include "peeploc/analysis/results_h5.h"
 #include "peeploc/baselines/baselines.h"
+#include "peeploc/core/parallel.h"
 #include "peeploc/eval/crlb.h"
 #include "peeploc/eval/run.h"
 #include "peeploc/io/dataset_io.h"
@@ -230,6 +231,7 @@ int RunRun(const ParsedArgs& args) {
   }
   auto threads = ParseThreadsOption(args, AllCores());
   if (!threads.ok()) return FailCommand("run", threads.error(), 2);
+  LimitThreads(threads.value());  // the estimators' inner regions too (core/parallel.h)
   auto parsed_selection = ParseSelection(args);
   if (!parsed_selection.ok()) return FailCommand("run", parsed_selection.error(), 2);
   const eval::EstimatorSelection& selection = parsed_selection.value();
@@ -418,7 +420,7 @@ int RunRunSeeds(const ParsedArgs& args, const sim::Scenario& scenario,
   const std::vector<sim::Scenario> scenarios = {scenario};
   if (auto s = eval::CheckSelection(BuiltinRegistry(), scenarios, selection); !s.ok())
     return FailCommand("run", s.error(), 2);
-  auto threads = ParseThreadsOption(args, 1);
+  auto threads = ParseThreadsOption(args, AllCores());
   if (!threads.ok()) return FailCommand("run", threads.error(), 2);
   auto pooled = RunPooled("run", scenarios, {scenario.name}, seeds, selection, threads.value(),
                           args.Get("output"), !args.Has("no-measurements"), true);

@@ -88,9 +88,10 @@ Status RunScenarioSeeds(const est::Registry& registry, std::span<const sim::Scen
   std::mutex mutex;  // guards first_error and options.next
   std::optional<std::pair<int64_t, Error>> first_error;
 
-#pragma omp parallel num_threads(std::max(1, options.threads))
+  const ThreadSplit split = SplitThreads(options.threads, n);
+#pragma omp parallel num_threads(split.outer)
   {
-    KeepNestedRegionsSerial();
+    SetInnerThreads(split.inner);
     while (!failed.load()) {
       int64_t k = 0;
       if (options.next) {

@@ -69,6 +69,39 @@ TEST_F(RunCliTest, SeedsPoolBothLabelsWithIntervalsWhateverTheThreads) {
   EXPECT_EQ(peeploc::test::WithoutProvenance(one.out), peeploc::test::WithoutProvenance(two.out));
 }
 
+// `run -j N` caps the estimators' inner regions at N threads (core/parallel.h)
+// and the results do not depend on N: -j 1 and -j2 (the attached form every
+// command takes) write the same bytes, provenance included (the thread option
+// is left out of the recorded command line). Floorplan A, because its crowd
+// (~69k rows) is above the size at which the AP fits run in parallel, so -j2
+// really fits on two threads; one estimator keeps it ~1 s.
+TEST_F(RunCliTest, RunWritesTheSameBytesWhateverTheThreads) {
+  const std::string a = std::string(PEEPLOC_SOURCE_DIR) + "/scenarios/paper/A.yaml";
+  const std::filesystem::path one = Path("one"), two = Path("two");
+  for (const auto& d : {one, two}) std::filesystem::create_directory(d);
+  auto run = [&](const std::filesystem::path& dir, const std::string& threads) {
+    return RunPeeploc("run " + a + " -e peeploc -o out.h5 " + threads, "cd " + dir.string() + " && ");
+  };
+  const CommandResult r1 = run(one, "-j 1");
+  ASSERT_EQ(r1.status, 0) << r1.out;
+  const CommandResult r2 = run(two, "-j2");
+  ASSERT_EQ(r2.status, 0) << r2.out;
+  EXPECT_EQ(r1.out, r2.out);
+  const std::string bytes = peeploc::testing::ReadBytes(one / "out.h5");
+  EXPECT_GT(bytes.size(), 100000u);
+  EXPECT_EQ(bytes, peeploc::testing::ReadBytes(two / "out.h5"));
+  // `paper` parses -j2 as every command does (it stops at the missing
+  // floorplan, after parsing), and an attached value on a flag is refused by name.
+  const CommandResult paper = RunPeeploc("paper -j2 --floorplans NoSuch -q");
+  EXPECT_EQ(paper.status, 2);
+  EXPECT_NE(paper.out.find("NoSuch.yaml"), std::string::npos) << paper.out;
+  EXPECT_EQ(paper.out.find("unexpected argument"), std::string::npos) << paper.out;
+  const CommandResult flag = RunPeeploc("paper -qx");
+  EXPECT_EQ(flag.status, 2);
+  EXPECT_EQ(flag.out,
+            "peeploc paper: option -q takes no value (got '-qx') (see `peeploc paper --help`)\n");
+}
+
 // The pooled table of one's own scenario: intervals, no paper Table 3 columns
 // (they belong to the paper's floorplans, `peeploc paper`).
 TEST_F(RunCliTest, SeedsTableHasIntervalsAndNoPaperFigures) {

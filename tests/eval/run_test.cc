@@ -9,7 +9,12 @@
 #include "peeploc/eval/blocks.h"
 #include "peeploc/eval/configure.h"
 #include "peeploc/eval/run.h"
+#include "peeploc/core/parallel.h"
 #include "peeploc/sim/scenario_loader.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace peeploc::eval {
 namespace {
@@ -112,6 +117,81 @@ TEST(EvalRunLoop, FailureReportsTheLowestFailedTask) {
   ASSERT_FALSE(status.ok());
   EXPECT_EQ(status.error().message.rfind("run 0: ", 0), 0u) << status.error().message;
 }
+
+#ifdef _OPENMP
+// An estimator that fixes nobody and records the size of the team its own
+// parallel region gets: what an estimator's inner region (APs fitted in
+// parallel) would use.
+std::atomic<int> g_inner_team{0};
+class TeamProbe final : public est::Estimator {
+ public:
+  std::string_view name() const override { return "team_probe"; }
+  Result<est::EstimatorOutput> Run(const Observations& obs, const est::ApTruthView*) const override {
+    int team = 0;
+#pragma omp parallel
+    {
+#pragma omp single
+      team = omp_get_num_threads();
+    }
+    int seen = g_inner_team.load();
+    while (team > seen && !g_inner_team.compare_exchange_weak(seen, team)) {
+    }
+    est::EstimatorOutput out;
+    out.fixes.resize(obs.test_points.size());
+    for (size_t p = 0; p < out.fixes.size(); ++p) out.fixes[p].point = static_cast<int32_t>(p);
+    return out;
+  }
+};
+
+// -j N caps the whole process at about N threads (core/parallel.h): runs in
+// parallel first, each run's inner regions serial; a single run thread gives
+// its inner regions the whole budget. Before, a one-task loop's inner regions
+// (and `peeploc run -j N`'s) took every core. Asserted against the machine's
+// core count, so it can fail only where there are 2 or more cores; the byte
+// identity across N is run_cli_test's.
+TEST(EvalRunLoop, InnerRegionsGetWhatIsLeftOfTheBudget) {
+  est::Registry registry;
+  ASSERT_TRUE(registry
+                  .Register("team_probe", "probe", {},
+                            [](const est::ParamValues&) -> Result<std::unique_ptr<est::Estimator>> {
+                              return std::unique_ptr<est::Estimator>(new TeamProbe());
+                            })
+                  .ok());
+  const std::vector<sim::Scenario> scenarios = {Minimal()};
+  auto inner_team = [&](int threads, std::vector<uint64_t> seeds) {
+    g_inner_team = 0;
+    RunLoopOptions options;
+    options.threads = threads;
+    options.estimators.entries = ParseEstimatorList("", "team_probe").value();
+    const auto tasks = ScenarioSeedTasks(1, seeds);
+    auto status = RunScenarioSeeds(registry, scenarios, tasks, options, nullptr);
+    EXPECT_TRUE(status.ok()) << status.error().ToString();
+    return g_inner_team.load();
+  };
+  const int cores = omp_get_num_procs();
+  omp_set_num_threads(cores);  // what OpenMP defaults to: every core
+  EXPECT_EQ(inner_team(1, {1}), 1);
+  EXPECT_EQ(inner_team(2, {1, 2}), 1);  // two runs at once, each serial inside
+  EXPECT_EQ(inner_team(2, {1}), 2);        // one run: the whole budget inside
+  EXPECT_EQ(inner_team(3, {1}), 3);
+  // LimitThreads (what `peeploc run -j N` calls) caps the regions this thread starts.
+  LimitThreads(1);
+  EXPECT_EQ(omp_get_max_threads(), 1);
+  int team = 0;
+#pragma omp parallel
+  {
+#pragma omp single
+    team = omp_get_num_threads();
+  }
+  EXPECT_EQ(team, 1);
+  omp_set_num_threads(cores);
+  const ThreadSplit split = SplitThreads(8, 3);
+  EXPECT_EQ(split.outer, 3);
+  EXPECT_EQ(split.inner, 1);
+  EXPECT_EQ(SplitThreads(8, 1).inner, 8);
+  EXPECT_EQ(SplitThreads(0, 0).outer, 1);
+}
+#endif
 
 TEST(EvalBlocks, ClientThenApAndWhoHasThem) {
   ASSERT_EQ(StatBlocks().size(), 2u);

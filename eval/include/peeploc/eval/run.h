@@ -3,10 +3,12 @@
 // loop (RunScenarioSeeds) behind `peeploc paper`, `peeploc check` and every
 // sweep.
 //
-// OpenMP policy: the loop runs whole runs in parallel on `threads` threads and
-// keeps every parallel region inside a run (estimators fitting APs, the
-// simulator's walks) serial (core/parallel.h), and every run simulates with one
-// thread. A run depends only on its scenario and seed, so results are the same
+// OpenMP policy: the loop runs whole runs in parallel on up to `threads`
+// threads (one per run) and keeps every parallel region inside a run
+// (estimators fitting APs) serial; with a single run thread (one task, or
+// `threads` 1) those regions get the whole budget instead (core/parallel.h,
+// SplitThreads), so the process uses about `threads` threads. Every run
+// simulates with one thread. A run depends only on its scenario and seed, so results are the same
 // whatever the thread count; the loop hands them over by task index.
 #pragma once
 
