@@ -6,6 +6,7 @@ peeploc_add_library(app_lib SOURCES
   src/options.cc
   src/simulate_command.cc
   src/pipeline.cc
+  src/paper_csv.cc
   src/ingest_command.cc
   src/data_commands.cc
   src/sweep_command.cc

@@ -6,12 +6,14 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <map>
 #include <set>
 #include <string>
 
 #include "peeploc/core/provenance.h"
 #include "peeploc/core/status.h"
+#include "peeploc/core/text.h"
 
 namespace peeploc::analysis {
 namespace {
@@ -130,9 +132,8 @@ struct Group {
   }
 };
 
-// Per-seed means (seeds without any error left out: they have no mean) and
-// the CI of their mean.
-void WriteAcrossSeeds(JsonWriter& w, const std::map<uint64_t, std::vector<double>>& by_seed) {
+// Per-seed means, seeds without any error left out (they have no mean).
+std::vector<double> SeedMeans(const std::map<uint64_t, std::vector<double>>& by_seed) {
   std::vector<double> means;
   for (const auto& [seed, errors] : by_seed) {
     if (errors.empty()) continue;
@@ -140,6 +141,12 @@ void WriteAcrossSeeds(JsonWriter& w, const std::map<uint64_t, std::vector<double
     for (double e : errors) sum += e;
     means.push_back(sum / static_cast<double>(errors.size()));
   }
+  return means;
+}
+
+// Per-seed means and the CI of their mean.
+void WriteAcrossSeeds(JsonWriter& w, const std::map<uint64_t, std::vector<double>>& by_seed) {
+  const std::vector<double> means = SeedMeans(by_seed);
   const MeanCi ci = ComputeMeanCi(means, 0.95);
   w.Key("seeds").Int(ci.n);
   w.Key("seed_means_m").BeginArray();
@@ -505,14 +512,7 @@ std::string PaperTableText(std::span<const RunErrors> runs, bool paper_figures) 
                        : "\n";
   for (const Pool& p : pooled.pools) {
     const ErrorStats s = p.Stats(kClientBlock, pooled.has_truth);
-    std::vector<double> means;
-    for (const auto& [seed, errors] : p.by_seed[kClientBlock]) {
-      if (errors.empty()) continue;
-      double sum = 0.0;
-      for (double e : errors) sum += e;
-      means.push_back(sum / static_cast<double>(errors.size()));
-    }
-    const MeanCi ci = ComputeMeanCi(means);
+    const MeanCi ci = ComputeMeanCi(SeedMeans(p.by_seed[kClientBlock]));
     const std::string ci_text =
         std::isfinite(ci.low) ? "[" + Fixed2(ci.low) + ", " + Fixed2(ci.high) + "]" : "-";
     out += Pad(p.name, nw, true) + " " + Pad(std::to_string(s.count), 6) + " " +
@@ -573,6 +573,121 @@ std::string PaperTableText(std::span<const RunErrors> runs, bool paper_figures) 
   }
   out += EfficiencyTable(efficiency, nw, basis);
   return out;
+}
+
+// ---- paper CSVs (`peeploc paper --csv-dir`) ---------------------------------------
+
+namespace {
+
+// A CSV field (RFC 4180): quoted when it holds a comma, quote or line break.
+std::string CsvField(std::string_view text) {
+  if (text.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(text);
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+// A number as FormatNumber writes it (shortest round trip), "" where undefined.
+std::string CsvValue(double v) { return std::isfinite(v) ? FormatNumber(v) : std::string(); }
+
+// One row per estimator and block of `g` (scope: its floorplan or "pooled").
+void AppendTableRows(const Group& g, bool paper_figures, std::string* out) {
+  for (const Pool& p : g.pools) {
+    for (size_t b = 0; b < kNumStatBlocks; ++b) {
+      if (!p.present[b]) continue;
+      const ErrorStats s = p.Stats(b, g.has_truth);
+      const MeanCi ci = ComputeMeanCi(SeedMeans(p.by_seed[b]));
+      // Appended field by field (GCC 12 warns, a -Wrestrict false positive, on
+      // "," + std::string&&).
+      std::string row = CsvField(g.key);
+      auto field = [&row](const std::string& text) {
+        row.push_back(',');
+        row.append(text);
+      };
+      field(CsvField(p.name));
+      field(std::string(StatBlocks()[b].name));
+      for (const StatField& f : StatFields())
+        field(f.kind == StatKind::kCount ? std::to_string(s.*f.count_member)
+                                         : CsvValue(s.*f.metres_member));
+      field(std::to_string(ci.n));
+      field(CsvValue(ci.low));
+      field(CsvValue(ci.high));
+      // The paper's figures, on the rows of the estimator closest to them.
+      const PaperClientFigure* paper = nullptr;
+      if (paper_figures && b == kClientBlock)
+        for (const PaperClientFigure& fig : PaperTable3())
+          if (fig.estimator == p.name) paper = &fig;
+      if (paper != nullptr) {
+        field(CsvField(paper->system));
+        field(CsvValue(paper->mean_m));
+        field(CsvValue(paper->median_m));
+        field(CsvValue(paper->std_m));
+      } else if (paper_figures && b == kApBlock && p.name == "peeploc") {
+        field("PeepLoc");
+        field("");
+        field(CsvValue(kPaperApMedianM));
+        field("");
+      } else {
+        for (int k = 0; k < 4; ++k) field("");
+      }
+      *out += row + "\n";
+    }
+  }
+}
+
+}  // namespace
+
+PaperCsvText PaperCsv(std::span<const RunErrors> runs) {
+  Group pooled;
+  const std::vector<Group> groups = GroupByScenario(runs, &pooled);
+  PaperCsvText csv;
+  // Fields appended one by one (GCC 12's -Wrestrict false positive on
+  // "," + std::string&&).
+  auto line = [](std::string* out, std::initializer_list<std::string_view> fields) {
+    bool first = true;
+    for (std::string_view f : fields) {
+      if (!first) out->push_back(',');
+      out->append(f);
+      first = false;
+    }
+    out->push_back('\n');
+  };
+  csv.table = "scope,estimator,block";
+  for (const StatField& f : StatFields()) {
+    csv.table.push_back(',');
+    csv.table.append(f.name);
+  }
+  csv.table.append(
+      ",seeds,seed_mean_ci95_low_m,seed_mean_ci95_high_m,paper_system,paper_mean_m,paper_median_m,"
+      "paper_std_m\n");
+  for (const Group& g : groups) AppendTableRows(g, true, &csv.table);
+  AppendTableRows(pooled, true, &csv.table);
+  // Table 3's systems we have no estimator for: the paper's figures alone
+  // (the ten statistics, seeds and the interval empty).
+  for (const PaperClientFigure& fig : PaperTable3()) {
+    const bool ours = std::any_of(pooled.pools.begin(), pooled.pools.end(),
+                                  [&](const Pool& p) { return p.name == fig.estimator; });
+    if (ours) continue;
+    const std::string empty(StatFields().size() + 2, ',');  // 13 empty fields
+    line(&csv.table, {"pooled", "", StatBlocks()[kClientBlock].name, empty, CsvField(fig.system),
+                      CsvValue(fig.mean_m), CsvValue(fig.median_m), CsvValue(fig.std_m)});
+  }
+  csv.cdf = "estimator,block,error_m,probability\n";
+  if (!pooled.has_truth) return csv;
+  for (const Pool& p : pooled.pools) {
+    for (size_t b = 0; b < kNumStatBlocks; ++b) {
+      if (!p.present[b]) continue;
+      const Cdf cdf = ComputeCdf(p.errors_m[b]);
+      const std::string name = CsvField(p.name);
+      for (size_t i = 0; i < cdf.error_m.size(); ++i)
+        line(&csv.cdf, {name, StatBlocks()[b].name, FormatNumber(cdf.error_m[i]),
+                        FormatNumber(cdf.probability[i])});
+    }
+  }
+  return csv;
 }
 
 }  // namespace peeploc::analysis

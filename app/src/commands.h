@@ -2,8 +2,10 @@
 #pragma once
 
 #include <functional>
+#include <span>
 #include <string>
 
+#include "peeploc/analysis/errors.h"
 #include "peeploc/app/options.h"
 
 namespace peeploc::app {
@@ -17,6 +19,14 @@ int RunSimulate(const ParsedArgs& args);
 // Prints "peeploc COMMAND: <error>" on stderr and returns `status` (the
 // command's exit status: 1 failure, 2 bad input).
 int FailCommand(const char* command, const Error& error, int status);
+
+// `peeploc paper --csv-dir DIR` (paper_csv.cc): DIR made and checked before
+// any run; then DIR/paper_table.csv and DIR/paper_cdf.csv (analysis::PaperCsv),
+// both or neither.
+inline constexpr const char* kPaperTableCsv = "paper_table.csv";
+inline constexpr const char* kPaperCdfCsv = "paper_cdf.csv";
+Status PreparePaperCsvDir(const std::string& dir);
+Status WritePaperCsvs(const std::string& dir, std::span<const analysis::RunErrors> runs);
 
 using AddCommand = std::function<void(CommandSpec, std::function<int(const ParsedArgs&)>)>;
 

@@ -322,7 +322,9 @@ CommandSpec PaperSpec() {
           "error statistics, the per-seed means with a 95% confidence interval across\n"
           "seeds, and the paper's own figures beside ours (AP median 1.43 m; Table 3),\n"
           "and each estimator's efficiency against the Cramer-Rao bound (docs/crlb.md).\n"
-          "Writes no file unless -o DIR is given (one results.h5 per floorplan and seed).",
+          "Writes no file unless -o DIR is given (one results.h5 per floorplan and seed)\n"
+          "or --csv-dir DIR (the tables' rows and the pooled CDFs as CSV,\n"
+          "docs/results-schema.md).",
           {},
           {{"seeds", 'n', "N", "number of seeds, 1..N (default 10)"},
            {"seed-list", 0, "LIST", "explicit comma-separated seeds (overrides --seeds)"},
@@ -332,6 +334,7 @@ CommandSpec PaperSpec() {
             "entries [LABEL=]NAME[(K=V,...)], comma-separated (default: all)"},
            {"threads", 'j', "N", "runs in parallel (default: all cores)"},
            {"output", 'o', "DIR", "write one results.h5 per floorplan and seed into DIR"},
+           {"csv-dir", 0, "DIR", "also write paper_table.csv and paper_cdf.csv (pooled CDFs) into DIR"},
            {"json", 0, "", "print the 'peeploc-paper/1' JSON document instead of tables"},
            {"quiet", 'q', "", "no progress on stderr"}}};
 }
@@ -454,6 +457,10 @@ int RunPaper(const ParsedArgs& args) {
   const int threads = threads_option.value();
   const std::string dir = args.Get("scenarios").value_or(DefaultScenarioDir());
   const auto output_dir = args.Get("output");
+  const auto csv_dir = args.Get("csv-dir");
+  if (csv_dir) {
+    if (Status s = PreparePaperCsvDir(*csv_dir); !s.ok()) return FailCommand("paper", s.error(), 2);
+  }
 
   // Load and validate everything before any work.
   std::vector<sim::Scenario> scenarios;
@@ -470,6 +477,9 @@ int RunPaper(const ParsedArgs& args) {
                           false, args.Has("quiet"));
   if (!pooled.ok()) return FailCommand("paper", pooled.error(), 1);
   const std::vector<analysis::RunErrors>& runs = pooled.value();
+  if (csv_dir) {
+    if (Status s = WritePaperCsvs(*csv_dir, runs); !s.ok()) return FailCommand("paper", s.error(), 1);
+  }
 
   if (args.Has("json")) {
     std::fputs(analysis::PaperJson(runs).c_str(), stdout);

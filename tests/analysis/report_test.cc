@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include "peeploc/analysis/stats.h"
 #include "peeploc/core/provenance.h"
+#include "peeploc/core/text.h"
 #include "peeploc/core/version.h"
+
+#include <algorithm>
 
 #include <string>
 #include <vector>
@@ -236,6 +240,57 @@ TEST(PaperJson, PoolsConcatenatedErrorsAndIntervalsAcrossSeeds) {
       << tail;
   EXPECT_NE(tail.find("\"system\": \"Core Location (iOS)\",\n        \"estimator\": null,"),
             std::string::npos);
+}
+
+// `peeploc paper --csv-dir`'s CSVs (docs/results-schema.md, "Paper CSVs"): the
+// exact header, the pooled rows of the paper table (the numbers of the JSON
+// above: errors {4,6,1,3,2,2,5,7}, seed means 4 and 3.5), the paper-only
+// Table 3 rows, and the pooled CDF steps.
+TEST(PaperCsv, ExactHeaderRowsAndPooledCdf) {
+  const PaperCsvText csv = PaperCsv(TwoFloorplansTwoSeeds());
+  const std::string header =
+      "scope,estimator,block,count,discarded,mean_m,median_m,std_m,p75_m,p90_m,p95_m,rmse_m,max_m,"
+      "seeds,seed_mean_ci95_low_m,seed_mean_ci95_high_m,paper_system,paper_mean_m,paper_median_m,"
+      "paper_std_m\n";
+  ASSERT_EQ(csv.table.rfind(header, 0), 0u) << csv.table;
+  std::vector<std::string> lines;
+  for (size_t at = 0; at < csv.table.size();) {
+    const size_t end = csv.table.find('\n', at);
+    lines.push_back(csv.table.substr(at, end - at));
+    at = end + 1;
+  }
+  // Floorplans in first-appearance order (B, A), then pooled: client and ap
+  // rows each, then the three Table 3 systems without an estimator of ours.
+  ASSERT_EQ(lines.size(), 1u + 3 * 2 + 3) << csv.table;
+  EXPECT_EQ(lines[1].rfind("B,peeploc,client,4,0,5.5,", 0), 0u) << lines[1];
+  EXPECT_EQ(lines[3].rfind("A,peeploc,client,4,0,2,", 0), 0u) << lines[3];
+  const std::string& pooled = lines[5];
+  EXPECT_EQ(pooled.rfind("pooled,peeploc,client,8,0,3.75,3.5,", 0), 0u) << pooled;
+  const ErrorStats s = ComputeErrorStats(std::vector<double>{4, 6, 1, 3, 2, 2, 5, 7}, 0);
+  const MeanCi ci = ComputeMeanCi(std::vector<double>{4, 3.5});
+  EXPECT_NEAR(ci.low, 3.75 - 3.1765511841080237, 1e-9);  // as the JSON test
+  EXPECT_EQ(pooled, "pooled,peeploc,client,8,0,3.75,3.5," + FormatNumber(s.std_m) + "," +
+                        FormatNumber(s.p75_m) + "," + FormatNumber(s.p90_m) + "," +
+                        FormatNumber(s.p95_m) + "," + FormatNumber(s.rmse_m) + ",7,2," +
+                        FormatNumber(ci.low) + "," + FormatNumber(ci.high) +
+                        ",PeepLoc,3.41,3.06,1.63");
+  // AP errors {1,2,3,4}: the paper's AP median on peeploc's ap row.
+  EXPECT_EQ(lines[6].rfind("pooled,peeploc,ap,4,0,2.5,2.5,", 0), 0u) << lines[6];
+  EXPECT_EQ(lines[6].substr(lines[6].size() - 15), ",PeepLoc,,1.43,") << lines[6];
+  EXPECT_EQ(lines[7], "pooled,,client,,,,,,,,,,,,,,Core Location (iOS),13.33,13.77,5.03");
+  EXPECT_EQ(lines[9],
+            "pooled,,client,,,,,,,,,,,,,,Fused Location Provider + OpenLocate,7.71,6.74,3.98");
+  for (const std::string& line : lines)  // every row has the header's 20 fields
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 19) << line;
+
+  // The CDF: one row per step of the pooled errors of each estimator and block.
+  const Cdf client = ComputeCdf(std::vector<double>{4, 6, 1, 3, 2, 2, 5, 7});
+  const Cdf ap = ComputeCdf(std::vector<double>{1, 2, 3, 4});
+  ASSERT_EQ(csv.cdf.rfind("estimator,block,error_m,probability\npeeploc,client,1,", 0), 0u) << csv.cdf;
+  EXPECT_EQ(std::count(csv.cdf.begin(), csv.cdf.end(), '\n'),
+            static_cast<long>(1 + client.error_m.size() + ap.error_m.size()));
+  EXPECT_NE(csv.cdf.find("\npeeploc,client,7,1\npeeploc,ap,1,0.25\n"), std::string::npos) << csv.cdf;
+  EXPECT_EQ(csv.cdf.substr(csv.cdf.size() - 16), "\npeeploc,ap,4,1\n");
 }
 
 TEST(PaperJson, DeterministicWhateverTheRunOrder) {

@@ -102,6 +102,36 @@ TEST_F(RunCliTest, RunWritesTheSameBytesWhateverTheThreads) {
             "peeploc paper: option -q takes no value (got '-qx') (see `peeploc paper --help`)\n");
 }
 
+// `paper --csv-dir DIR` writes paper_table.csv and paper_cdf.csv (the exact
+// layout is report_test's PaperCsv test); a DIR it cannot make fails before any
+// run (exit 2) and leaves no file. The minimal example as the only floorplan
+// and one seed keep it ~0.5 s.
+TEST_F(RunCliTest, PaperCsvDirWritesTheTableAndTheCdfOrNothing) {
+  const std::string scenarios = Path("plans");
+  std::filesystem::create_directory(scenarios);
+  std::filesystem::copy_file(kMinimal, scenarios + "/M.yaml");
+  const std::string csv = Path("csv");
+  const CommandResult r = RunPeeploc("paper --scenarios " + scenarios + " -f M --seeds 1 -e peeploc -q --csv-dir " + csv);
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::ifstream table(csv + "/paper_table.csv"), cdf(csv + "/paper_cdf.csv");
+  std::string header, row;
+  ASSERT_TRUE(std::getline(table, header));
+  EXPECT_EQ(header.rfind("scope,estimator,block,count,discarded,mean_m,", 0), 0u) << header;
+  ASSERT_TRUE(std::getline(table, row));
+  EXPECT_EQ(row.rfind("M,peeploc,client,", 0), 0u) << row;
+  ASSERT_TRUE(std::getline(cdf, header));
+  EXPECT_EQ(header, "estimator,block,error_m,probability");
+  ASSERT_TRUE(std::getline(cdf, row));
+  EXPECT_EQ(row.rfind("peeploc,client,", 0), 0u) << row;
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(csv), std::filesystem::directory_iterator()), 2);
+
+  // A regular file where the directory should be: refused before any run.
+  const std::string blocked = Write("blocked", "x");
+  const CommandResult bad = RunPeeploc("paper --scenarios " + scenarios + " -f M --seeds 1 -e peeploc -q --csv-dir " + blocked + "/sub");
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_NE(bad.out.find("peeploc paper: " + blocked + "/sub: cannot create the CSV directory"), std::string::npos) << bad.out;
+}
+
 // The pooled table of one's own scenario: intervals, no paper Table 3 columns
 // (they belong to the paper's floorplans, `peeploc paper`).
 TEST_F(RunCliTest, SeedsTableHasIntervalsAndNoPaperFigures) {

@@ -144,4 +144,21 @@ std::string RunTable(const RunErrors& run);
 // have no estimator for); `run --seeds` on any scenario leaves them out.
 std::string PaperTableText(std::span<const RunErrors> runs, bool paper_figures = true);
 
+// The CSVs of `peeploc paper --csv-dir DIR` (docs/results-schema.md, "Paper
+// CSVs"), RFC 4180, numbers as FormatNumber writes them ("" where undefined):
+// `table`: the rows the paper tables print, one per scope (each floorplan,
+//   then "pooled"), estimator and block: scope, estimator, block, the ten
+//   statistics (count, discarded, mean_m ... max_m), seeds,
+//   seed_mean_ci95_low_m, seed_mean_ci95_high_m (the 95% interval of the
+//   per-seed means), paper_system, paper_mean_m, paper_median_m, paper_std_m
+//   (Table 3 on client rows, the AP median on peeploc's ap rows); then a
+//   pooled row per Table 3 system we have no estimator for (paper columns only).
+// `cdf`: the pooled CDF of every estimator and block: estimator, block,
+//   error_m, probability (the steps of ComputeCdf; none without truth).
+struct PaperCsvText {
+  std::string table;
+  std::string cdf;
+};
+PaperCsvText PaperCsv(std::span<const RunErrors> runs);
+
 }  // namespace peeploc::analysis
