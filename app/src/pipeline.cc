@@ -161,8 +161,8 @@ CommandSpec RunSpec() {
            {"seeds", 'n', "N", "run seeds 1..N and pool them (95% intervals); -o is a directory"},
            {"seed-list", 0, "LIST", "run these comma-separated seeds and pool them (as --seeds)"},
            {"threads", 'j', "N",
-            "cores it may use: with --seeds parallel runs, else the simulation (default: all "
-            "cores; results do not depend on it)"},
+            "cores it may use: with --seeds parallel runs, else the simulation and the "
+            "estimators (default: all cores; results do not depend on it)"},
            {"json", 0, "", "print the results as JSON instead of a table"},
            {"no-measurements", 0, "", "leave raw /crowd and /test rows out of results.h5"}},
           {"SCENARIO"}};
