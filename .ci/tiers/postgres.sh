@@ -39,7 +39,7 @@ ninja -C "$build" -j"${PEEPLOC_JOBS:-2}" store_map_store_test store_cli_test pee
 ctest --test-dir "$build" -R '^(Backends/StoreTest|StoreCli|StoreUri|StoreSchema)' \
   --output-on-failure --no-tests=error
 # Every PostgreSQL case must have run, not skipped.
-if "$build/tests/store/store_map_store_test" --gtest_filter='*postgres*' | grep -q SKIPPED ||
+if "$build/tests/store/store_map_store_test" --gtest_filter='*postgres*:*Postgres*' | grep -q SKIPPED ||
    "$build/tests/store/store_cli_test" --gtest_filter='*Postgres*' | grep -q SKIPPED; then
   echo "postgres tier: a PostgreSQL case skipped although the server is up" >&2
   exit 1

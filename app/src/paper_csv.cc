@@ -17,10 +17,7 @@ namespace peeploc::app {
 namespace {
 
 Error DirError(const std::string& path, const std::string& message) {
-  Error e;
-  e.file = path;
-  e.message = message;
-  return e;
+  return MakeError(message, "", path);
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include <utility>
 
 #include "peeploc/baselines/baselines.h"
+#include "peeploc/core/text.h"
 
 namespace peeploc::baselines {
 namespace {
@@ -280,11 +281,7 @@ struct XgbHandles {
   }
 };
 
-std::string Num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
-}
+std::string Num(double v) { return FormatNumber(v); }
 
 }  // namespace
 

@@ -133,11 +133,7 @@ std::vector<ParamSpec> Prefixed(const std::string& prefix, std::vector<ParamSpec
 
 std::map<std::string, std::string> ParamValues::AsStrings() const {
   std::map<std::string, std::string> out;
-  for (const auto& [k, v] : numbers) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    out[k] = buf;
-  }
+  for (const auto& [k, v] : numbers) out[k] = FormatNumber(v);
   for (const auto& [k, v] : choices) out[k] = v;
   return out;
 }

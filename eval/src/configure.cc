@@ -1,5 +1,6 @@
 // Estimator configuration (configure.h).
 #include "peeploc/eval/configure.h"
+#include "peeploc/core/text.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -16,11 +17,7 @@ bool HasParam(const est::Registry& registry, const std::string& name, const std:
                      [&](const est::ParamSpec& p) { return p.name == param; });
 }
 
-std::string Shortest(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);  // reads back to the same double
-  return buf;
-}
+std::string Shortest(double v) { return FormatNumber(v); }  // reads back to the same double
 
 bool LabelChar(char c) {
   return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' ||

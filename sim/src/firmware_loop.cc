@@ -34,6 +34,7 @@
 #include "peeploc/sim/protocol.h"
 #include "peeploc/sim/radio.h"
 #include "peeploc/sim/scenario_loader.h"
+#include "peeploc/core/text.h"
 #include "simulate_common.h"
 
 namespace peeploc::sim {
@@ -340,11 +341,7 @@ class WalkPhone final : public PhoneTrajectory {
   size_t hint_ = 0;
 };
 
-std::string Num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);  // round-trips through strtod
-  return buf;
-}
+std::string Num(double v) { return FormatNumber(v); }  // round-trips through strtod
 
 }  // namespace
 

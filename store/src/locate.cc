@@ -15,6 +15,7 @@
 
 #include "peeploc/core/provenance.h"
 #include "peeploc/core/ranging_model.h"
+#include "peeploc/core/text.h"
 #include "peeploc/estimators/registry.h"
 #include "peeploc/store/map_store.h"
 
@@ -119,11 +120,7 @@ Result<est::EstimatorOutput> Locate(const BuildingMap& map, const Observations& 
 
 namespace {
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string Num(double v) { return FormatNumber(v); }
 
 std::string JsonString(const std::string& s) {
   std::string out = "\"";

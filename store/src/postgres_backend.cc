@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "peeploc/core/text.h"
 #include "sql.h"
 
 namespace peeploc::store::internal {
@@ -76,7 +77,6 @@ class PostgresConnection final : public SqlConnection {
     std::vector<const char*> values(params.size(), nullptr);
     std::vector<int> lengths(params.size(), 0), formats(params.size(), 0);
     std::vector<Oid> types(params.size(), 0);
-    char buf[40];
     for (size_t i = 0; i < params.size(); ++i) {
       const SqlValue& v = params[i];
       if (std::holds_alternative<std::monostate>(v)) continue;
@@ -84,8 +84,7 @@ class PostgresConnection final : public SqlConnection {
         storage[i] = std::to_string(*n);
         types[i] = kInt8Oid;
       } else if (const auto* d = std::get_if<double>(&v)) {
-        std::snprintf(buf, sizeof buf, "%.17g", *d);
-        storage[i] = buf;
+        storage[i] = FormatNumber(*d);  // reads back (float8in) to the same double
         types[i] = kFloat8Oid;
       } else if (const auto* s = std::get_if<std::string>(&v)) {
         storage[i] = *s;

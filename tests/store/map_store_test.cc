@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <functional>
 #include <map>
 #include <string>
 
@@ -741,22 +742,22 @@ TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
   EXPECT_EQ(m.aps[0].covariance.size(), 9u);
 }
 
-// A store as a version-2 build left it (before change detection), with one
-// building and one AP in version-2 columns: migrated on open to version 3, the
-// map kept and every AP without change history.
-TEST(StoreSchema, MigratesAVersion2StoreAndKeepsItsMap) {
-  const std::string sql =
-      DropVersion3Sql() +
-      "UPDATE store_meta SET value = '2' WHERE key = 'schema_version';"
-      "INSERT INTO buildings VALUES ('hall', 0, 0, 30, 20, NULL, NULL, NULL, 1, 1, 1700000000,"
-      " 'peeploc', 'margin_m=0');"
-      "INSERT INTO aps VALUES ('hall', '02:00:00:00:00:07', 12.5, 7.25, 10010, 7.5,"
-      " 0.01, 0.002, 0.3, 0.02, 0.4, 9, 'converged', 120, 130, 1, 1, 1, 1700000000,"
-      " 'rtt_per_ap_slope');";
-  const std::string path = OldStore("v2", sql);
-  ASSERT_FALSE(path.empty()) << "sqlite3 shell failed (apt-get install sqlite3)";
+// What a version-2 build left (before change detection): a fresh store taken
+// back by DropVersion3Sql, with one building and one AP in version-2 columns.
+std::string Version2Sql() {
+  return DropVersion3Sql() +
+         "UPDATE store_meta SET value = '2' WHERE key = 'schema_version';"
+         "INSERT INTO buildings VALUES ('hall', 0, 0, 30, 20, NULL, NULL, NULL, 1, 1, 1700000000,"
+         " 'peeploc', 'margin_m=0');"
+         "INSERT INTO aps VALUES ('hall', '02:00:00:00:00:07', 12.5, 7.25, 10010, 7.5,"
+         " 0.01, 0.002, 0.3, 0.02, 0.4, 9, 'converged', 120, 130, 1, 1, 1, 1700000000,"
+         " 'rtt_per_ap_slope');";
+}
 
-  auto s = MapStore::Open(path);
+// Opens the store at `uri` (migrating it) and checks it is at version 3 with
+// Version2Sql's map kept and every AP without change history.
+void ExpectMigratedVersion2(const std::string& uri) {
+  auto s = MapStore::Open(uri);
   ASSERT_TRUE(s.ok()) << s.error().ToString();
   auto v = s.value()->SchemaVersion();
   ASSERT_TRUE(v.ok());
@@ -775,6 +776,44 @@ TEST(StoreSchema, MigratesAVersion2StoreAndKeepsItsMap) {
   EXPECT_FALSE(a.held);
   EXPECT_EQ(a.resid_batches, 0);
   EXPECT_TRUE(map->changes.empty());
+}
+
+// A store as a version-2 build left it: migrated on open to version 3.
+TEST(StoreSchema, MigratesAVersion2StoreAndKeepsItsMap) {
+  const std::string path = OldStore("v2", Version2Sql());
+  ASSERT_FALSE(path.empty()) << "sqlite3 shell failed (apt-get install sqlite3)";
+  ExpectMigratedVersion2(path);
+}
+
+// The same migration on PostgreSQL (the postgres tier, .ci/tiers/postgres.sh,
+// sets PEEPLOC_TEST_POSTGRES_URI; skipped without it). The old store lives in
+// a schema of its own (search_path through libpq's `options`), so the other
+// PostgreSQL cases, which share the database, never see its downgraded
+// tables; it is taken back to version 2 with the psql shell (Debian's
+// postgresql-client, which the tier's postgresql brings) and dropped at the end.
+TEST(StoreSchema, PostgresMigratesAVersion2StoreAndKeepsItsMap) {
+  const char* base = std::getenv("PEEPLOC_TEST_POSTGRES_URI");
+  if (base == nullptr) {
+    GTEST_SKIP() << "PostgreSQL case skipped: PEEPLOC_TEST_POSTGRES_URI is not set "
+                    "(.ci/tiers/postgres.sh starts a server and sets it)";
+  }
+  const std::string schema = "peeploc_migration_" + std::to_string(getpid());
+  const std::string uri = std::string(base) + (std::string(base).find('?') == std::string::npos ? "?" : "&") +
+                          "options=-csearch_path%3D" + schema;
+  auto psql = [](const std::string& conn, const std::string& sql) {
+    const std::string cmd =
+        "psql -q -v ON_ERROR_STOP=1 '" + conn + "' -c \"" + sql + "\" >/dev/null 2>&1";
+    return std::system(cmd.c_str()) == 0;
+  };
+  ASSERT_TRUE(psql(base, "DROP SCHEMA IF EXISTS " + schema + " CASCADE; CREATE SCHEMA " + schema))
+      << "psql failed (apt-get install postgresql-client)";
+  struct DropSchema {
+    std::function<void()> drop;
+    ~DropSchema() { drop(); }
+  } cleanup{[&] { psql(base, "DROP SCHEMA IF EXISTS " + schema + " CASCADE"); }};
+  ASSERT_TRUE(MapStore::Open(uri).ok());  // a fresh store at the current version
+  ASSERT_TRUE(psql(uri, Version2Sql())) << "psql could not take the store back to version 2";
+  ExpectMigratedVersion2(uri);
 }
 
 BuildingMap SmallMap() {
@@ -840,7 +879,7 @@ TEST(MapJson, ReadsVersion1AndNamesBadFields) {
   EXPECT_EQ(old->aps[0].x_m, 0.1);
 
   std::string missing = MapJson(SmallMap());
-  const std::string x = "\"x_m\": 0.10000000000000001, ";
+  const std::string x = "\"x_m\": 0.1, ";  // FormatNumber: the shortest that reads back
   ASSERT_NE(missing.find(x), std::string::npos);
   missing.erase(missing.find(x), x.size());
   auto e = ParseMapJson(missing);

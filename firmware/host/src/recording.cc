@@ -40,11 +40,7 @@ void Append(std::vector<uint8_t>* stream, const fw::Record& r) {
   stream->insert(stream->end(), frame, frame + n);
 }
 
-std::string Num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string Num(double v) { return FormatNumber(v); }
 
 }  // namespace
 

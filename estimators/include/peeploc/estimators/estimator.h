@@ -114,7 +114,7 @@ class Estimator {
   virtual bool needs_ap_truth() const { return false; }
 
   // The parameter values it was created with, every declared one (defaults
-  // filled in; numbers as %.17g, ParamValues::AsStrings), for the provenance
+  // filled in; numbers as FormatNumber writes them, ParamValues::AsStrings), for the provenance
   // of results (docs/results-schema.md). Set by Registry::Create; empty for an
   // estimator made otherwise.
   const std::map<std::string, std::string>& params() const { return params_; }

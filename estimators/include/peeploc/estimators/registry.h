@@ -72,7 +72,7 @@ class ParamValues {
   // the stages' messages.
   std::string estimator;
 
-  // Every value as text (numbers with %.17g), e.g. for MapProvenance::params.
+  // Every value as text (numbers as FormatNumber writes them: the shortest text that reads back), e.g. for MapProvenance::params.
   std::map<std::string, std::string> AsStrings() const;
 };
 
