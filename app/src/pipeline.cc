@@ -18,6 +18,7 @@
 #include "commands.h"
 #include "peeploc/analysis/results_h5.h"
 #include "peeploc/baselines/baselines.h"
+#include "peeploc/core/parallel.h"
 #include "peeploc/eval/crlb.h"
 #include "peeploc/eval/run.h"
 #include "peeploc/eval/tracking.h"
@@ -171,8 +172,8 @@ CommandSpec RunSpec() {
            {"seeds", 'n', "N", "run seeds 1..N and pool them (95% intervals); -o is a directory"},
            {"seed-list", 0, "LIST", "run these comma-separated seeds and pool them (as --seeds)"},
            {"threads", 'j', "N",
-            "cores it may use: with --seeds parallel runs, else the simulation (default: all "
-            "cores; results do not depend on it)"},
+            "cores it may use: with --seeds parallel runs, else the simulation and the "
+            "estimators (default: all cores; results do not depend on it)"},
            {"json", 0, "", "print the results as JSON instead of a table"},
            {"no-measurements", 0, "", "leave raw /crowd and /test rows out of results.h5"}},
           {"SCENARIO"}};
@@ -241,6 +242,7 @@ int RunRun(const ParsedArgs& args) {
   }
   auto threads = ParseThreadsOption(args, AllCores());
   if (!threads.ok()) return FailCommand("run", threads.error(), 2);
+  LimitThreads(threads.value());  // the estimators' inner regions too (core/parallel.h)
   auto parsed_selection = ParseSelection(args);
   if (!parsed_selection.ok()) return FailCommand("run", parsed_selection.error(), 2);
   const eval::EstimatorSelection& selection = parsed_selection.value();
@@ -341,7 +343,9 @@ CommandSpec PaperSpec() {
           "error statistics, the per-seed means with a 95% confidence interval across\n"
           "seeds, and the paper's own figures beside ours (AP median and Table 3, from\n"
           "analysis/paper_numbers.csv), and each estimator's efficiency against the Cramer-Rao bound (docs/crlb.md).\n"
-          "Writes no file unless -o DIR is given (one results.h5 per floorplan and seed).",
+          "Writes no file unless -o DIR is given (one results.h5 per floorplan and seed)\n"
+          "or --csv-dir DIR (the tables' rows and the pooled CDFs as CSV,\n"
+          "docs/results-schema.md).",
           {},
           {{"seeds", 'n', "N", "number of seeds, 1..N (default 10)"},
            {"seed-list", 0, "LIST", "explicit comma-separated seeds (overrides --seeds)"},
@@ -351,6 +355,7 @@ CommandSpec PaperSpec() {
             "entries [LABEL=]NAME[(K=V,...)], comma-separated (default: all)"},
            {"threads", 'j', "N", "runs in parallel (default: all cores)"},
            {"output", 'o', "DIR", "write one results.h5 per floorplan and seed into DIR"},
+           {"csv-dir", 0, "DIR", "also write paper_table.csv and paper_cdf.csv (pooled CDFs) into DIR"},
            {"json", 0, "", "print the 'peeploc-paper/1' JSON document instead of tables"},
            {"quiet", 'q', "", "no progress on stderr"}}};
 }
@@ -439,7 +444,7 @@ int RunRunSeeds(const ParsedArgs& args, const sim::Scenario& scenario,
   const std::vector<sim::Scenario> scenarios = {scenario};
   if (auto s = eval::CheckSelection(BuiltinRegistry(), scenarios, selection); !s.ok())
     return FailCommand("run", s.error(), 2);
-  auto threads = ParseThreadsOption(args, 1);
+  auto threads = ParseThreadsOption(args, AllCores());
   if (!threads.ok()) return FailCommand("run", threads.error(), 2);
   auto pooled = RunPooled("run", scenarios, {scenario.name}, seeds, selection, threads.value(),
                           args.Get("output"), !args.Has("no-measurements"), true);
@@ -473,6 +478,10 @@ int RunPaper(const ParsedArgs& args) {
   const int threads = threads_option.value();
   const std::string dir = args.Get("scenarios").value_or(DefaultScenarioDir());
   const auto output_dir = args.Get("output");
+  const auto csv_dir = args.Get("csv-dir");
+  if (csv_dir) {
+    if (Status s = PreparePaperCsvDir(*csv_dir); !s.ok()) return FailCommand("paper", s.error(), 2);
+  }
 
   // Load and validate everything before any work.
   std::vector<sim::Scenario> scenarios;
@@ -489,6 +498,9 @@ int RunPaper(const ParsedArgs& args) {
                           false, args.Has("quiet"));
   if (!pooled.ok()) return FailCommand("paper", pooled.error(), 1);
   const std::vector<analysis::RunErrors>& runs = pooled.value();
+  if (csv_dir) {
+    if (Status s = WritePaperCsvs(*csv_dir, runs); !s.ok()) return FailCommand("paper", s.error(), 1);
+  }
 
   if (args.Has("json")) {
     std::fputs(analysis::PaperJson(runs).c_str(), stdout);

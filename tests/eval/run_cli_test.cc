@@ -69,6 +69,69 @@ TEST_F(RunCliTest, SeedsPoolBothLabelsWithIntervalsWhateverTheThreads) {
   EXPECT_EQ(peeploc::test::WithoutProvenance(one.out), peeploc::test::WithoutProvenance(two.out));
 }
 
+// `run -j N` caps the estimators' inner regions at N threads (core/parallel.h)
+// and the results do not depend on N: -j 1 and -j2 (the attached form every
+// command takes) write the same bytes, provenance included (the thread option
+// is left out of the recorded command line). Floorplan A, because its crowd
+// (~69k rows) is above the size at which the AP fits run in parallel, so -j2
+// really fits on two threads; one estimator keeps it ~1 s.
+TEST_F(RunCliTest, RunWritesTheSameBytesWhateverTheThreads) {
+  const std::string a = std::string(PEEPLOC_SOURCE_DIR) + "/scenarios/paper/A.yaml";
+  const std::filesystem::path one = Path("one"), two = Path("two");
+  for (const auto& d : {one, two}) std::filesystem::create_directory(d);
+  auto run = [&](const std::filesystem::path& dir, const std::string& threads) {
+    return RunPeeploc("run " + a + " -e peeploc -o out.h5 " + threads, "cd " + dir.string() + " && ");
+  };
+  const CommandResult r1 = run(one, "-j 1");
+  ASSERT_EQ(r1.status, 0) << r1.out;
+  const CommandResult r2 = run(two, "-j2");
+  ASSERT_EQ(r2.status, 0) << r2.out;
+  EXPECT_EQ(r1.out, r2.out);
+  const std::string bytes = peeploc::testing::ReadBytes(one / "out.h5");
+  EXPECT_GT(bytes.size(), 100000u);
+  EXPECT_EQ(bytes, peeploc::testing::ReadBytes(two / "out.h5"));
+  // `paper` parses -j2 as every command does (it stops at the missing
+  // floorplan, after parsing), and an attached value on a flag is refused by name.
+  const CommandResult paper = RunPeeploc("paper -j2 --floorplans NoSuch -q");
+  EXPECT_EQ(paper.status, 2);
+  EXPECT_NE(paper.out.find("NoSuch.yaml"), std::string::npos) << paper.out;
+  EXPECT_EQ(paper.out.find("unexpected argument"), std::string::npos) << paper.out;
+  const CommandResult flag = RunPeeploc("paper -qx");
+  EXPECT_EQ(flag.status, 2);
+  EXPECT_EQ(flag.out,
+            "peeploc paper: option -q takes no value (got '-qx') (see `peeploc paper --help`)\n");
+}
+
+// `paper --csv-dir DIR` writes paper_table.csv and paper_cdf.csv (the exact
+// layout is report_test's PaperCsv test); a DIR it cannot make fails before any
+// run (exit 2) and leaves no file. The minimal example as the only floorplan
+// and one seed keep it ~0.5 s.
+TEST_F(RunCliTest, PaperCsvDirWritesTheTableAndTheCdfOrNothing) {
+  const std::string scenarios = Path("plans");
+  std::filesystem::create_directory(scenarios);
+  std::filesystem::copy_file(kMinimal, scenarios + "/M.yaml");
+  const std::string csv = Path("csv");
+  const CommandResult r = RunPeeploc("paper --scenarios " + scenarios + " -f M --seeds 1 -e peeploc -q --csv-dir " + csv);
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::ifstream table(csv + "/paper_table.csv"), cdf(csv + "/paper_cdf.csv");
+  std::string header, row;
+  ASSERT_TRUE(std::getline(table, header));
+  EXPECT_EQ(header.rfind("scope,estimator,block,count,discarded,mean_m,", 0), 0u) << header;
+  ASSERT_TRUE(std::getline(table, row));
+  EXPECT_EQ(row.rfind("M,peeploc,client,", 0), 0u) << row;
+  ASSERT_TRUE(std::getline(cdf, header));
+  EXPECT_EQ(header, "estimator,block,error_m,probability");
+  ASSERT_TRUE(std::getline(cdf, row));
+  EXPECT_EQ(row.rfind("peeploc,client,", 0), 0u) << row;
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(csv), std::filesystem::directory_iterator()), 2);
+
+  // A regular file where the directory should be: refused before any run.
+  const std::string blocked = Write("blocked", "x");
+  const CommandResult bad = RunPeeploc("paper --scenarios " + scenarios + " -f M --seeds 1 -e peeploc -q --csv-dir " + blocked + "/sub");
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_NE(bad.out.find("peeploc paper: " + blocked + "/sub: cannot create the CSV directory"), std::string::npos) << bad.out;
+}
+
 // The pooled table of one's own scenario: intervals, no paper Table 3 columns
 // (they belong to the paper's floorplans, `peeploc paper`).
 TEST_F(RunCliTest, SeedsTableHasIntervalsAndNoPaperFigures) {

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <functional>
 #include <map>
 #include <string>
 
@@ -801,18 +802,19 @@ TEST(StoreSchema, MigratesAVersion1StoreAndKeepsItsMap) {
   EXPECT_EQ(m.aps[0].covariance.size(), 9u);
 }
 
-// A store as a version-2 build left it (before change detection), with one
-// building and one AP in version-2 columns: migrated on open to the latest, the
-// map kept and every AP without change history.
-TEST(StoreSchema, MigratesAVersion2StoreAndKeepsItsMap) {
-  const std::string sql =
-      DropVersion4Sql() + DropVersion3Sql() +
-      "UPDATE store_meta SET value = '2' WHERE key = 'schema_version';" + kHallRow +
-      HallApRow(", 'rtt_per_ap_slope'");
-  const std::string path = OldStore("v2", sql);
-  ASSERT_FALSE(path.empty()) << "sqlite3 shell failed (apt-get install sqlite3)";
+// What a version-2 build left (before change detection): a fresh store taken
+// back by DropVersion4Sql and DropVersion3Sql, with one building and one AP in
+// version-2 columns.
+std::string Version2Sql() {
+  return DropVersion4Sql() + DropVersion3Sql() +
+         "UPDATE store_meta SET value = '2' WHERE key = 'schema_version';" + kHallRow +
+         HallApRow(", 'rtt_per_ap_slope'");
+}
 
-  auto map = MigrateAndLoad(path);
+// Opens the store at `uri` (migrating it to kStoreSchemaVersion) and checks
+// Version2Sql's map kept and every AP without change history.
+void ExpectMigratedVersion2(const std::string& uri) {
+  auto map = MigrateAndLoad(uri);
   ASSERT_TRUE(map.ok()) << map.error().ToString();
   EXPECT_EQ(map->building.map_params, "margin_m=0");
   ASSERT_EQ(map->aps.size(), 1u);
@@ -826,6 +828,44 @@ TEST(StoreSchema, MigratesAVersion2StoreAndKeepsItsMap) {
   EXPECT_FALSE(a.held);
   EXPECT_EQ(a.resid_batches, 0);
   EXPECT_TRUE(map->changes.empty());
+}
+
+// A store as a version-2 build left it: migrated on open to the latest.
+TEST(StoreSchema, MigratesAVersion2StoreAndKeepsItsMap) {
+  const std::string path = OldStore("v2", Version2Sql());
+  ASSERT_FALSE(path.empty()) << "sqlite3 shell failed (apt-get install sqlite3)";
+  ExpectMigratedVersion2(path);
+}
+
+// The same migration on PostgreSQL (the postgres tier, .ci/tiers/postgres.sh,
+// sets PEEPLOC_TEST_POSTGRES_URI; skipped without it). The old store lives in
+// a schema of its own (search_path through libpq's `options`), so the other
+// PostgreSQL cases, which share the database, never see its downgraded
+// tables; it is taken back to version 2 with the psql shell (Debian's
+// postgresql-client, which the tier's postgresql brings) and dropped at the end.
+TEST(StoreSchema, PostgresMigratesAVersion2StoreAndKeepsItsMap) {
+  const char* base = std::getenv("PEEPLOC_TEST_POSTGRES_URI");
+  if (base == nullptr) {
+    GTEST_SKIP() << "PostgreSQL case skipped: PEEPLOC_TEST_POSTGRES_URI is not set "
+                    "(.ci/tiers/postgres.sh starts a server and sets it)";
+  }
+  const std::string schema = "peeploc_migration_" + std::to_string(getpid());
+  const std::string uri = std::string(base) + (std::string(base).find('?') == std::string::npos ? "?" : "&") +
+                          "options=-csearch_path%3D" + schema;
+  auto psql = [](const std::string& conn, const std::string& sql) {
+    const std::string cmd =
+        "psql -q -v ON_ERROR_STOP=1 '" + conn + "' -c \"" + sql + "\" >/dev/null 2>&1";
+    return std::system(cmd.c_str()) == 0;
+  };
+  ASSERT_TRUE(psql(base, "DROP SCHEMA IF EXISTS " + schema + " CASCADE; CREATE SCHEMA " + schema))
+      << "psql failed (apt-get install postgresql-client)";
+  struct DropSchema {
+    std::function<void()> drop;
+    ~DropSchema() { drop(); }
+  } cleanup{[&] { psql(base, "DROP SCHEMA IF EXISTS " + schema + " CASCADE"); }};
+  ASSERT_TRUE(MapStore::Open(uri).ok());  // a fresh store at the current version
+  ASSERT_TRUE(psql(uri, Version2Sql())) << "psql could not take the store back to version 2";
+  ExpectMigratedVersion2(uri);
 }
 
 // A store as a version-3 build left it (before the one serialization): its
@@ -971,8 +1011,8 @@ TEST(MapJson, ReadsVersions1And2AndNamesBadFields) {
   EXPECT_EQ(old->aps[0].x_m, 0.1);
 
   std::string missing = MapJson(SmallMap());
-  const std::string x = "\"x_m\": 0.1, ";
-  ASSERT_NE(missing.find(x), std::string::npos) << missing;
+  const std::string x = "\"x_m\": 0.1, ";  // FormatNumber: the shortest that reads back
+  ASSERT_NE(missing.find(x), std::string::npos);
   missing.erase(missing.find(x), x.size());
   auto e = ParseMapJson(missing);
   ASSERT_FALSE(e.ok());
