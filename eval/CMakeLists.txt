@@ -7,7 +7,8 @@ peeploc_add_library(eval SOURCES
   src/configure.cc
   src/run.cc
   src/gate.cc
-  src/crlb.cc)
+  src/crlb.cc
+  src/calibration.cc)
 target_link_libraries(peeploc_eval
   PUBLIC peeploc::core peeploc::sim peeploc::estimators peeploc::analysis
   PRIVATE OpenMP::OpenMP_CXX)

@@ -32,6 +32,7 @@ std::vector<Command> Commands() {
   AddSweepCommands(add);
   AddCheckCommands(add);
   AddStoreCommands(add);
+  AddCalibrateCommands(add);
   return commands;
 }
 

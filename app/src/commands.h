@@ -27,5 +27,6 @@ void AddDataCommands(const AddCommand& add);      // import, export (data_comman
 void AddSweepCommands(const AddCommand& add);     // sweep, merge (sweep_command.cc)
 void AddCheckCommands(const AddCommand& add);     // check: the accuracy gate (check_command.cc)
 void AddStoreCommands(const AddCommand& add);     // map, locate (store_commands.cc)
+void AddCalibrateCommands(const AddCommand& add); // calibrate (calibrate_command.cc)
 
 }  // namespace peeploc::app

@@ -70,6 +70,7 @@ Result<ParsedArgs> ParseArgs(const CommandSpec& spec, int argc, char** argv, int
         value = argv[++i];
       }
       out.values[option->name] = value;
+      out.all_values[option->name].push_back(value);
     }
   }
   if (out.help) return out;

@@ -163,7 +163,8 @@ CommandSpec RunSpec() {
             "cores it may use: with --seeds parallel runs, else the simulation (default: all "
             "cores; results do not depend on it)"},
            {"json", 0, "", "print the results as JSON instead of a table"},
-           {"no-measurements", 0, "", "leave raw /crowd and /test rows out of results.h5"}},
+           {"no-measurements", 0, "", "leave raw /crowd and /test rows out of results.h5"},
+           {"overlay", 0, "FILE", "apply a model-level overlay to SCENARIO (radio, materials, ap_models, client_models; e.g. from `peeploc calibrate`); repeatable, later wins"}},
           {"SCENARIO"}};
 }
 
@@ -223,6 +224,9 @@ int RunRun(const ParsedArgs& args) {
         2);
   }
   const bool many_seeds = args.Has("seeds") || args.Has("seed-list");
+  if (data && args.Has("overlay")) {
+    return FailCommand("run", UsageError("option --overlay: only with a SCENARIO (a dataset is not simulated)"), 2);
+  }
   if (many_seeds && (data || args.Has("seed"))) {
     const std::string option = args.Has("seeds") ? "seeds" : "seed-list";
     return FailCommand(
@@ -235,7 +239,7 @@ int RunRun(const ParsedArgs& args) {
   const eval::EstimatorSelection& selection = parsed_selection.value();
   std::optional<sim::Scenario> scenario;
   if (!args.positionals.empty()) {
-    auto s = sim::LoadScenarioFile(args.positionals[0]);
+    auto s = sim::LoadScenarioFileWithOverlays(args.positionals[0], args.GetAll("overlay"));
     if (!s.ok()) return FailCommand("run", s.error(), 2);
     scenario = std::move(s).value();
   }

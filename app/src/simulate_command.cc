@@ -64,12 +64,13 @@ CommandSpec ValidateSpec() {
           "is validated as `peeploc sweep` would before running: its base scenario,\n"
           "every key path and every point's resolved scenario.",
           {"SCENARIO"},
-          {{"quiet", 'q', "", "print nothing on success"}}};
+          {{"quiet", 'q', "", "print nothing on success"},
+           {"overlay", 0, "FILE", "apply a model-level overlay (radio, materials, ap_models, client_models; e.g. from `peeploc calibrate`); repeatable, later wins"}}};
 }
 
 int RunValidate(const ParsedArgs& args) {
   if (IsSweepSpec(args.positionals[0])) return ValidateSweep(args.positionals[0], args.Has("quiet"));
-  auto scenario = sim::LoadScenarioFile(args.positionals[0]);
+  auto scenario = sim::LoadScenarioFileWithOverlays(args.positionals[0], args.GetAll("overlay"));
   if (!scenario.ok()) return FailCommand("validate", scenario.error(), 2);
   if (!args.Has("quiet")) {
     const auto& s = scenario.value();
@@ -104,7 +105,8 @@ CommandSpec SimulateSpec() {
             "run the firmware in the loop and write its recording files to DIR (with -o, the simulator's dataset too)"},
            {"seed", 's', "N", "random seed (default: the scenario's seed)"},
            {"threads", 'j', "N", "cores it may use, for walks and test points (default: all cores; the file does not depend on it)"},
-           {"quiet", 'q', "", "print no summary"}}};
+           {"quiet", 'q', "", "print no summary"},
+           {"overlay", 0, "FILE", "apply a model-level overlay (radio, materials, ap_models, client_models; e.g. from `peeploc calibrate`); repeatable, later wins"}}};
 }
 
 // `simulate --firmware-in-the-loop DIR`: the recording files and the ingest
@@ -181,7 +183,7 @@ int RunSimulate(const ParsedArgs& args) {
   auto threads = ParseThreadsOption(args, AllCores());
   if (!threads.ok()) return FailCommand("simulate", threads.error(), 2);
   options.threads = threads.value();
-  auto scenario = sim::LoadScenarioFile(args.positionals[0]);
+  auto scenario = sim::LoadScenarioFileWithOverlays(args.positionals[0], args.GetAll("overlay"));
   if (!scenario.ok()) return FailCommand("simulate", scenario.error(), 2);
   if (fil_dir) {
     if (const int rc = RunFirmwareInTheLoop(scenario.value(), options, *fil_dir,

@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "peeploc/app/pipeline.h"
+#include "peeploc/sim/scenario_loader.h"
 #include "peeploc/sweep/errors.h"
 #include "peeploc/sweep/runner.h"
 #include "peeploc/sweep/spec.h"
@@ -66,6 +67,35 @@ Result<std::pair<int64_t, int64_t>> ParseShard(const std::string& text) {
   return std::make_pair(static_cast<int64_t>(i.value()), static_cast<int64_t>(n.value()));
 }
 
+// --overlay on a sweep: merged over every point's resolved scenario (the
+// point's text and the fingerprint change with it, so parts of the sweep
+// without the overlay are refused); a key the sweep varies would silently
+// lose its swept values, so that is an error.
+Status ApplySweepOverlays(const std::vector<std::string>& overlays, sweep::SweepPlan* plan) {
+  if (overlays.empty()) return {};
+  for (size_t i = 0; i < plan->scenarios.size(); ++i) {
+    std::vector<std::string> written;
+    auto merged = sim::ApplyOverlayFiles(plan->scenarios[i], overlays, &written);
+    if (!merged.ok()) return merged.error();
+    for (const std::string& param : plan->params) {
+      for (const std::string& key : written) {
+        const bool leaf = std::none_of(written.begin(), written.end(), [&](const std::string& other) {
+          return other.rfind(key + ".", 0) == 0;
+        });
+        if (!leaf) continue;
+        if (key == param || key.rfind(param + ".", 0) == 0 || param.rfind(key + ".", 0) == 0) {
+          return UsageError("option --overlay: the overlay sets " + key + ", which the sweep varies (" +
+                            param + ")");
+        }
+      }
+    }
+    plan->scenarios[i] = std::move(merged).value();
+    plan->points[i].scenario_text = plan->scenarios[i].text;
+  }
+  plan->fingerprint = sweep::Fingerprint(*plan);
+  return {};
+}
+
 CommandSpec SweepSpec() {
   return {"sweep",
           "run a parameter sweep (grid x replicates) into one sweep.h5",
@@ -89,7 +119,8 @@ CommandSpec SweepSpec() {
            {"csv", 0, "FILE", "also write the table as CSV"},
            {"quiet", 'q', "", "no progress on stderr"},
            {"shard", 0, "I/N", "run only runs with run % N == I into FILE (join with `peeploc merge`)"},
-           {"keep-errors", 0, "", "also keep every run's per-point errors in FILE (/errors)"}}};
+           {"keep-errors", 0, "", "also keep every run's per-point errors in FILE (/errors)"},
+           {"overlay", 0, "FILE", "apply a model-level overlay (radio, materials, ap_models, client_models) to every point; repeatable; a key the sweep varies is an error"}}};
 }
 
 int RunSweepCommand(const ParsedArgs& args) {
@@ -119,6 +150,9 @@ int RunSweepCommand(const ParsedArgs& args) {
   if (!threads.ok()) return fail_input(threads.error());
   auto plan = sweep::LoadSweepFile(args.positionals[0], &BuiltinRegistry());
   if (!plan.ok()) return fail_input(plan.error());
+  if (auto s = ApplySweepOverlays(args.GetAll("overlay"), &plan.value()); !s.ok()) {
+    return fail_input(s.error());
+  }
   if (auto s = sweep::CheckEstimators(plan.value(), BuiltinRegistry()); !s.ok()) return fail_input(s.error());
 
   Progress progress(args.Has("quiet"), "sweep");

@@ -128,6 +128,10 @@ RadioModel::RadioModel(const Scenario& scenario, const WallIndex& walls,
     k.processing_ns = ap.processing_ns;
     const auto model = scenario.ap_models.find(ap.model_name);
     k.jitter_ns = model != scenario.ap_models.end() ? std::max(0.0, model->second.proc_jitter_ns) : 0.0;
+    if (model != scenario.ap_models.end()) {
+      k.range_slope = model->second.range_slope;
+      k.range_offset_m = model->second.range_offset_m;
+    }
     k.rssi_at_1m_dbm = ap.tx_power_dbm - pl.reference_loss_db;
     RandomStream stream(seed, EntityKind::kAp, j, Purpose::kShadowing);
     k.shadow_key = stream.NextU64();
@@ -313,7 +317,9 @@ bool RadioModel::DeliveredByFormula(double x, double u) {
 double RadioModel::MeanRttNs(int32_t ap, const PathGeometry& path, double rssi_dbm,
                              double client_offset_ns) const {
   const ApConstants& k = ap_constants_[static_cast<size_t>(ap)];
-  const double los_ns = PredictRttNs(path.slant_range_m, k.processing_ns + client_offset_ns);
+  // range_slope 1 and range_offset_m 0 (every default) leave d's bits as they are.
+  const double los_ns = PredictRttNs(k.range_slope * path.slant_range_m + k.range_offset_m,
+                                     k.processing_ns + client_offset_ns);
   return los_ns + nlos_->ExcessNs(path, rssi_dbm);
 }
 

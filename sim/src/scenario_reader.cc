@@ -560,3 +560,139 @@ Result<std::vector<EstimatorSpec>> LoadEstimatorsFile(const std::string& path) {
 }
 
 }  // namespace peeploc::sim
+
+// ---- overlays (`--overlay FILE`, docs/calibration.md) ---------------------------
+
+namespace peeploc::sim {
+namespace {
+
+// The top-level sections an overlay may set: the model-level parameters that
+// apply to any scenario (not its building, APs, crowd or estimators).
+const std::vector<std::string>& OverlaySections() {
+  static const std::vector<std::string> sections = {"ap_models", "client_models", "materials",
+                                                    "radio"};
+  return sections;
+}
+
+// `over` merged into `base`: mappings key by key (recursively), anything else
+// replaced. Fresh nodes, so neither input is modified.
+YAML::Node MergeTrees(const YAML::Node& base, const YAML::Node& over) {
+  if (!base.IsMap() || !over.IsMap()) return YAML::Clone(over);
+  YAML::Node out = YAML::Clone(base);
+  for (auto it = over.begin(); it != over.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    const YAML::Node old = out[key];
+    out[key] = old.IsDefined() ? MergeTrees(old, it->second) : YAML::Clone(it->second);
+  }
+  return out;
+}
+
+Result<Scenario> ApplyOverlayImpl(const Scenario& base, const std::string& text,
+                                  const std::string& file_name,
+                                  std::vector<std::string>* written_keys) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    const Location where = ToLocation(e.mark);
+    return Error{file_name, where.line, where.column, "", e.msg};
+  }
+  if (!root.IsMap()) {
+    const Location where = ToLocation(root.Mark());
+    return Error{file_name, where.line, where.column, "",
+                 "expected a mapping of " + Join(OverlaySections()) + " at the top level, got " +
+                     Describe(root)};
+  }
+  // Phase 1 on the overlay alone, read over a copy of the base scenario, so
+  // every type error is located in the overlay.
+  Scenario merged = base;
+  Locations locations;
+  ErrorSink parse_errors(file_name, nullptr);
+  Parser parser(&parse_errors, &locations);
+  parser.ForEachEntry(root, "", [&](const std::string& name, const YAML::Node& key,
+                                    const YAML::Node& value, const std::string& full) {
+    const YAML::Mark mark = value.IsNull() ? key.Mark() : value.Mark();
+    if (name == "radio") {
+      if (!value.IsMap()) {
+        parse_errors.At(mark, full, "expected a mapping, got " + Describe(value));
+        return;
+      }
+      parser.ReadMapping(value, full, internal::ScenarioFields(), "radio", merged,
+                         [](const std::string&, const YAML::Node&, const YAML::Node&,
+                            const std::string&) {});
+    } else if (name == "materials") {
+      parser.ReadNamedTable(value, mark, full, internal::MaterialFields(), merged.materials);
+    } else if (name == "ap_models") {
+      parser.ReadNamedTable(value, mark, full, internal::ApModelFields(), merged.ap_models);
+    } else if (name == "client_models") {
+      parser.ReadNamedTable(value, mark, full, internal::ClientModelFields(), merged.client_models);
+    } else {
+      parse_errors.At(key.Mark(), full,
+                      "not a model-level key; an overlay may set only " + Join(OverlaySections()));
+    }
+  });
+  if (!parse_errors.empty()) return parse_errors.First();
+  if (written_keys != nullptr) {
+    for (const auto& [path, where] : locations.key) written_keys->push_back(path);
+  }
+  // Phase 2 on the merged scenario, located through the overlay's marks (a
+  // check on a key the overlay did not write lands on its nearest written
+  // ancestor, or on the overlay without a line).
+  ErrorSink check_errors(file_name, &locations);
+  internal::Validate(merged, check_errors);
+  if (!check_errors.empty()) return check_errors.First();
+  // The merged YAML becomes the scenario's text, so a dataset's /meta records
+  // what was simulated; reloading it gives the same scenario.
+  YAML::Node base_tree;
+  try {
+    base_tree = YAML::Load(base.text);
+  } catch (const YAML::Exception& e) {
+    return Error{base.source_file, 0, 0, "", "cannot re-read the scenario text: " + e.msg};
+  }
+  YAML::Emitter out;
+  out << MergeTrees(base_tree, root);
+  auto reloaded = LoadScenarioText(std::string(out.c_str()) + "\n", base.source_file);
+  if (!reloaded.ok()) {
+    Error e = reloaded.error();
+    e.message += " (after applying overlay " + file_name + ")";
+    return e;
+  }
+  return reloaded;
+}
+
+}  // namespace
+
+Result<Scenario> ApplyOverlayText(const Scenario& base, const std::string& text,
+                                  const std::string& file_name,
+                                  std::vector<std::string>* written_keys) {
+  try {
+    return ApplyOverlayImpl(base, text, file_name, written_keys);
+  } catch (const YAML::Exception& e) {
+    const Location where = ToLocation(e.mark);
+    return Error{file_name, where.line, where.column, "", e.msg};
+  }
+}
+
+Result<Scenario> ApplyOverlayFiles(Scenario scenario, const std::vector<std::string>& paths,
+                                   std::vector<std::string>* written_keys) {
+  for (const std::string& path : paths) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return Error{path, 0, 0, "", std::string("cannot open overlay: ") + std::strerror(errno)};
+    std::ostringstream buffer;
+    buffer << in.rdbuf();
+    if (in.bad()) return Error{path, 0, 0, "", "cannot read overlay"};
+    auto merged = ApplyOverlayText(scenario, buffer.str(), path, written_keys);
+    if (!merged.ok()) return merged.error();
+    scenario = std::move(merged).value();
+  }
+  return scenario;
+}
+
+Result<Scenario> LoadScenarioFileWithOverlays(const std::string& path,
+                                              const std::vector<std::string>& overlays) {
+  auto scenario = LoadScenarioFile(path);
+  if (!scenario.ok() || overlays.empty()) return scenario;
+  return ApplyOverlayFiles(std::move(scenario).value(), overlays);
+}
+
+}  // namespace peeploc::sim

@@ -153,6 +153,8 @@ const std::vector<Field<ApModelConfig>>& ApModelFields() {
       PEEPLOC_F(A, kNumber, proc_max_ns, Closed(0, 1e6)),
       PEEPLOC_F(A, kNumber, tx_power_dbm, Closed(-20, 40)),
       PEEPLOC_F(A, kNumber, proc_jitter_ns, Closed(0, 1e5)),
+      PEEPLOC_F(A, kNumber, range_slope, Closed(0.5, 2)),
+      PEEPLOC_F(A, kNumber, range_offset_m, Closed(-1000, 1000)),
   };
   return fields;
 }

@@ -9,3 +9,6 @@ target_compile_definitions(eval_run_cli_test PRIVATE PEEPLOC_CLI="$<TARGET_FILE:
 add_dependencies(eval_run_cli_test peeploc)
 # The Cramér-Rao bound (eval/crlb.h, docs/crlb.md).
 peeploc_add_test(eval_crlb_test SOURCES crlb_test.cc LIBS peeploc::eval)
+# `peeploc calibrate`'s library (eval/calibration.h): known parameters recovered
+# within their uncertainties over seeds, the KS distance, missing-data errors.
+peeploc_add_test(eval_calibration_test SOURCES calibration_test.cc LIBS peeploc::eval)

@@ -5,3 +5,4 @@ foreach(unit scenario_loader building aps radio radio_exact mobility des protoco
 endforeach()
 # Scenario AP changes (aps.changes): simulation, /truth/ap_changes, its HDF5 round trip.
 peeploc_add_test(sim_ap_changes_test SOURCES ap_changes_test.cc LIBS peeploc::sim peeploc::io)
+peeploc_add_test(sim_overlay_test SOURCES overlay_test.cc LIBS peeploc::sim)

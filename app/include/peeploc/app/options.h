@@ -35,6 +35,12 @@ struct ParsedArgs {
 
   bool Has(const std::string& name) const { return values.count(name) != 0; }
   std::optional<std::string> Get(const std::string& name) const;
+  // Every value of a repeatable option, in command-line order (Get: the last).
+  std::map<std::string, std::vector<std::string>> all_values;
+  std::vector<std::string> GetAll(const std::string& name) const {
+    auto it = all_values.find(name);
+    return it == all_values.end() ? std::vector<std::string>{} : it->second;
+  }
 };
 
 // Parses argv[first..argc) against the spec. --help/-h sets `help`.

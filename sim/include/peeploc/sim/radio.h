@@ -138,6 +138,8 @@ class RadioModel {
     double dz_m = 0.0;            // AP height minus phone height
     double processing_ns = 0.0;   // true t_proc
     double jitter_ns = 0.0;       // per-frame turnaround jitter of the AP model
+    double range_slope = 1.0;     // the AP model's LOS ranging line (ApModelConfig)
+    double range_offset_m = 0.0;
     double rssi_at_1m_dbm = 0.0;  // tx power - reference loss
     uint64_t shadow_key = 0;      // key of the AP's shadowing field
   };

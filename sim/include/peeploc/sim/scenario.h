@@ -63,6 +63,13 @@ struct ApModelConfig {
   double proc_max_ns = 12000.0;
   double tx_power_dbm = 20.0;
   double proc_jitter_ns = 0.0;   // per-frame turnaround jitter (added to noise)
+  // The AP's line-of-sight ranging line, in range terms: the exchange sees
+  // range_slope * d + range_offset_m instead of d (Eq. 1's 2 d / c becomes
+  // 2 (range_slope d + range_offset_m) / c). 1 and 0: the physical distance.
+  // Per-AP values `peeploc calibrate --per-ap` fits on a recording
+  // (docs/calibration.md); nothing in the defaults sets them.
+  double range_slope = 1.0;
+  double range_offset_m = 0.0;
 };
 
 struct ClientModelConfig {

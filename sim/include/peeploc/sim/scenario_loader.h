@@ -43,4 +43,21 @@ struct ScenarioKeyInfo {
 };
 std::vector<ScenarioKeyInfo> ScenarioKeys();
 
+// Overlays (`--overlay FILE`, docs/calibration.md): a YAML file of model-level
+// parameters only (top-level `radio`, `materials`, `ap_models`,
+// `client_models`, e.g. what `peeploc calibrate` writes), merged over a loaded
+// scenario key by key. The overlay is read with the loader's types and checks;
+// its errors name the overlay's file, line, column and key path. The result's
+// `text` is the merged YAML (what a dataset's /meta then records). With
+// `written_keys`, the key paths the overlay writes are appended to it.
+Result<Scenario> ApplyOverlayText(const Scenario& base, const std::string& text,
+                                  const std::string& file_name,
+                                  std::vector<std::string>* written_keys = nullptr);
+// The files in order (a later one wins where two set one key).
+Result<Scenario> ApplyOverlayFiles(Scenario scenario, const std::vector<std::string>& paths,
+                                   std::vector<std::string>* written_keys = nullptr);
+// LoadScenarioFile(path), then ApplyOverlayFiles(overlays).
+Result<Scenario> LoadScenarioFileWithOverlays(const std::string& path,
+                                              const std::vector<std::string>& overlays);
+
 }  // namespace peeploc::sim
