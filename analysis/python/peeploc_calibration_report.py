@@ -99,6 +99,9 @@ def vs_distance(samples, path):
 
 
 def est(e, unit=""):
+    """value ± se; a parameter the data do not identify has se null (NaN in C++)."""
+    if e["se"] is None:
+        return "%.4g (not identified)%s" % (e["value"], unit)
     return "%.4g ± %.2g%s" % (e["value"], e["se"], unit)
 
 

@@ -20,6 +20,18 @@ namespace peeploc::app {
 namespace {
 
 constexpr const char* kCommand = "calibrate";
+constexpr const char* kDescription = R"(Fits, by maximum likelihood with uncertainties, what the recording identifies:
+timing noise, outlier share and scale, the NLOS model's wall-independent
+low-RSSI delay, per-AP range slope and offset, per-device offsets, the RSSI
+path-loss exponent, shadowing and fading. The crowd rows must carry true
+positions (/truth) and every AP a true position. The last F (default 0.3)
+of every crowd walk by time is held out and replayed through the calibrated
+model and through the simulator's defaults of the exchange KIND, and compared
+with the real rows by two-sample Kolmogorov-Smirnov distances. Writes the
+model-level overlay (-o, for `--overlay` of simulate/run/sweep/validate) and
+the recording's per-AP values (--per-ap). KIND: one_way_20mhz, ftm_20mhz,
+ftm_40mhz, ftm_80mhz; required when the dataset does not say (imported data).
+docs/calibration.md describes the method, the JSON and the report.)";
 
 std::string Quote(const std::string& s) {
   std::string out = "'";
@@ -94,18 +106,7 @@ CommandSpec CalibrateSpec() {
           "fit the radio model to a recording with known positions, with a predictive check",
           "--data REC.h5 -o radio.yaml [--per-ap FILE] [--report DIR] [--json] "
           "[--holdout-fraction F] [--exchange KIND]",
-          "Fits, by maximum likelihood with uncertainties, what the recording identifies:\n"
-          "timing noise, outlier share and scale, the NLOS model's wall-independent\n"
-          "low-RSSI delay, per-AP range slope and offset, per-device offsets, the RSSI\n"
-          "path-loss exponent, shadowing and fading. The crowd rows must carry true\n"
-          "positions (/truth) and every AP a true position. The last F (default 0.3)\n"
-          "of every crowd walk by time is held out and replayed through the calibrated\n"
-          "model and through the simulator's defaults of the exchange KIND, and compared\n"
-          "with the real rows by two-sample Kolmogorov-Smirnov distances. Writes the\n"
-          "model-level overlay (-o, for `--overlay` of simulate/run/sweep/validate) and\n"
-          "the recording's per-AP values (--per-ap). KIND: one_way_20mhz, ftm_20mhz,\n"
-          "ftm_40mhz, ftm_80mhz; required when the dataset does not say (imported data).\n"
-          "docs/calibration.md describes the method, the JSON and the report.",
+          kDescription,
           {},
           {{"data", 'd', "REC.h5", "the recording (dataset HDF5: imported, ingested or simulated)"},
            {"output", 'o', "FILE", "the overlay YAML to write (required)"},

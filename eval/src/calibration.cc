@@ -282,7 +282,7 @@ struct RssiFit {
 };
 
 // rssi = P_a - 10 n log10(d): least squares, standard errors clustered by
-// (AP, shadowing cell), since shadowing is one value per cell.
+// (AP, 2 x 2 shadowing cells), since shadowing is correlated over them.
 RssiFit FitRssi(const std::vector<Row>& rows, int num_aps, double cell_m, bool integer) {
   const int n_par = num_aps + 1;
   Eigen::MatrixXd xtx = Eigen::MatrixXd::Zero(n_par, n_par);
@@ -313,7 +313,10 @@ RssiFit FitRssi(const std::vector<Row>& rows, int num_aps, double cell_m, bool i
     const Eigen::VectorXd x = design(r);
     residual[i] = r.rssi_dbm - x.dot(beta);
     ss += residual[i] * residual[i];
-    auto [it, fresh] = score.try_emplace(cell_key(r.ap, r.x_m, r.y_m, cell_m), Eigen::VectorXd::Zero(n_par));
+    // Clusters two shadowing cells wide: the field interpolates between nodes
+    // one cell apart, so rows in neighbouring cells share nodes.
+    auto [it, fresh] =
+        score.try_emplace(cell_key(r.ap, r.x_m, r.y_m, 2.0 * cell_m), Eigen::VectorXd::Zero(n_par));
     it->second += x * residual[i];
     fine[cell_key(r.ap, r.x_m, r.y_m, cell_m / 4.0)].second.push_back(residual[i]);
   }
@@ -375,6 +378,22 @@ std::pair<double, double> Terciles(std::vector<double> v) {
   return {v[v.size() / 3], v[(2 * v.size()) / 3]};
 }
 
+// Per AP: the least-squares slope of residual on distance.
+std::vector<double> ApResidualSlopes(const Samples& s, int num_aps) {
+  std::vector<double> out;
+  for (int a = 0; a < num_aps; ++a) {
+    std::vector<double> x, y;
+    for (size_t i = 0; i < s.ap.size(); ++i) {
+      if (s.ap[i] == a) {
+        x.push_back(s.distance_m[i]);
+        y.push_back(s.residual_m[i]);
+      }
+    }
+    out.push_back(SlopeOf(x, y));
+  }
+  return out;
+}
+
 KsSet Compare(const Samples& real, const Samples& sim, int num_aps) {
   KsSet out;
   out.residual = KsOn(real.residual_m, sim.residual_m);
@@ -399,16 +418,7 @@ KsSet Compare(const Samples& real, const Samples& sim, int num_aps) {
   out.residual_by_distance = by(real.distance_m, sim.distance_m, real.residual_m, sim.residual_m);
   out.residual_by_rssi = by(real.rssi_dbm, sim.rssi_dbm, real.residual_m, sim.residual_m);
   out.rssi_by_distance = by(real.distance_m, sim.distance_m, real.rssi_dbm, sim.rssi_dbm);
-  for (int a = 0; a < num_aps; ++a) {
-    std::vector<double> x, y;
-    for (size_t i = 0; i < sim.ap.size(); ++i) {
-      if (sim.ap[i] == a) {
-        x.push_back(sim.distance_m[i]);
-        y.push_back(sim.residual_m[i]);
-      }
-    }
-    out.ap_residual_slope.push_back(SlopeOf(x, y));
-  }
+  out.ap_residual_slope = ApResidualSlopes(sim, num_aps);
   return out;
 }
 
@@ -738,16 +748,7 @@ Result<Calibration> Calibrate(const Dataset& dataset, const CalibrationOptions& 
     }
     for (size_t i = 0; i < test.size(); ++i) real.residual_m[i] -= reference_m[static_cast<size_t>(test[i].ap)];
   }
-  for (int a = 0; a < A; ++a) {
-    std::vector<double> x, y;
-    for (size_t i = 0; i < real.ap.size(); ++i) {
-      if (real.ap[i] == a) {
-        x.push_back(real.distance_m[i]);
-        y.push_back(real.residual_m[i]);
-      }
-    }
-    cal.ap_residual_slope_real.push_back(SlopeOf(x, y));
-  }
+  cal.ap_residual_slope_real = ApResidualSlopes(real, A);
 
   // Calibrated replay through sim::RadioModel: the calibrated radio
   // (path loss, shadowing, fading, noise, outliers, low-RSSI NLOS), the

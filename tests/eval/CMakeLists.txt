@@ -12,3 +12,7 @@ peeploc_add_test(eval_crlb_test SOURCES crlb_test.cc LIBS peeploc::eval)
 # `peeploc calibrate`'s library (eval/calibration.h): known parameters recovered
 # within their uncertainties over seeds, the KS distance, missing-data errors.
 peeploc_add_test(eval_calibration_test SOURCES calibration_test.cc LIBS peeploc::eval)
+# `peeploc calibrate` and `--overlay` through the binary (exit codes, messages, no partial output).
+peeploc_add_test(eval_calibrate_cli_test SOURCES calibrate_cli_test.cc LIBS peeploc::core)
+target_compile_definitions(eval_calibrate_cli_test PRIVATE PEEPLOC_CLI="$<TARGET_FILE:peeploc>")
+add_dependencies(eval_calibrate_cli_test peeploc)
