@@ -8,7 +8,8 @@ peeploc_add_library(eval SOURCES
   src/run.cc
   src/gate.cc
   src/crlb.cc
-  src/tracking.cc)
+  src/tracking.cc
+  src/calibration.cc)
 target_link_libraries(peeploc_eval
   PUBLIC peeploc::core peeploc::sim peeploc::estimators peeploc::analysis
   PRIVATE OpenMP::OpenMP_CXX)

@@ -10,3 +10,4 @@ peeploc_add_test(sim_ap_changes_test SOURCES ap_changes_test.cc LIBS peeploc::si
 peeploc_add_test(sim_floors_test SOURCES floors_test.cc LIBS peeploc::sim peeploc::io HDF5::HDF5)
 # Walking clients to be tracked (scenario tracking:, issue 17, docs/tracking.md).
 peeploc_add_test(sim_tracking_sim_test SOURCES tracking_sim_test.cc LIBS peeploc::sim peeploc::io)
+peeploc_add_test(sim_overlay_test SOURCES overlay_test.cc LIBS peeploc::sim)
