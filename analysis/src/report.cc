@@ -641,7 +641,7 @@ void AppendTableRows(const Group& g, bool paper_figures, std::string* out) {
       } else if (paper_figures && b == kApBlock && p.name == "peeploc") {
         field("PeepLoc");
         field("");
-        field(CsvValue(kPaperApMedianM));
+        field(CsvValue(PaperApMedianM()));
         field("");
       } else {
         for (int k = 0; k < 4; ++k) field("");

@@ -176,7 +176,7 @@ TEST(Efficiency, ResultsH5CarriesCrlbBesideTheErrors) {
   auto opened = io::H5Reader::Open(path);
   ASSERT_TRUE(opened.ok());
   const io::H5Reader& r = opened.value();
-  EXPECT_EQ(r.ReadInt64Attribute("/estimators", "schema_version").value(), 3);
+  EXPECT_EQ(r.ReadInt64Attribute("/estimators", "schema_version").value(), kResultsH5SchemaVersion);
   // Per row, the bound of the row's test point / AP (rows in the output's order).
   EXPECT_EQ(Doubles(r, "/estimators/peeploc/fixes/crlb_m"), (std::vector<double>{1.0, 2.0, 10.0}));
   EXPECT_EQ(Doubles(r, "/estimators/peeploc/aps/crlb_m"), (std::vector<double>{2.5, 0.5, 1.0}));

@@ -289,7 +289,7 @@ TEST(ScenarioLoaderErrors, UnknownTopLevelKeyListsValidKeys) {
             "bad.yaml:8:1: radoi: unknown key; valid keys: ap_models, aps, barometer, building, client, "
             "client_models, crowd, description, estimators, fingerprints, ftm, gps, materials, name, "
             "openlocate, pdr, radio, seed, "
-            "test_points");
+            "test_points, tracking");
 }
 
 TEST(ScenarioLoaderErrors, UnknownNestedKeyListsValidKeysAtThatLevel) {
@@ -498,7 +498,7 @@ TEST(ScenarioLoaderErrors, PathologicalInputIsAnErrorNotAnException) {
     EXPECT_EQ(result.error().file, "p.yaml");
   }
   // An alias to a valid mapping is fine.
-  EXPECT_EQ(LoadError("defaults: &n {sigma_ns: 5}\n"), "bad.yaml:1:1: defaults: unknown key; valid keys: ap_models, aps, barometer, building, client, client_models, crowd, description, estimators, fingerprints, ftm, gps, materials, name, openlocate, pdr, radio, seed, test_points");
+  EXPECT_EQ(LoadError("defaults: &n {sigma_ns: 5}\n"), "bad.yaml:1:1: defaults: unknown key; valid keys: ap_models, aps, barometer, building, client, client_models, crowd, description, estimators, fingerprints, ftm, gps, materials, name, openlocate, pdr, radio, seed, test_points, tracking");
   Result<Scenario> aliased = LoadScenarioText(std::string(kBase) + "radio: {noise: &n {sigma_ns: 5}}\n", "a.yaml");
   ASSERT_TRUE(aliased.ok()) << aliased.error().ToString();
   EXPECT_EQ(aliased.value().radio.noise.sigma_ns, 5.0);

@@ -23,13 +23,12 @@
 
 #include "peeploc/analysis/json.h"
 #include "peeploc/analysis/stats.h"
+#include "peeploc/analysis/walk_errors.h"  // kRteDistanceM: one RTE definition for walks and tracks
 #include "peeploc/core/dataset.h"
 #include "peeploc/core/status.h"
 #include "peeploc/estimators/tracker.h"
 
 namespace peeploc::analysis {
-
-inline constexpr double kRteDistanceM = 10.0;
 
 struct TrackingErrors {
   std::string map;      // label of the estimator whose map was tracked on
