@@ -379,6 +379,12 @@ class GaussNewtonCovariance {
     eo.parameter_blocks = variable;
     ceres::CRSMatrix crs;
     if (cols == 0 || !problem->Evaluate(eo, nullptr, nullptr, nullptr, &crs)) return false;
+    // A non-finite Jacobian entry (overflowing inputs: tests/estimators/
+    // edge_cases_test.cc) would spread NaN through the whole LDL^T: no
+    // covariance then, as ceres::Covariance reports.
+    for (const double v : crs.values) {
+      if (!std::isfinite(v)) return false;
+    }
     const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> jac(
         crs.num_rows, crs.num_cols, static_cast<Eigen::Index>(crs.values.size()),
         crs.rows.data(), crs.cols.data(), crs.values.data());
@@ -415,6 +421,7 @@ class GaussNewtonCovariance {
         inverse_.block(r, c0, 1, n) = x.row(wanted_rows[static_cast<size_t>(r)]);
       }
     }
+    if (!inverse_.allFinite()) return false;
     // Tangent -> ambient: P, the manifold's plus Jacobian (identity without one).
     for (const auto& [b, at] : wanted_) {
       (void)at;

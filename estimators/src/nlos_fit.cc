@@ -558,8 +558,12 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
   // Start by the method of moments of the EMG on the Eq. 6 residuals: mu from
   // the third central moment 2 mu^3 (at most 0.9 of the spread), sigma from
   // var = sigma^2 + mu^2, and c moved down by the excess mean so that the
-  // start keeps the Eq. 6 fit's mean prediction (mean = c + mu).
-  const double mu_mom = std::min(std::cbrt(std::max(third, 0.0) / 2.0), 0.9 * spread);
+  // start keeps the Eq. 6 fit's mean prediction (mean = c + mu). mu starts at
+  // no less than the even split (spread / sqrt 2): from a start with mu near
+  // its bound on unskewed (LOS, Gaussian) readings the LM ended in
+  // no_convergence (the estimator contract's synthetic world, noise 3 ns).
+  const double mu_mom =
+      std::clamp(std::cbrt(std::max(third, 0.0) / 2.0), spread / std::sqrt(2.0), 0.9 * spread);
   const double mu0 = std::clamp(mu_mom, m_lo, m_hi);
   const double sigma0 = std::clamp(std::sqrt(std::max(var - mu_mom * mu_mom, 0.0)), s_lo, s_hi);
   const double c0 = start.offset_ns + mean - mu0;
