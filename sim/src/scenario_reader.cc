@@ -482,16 +482,23 @@ class Parser {
   Locations* locations_;
 };
 
-Result<Scenario> LoadImpl(const std::string& text, const std::string& file_name) {
-  Locations locations;
-  ErrorSink parse_errors(file_name, nullptr);
-  YAML::Node root;
+// The YAML text as a node; a syntax error at the file's line:column (the
+// scenario loader and the overlays share it).
+Result<YAML::Node> ParseYamlText(const std::string& text, const std::string& file_name) {
   try {
-    root = YAML::Load(text);
+    return YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     const Location where = ToLocation(e.mark);
     return Error{file_name, where.line, where.column, "", e.msg};
   }
+}
+
+Result<Scenario> LoadImpl(const std::string& text, const std::string& file_name) {
+  Locations locations;
+  ErrorSink parse_errors(file_name, nullptr);
+  Result<YAML::Node> parsed = ParseYamlText(text, file_name);
+  if (!parsed.ok()) return parsed.error();
+  YAML::Node root = parsed.value();
   if (root.IsNull()) {
     return Error{file_name, 0, 0, "", "empty scenario: expected a mapping with at least name and building"};
   }
@@ -594,13 +601,9 @@ YAML::Node MergeTrees(const YAML::Node& base, const YAML::Node& over) {
 Result<Scenario> ApplyOverlayImpl(const Scenario& base, const std::string& text,
                                   const std::string& file_name,
                                   std::vector<std::string>* written_keys) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    const Location where = ToLocation(e.mark);
-    return Error{file_name, where.line, where.column, "", e.msg};
-  }
+  Result<YAML::Node> parsed = ParseYamlText(text, file_name);
+  if (!parsed.ok()) return parsed.error();
+  YAML::Node root = parsed.value();
   if (!root.IsMap()) {
     const Location where = ToLocation(root.Mark());
     return Error{file_name, where.line, where.column, "",
