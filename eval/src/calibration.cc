@@ -400,7 +400,10 @@ KsSet Compare(const Samples& real, const Samples& sim, int num_aps) {
   out.rssi = KsOn(real.rssi_dbm, sim.rssi_dbm);
   auto by = [&](const std::vector<double>& key_real, const std::vector<double>& key_sim,
                 const std::vector<double>& val_real, const std::vector<double>& val_sim) {
-    const auto [lo, hi] = Terciles(key_real);
+    // Plain copies, not a structured binding: clang 14 (the fuzz and tsan
+    // tiers) cannot capture a binding in a lambda.
+    const auto terciles = Terciles(key_real);
+    const double lo = terciles.first, hi = terciles.second;
     std::vector<double> ks;
     for (int bin = 0; bin < 3; ++bin) {
       auto in = [&](double k) { return bin == 0 ? k < lo : bin == 1 ? (k >= lo && k < hi) : k >= hi; };
