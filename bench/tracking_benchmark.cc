@@ -7,16 +7,24 @@
 //                         window), per tracked epoch (1 s)
 //   BM_StaticTrackWalk/N  the static baseline (the peeploc locator on 2 s
 //                         windows) on the same walk, per epoch
+//   BM_SmootherEpoch/N    one epoch (1 s) of the fixed-lag smoother in its
+//                         steady state: 4 nodes with N range factors each
+//                         added, the oldest marginalized, the 10 s window
+//                         (40 nodes) solved with Ceres and its covariance
+//   BM_SmootherTrackWalk/N  the smoother tracker on the walk above, per epoch
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <memory>
 #include <numbers>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "peeploc/core/random.h"
 #include "peeploc/estimators/registry.h"
 #include "peeploc/estimators/track_ekf.h"
+#include "peeploc/estimators/track_smoother.h"
 
 namespace peeploc::est {
 namespace {
@@ -121,6 +129,42 @@ void BM_EkfTrackWalk(benchmark::State& state) { TrackWalk(state, "ekf"); }
 void BM_StaticTrackWalk(benchmark::State& state) { TrackWalk(state, "static"); }
 BENCHMARK(BM_EkfTrackWalk)->Arg(10)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StaticTrackWalk)->Arg(10)->Unit(benchmark::kMillisecond);
+void BM_SmootherTrackWalk(benchmark::State& state) { TrackWalk(state, "smoother"); }
+BENCHMARK(BM_SmootherTrackWalk)->Arg(10)->Unit(benchmark::kMillisecond);
+
+void BM_SmootherEpoch(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const ApMap map = CircleMap(n);
+  RandomStream rng(4);
+  SmootherOptions options;
+  FixedLagSmoother sm(options, true);
+  sm.Init(20.0, 10.0, 3.0, 0.05, 0.03, 0.0);
+  double x = 20.0, y = 10.0, t = 0.0;
+  auto epoch = [&] {
+    for (int k = 0; k < 4; ++k) {
+      t += 0.25;
+      const double dx = 0.3 * std::cos(0.05 * t), dy = 0.3 * std::sin(0.05 * t);
+      x += dx;
+      y += dy;
+      std::vector<SmootherRange> ranges;
+      for (const MappedAp& a : map.aps) {
+        const double d = std::hypot(x - a.x_m, y - a.y_m);
+        ranges.push_back(SmootherRange{
+            ClientAp{a.x_m, a.y_m, a.offset_ns, a.model.slope_ns_per_m,
+                     a.offset_ns + a.model.slope_ns_per_m * d + 20.0 * rng.Normal()},
+            60.0, 0.5});
+      }
+      sm.AddNode(dx, dy, std::move(ranges));
+    }
+    benchmark::DoNotOptimize(sm.Solve());
+  };
+  for (int k = 0; k < 15; ++k) epoch();  // past the first window: the steady state
+  for (auto _ : state) epoch();
+  state.SetItemsProcessed(state.iterations());
+  state.counters["APs"] = n;
+  state.counters["iterations"] = sm.last_iterations();
+}
+BENCHMARK(BM_SmootherEpoch)->Arg(3)->Arg(10)->Arg(30)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace peeploc::est

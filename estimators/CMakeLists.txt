@@ -8,5 +8,6 @@ peeploc_add_library(estimators SOURCES
   src/ranging_fit.cc
   src/registry.cc
   src/stages.cc
-  src/track_ekf.cc)
+  src/track_ekf.cc
+  src/track_smoother.cc)
 target_link_libraries(peeploc_estimators PUBLIC peeploc::core PRIVATE OpenMP::OpenMP_CXX Ceres::ceres)

@@ -17,6 +17,7 @@
 #include "peeploc/estimators/registry.h"
 #include "peeploc/estimators/stages.h"
 #include "peeploc/estimators/tracker.h"
+#include "track_common.h"
 
 namespace peeploc::est {
 
@@ -79,38 +80,6 @@ Status ValidateTracking(const Observations& obs) {
   }
   return Status::Ok();
 }
-
-namespace {
-
-// Row indices of `walk_column` grouped by walk, each group sorted by time
-// (stable: equal times keep their row order).
-std::vector<std::vector<size_t>> RowsByWalk(const std::vector<int32_t>& walk_column,
-                                            const std::vector<int64_t>& time_ns, size_t walks) {
-  std::vector<std::vector<size_t>> out(walks);
-  for (size_t i = 0; i < walk_column.size(); ++i) out[static_cast<size_t>(walk_column[i])].push_back(i);
-  for (auto& rows : out) {
-    std::stable_sort(rows.begin(), rows.end(),
-                     [&](size_t a, size_t b) { return time_ns[a] < time_ns[b]; });
-  }
-  return out;
-}
-
-// The PDR estimate of one walk at time t: linear between its samples, held
-// beyond them.
-struct PdrPath {
-  std::vector<int64_t> t;
-  std::vector<double> x, y;
-  Vec2 At(int64_t t_ns) const {
-    if (t.empty()) return {};
-    if (t_ns <= t.front()) return {x.front(), y.front()};
-    if (t_ns >= t.back()) return {x.back(), y.back()};
-    const size_t i = static_cast<size_t>(std::upper_bound(t.begin(), t.end(), t_ns) - t.begin()) - 1;
-    const double f = static_cast<double>(t_ns - t[i]) / static_cast<double>(t[i + 1] - t[i]);
-    return {x[i] + f * (x[i + 1] - x[i]), y[i] + f * (y[i + 1] - y[i])};
-  }
-};
-
-}  // namespace
 
 // ---- the filter -------------------------------------------------------------
 
@@ -197,18 +166,14 @@ bool RangingEkf::Update(const ClientAp& ap, double r_ns2) {
 
 namespace {
 
+using track_detail::PdrPath;
+using track_detail::RowsByWalk;
+
 // ---- the ekf tracker ------------------------------------------------------------
 
 struct EkfTrackerConfig {
   EkfOptions filter;
-  double update_ns = 250e6;        // readings of one AP in one window are one measurement
-  double range_sigma_ns = 60.0;    // per-measurement floor: map error + residual NLOS
-  double reading_sigma_ns = 20.0;  // one reading's timing noise (radio.noise.sigma_ns)
-  double prior_sigma_m = 3.0;      // known start (GPS at the entrance)
-  double init_sigma_m = 5.0;       // start from a window fix (unknown start)
-  double margin_m = 0.0;
-  double heading_bias_sigma_rad = 3.0 * std::numbers::pi / 180.0;  // pdr.heading_bias_sigma_deg
-  double step_scale_sigma = 0.03;                                   // pdr.step_scale_sigma
+  TrackerCommon common;
 };
 
 class EkfTracker final : public Tracker {
@@ -234,9 +199,9 @@ Result<TrackTable> EkfTracker::Track(const ApMap& map, const Observations& obs) 
   const auto readings = RowsByWalk(obs.track.point, obs.track.time_ns, walks);
   const auto pdr_rows = RowsByWalk(obs.track_pdr.walk, obs.track_pdr.time_ns, walks);
   ClientFitOptions fit;
-  fit.bounds = map.bounds.Expanded(config_.margin_m);
-  const double median_var = 1.2533 * 1.2533 * config_.reading_sigma_ns * config_.reading_sigma_ns;
-  const auto update_ns = static_cast<int64_t>(config_.update_ns);
+  fit.bounds = map.bounds.Expanded(config_.common.margin_m);
+  const double median_var = 1.2533 * 1.2533 * config_.common.reading_sigma_ns * config_.common.reading_sigma_ns;
+  const auto update_ns = static_cast<int64_t>(config_.common.update_s * 1e9);
   TrackTable out;
   std::map<int32_t, std::vector<double>> window;  // AP -> readings in the window
   std::vector<ClientAp> heard;
@@ -263,8 +228,8 @@ Result<TrackTable> EkfTracker::Track(const ApMap& map, const Observations& obs) 
     const int64_t start = obs.track_walks.start_ns[w];
     if (has_pdr && obs.track_walks.start_known[w] != 0) {
       const Vec2 p0 = pdr.At(start);
-      filter.Init(p0.x, p0.y, config_.prior_sigma_m, 0.0);
-      filter.SetPdrBiasPrior(config_.heading_bias_sigma_rad, config_.step_scale_sigma);
+      filter.Init(p0.x, p0.y, config_.common.prior_sigma_m, 0.0);
+      filter.SetPdrBiasPrior(config_.common.heading_bias_sigma_rad, config_.common.step_scale_sigma);
     }
     int64_t t_filter = start;  // time the filter state refers to
     Vec2 pdr_at = pdr.At(start);
@@ -303,7 +268,7 @@ Result<TrackTable> EkfTracker::Track(const ApMap& map, const Observations& obs) 
         const size_t n = values.size();
         const double z = AggregateReadings(values, true);
         heard.push_back(ClientAp{a.x_m, a.y_m, a.offset_ns, a.model.slope_ns_per_m, z - delta_ns});
-        variances.push_back(config_.range_sigma_ns * config_.range_sigma_ns +
+        variances.push_back(config_.common.range_sigma_ns * config_.common.range_sigma_ns +
                             median_var / static_cast<double>(n));
         if (used[static_cast<size_t>(ap)] == 0) {
           used[static_cast<size_t>(ap)] = 1;
@@ -314,8 +279,8 @@ Result<TrackTable> EkfTracker::Track(const ApMap& map, const Observations& obs) 
         // Unknown start: the first window that the locator's fit (Eq. 8) can fix.
         const ClientPosition p0 = FitClientPosition(heard, fit);
         if (p0.status == FitStatus::kConverged) {
-          filter.Init(p0.x_m, p0.y_m, config_.init_sigma_m, has_pdr ? 0.0 : 1.0);
-          if (has_pdr) filter.SetPdrBiasPrior(config_.heading_bias_sigma_rad, config_.step_scale_sigma);
+          filter.Init(p0.x_m, p0.y_m, config_.common.init_sigma_m, has_pdr ? 0.0 : 1.0);
+          if (has_pdr) filter.SetPdrBiasPrior(config_.common.heading_bias_sigma_rad, config_.common.step_scale_sigma);
         }
       }
       if (filter.initialized()) {
@@ -401,6 +366,67 @@ class StaticTracker final : public Tracker {
 
 }  // namespace
 
+std::vector<ParamSpec> TrackerMotionSpecs() {
+  return {ParamSpec{"update_s", "s",
+                    "window whose readings of one AP are one update", 0.25, 0.01, 10, false, {}, ""},
+          ParamSpec{"range_sigma_ns", "ns",
+                    "per-update sigma floor: map error and NLOS bias, which is correlated over "
+                    "updates, so each update weighs little (tuned on A_walkers, docs/tracking.md)", 60.0, 0.1, 1e4, false, {}, ""},
+          ParamSpec{"reading_sigma_ns", "ns",
+                    "one reading's timing noise (radio.noise.sigma_ns); median of n: x1.25/sqrt(n)", 20.0, 0.1, 1e4, false, {}, ""},
+          ParamSpec{"pdr_sigma_frac", "",
+                    "PDR displacement noise per axis, fraction", 0.02, 0.0, 10, false, {}, ""},
+          ParamSpec{"pdr_sigma_floor_m", "m",
+                    "PDR displacement noise floor per update", 0.02, 0.0, 10, false, {}, ""},
+          ParamSpec{"accel_sigma_mps2", "m/s^2",
+                    "white acceleration of the constant-velocity model (no PDR)", 0.5, 0.001, 100, false, {}, ""},
+          ParamSpec{"prior_sigma_m", "m",
+                    "prior sigma of a known (GPS) start", 3.0, 0.01, 1000, false, {}, ""},
+          ParamSpec{"init_sigma_m", "m",
+                    "sigma of a start from a window fix", 5.0, 0.01, 1000, false, {}, ""}};
+}
+
+std::vector<ParamSpec> TrackerStartSpecs() {
+  return {ParamSpec{"margin_m", "m",
+                    "outline margin of the initial window fix", 0.0, 0.0, 1000, false, {}, ""},
+          ParamSpec{"heading_bias_sigma_deg", "deg",
+                    "prior of the estimated PDR heading bias (pdr.heading_bias_sigma_deg); 0: none", 3.0, 0.0, 180, false, {}, ""},
+          ParamSpec{"step_scale_sigma", "",
+                    "prior of the estimated PDR step-scale error (pdr.step_scale_sigma); 0: none", 0.03, 0.0, 1, false, {}, ""}};
+}
+
+TrackerCommon ReadTrackerCommon(const ParamValues& v) {
+  TrackerCommon c;
+  c.update_s = v.Number("update_s");
+  c.range_sigma_ns = v.Number("range_sigma_ns");
+  c.reading_sigma_ns = v.Number("reading_sigma_ns");
+  c.pdr_sigma_frac = v.Number("pdr_sigma_frac");
+  c.pdr_sigma_floor_m = v.Number("pdr_sigma_floor_m");
+  c.accel_sigma_mps2 = v.Number("accel_sigma_mps2");
+  c.prior_sigma_m = v.Number("prior_sigma_m");
+  c.init_sigma_m = v.Number("init_sigma_m");
+  c.margin_m = v.Number("margin_m");
+  c.heading_bias_sigma_rad = v.Number("heading_bias_sigma_deg") * std::numbers::pi / 180.0;
+  c.step_scale_sigma = v.Number("step_scale_sigma");
+  return c;
+}
+
+namespace {
+
+// The ekf's rows: the shared ones around its NLOS handling.
+std::vector<ParamSpec> EkfSpecs(const ParamSpec& nlos) {
+  std::vector<ParamSpec> specs = TrackerMotionSpecs();
+  specs.push_back(nlos);
+  specs.push_back(ParamSpec{"huber_k", "",
+                            "Huber threshold on the normalized innovation", 1.0, 0.1, 100, false, {}, ""});
+  specs.push_back(ParamSpec{"gate_chi2", "",
+                            "gate on the squared normalized innovation", 9.0, 0.1, 1e6, false, {}, ""});
+  for (ParamSpec& p : TrackerStartSpecs()) specs.push_back(std::move(p));
+  return specs;
+}
+
+}  // namespace
+
 void RegisterBuiltinTrackers(Registry& registry) {
   ParamSpec nlos;
   nlos.name = "nlos";
@@ -413,44 +439,13 @@ void RegisterBuiltinTrackers(Registry& registry) {
       "ekf",
       "extended Kalman filter: PDR steps as motion (constant velocity without PDR), one update "
       "per AP and window with the map's Eq. 7 model, Huber or gated NLOS handling",
-      {ParamSpec{"update_s", "s",
-                 "window whose readings of one AP are one update", 0.25, 0.01, 10, false, {}, ""},
-       ParamSpec{"range_sigma_ns", "ns",
-                 "per-update sigma floor: map error and NLOS bias, which is correlated over "
-                "updates, so each update weighs little (tuned on A_walkers, docs/tracking.md)", 60.0, 0.1, 1e4, false, {}, ""},
-       ParamSpec{"reading_sigma_ns", "ns",
-                 "one reading's timing noise (radio.noise.sigma_ns); median of n: x1.25/sqrt(n)", 20.0, 0.1, 1e4, false, {}, ""},
-       ParamSpec{"pdr_sigma_frac", "",
-                 "PDR displacement noise per axis, fraction", 0.02, 0.0, 10, false, {}, ""},
-       ParamSpec{"pdr_sigma_floor_m", "m",
-                 "PDR displacement noise floor per update", 0.02, 0.0, 10, false, {}, ""},
-       ParamSpec{"accel_sigma_mps2", "m/s^2",
-                 "white acceleration of the constant-velocity model (no PDR)", 0.5, 0.001, 100, false, {}, ""},
-       ParamSpec{"prior_sigma_m", "m",
-                 "prior sigma of a known (GPS) start", 3.0, 0.01, 1000, false, {}, ""},
-       ParamSpec{"init_sigma_m", "m",
-                 "sigma of a start from a window fix", 5.0, 0.01, 1000, false, {}, ""},
-       nlos,
-       ParamSpec{"huber_k", "",
-                 "Huber threshold on the normalized innovation", 1.0, 0.1, 100, false, {}, ""},
-       ParamSpec{"gate_chi2", "",
-                 "gate on the squared normalized innovation", 9.0, 0.1, 1e6, false, {}, ""},
-       ParamSpec{"margin_m", "m",
-                 "outline margin of the initial window fix", 0.0, 0.0, 1000, false, {}, ""},
-       ParamSpec{"heading_bias_sigma_deg", "deg",
-                 "prior of the estimated PDR heading bias (pdr.heading_bias_sigma_deg); 0: none", 3.0, 0.0, 180, false, {}, ""},
-       ParamSpec{"step_scale_sigma", "",
-                 "prior of the estimated PDR step-scale error (pdr.step_scale_sigma); 0: none", 0.03, 0.0, 1, false, {}, ""}},
+      EkfSpecs(nlos),
       RangingModelKind::kRttFixedSlope, [](const ParamValues& v) -> Result<std::unique_ptr<Tracker>> {
         EkfTrackerConfig c;
-        c.update_ns = v.Number("update_s") * 1e9;
-        c.range_sigma_ns = v.Number("range_sigma_ns");
-        c.reading_sigma_ns = v.Number("reading_sigma_ns");
-        c.filter.pdr_sigma_frac = v.Number("pdr_sigma_frac");
-        c.filter.pdr_sigma_floor_m = v.Number("pdr_sigma_floor_m");
-        c.filter.accel_sigma_mps2 = v.Number("accel_sigma_mps2");
-        c.prior_sigma_m = v.Number("prior_sigma_m");
-        c.init_sigma_m = v.Number("init_sigma_m");
+        c.common = ReadTrackerCommon(v);
+        c.filter.pdr_sigma_frac = c.common.pdr_sigma_frac;
+        c.filter.pdr_sigma_floor_m = c.common.pdr_sigma_floor_m;
+        c.filter.accel_sigma_mps2 = c.common.accel_sigma_mps2;
         const std::string& n = v.Choice("nlos");
         c.filter.nlos = n == "huber"       ? NlosHandling::kHuber
                         : n == "one_sided" ? NlosHandling::kOneSided
@@ -458,9 +453,6 @@ void RegisterBuiltinTrackers(Registry& registry) {
                                            : NlosHandling::kNone;
         c.filter.huber_k = v.Number("huber_k");
         c.filter.gate_chi2 = v.Number("gate_chi2");
-        c.margin_m = v.Number("margin_m");
-        c.heading_bias_sigma_rad = v.Number("heading_bias_sigma_deg") * std::numbers::pi / 180.0;
-        c.step_scale_sigma = v.Number("step_scale_sigma");
         return std::unique_ptr<Tracker>(std::make_unique<EkfTracker>(c));
       });
   PEEPLOC_CHECK(s.ok(), s.ok() ? "" : s.error().message);
@@ -481,6 +473,7 @@ void RegisterBuiltinTrackers(Registry& registry) {
             static_cast<int64_t>(std::llround(v.Number("window_s") * 1e9))));
       });
   PEEPLOC_CHECK(s.ok(), s.ok() ? "" : s.error().message);
+  RegisterSmootherTracker(registry);
 }
 
 }  // namespace peeploc::est

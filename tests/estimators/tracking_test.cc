@@ -2,6 +2,8 @@
 // whose readings come from the filter's own model: convergence without noise,
 // NEES consistency, coasting through a region without APs.
 #include <cmath>
+#include <map>
+#include <string>
 #include <numbers>
 #include <vector>
 
@@ -92,14 +94,18 @@ Registry Builtins() {
 
 TEST(Tracking, RegistryListsTheTrackers) {
   const Registry r = Builtins();
-  EXPECT_EQ(r.tracker_names(), (std::vector<std::string>{"ekf", "static"}));
+  EXPECT_EQ(r.tracker_names(), (std::vector<std::string>{"ekf", "smoother", "static"}));
   auto bad = r.CreateTracker("ekf", {{"nlos", "l1"}});
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.error().message,
             "parameter \"nlos\" of tracker \"ekf\": \"l1\" is not one of huber, one_sided, gate, none");
   auto unknown = r.CreateTracker("ukf", {});
   ASSERT_FALSE(unknown.ok());
-  EXPECT_EQ(unknown.error().message, "unknown tracker \"ukf\"; valid: ekf, static");
+  EXPECT_EQ(unknown.error().message, "unknown tracker \"ukf\"; valid: ekf, smoother, static");
+  auto short_window = r.CreateTracker("smoother", {{"window_s", "3"}, {"lag_s", "3"}});
+  ASSERT_FALSE(short_window.ok());
+  EXPECT_EQ(short_window.error().message,
+            "parameter \"window_s\" of tracker \"smoother\": 3 s must be at least lag_s + 2 update_s = 3.5 s");
 }
 
 TEST(Tracking, NoiseFreeReadingsConvergeToTheTruth) {
@@ -111,9 +117,10 @@ TEST(Tracking, NoiseFreeReadingsConvergeToTheTruth) {
   Observations obs = MakeWalk(map, 5.0, 8.0, 1.2, 25.0, 100.0, 0.0, rng);
   for (double& x : obs.track_pdr.est_x_m) x += 3.0;
   // The PDR displacements stay exact; only the absolute start is off.
+  for (const char* tracker : {"ekf", "smoother"}) {
   for (const char* nlos : {"none", "huber"}) {
     // Told there is no noise (a small per-update sigma) it must remove the offset.
-    auto ekf = r.CreateTracker("ekf", {{"nlos", nlos}, {"range_sigma_ns", "1"}, {"reading_sigma_ns", "1"}});
+    auto ekf = r.CreateTracker(tracker, {{"nlos", nlos}, {"range_sigma_ns", "1"}, {"reading_sigma_ns", "1"}});
     ASSERT_TRUE(ekf.ok());
     auto track = ekf.value()->Track(map, obs);
     ASSERT_TRUE(track.ok()) << track.error().ToString();
@@ -124,8 +131,9 @@ TEST(Tracking, NoiseFreeReadingsConvergeToTheTruth) {
       ASSERT_TRUE(std::isfinite(t.x_m[k]) && std::isfinite(t.cov_xx_m2[k]));
     }
     const double truth_x = 5.0 + 1.2 * 25.0;
-    EXPECT_NEAR(t.x_m.back(), truth_x, 0.05) << nlos;
-    EXPECT_NEAR(t.y_m.back(), 8.0, 0.05) << nlos;
+    EXPECT_NEAR(t.x_m.back(), truth_x, 0.05) << tracker << " " << nlos;
+    EXPECT_NEAR(t.y_m.back(), 8.0, 0.05) << tracker << " " << nlos;
+  }
   }
 }
 
@@ -214,6 +222,73 @@ TEST(Tracking, CoastsOnPdrThroughARegionWithoutApsAndRecovers) {
   }
   EXPECT_GE(coasted, 15);
   EXPECT_EQ(static_failed, coasted);  // the window locator has nothing there
+}
+
+TEST(Tracking, SmootherWithoutPdrConvergesOnTheConstantVelocityModel) {
+  // No PDR and an unknown start: both trackers start from the first window
+  // fix and run the constant-velocity model; a straight walk at constant
+  // speed is that model exactly, so noise-free readings must give the truth.
+  const Registry r = Builtins();
+  const ApMap map = MakeMap({{0, 0}, {20, 0}, {40, 0}, {0, 20}, {20, 20}, {40, 20}},
+                            Rect{{0, 0}, {40, 20}});
+  RandomStream rng(3);
+  Observations obs = MakeWalk(map, 5.0, 8.0, 1.2, 25.0, 100.0, 0.0, rng);
+  obs.track_pdr = TrajectoryTable{};
+  obs.track_walks.start_known = {0};
+  auto sm = r.CreateTracker("smoother", {{"range_sigma_ns", "1"}, {"reading_sigma_ns", "1"}});
+  ASSERT_TRUE(sm.ok());
+  EXPECT_EQ(sm.value()->note(obs), "smoother: constant-velocity model (no PDR)");
+  auto track = sm.value()->Track(map, obs);
+  ASSERT_TRUE(track.ok()) << track.error().ToString();
+  const TrackTable& t = track.value();
+  ASSERT_EQ(t.size(), 25u);
+  for (size_t k = 2; k < t.size(); ++k) {
+    ASSERT_EQ(t.status[k], static_cast<uint8_t>(FitStatus::kConverged)) << "epoch " << k;
+    const double truth_x = 5.0 + 1.2 * static_cast<double>(t.time_ns[k]) * 1e-9;
+    EXPECT_NEAR(t.x_m[k], truth_x, 0.1) << "epoch " << k;
+    EXPECT_NEAR(t.y_m[k], 8.0, 0.1) << "epoch " << k;
+  }
+}
+
+TEST(Tracking, SmootherCorrectsTheEpochsBeforeItsFirstReadingsAsTheLagSays) {
+  // APs around x = 30..40 only, heard within 12 m: the walk from x = 2 hears
+  // its first readings at t = 14.1 s. The start (GPS) is 3 m off and the PDR
+  // exact, so before that the filter carries the 3 m error; the smoother's
+  // estimate of epoch t uses the readings up to t + lag_s (3 s), so epochs
+  // 12 and 13 s are already corrected through the PDR chain (and their
+  // covariance says so), epoch 11 s (readings only after 14 s) is not.
+  const ApMap map = MakeMap({{30, 0}, {40, 0}, {30, 12}, {40, 12}}, Rect{{0, 0}, {40, 12}});
+  RandomStream rng(11);
+  constexpr double kV = 1.25;
+  Observations obs = MakeWalk(map, 2.0, 6.0, kV, 24.0, 12.0, 0.5, rng);
+  for (double& y : obs.track_pdr.est_y_m) y += 3.0;
+  const Registry r = Builtins();
+  const std::map<std::string, std::string> told = {{"range_sigma_ns", "0.5"}, {"reading_sigma_ns", "0.5"},
+                                                   {"nlos", "none"}};
+  auto ekf = r.CreateTracker("ekf", told);
+  auto sm = r.CreateTracker("smoother", told);
+  ASSERT_TRUE(ekf.ok() && sm.ok());
+  auto filtered = ekf.value()->Track(map, obs);
+  auto smoothed = sm.value()->Track(map, obs);
+  ASSERT_TRUE(filtered.ok() && smoothed.ok());
+  const TrackTable& f = filtered.value();
+  const TrackTable& s = smoothed.value();
+  ASSERT_EQ(f.size(), 24u);
+  ASSERT_EQ(s.size(), 24u);
+  auto err = [&](const TrackTable& t, size_t k) {
+    const double truth_x = 2.0 + kV * static_cast<double>(t.time_ns[k]) * 1e-9;
+    return std::hypot(t.x_m[k] - truth_x, t.y_m[k] - 6.0);
+  };
+  for (size_t k : {11u, 12u}) {  // epochs 12 s and 13 s
+    EXPECT_GT(err(f, k), 2.5) << "filter, epoch " << k + 1;
+    EXPECT_LT(err(s, k), 0.3) << "smoother, epoch " << k + 1;
+    EXPECT_LT(s.cov_yy_m2[k], 0.1 * f.cov_yy_m2[k]) << "epoch " << k + 1;
+  }
+  EXPECT_GT(err(s, 10), 2.5);  // epoch 11 s: nothing within its lag
+  for (size_t k = 18; k < 24; ++k) {
+    EXPECT_LT(err(f, k), 0.3) << "filter, epoch " << k + 1;
+    EXPECT_LT(err(s, k), 0.3) << "smoother, epoch " << k + 1;
+  }
 }
 
 }  // namespace
