@@ -125,21 +125,27 @@ class JointPriorCost final : public ceres::SizedCostFunction<4, 2, 2> {
   std::array<double, 16> l_;
 };
 
-// The inverse of the Gauss-Newton information J^T J of `problem` at its
-// current values, over the columns of `blocks` (each of size 2, in this
-// order), dense: a window has at most a few hundred columns. Empty if
-// singular.
-Eigen::MatrixXd WindowCovariance(ceres::Problem& problem, const std::vector<double*>& blocks) {
+// The Gauss-Newton model of `problem` at its current values over the columns
+// of `blocks` (each of size 2, in this order): the inverse of the information
+// H = J^T J and the Gauss-Newton step -H^-1 J^T r. Dense: a window has at most
+// a few hundred columns. `inverse` empty if H is singular.
+struct GaussNewtonModel {
+  Eigen::MatrixXd inverse;
+  Eigen::VectorXd step;
+};
+
+GaussNewtonModel LinearizeWindow(ceres::Problem& problem, const std::vector<double*>& blocks) {
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = blocks;
   eo.apply_loss_function = true;
   ceres::CRSMatrix crs;
-  if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &crs)) return {};
+  std::vector<double> residuals;
+  if (!problem.Evaluate(eo, nullptr, &residuals, nullptr, &crs)) return {};
   for (const double v : crs.values) {
     if (!std::isfinite(v)) return {};
   }
   // J is sparse (at most 6 entries a row): H = J^T J formed sparse, then
-  // factorized dense (a few hundred columns at most).
+  // factorized dense.
   const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> j(
       crs.num_rows, crs.num_cols, static_cast<Eigen::Index>(crs.values.size()), crs.rows.data(),
       crs.cols.data(), crs.values.data());
@@ -149,9 +155,12 @@ Eigen::MatrixXd WindowCovariance(ceres::Problem& problem, const std::vector<doub
   if (ldlt.info() != Eigen::Success) return {};
   const Eigen::VectorXd d = ldlt.vectorD();
   if (!(d.minCoeff() > 1e-14 * d.maxCoeff())) return {};
-  Eigen::MatrixXd inv = ldlt.solve(Eigen::MatrixXd::Identity(h.rows(), h.cols()));
-  if (!inv.allFinite()) return {};
-  return inv;
+  GaussNewtonModel out;
+  out.inverse = ldlt.solve(Eigen::MatrixXd::Identity(h.rows(), h.cols()));
+  const Eigen::Map<const Eigen::VectorXd> r(residuals.data(), static_cast<Eigen::Index>(residuals.size()));
+  out.step = -(out.inverse * (jc.transpose() * r));
+  if (!out.inverse.allFinite() || !out.step.allFinite()) return {};
+  return out;
 }
 
 }  // namespace
@@ -303,11 +312,16 @@ bool FixedLagSmoother::Solve() {
     for (double* b : sub.blocks) {
       if (std::find(order.begin(), order.end(), b) == order.end()) order.push_back(b);
     }
-    const Eigen::MatrixXd cov = WindowCovariance(*sub.problem, order);
+    const GaussNewtonModel lin = LinearizeWindow(*sub.problem, order);
     Eigen::Matrix4d sigma = Eigen::Matrix4d::Identity();
-    if (cov.size() != 0) {
-      const int n = second_free ? 4 : 2;
-      sigma.topLeftCorner(n, n) = cov.topLeftCorner(n, n);
+    // The prior's mean: where the dropped factors alone put the kept blocks
+    // (the sub-problem's Gauss-Newton step from the current estimates); the
+    // current estimates themselves would count the kept factors twice.
+    Eigen::Vector4d shift = Eigen::Vector4d::Zero();
+    const int n = second_free ? 4 : 2;
+    if (lin.inverse.size() != 0) {
+      sigma.topLeftCorner(n, n) = lin.inverse.topLeftCorner(n, n);
+      shift.head(n) = lin.step.head(n);
     } else {
       sigma.topLeftCorner<2, 2>() *= 100.0;  // singular (no information): a 10 m prior
     }
@@ -319,7 +333,8 @@ bool FixedLagSmoother::Solve() {
       sigma(3, 3) += options_.scale_walk_per_m * walked_m;
     }
     const double* s2 = second_block(w);
-    const std::array<double, 4> mean = {nodes_[w][0], nodes_[w][1], s2[0], s2[1]};
+    const std::array<double, 4> mean = {nodes_[w][0] + shift(0), nodes_[w][1] + shift(1),
+                                        s2[0] + shift(2), s2[1] + shift(3)};
     std::array<double, 16> l{};
     if (SqrtInformation(sigma, &l)) {
       prior_mean_ = mean;
@@ -338,7 +353,7 @@ bool FixedLagSmoother::Solve() {
   ceres::Solver::Summary summary;
   ceres::Solve(so, win.problem.get(), &summary);
   iterations_ = static_cast<int>(summary.iterations.size());
-  window_cov_ = WindowCovariance(*win.problem, win.blocks);
+  window_cov_ = LinearizeWindow(*win.problem, win.blocks).inverse;
   return summary.IsSolutionUsable();
 }
 
