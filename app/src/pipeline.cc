@@ -134,7 +134,7 @@ std::string SurveyTrainingNote(const analysis::RunErrors& run, const Dataset& da
 CommandSpec RunSpec() {
   return {"run",
           "simulate a scenario (or read a dataset) and evaluate estimators",
-          "[SCENARIO | --data FILE] [--config YAML] [-o results.h5] [-e LIST]\n"
+          "[SCENARIO | --data FILE] [--config YAML] [-o results.h5] [-e LIST] [--trackers LIST]\n"
           "       [--offset-bounds-ns LO,HI] [--seed N | --seeds N | --seed-list LIST] [--json]",
           "Simulates SCENARIO (or reads the dataset FILE given with --data), runs the\n"
           "estimators on it and scores them against the ground truth: a table of\n"
@@ -158,7 +158,11 @@ CommandSpec RunSpec() {
           "an error instead (exit 2). Where the scenario is known (SCENARIO, or a\n"
           "simulated --data file) the Cramer-Rao bound of every fix and AP is added:\n"
           "an `efficiency` block (rmse_over_crlb) per estimator and crlb_m columns\n"
-          "in the HDF5 file (docs/crlb.md).",
+          "in the HDF5 file (docs/crlb.md).\n"
+          "With tracking walks (a scenario's `tracking:`) every registered tracker runs\n"
+          "on every RTT map (`tracking.<map>.<tracker>`, docs/tracking.md); --trackers\n"
+          "sets tracker parameters, e.g. --trackers 'smoother(lag_s=5),ekf(huber_k=2)'\n"
+          "(the others keep their defaults; `peeploc estimators` lists the parameters).",
           {},
           {{"data", 'd', "FILE", "evaluate this dataset (HDF5) instead of simulating"},
            {"config", 'c', "YAML",
@@ -168,6 +172,7 @@ CommandSpec RunSpec() {
            {"output", 'o', "FILE", "write results.h5 (via a temporary file)"},
            {"estimators", 'e', "LIST",
             "entries [LABEL=]NAME[(K=V,...)], comma-separated (default: all)"},
+           {"trackers", 0, "LIST", "tracker parameters NAME(K=V,...), comma-separated (docs/tracking.md)"},
            {"seed", 's', "N", "random seed (default: the scenario's seed)"},
            {"seeds", 'n', "N", "run seeds 1..N and pool them (95% intervals); -o is a directory"},
            {"seed-list", 0, "LIST", "run these comma-separated seeds and pool them (as --seeds)"},
@@ -192,6 +197,24 @@ Result<eval::EstimatorSelection> ParseSelection(const ParsedArgs& args) {
     auto specs = sim::LoadEstimatorsFile(*config);
     if (!specs.ok()) return specs.error();
     selection.config = eval::EntriesFromSpecs(specs.value(), *config);
+  }
+  if (auto list = args.Get("trackers")) {
+    // The -e syntax without labels: a tracker is keyed by its name. Checked
+    // here, before any simulation, by creating each one.
+    auto v = eval::ParseEstimatorList("option --trackers", *list);
+    if (!v.ok()) return v.error();
+    for (const eval::EstimatorEntry& e : v.value()) {
+      if (e.label != e.name) {
+        return MakeError("option --trackers: \"" + e.label + "=" + e.name +
+                         "\": trackers take no label (they are keyed by name)");
+      }
+      if (selection.tracker_params.count(e.name) != 0) {
+        return MakeError("option --trackers: tracker \"" + e.name + "\" given twice");
+      }
+      auto made = BuiltinRegistry().CreateTracker(e.name, e.params);
+      if (!made.ok()) return MakeError("option --trackers: " + made.error().message);
+      selection.tracker_params[e.name] = e.params;
+    }
   }
   if (auto bounds = args.Get("offset-bounds-ns")) {
     auto b = ParseOffsetBounds(*bounds);
@@ -314,7 +337,8 @@ int RunRun(const ParsedArgs& args) {
       return FailCommand("run", s.error(), 1);
   }
   // Walking clients (docs/tracking.md): `tracking` per map and tracker.
-  if (auto s = eval::EvaluateTracking(BuiltinRegistry(), dataset, outcome->outputs, &outcome->errors);
+  if (auto s = eval::EvaluateTracking(BuiltinRegistry(), dataset, outcome->outputs, &outcome->errors,
+                                      selection.tracker_params);
       !s.ok())
     return FailCommand("run", s.error(), 1);
   if (auto out = args.Get("output")) {

@@ -539,10 +539,10 @@ void RegisterSmootherTracker(Registry& registry) {
   specs.push_back(loss);
   specs.push_back(ParamSpec{"huber_k", "", "robust loss scale on the normalized residual", 1.0, 0.1,
                             100, false, {}, ""});
-  specs.push_back(ParamSpec{"window_s", "s", "length of the sliding window (older nodes are marginalized)",
-                            10.0, 0.5, 600, false, {}, ""});
+  specs.push_back(ParamSpec{"window_s", "s", "length of the sliding window (older nodes are marginalized; tuned on A_walkers seeds 1-10)",
+                            15.0, 0.5, 600, false, {}, ""});
   specs.push_back(ParamSpec{"lag_s", "s",
-                            "fixed lag: an epoch is reported from the solve lag_s later", 3.0, 0.0,
+                            "fixed lag: an epoch is reported from the solve lag_s later (tuned on A_walkers seeds 1-10)", 6.0, 0.0,
                             300, false, {}, ""});
   specs.push_back(ParamSpec{"max_iterations", "", "Ceres iterations per solve", 20, 1, 1000, true, {}, ""});
   for (ParamSpec& p : TrackerStartSpecs()) specs.push_back(std::move(p));

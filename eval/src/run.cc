@@ -98,7 +98,8 @@ Result<ScenarioRun> RunScenario(const est::Registry& registry, const sim::Scenar
     if (auto s = AttachCrlb(&scenario, dataset.value(), &evaluation->errors); !s.ok()) return s.error();
   }
   // The walking clients, when the scenario has `tracking:` (docs/tracking.md).
-  if (auto s = EvaluateTracking(registry, dataset.value(), evaluation->outputs, &evaluation->errors);
+  if (auto s = EvaluateTracking(registry, dataset.value(), evaluation->outputs, &evaluation->errors,
+                                selection.tracker_params);
       !s.ok())
     return s.error();
   return ScenarioRun{std::move(dataset).value(), std::move(evaluation).value()};

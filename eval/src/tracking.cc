@@ -1,6 +1,7 @@
 // Tracking in the run loop (tracking.h).
 #include "peeploc/eval/tracking.h"
 
+#include <map>
 #include <memory>
 #include <string>
 
@@ -8,11 +9,14 @@ namespace peeploc::eval {
 
 Status EvaluateTracking(const est::Registry& registry, const Dataset& dataset,
                         const std::vector<analysis::NamedOutput>& outputs,
-                        analysis::RunErrors* errors) {
+                        analysis::RunErrors* errors,
+                        const std::map<std::string, std::map<std::string, std::string>>& tracker_params) {
   if (dataset.obs.track_walks.size() == 0) return Status::Ok();
   std::vector<std::unique_ptr<est::Tracker>> trackers;
   for (const std::string& name : registry.tracker_names()) {
-    auto tracker = registry.CreateTracker(name, {});
+    std::map<std::string, std::string> params;
+    if (const auto it = tracker_params.find(name); it != tracker_params.end()) params = it->second;
+    auto tracker = registry.CreateTracker(name, params);
     if (!tracker.ok()) return tracker.error();
     trackers.push_back(std::move(tracker).value());
   }

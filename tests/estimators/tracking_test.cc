@@ -254,7 +254,7 @@ TEST(Tracking, SmootherCorrectsTheEpochsBeforeItsFirstReadingsAsTheLagSays) {
   // APs around x = 30..40 only, heard within 12 m: the walk from x = 2 hears
   // its first readings at t = 14.1 s. The start (GPS) is 3 m off and the PDR
   // exact, so before that the filter carries the 3 m error; the smoother's
-  // estimate of epoch t uses the readings up to t + lag_s (3 s), so epochs
+  // estimate of epoch t uses the readings up to t + lag_s (here 3 s), so epochs
   // 12 and 13 s are already corrected through the PDR chain (and their
   // covariance says so), epoch 11 s (readings only after 14 s) is not.
   const ApMap map = MakeMap({{30, 0}, {40, 0}, {30, 12}, {40, 12}}, Rect{{0, 0}, {40, 12}});
@@ -266,7 +266,10 @@ TEST(Tracking, SmootherCorrectsTheEpochsBeforeItsFirstReadingsAsTheLagSays) {
   const std::map<std::string, std::string> told = {{"range_sigma_ns", "0.5"}, {"reading_sigma_ns", "0.5"},
                                                    {"nlos", "none"}};
   auto ekf = r.CreateTracker("ekf", told);
-  auto sm = r.CreateTracker("smoother", told);
+  std::map<std::string, std::string> lagged = told;
+  lagged["lag_s"] = "3";
+  lagged["window_s"] = "10";
+  auto sm = r.CreateTracker("smoother", lagged);
   ASSERT_TRUE(ekf.ok() && sm.ok());
   auto filtered = ekf.value()->Track(map, obs);
   auto smoothed = sm.value()->Track(map, obs);

@@ -183,4 +183,32 @@ TEST_F(RunCliTest, ConfigWithAScenarioAndDuplicateEntries) {
             "digits, '_', ':' and '-' (at least one)\n");
 }
 
+TEST_F(RunCliTest, TrackersOptionIsCheckedBeforeSimulating) {
+  // --trackers (docs/tracking.md): the -e syntax without labels, each tracker
+  // created before anything runs, so a bad entry fails at once with exit 2.
+  CommandResult r = RunPeeploc("run " + kMinimal + " --trackers 'smoother(lag=1)'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.out,
+            "peeploc run: option --trackers: unknown parameter \"lag\" for tracker \"smoother\"; "
+            "valid: update_s, range_sigma_ns, reading_sigma_ns, pdr_sigma_frac, pdr_sigma_floor_m, "
+            "accel_sigma_mps2, prior_sigma_m, init_sigma_m, nlos, huber_k, window_s, lag_s, "
+            "max_iterations, margin_m, heading_bias_sigma_deg, step_scale_sigma\n");
+  r = RunPeeploc("run " + kMinimal + " --trackers 'fast=ekf'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.out,
+            "peeploc run: option --trackers: \"fast=ekf\": trackers take no label (they are keyed "
+            "by name)\n");
+  r = RunPeeploc("run " + kMinimal + " --trackers 'ekf(huber_k=2),ekf'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.out, "peeploc run: option --trackers: tracker \"ekf\" given twice\n");
+  r = RunPeeploc("run " + kMinimal + " --trackers 'ukf'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.out, "peeploc run: option --trackers: unknown tracker \"ukf\"; valid: ekf, smoother, static\n");
+  r = RunPeeploc("run " + kMinimal + " --trackers 'smoother(window_s=4,lag_s=4)'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.out,
+            "peeploc run: option --trackers: parameter \"window_s\" of tracker \"smoother\": 4 s "
+            "must be at least lag_s + 2 update_s = 4.5 s\n");
+}
+
 }  // namespace

@@ -42,8 +42,8 @@ enum class SmootherLoss : uint8_t { kNone, kHuber, kCauchy };
 
 struct SmootherOptions {
   double update_s = 0.25;
-  double window_s = 10.0;
-  double lag_s = 3.0;
+  double window_s = 15.0;
+  double lag_s = 6.0;
   double pdr_sigma_frac = 0.02;
   double pdr_sigma_floor_m = 0.02;
   double accel_sigma_mps2 = 0.5;

@@ -93,6 +93,9 @@ struct EstimatorSelection {
   std::vector<EstimatorEntry> config;
   std::map<std::string, std::map<std::string, std::string>> label_params;
   EstimatorOverrides overrides;
+  // Tracker parameters (docs/tracking.md; `run --trackers`): tracker name ->
+  // its parameters; trackers not named run with their defaults.
+  std::map<std::string, std::map<std::string, std::string>> tracker_params;
 };
 
 // The entries a selection resolves to (parameters merged as above, before any

@@ -3,8 +3,12 @@
 // estimator of the run that made one with an RTT model, scored by
 // analysis/tracking.h into RunErrors::tracking, keyed by the estimator's label
 // and the tracker's name. Nothing happens when the data has no tracking walks.
+// `tracker_params` (tracker name -> parameters, EstimatorSelection) configures
+// the trackers it names; an unknown name or parameter is the registry's error.
 #pragma once
 
+#include <map>
+#include <string>
 #include <vector>
 
 #include "peeploc/analysis/errors.h"
@@ -17,6 +21,7 @@ namespace peeploc::eval {
 
 Status EvaluateTracking(const est::Registry& registry, const Dataset& dataset,
                         const std::vector<analysis::NamedOutput>& outputs,
-                        analysis::RunErrors* errors);
+                        analysis::RunErrors* errors,
+                        const std::map<std::string, std::map<std::string, std::string>>& tracker_params = {});
 
 }  // namespace peeploc::eval
