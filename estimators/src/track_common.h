@@ -10,6 +10,7 @@
 
 #include "peeploc/core/geometry.h"
 #include "peeploc/estimators/registry.h"
+#include "peeploc/estimators/stages.h"
 
 namespace peeploc::est::track_detail {
 
@@ -65,6 +66,23 @@ std::vector<ParamSpec> TrackerMotionSpecs();
 // margin_m, heading_bias_sigma_deg, step_scale_sigma (the start and PDR-bias rows).
 std::vector<ParamSpec> TrackerStartSpecs();
 TrackerCommon ReadTrackerCommon(const ParamValues& v);
+// What both trackers derive from the map and the observations before the
+// walks: the map aligned to obs.aps, the device offsets, the readings and PDR
+// rows of every walk (by time), the window fit's options and the variance of
+// a median of readings (x1.25^2 / n).
+struct TrackSetup {
+  std::vector<const MappedAp*> aligned;
+  AlignedDeviceOffsets devices;
+  std::vector<std::vector<size_t>> readings, pdr_rows;
+  ClientFitOptions fit;
+  double median_var_ns2 = 0.0;
+  // The offset of walk w's device, false when the map does not know it.
+  bool DeviceOffset(const Observations& obs, size_t w, double* offset_ns) const;
+  // Walk w's PDR samples.
+  track_detail::PdrPath Pdr(const Observations& obs, size_t w) const;
+};
+Result<TrackSetup> PrepareTracking(const ApMap& map, const Observations& obs, const TrackerCommon& common);
+
 // Registers `smoother` (track_smoother.cc); RegisterBuiltinTrackers calls it.
 void RegisterSmootherTracker(Registry& registry);
 

@@ -167,7 +167,7 @@ bool RangingEkf::Update(const ClientAp& ap, double r_ns2) {
 namespace {
 
 using track_detail::PdrPath;
-using track_detail::RowsByWalk;
+using track_detail::RowsByWalk;  // the static baseline's windows
 
 // ---- the ekf tracker ------------------------------------------------------------
 
@@ -192,37 +192,27 @@ class EkfTracker final : public Tracker {
 
 // Median (n odd) or mean of the middle two, like AggregateReadings.
 Result<TrackTable> EkfTracker::Track(const ApMap& map, const Observations& obs) const {
-  if (Status s = ValidateTracking(obs); !s.ok()) return s.error();
-  const std::vector<const MappedAp*> aligned = AlignMap(map, obs.aps);
-  const AlignedDeviceOffsets devices = AlignDevices(map, obs);
+  auto setup = PrepareTracking(map, obs, config_.common);
+  if (!setup.ok()) return setup.error();
+  const std::vector<const MappedAp*>& aligned = setup->aligned;
+  const auto& readings = setup->readings;
+  const ClientFitOptions& fit = setup->fit;
+  const double median_var = setup->median_var_ns2;
   const size_t walks = obs.track_walks.size();
-  const auto readings = RowsByWalk(obs.track.point, obs.track.time_ns, walks);
-  const auto pdr_rows = RowsByWalk(obs.track_pdr.walk, obs.track_pdr.time_ns, walks);
-  ClientFitOptions fit;
-  fit.bounds = map.bounds.Expanded(config_.common.margin_m);
-  const double median_var = 1.2533 * 1.2533 * config_.common.reading_sigma_ns * config_.common.reading_sigma_ns;
   const auto update_ns = static_cast<int64_t>(config_.common.update_s * 1e9);
   TrackTable out;
   std::map<int32_t, std::vector<double>> window;  // AP -> readings in the window
   std::vector<ClientAp> heard;
   for (size_t w = 0; w < walks; ++w) {
     const std::vector<int64_t> epochs = TrackEpochs(obs.track_walks, w);
-    const int32_t device = obs.track_walks.device[w];
-    const bool device_known = static_cast<size_t>(device) < devices.known.size() &&
-                              devices.known[static_cast<size_t>(device)] != 0;
-    if (!device_known) {
+    double delta_ns = 0.0;
+    if (!setup->DeviceOffset(obs, w, &delta_ns)) {
       for (int64_t t : epochs) {
         out.Push(static_cast<int32_t>(w), t, 0, 0, 0, 0, 0, 0, FitStatus::kUnknownDeviceOffset);
       }
       continue;
     }
-    const double delta_ns = devices.offset_ns[static_cast<size_t>(device)];
-    PdrPath pdr;
-    for (size_t i : pdr_rows[w]) {
-      pdr.t.push_back(obs.track_pdr.time_ns[i]);
-      pdr.x.push_back(obs.track_pdr.est_x_m[i]);
-      pdr.y.push_back(obs.track_pdr.est_y_m[i]);
-    }
+    const PdrPath pdr = setup->Pdr(obs, w);
     const bool has_pdr = pdr.t.size() >= 2;
     RangingEkf filter(config_.filter);
     const int64_t start = obs.track_walks.start_ns[w];
@@ -409,6 +399,36 @@ TrackerCommon ReadTrackerCommon(const ParamValues& v) {
   c.heading_bias_sigma_rad = v.Number("heading_bias_sigma_deg") * std::numbers::pi / 180.0;
   c.step_scale_sigma = v.Number("step_scale_sigma");
   return c;
+}
+
+Result<TrackSetup> PrepareTracking(const ApMap& map, const Observations& obs, const TrackerCommon& common) {
+  if (Status s = ValidateTracking(obs); !s.ok()) return s.error();
+  TrackSetup t;
+  t.aligned = AlignMap(map, obs.aps);
+  t.devices = AlignDevices(map, obs);
+  const size_t walks = obs.track_walks.size();
+  t.readings = track_detail::RowsByWalk(obs.track.point, obs.track.time_ns, walks);
+  t.pdr_rows = track_detail::RowsByWalk(obs.track_pdr.walk, obs.track_pdr.time_ns, walks);
+  t.fit.bounds = map.bounds.Expanded(common.margin_m);
+  t.median_var_ns2 = 1.2533 * 1.2533 * common.reading_sigma_ns * common.reading_sigma_ns;
+  return t;
+}
+
+bool TrackSetup::DeviceOffset(const Observations& obs, size_t w, double* offset_ns) const {
+  const auto device = static_cast<size_t>(obs.track_walks.device[w]);
+  if (device >= devices.known.size() || devices.known[device] == 0) return false;
+  *offset_ns = devices.offset_ns[device];
+  return true;
+}
+
+track_detail::PdrPath TrackSetup::Pdr(const Observations& obs, size_t w) const {
+  track_detail::PdrPath pdr;
+  for (size_t i : pdr_rows[w]) {
+    pdr.t.push_back(obs.track_pdr.time_ns[i]);
+    pdr.x.push_back(obs.track_pdr.est_x_m[i]);
+    pdr.y.push_back(obs.track_pdr.est_y_m[i]);
+  }
+  return pdr;
 }
 
 namespace {

@@ -381,7 +381,6 @@ bool FixedLagSmoother::Position(size_t k, double f, double* x_m, double* y_m,
 namespace {
 
 using track_detail::PdrPath;
-using track_detail::RowsByWalk;
 
 class SmootherTracker final : public Tracker {
  public:
@@ -400,36 +399,23 @@ class SmootherTracker final : public Tracker {
 };
 
 Result<TrackTable> SmootherTracker::Track(const ApMap& map, const Observations& obs) const {
-  if (Status s = ValidateTracking(obs); !s.ok()) return s.error();
-  const std::vector<const MappedAp*> aligned = AlignMap(map, obs.aps);
-  const AlignedDeviceOffsets devices = AlignDevices(map, obs);
+  auto setup = PrepareTracking(map, obs, common_);
+  if (!setup.ok()) return setup.error();
+  const std::vector<const MappedAp*>& aligned = setup->aligned;
+  const double median_var = setup->median_var_ns2;
   const size_t walks = obs.track_walks.size();
-  const auto readings = RowsByWalk(obs.track.point, obs.track.time_ns, walks);
-  const auto pdr_rows = RowsByWalk(obs.track_pdr.walk, obs.track_pdr.time_ns, walks);
-  ClientFitOptions fit;
-  fit.bounds = map.bounds.Expanded(common_.margin_m);
-  const double median_var = 1.2533 * 1.2533 * common_.reading_sigma_ns * common_.reading_sigma_ns;
   const auto update_ns = static_cast<int64_t>(std::llround(options_.update_s * 1e9));
   const auto lag_ns = static_cast<int64_t>(std::llround(options_.lag_s * 1e9));
   TrackTable out;
   for (size_t w = 0; w < walks; ++w) {
     const std::vector<int64_t> epochs = TrackEpochs(obs.track_walks, w);
     if (epochs.empty()) continue;
-    const int32_t device = obs.track_walks.device[w];
-    const auto dev = static_cast<size_t>(device);
-    if (dev >= devices.known.size() || devices.known[dev] == 0) {
-      for (int64_t t : epochs) {
-        out.Push(static_cast<int32_t>(w), t, 0, 0, 0, 0, 0, 0, FitStatus::kUnknownDeviceOffset);
-      }
+    double delta_ns = 0.0;
+    if (!setup->DeviceOffset(obs, w, &delta_ns)) {
+      for (int64_t t : epochs) out.Push(static_cast<int32_t>(w), t, 0, 0, 0, 0, 0, 0, FitStatus::kUnknownDeviceOffset);
       continue;
     }
-    const double delta_ns = devices.offset_ns[dev];
-    PdrPath pdr;
-    for (size_t i : pdr_rows[w]) {
-      pdr.t.push_back(obs.track_pdr.time_ns[i]);
-      pdr.x.push_back(obs.track_pdr.est_x_m[i]);
-      pdr.y.push_back(obs.track_pdr.est_y_m[i]);
-    }
+    const PdrPath pdr = setup->Pdr(obs, w);
     const bool has_pdr = pdr.t.size() >= 2;
     FixedLagSmoother sm(options_, has_pdr);
     const int64_t start = obs.track_walks.start_ns[w];
@@ -444,7 +430,7 @@ Result<TrackTable> SmootherTracker::Track(const ApMap& map, const Observations& 
     std::vector<uint8_t> used(obs.aps.size(), 0);
     int32_t used_count = 0;
     size_t bucket = 0, e = 0, next = 0;
-    const std::vector<size_t>& rows = readings[w];
+    const std::vector<size_t>& rows = setup->readings[w];
     std::map<int32_t, std::vector<size_t>> by_ap;  // AP -> its rows in the window
     std::vector<double> values;
     std::vector<ClientAp> heard;
@@ -485,7 +471,7 @@ Result<TrackTable> SmootherTracker::Track(const ApMap& map, const Observations& 
       }
       if (!sm.initialized() && heard.size() >= 3) {
         // Unknown start (or no PDR): the first window the locator's fit (Eq. 8) can fix.
-        const ClientPosition p0 = FitClientPosition(heard, fit);
+        const ClientPosition p0 = FitClientPosition(heard, setup->fit);
         if (p0.status == FitStatus::kConverged) {
           sm.Init(p0.x_m, p0.y_m, common_.init_sigma_m, common_.heading_bias_sigma_rad,
                   common_.step_scale_sigma, has_pdr ? 0.0 : 1.0);
