@@ -1,6 +1,7 @@
 // The trackers (tracker.h, track_ekf.h; docs/tracking.md) on synthetic walks
 // whose readings come from the filter's own model: convergence without noise,
 // NEES consistency, coasting through a region without APs.
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <string>
@@ -292,6 +293,38 @@ TEST(Tracking, SmootherCorrectsTheEpochsBeforeItsFirstReadingsAsTheLagSays) {
     EXPECT_LT(err(f, k), 0.3) << "filter, epoch " << k + 1;
     EXPECT_LT(err(s, k), 0.3) << "smoother, epoch " << k + 1;
   }
+}
+
+TEST(Tracking, SmootherMarginalizationKeepsTheFullWindowsEstimate) {
+  // On readings from the model (Gaussian noise, PDR 5% long), the estimate of
+  // a 5 s window with the older nodes marginalized must match the estimate of
+  // a window holding the whole walk (nothing marginalized) with the same lag:
+  // marginalizing a linear-Gaussian factor graph loses nothing, so what is
+  // left is the linearization (mm). Without the prior's Gauss-Newton shift
+  // the kept factors count twice and the windows differ by 0.14 m here.
+  const ApMap map = MakeMap({{0, 0}, {20, 0}, {40, 0}, {0, 20}, {20, 20}, {40, 20}},
+                            Rect{{0, 0}, {40, 20}});
+  RandomStream rng(5);
+  Observations obs = MakeWalk(map, 5.0, 8.0, 1.2, 25.0, 100.0, 5.0, rng);
+  for (double& x : obs.track_pdr.est_x_m) x = 5.0 + (x - 5.0) * 1.05;
+  const Registry r = Builtins();
+  const std::map<std::string, std::string> model = {{"range_sigma_ns", "3"}, {"reading_sigma_ns", "5"},
+                                                    {"nlos", "none"}, {"lag_s", "2"}};
+  std::map<std::string, std::string> sliding = model, whole = model;
+  sliding["window_s"] = "5";
+  whole["window_s"] = "600";
+  auto a = r.CreateTracker("smoother", sliding);
+  auto b = r.CreateTracker("smoother", whole);
+  ASSERT_TRUE(a.ok() && b.ok());
+  auto ta = a.value()->Track(map, obs);
+  auto tb = b.value()->Track(map, obs);
+  ASSERT_TRUE(ta.ok() && tb.ok());
+  ASSERT_EQ(ta->size(), tb->size());
+  double worst = 0.0;
+  for (size_t k = 0; k < ta->size(); ++k) {
+    worst = std::max(worst, std::hypot(ta->x_m[k] - tb->x_m[k], ta->y_m[k] - tb->y_m[k]));
+  }
+  EXPECT_LT(worst, 0.02);  // 0.003 m measured; 0.14 m without the shift
 }
 
 }  // namespace
