@@ -9,3 +9,6 @@ endforeach()
 
 # The scipy peer comparison (bench/peer/, docs/peer-comparison.md).
 add_subdirectory(peer)
+
+# The perf tier's instruction-count workloads (bench/perf/, .ci/tiers/perf.sh).
+add_subdirectory(perf)
