@@ -5,3 +5,13 @@ add_executable(perf_workloads perf_workloads.cc)
 target_link_libraries(perf_workloads PRIVATE peeploc::sim peeploc::estimators peeploc::warnings)
 # An absolute path: the tier runs it from anywhere.
 target_compile_definitions(perf_workloads PRIVATE PEEPLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# PerfGate.Compare: the comparison on synthetic counts (the tier adds the real
+# slowed run under callgrind).
+if(PEEPLOC_BUILD_TESTS AND EXISTS /usr/bin/python3)
+  add_test(NAME PerfGate.Compare
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/perf_compare_test.py
+      ${CMAKE_CURRENT_SOURCE_DIR}/perf_compare.py $<TARGET_FILE:perf_workloads>
+      ${CMAKE_CURRENT_BINARY_DIR}/perf_compare_test)
+  set_tests_properties(PerfGate.Compare PROPERTIES TIMEOUT 60)
+endif()
