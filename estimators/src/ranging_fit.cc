@@ -275,6 +275,56 @@ void ClientResidualAndJacobian(const ClientAp& ap, double x_m, double y_m, doubl
   jacobian[1] = g * (y_m - ap.y_m);
 }
 
+namespace {
+
+// The start grid's cost (the profile of FitApLocation below: the closed-form
+// best offset at each cell centre over the strided subset, Eq. 6) for every
+// cell, cost[i * ny + j]. The same arithmetic as the per-cell profile, in the
+// same order for each cell, so the costs are bit-identical to it: the subset
+// is gathered once into contiguous arrays (t relative to t[0]), and kLanes
+// cells of one grid column (same x, so dx^2 is shared) are evaluated side by
+// side, one accumulator pair per cell, which the compiler keeps in SIMD
+// registers (sqrt is correctly rounded in every lane). The grid was 70 % of
+// a 1k-sample fit (docs/benchmarks.md, "AP discovery").
+void GridCosts(FitWorkspace& ws, size_t n, size_t stride, double ref, double k, double c_lo,
+               double c_hi, const Grid& grid, double* cost) {
+  ws.gx.clear();
+  ws.gy.clear();
+  ws.gt.clear();
+  for (size_t i = 0; i < n; i += stride) {
+    ws.gx.push_back(ws.x[i]);
+    ws.gy.push_back(ws.y[i]);
+    ws.gt.push_back(ws.t[i] - ref);
+  }
+  const size_t m_count = ws.gx.size();
+  const double m = static_cast<double>(m_count);  // the per-cell "m += 1.0", exact
+  constexpr int kLanes = 8;
+  using Lanes = Eigen::Array<double, kLanes, 1>;
+  for (int i = 0; i < grid.nx; ++i) {
+    const double px = grid.cx(i);
+    for (int j0 = 0; j0 < grid.ny; j0 += kLanes) {
+      const int lanes = std::min(kLanes, grid.ny - j0);
+      Lanes py;
+      for (int l = 0; l < kLanes; ++l) py[l] = grid.cy(j0 + std::min(l, lanes - 1));
+      Lanes s1 = Lanes::Zero(), s2 = Lanes::Zero();
+      for (size_t s = 0; s < m_count; ++s) {
+        const double dx = ws.gx[s] - px;
+        const double dx2 = dx * dx;
+        const Lanes dy = ws.gy[s] - py;
+        const Lanes r = ws.gt[s] - k * (dx2 + dy * dy).sqrt();
+        s1 += r;
+        s2 += r * r;
+      }
+      for (int l = 0; l < lanes; ++l) {
+        const double c = std::clamp(s1[l] / m, c_lo, c_hi);
+        cost[i * grid.ny + j0 + l] = s2[l] - 2.0 * c * s1[l] + m * c * c;
+      }
+    }
+  }
+}
+
+}  // namespace
+
 ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
                     std::span<const double> rtt_ns, std::span<const double> rssi_dbm,
                     const ApFitOptions& options, FitWorkspace* workspace) {
@@ -360,12 +410,8 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
 
   const Grid grid = MakeGrid(box, options.grid_cell_m, std::max(options.max_grid_cells, 1));
   ws.grid_cost.resize(static_cast<size_t>(grid.nx) * grid.ny);
-  for (int i = 0; i < grid.nx; ++i) {
-    for (int j = 0; j < grid.ny; ++j) {
-      double c;
-      ws.grid_cost[i * grid.ny + j] = profile(grid.cx(i), grid.cy(j), &c);
-    }
-  }
+  GridCosts(ws, n, stride, ref, k, options.offset_min_ns - ref, options.offset_max_ns - ref, grid,
+            ws.grid_cost.data());
   int best_cells[kMaxStarts];
   const int n_grid = BestLocalMinima(ws.grid_cost.data(), grid, std::clamp(options.starts, 1, kMaxStarts),
                                      best_cells);

@@ -76,6 +76,7 @@ struct ApFit {
 struct FitWorkspace {
   std::vector<double> grid_cost;
   std::vector<double> x, y, t, w;  // filtered samples
+  std::vector<double> gx, gy, gt;  // the start grid's strided subset, contiguous (t - t[0])
 };
 
 // AP discovery (Eq. 6) on one AP's samples. Samples with a non-finite position
