@@ -20,29 +20,14 @@
 #include "peeploc/estimators/nlos_fit.h"
 #include "peeploc/estimators/ranging_fit.h"
 #include "peeploc/estimators/registry.h"
+#include "ap_samples.h"
 
 namespace peeploc::est {
 namespace {
 
-const Rect kBox{{0.0, 0.0}, {60.0, 40.0}};
-
-struct Samples {
-  std::vector<double> x, y, t, rssi;
-};
-
-Samples Draw(int n) {
-  RandomStream r(42, EntityKind::kAp, 0, Purpose::kRanging);
-  Samples s;
-  for (int i = 0; i < n; ++i) {
-    const double x = r.Uniform(kBox.min.x, kBox.max.x), y = r.Uniform(kBox.min.y, kBox.max.y);
-    const double d = PlanarDistanceM(x, y, 23.0, 17.0);
-    s.x.push_back(x);
-    s.y.push_back(y);
-    s.t.push_back(PredictRttNs(d, 10100.0) + r.Normal(0.0, 4.0));
-    s.rssi.push_back(-40.0 - 20.0 * std::log10(std::max(d, 1.0)));
-  }
-  return s;
-}
+const Rect kBox = bench::kApBox;
+using Samples = bench::ApSamples;
+Samples Draw(int n) { return bench::DrawApSamples(n); }
 
 void BM_ApDiscovery(benchmark::State& state) {
   const Samples s = Draw(static_cast<int>(state.range(0)));

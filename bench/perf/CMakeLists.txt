@@ -3,6 +3,7 @@
 # with bench/perf/baseline.csv).
 add_executable(perf_workloads perf_workloads.cc)
 target_link_libraries(perf_workloads PRIVATE peeploc::sim peeploc::estimators peeploc::warnings)
+target_include_directories(perf_workloads PRIVATE ${PROJECT_SOURCE_DIR}/bench)  # ap_samples.h
 # An absolute path: the tier runs it from anywhere.
 target_compile_definitions(perf_workloads PRIVATE PEEPLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -111,13 +111,18 @@ class Compare(unittest.TestCase):
     def compare(self, measured, *extra):
         return run("compare", write("base.csv", BASE), write("m.csv", measured), *extra)
 
-    def test_within_tolerance_passes(self):
-        r = self.compare("workload,own_ir,total_ir\nfix,1019,1\nsim,200000,1\n")
-        self.assertEqual(r.returncode, 0, r.stderr)
-        self.assertIn("+1.90 %  ok", r.stdout)
+    def fix_count(self, own_ir):
+        """The comparison with fix measured at own_ir (baseline 1,000), sim unchanged."""
+        return self.compare(f"workload,own_ir,total_ir\nfix,{own_ir},1\nsim,200000,1\n")
+
+    def test_passing_verdicts(self):
+        for own_ir, verdict in ((1019, "+1.90 %  ok"), (900, "faster: update the baseline")):
+            r = self.fix_count(own_ir)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn(verdict, r.stdout)
 
     def test_growth_over_tolerance_fails_naming_the_workload(self):
-        r = self.compare("workload,own_ir,total_ir\nfix,1021,1\nsim,200000,1\n")
+        r = self.fix_count(1021)
         self.assertEqual(r.returncode, 1)
         self.assertEqual(r.stderr, "perf gate: fix: own-code instructions 1,021 vs baseline "
                                    "1,000 (+2.10 % > 2.00 % tolerance)\n")
@@ -125,11 +130,6 @@ class Compare(unittest.TestCase):
     def test_stated_tolerance(self):
         r = self.compare("workload,own_ir,total_ir\nfix,1021,1\nsim,200000,1\n", "--tolerance", "0.05")
         self.assertEqual(r.returncode, 0, r.stderr)
-
-    def test_faster_passes_with_a_note(self):
-        r = self.compare("workload,own_ir,total_ir\nfix,900,1\nsim,200000,1\n")
-        self.assertEqual(r.returncode, 0, r.stderr)
-        self.assertIn("faster: update the baseline", r.stdout)
 
     def test_missing_and_extra_workloads_fail(self):
         r = self.compare("workload,own_ir,total_ir\nfix,1000,1\nnew,5,1\n")

@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "ap_samples.h"
 #include "peeploc/core/random.h"
 #include "peeploc/core/ranging_model.h"
 #include "peeploc/estimators/ranging_fit.h"
@@ -37,29 +38,12 @@ namespace {
 
 using namespace peeploc;
 
-const Rect kBox{{0.0, 0.0}, {60.0, 40.0}};
+const Rect kBox = bench::kApBox;
 
 // A checksum of every result, printed, so the optimizer keeps the work.
 double g_checksum = 0.0;
 
-struct Samples {
-  std::vector<double> x, y, t, rssi;
-};
-
-// The samples of bench/estimators_benchmark.cc's BM_ApDiscovery (AP at (23, 17)).
-Samples DrawApSamples(int n) {
-  RandomStream r(42, EntityKind::kAp, 0, Purpose::kRanging);
-  Samples s;
-  for (int i = 0; i < n; ++i) {
-    const double x = r.Uniform(kBox.min.x, kBox.max.x), y = r.Uniform(kBox.min.y, kBox.max.y);
-    const double d = PlanarDistanceM(x, y, 23.0, 17.0);
-    s.x.push_back(x);
-    s.y.push_back(y);
-    s.t.push_back(PredictRttNs(d, 10100.0) + r.Normal(0.0, 4.0));
-    s.rssi.push_back(-40.0 - 20.0 * std::log10(std::max(d, 1.0)));
-  }
-  return s;
-}
+using Samples = bench::ApSamples;
 
 // 9 APs as in BM_ClientFix/9, heard from `points` test points.
 std::vector<std::vector<est::ClientAp>> DrawClientProblems(int points) {
@@ -182,7 +166,7 @@ int main(int argc, char** argv) {
     }
     w.scenario = std::move(scenario).value();
   } else if (w.name == "ap_discovery_10k") {
-    w.samples = DrawApSamples(10000);
+    w.samples = bench::DrawApSamples(10000);
   } else if (w.name == "client_fix") {
     w.clients = DrawClientProblems(200);
     w.units = 200;
