@@ -43,45 +43,113 @@ constexpr double kHalfLog2Pi = 0.91893853320467274178;  // log(2 pi) / 2
 // The relative distance below which FitApNlos's two subset optima count as one.
 constexpr double kSameOptimum = 1e-6;
 
-// log Phi(z) and the Mills ratio h(z) = phi(z) / Phi(z), and z + h(z) (which
-// h'(z) = -h (z + h) needs; it cancels for z -> -inf, so the continued
-// fraction gives it directly).
+// log Phi(z) and the Mills ratio h(z) = phi(z) / Phi(z), z + h(z) (which
+// h'(z) = -h (z + h) needs; it cancels for z -> -inf), and, for z < 0,
+// log_scaled = log Phi(z) + z^2 / 2, from which log f is formed without the
+// cancellation of its large terms (EmgLogF).
+//
+// By the scaled complementary error function erfcx(w) = exp(w^2) erfc(w):
+// for z < 0, w = -z / sqrt 2 > 0, Phi(z) = erfcx(w) exp(-z^2 / 2) / 2, so
+//   log_scaled = log(erfcx(w) / 2),  h = sqrt(2 / pi) / erfcx(w)
+// need one rational function and one log and no exp, and nothing underflows
+// however negative z is (the Gaussian limit sigma / mu >> 1 puts every reading
+// at z ~ -sigma / mu). erfcx by W. J. Cody's rational Chebyshev approximations
+// (Math. Comp. 23, 1969, 631-637; < 1e-15 relative, tested against std::erfc):
+// erf(w) = w P(w^2) / Q(w^2) below w = 0.5, erfcx(w) = P(w) / Q(w) on
+// [0.5, 4], erfcx(w) = (1 / sqrt(pi) + y R(y)) / w with y = 1 / w^2 above 4.
+// For z >= 0, Phi = 1 - erfc(z / sqrt 2) / 2 with the same erfcx and the one
+// exp(-z^2 / 2) that both erfc and phi need.
 struct LogPhi {
-  double log_phi, h, z_plus_h;
+  double log_phi, h, z_plus_h, log_scaled;
 };
+
+constexpr double kInvSqrtPi = 0.56418958354775628695;     // 1 / sqrt(pi)
+constexpr double kSqrtTwoOverPi = 0.79788456080286535588;  // sqrt(2 / pi)
+constexpr double kInvSqrt2 = 0.70710678118654752440;
+constexpr double kSqrt2 = 1.41421356237309504880;
+
+// erf(w) for |w| <= 0.5 (Cody's first interval).
+inline double ErfSmall(double w) {
+  const double y = w * w;
+  const double num =
+      (((1.857777061846031527e-1 * y + 3.161123743870565597) * y + 1.138641541510501556e2) * y +
+       3.774852376853020208e2) * y + 3.209377589138469473e3;
+  const double den =
+      (((y + 2.360129095234412093e1) * y + 2.440246379344441733e2) * y + 1.282616526077372276e3) * y +
+      2.844236833439170622e3;
+  return w * num / den;
+}
+
+// erfcx(w) for 0.5 <= w <= 4 (Cody's second interval).
+inline double ErfcxMid(double w) {
+  const double num =
+      ((((((-1.368648573827167067e-7 * w + 5.641955174789739711e-1) * w + 7.211758250883093659) * w +
+          4.316222722205673530e1) * w + 1.529892850469404039e2) * w + 3.393208167343436870e2) * w +
+       4.519189537118729422e2) * w + 3.004592610201616005e2;
+  const double den =
+      ((((((w + 1.278272731962942351e1) * w + 7.700015293522947295e1) * w + 2.775854447439876434e2) * w +
+         6.389802644656311665e2) * w + 9.313540948506096211e2) * w + 7.909509253278980272e2) * w +
+      3.004592609569832933e2;
+  return num / den;
+}
+
+// y R(y), y = 1 / w^2, w > 4 (Cody's third interval): erfcx(w) = (1 / sqrt(pi) + y R(y)) / w.
+inline double ErfcxTailTerm(double y) {
+  const double num = ((((-2.23192459734184686e-2 * y - 2.78661308609647788e-1) * y -
+                        2.26956593539686930e-1) * y - 4.94730910623250734e-2) * y -
+                      2.99610707703542174e-3);
+  const double den = (((y + 1.98733201817135256) * y + 1.05167510706793207) * y +
+                      1.91308926107829841e-1) * y + 1.06209230528467918e-2;
+  return y * num / den;
+}
 
 LogPhi LogNormalCdf(double z) {
   LogPhi out;
-  if (z > -5.0) {
-    const double phi_cdf = 0.5 * std::erfc(-z * 0.70710678118654752440);
-    out.log_phi = std::log(phi_cdf);
-    out.h = std::exp(-0.5 * z * z - kHalfLog2Pi - out.log_phi);
-    out.z_plus_h = z + out.h;
+  const double half_z2 = 0.5 * z * z;
+  if (z < 0.0) {
+    const double w = -z * kInvSqrt2;
+    if (w > 4.0) {
+      // erfcx = (1 / sqrt(pi) + t) / w, t = y R(y): h = sqrt 2 w / (1 + sqrt(pi) t) and
+      // z + h = -sqrt 2 w sqrt(pi) t / (1 + sqrt(pi) t), with no cancellation.
+      const double t = ErfcxTailTerm(1.0 / (w * w));
+      const double q = 1.0 + t / kInvSqrtPi;  // 1 + sqrt(pi) t
+      out.log_scaled = std::log(0.5 * kInvSqrtPi * q / w);
+      out.h = kSqrt2 * w / q;
+      out.z_plus_h = -out.h * (t / kInvSqrtPi);
+    } else {
+      // Below w = 0.5 erfcx needs exp(w^2), which phi also needs: use erf directly.
+      const double ex = w >= 0.5 ? ErfcxMid(w) : std::exp(half_z2) * (1.0 - ErfSmall(w));
+      out.log_scaled = std::log(0.5 * ex);
+      out.h = kSqrtTwoOverPi / ex;
+      out.z_plus_h = z + out.h;
+    }
+    out.log_phi = out.log_scaled - half_z2;
     return out;
   }
-  // Laplace's continued fraction of the Mills ratio, x = -z >= 5:
-  //   h = phi / Phi = x + 1 / w,   w = x + 2 / (x + 3 / (x + ...)),
-  // so z + h = 1 / w has no cancellation. Terms for < 1e-14 relative on
-  // z + h (checked against 30-digit arithmetic): 24 at x = 5, 16 at x = 8,
-  // 12 at x = 12, 8 from x = 20 (the common case on Gaussian-like data).
-  const double x = -z;
-  const int terms = x < 8.0 ? 24 : x < 12.0 ? 16 : x < 20.0 ? 12 : 8;
-  double tail = 0.0;
-  for (int k = terms; k >= 2; --k) tail = k / (x + tail);
-  const double w = x + tail;
-  out.z_plus_h = 1.0 / w;
-  out.h = x + out.z_plus_h;
-  out.log_phi = -0.5 * x * x - kHalfLog2Pi - std::log(out.h);
+  const double u = z * kInvSqrt2;
+  const double e = std::exp(-half_z2);
+  double phi_cdf;
+  if (u < 0.5) {
+    phi_cdf = 0.5 * (1.0 + ErfSmall(u));
+    out.log_phi = std::log(phi_cdf);
+  } else {
+    const double erfc_u = u <= 4.0 ? e * ErfcxMid(u) : e * (kInvSqrtPi + ErfcxTailTerm(1.0 / (u * u))) / u;
+    phi_cdf = 1.0 - 0.5 * erfc_u;
+    out.log_phi = std::log(phi_cdf);  // log1p is slower; the absolute error (what log f needs) is eps either way
+  }
+  out.log_scaled = out.log_phi + half_z2;
+  out.h = 0.5 * kSqrtTwoOverPi * e / phi_cdf;  // phi(z) = exp(-z^2 / 2) / sqrt(2 pi)
+  out.z_plus_h = z + out.h;
   return out;
 }
 
-// log f of the EMG given z and log Phi(z). For z <= -5 (the continued-fraction
-// branch) the terms sigma^2 / (2 mu^2) - r / mu and log Phi(z) ~ -z^2 / 2 are
-// large and cancel (1e5 each for sigma / mu = 400); since z^2 / 2 =
-// r^2 / (2 sigma^2) - r / mu + sigma^2 / (2 mu^2), the sum is -r^2 / (2 sigma^2)
-// - log(2 pi) / 2 - log h(z) exactly, with no cancellation.
+// log f of the EMG given z and log Phi(z). For z < 0 the terms
+// sigma^2 / (2 mu^2) - r / mu and log Phi(z) ~ -z^2 / 2 can be large and
+// cancel (1e5 each for sigma / mu = 400); since z^2 / 2 = r^2 / (2 sigma^2) -
+// r / mu + sigma^2 / (2 mu^2), the sum is -r^2 / (2 sigma^2) + log_scaled
+// exactly, with no cancellation.
 inline double EmgLogF(double r, double sigma, double mu, double z, const LogPhi& lp) {
-  if (z <= -5.0) return -std::log(mu) - 0.5 * (r / sigma) * (r / sigma) - kHalfLog2Pi - std::log(lp.h);
+  if (z < 0.0) return -std::log(mu) - 0.5 * (r / sigma) * (r / sigma) + lp.log_scaled;
   return -std::log(mu) + 0.5 * sigma * sigma / (mu * mu) - r / mu + lp.log_phi;
 }
 
@@ -140,15 +208,18 @@ struct EmgConstants {
         s_over_m(s * im), log_mu(std::log(m)), half_s2_m2(0.5 * s_over_m * s_over_m) {}
 };
 
-// log f alone (the solver's trial costs): above z = -5 log Phi(z) needs no
-// Mills ratio, so one erfc and one log; below, EmgLogF's cancellation-free form.
+// log f alone (the solver's trial costs): for z < 0 only log(erfcx / 2)
+// (one rational function and one log, no exp), above the standard form.
 inline double EmgLogFOnly(double r, const EmgConstants& k) {
   const double z = r * k.is - k.s_over_m;
-  if (z > -5.0) {
-    return -k.log_mu + k.half_s2_m2 - r * k.im + std::log(0.5 * std::erfc(-z * 0.70710678118654752440));
+  const double w = -z * kInvSqrt2;
+  if (w >= 0.5) {
+    const double ex = w <= 4.0 ? ErfcxMid(w) : (kInvSqrtPi + ErfcxTailTerm(1.0 / (w * w))) / w;
+    return -k.log_mu - 0.5 * (r * k.is) * (r * k.is) + std::log(0.5 * ex);
   }
   const LogPhi lp = LogNormalCdf(z);
-  return -k.log_mu - 0.5 * (r * k.is) * (r * k.is) - kHalfLog2Pi - std::log(lp.h);
+  if (z < 0.0) return -k.log_mu - 0.5 * (r * k.is) * (r * k.is) + lp.log_scaled;
+  return -k.log_mu + k.half_s2_m2 - r * k.im + lp.log_phi;
 }
 
 // EmgLogDensity's terms with the constants of `k` (the same formulas, see there).
@@ -158,8 +229,8 @@ inline EmgTerms EmgTermsAt(double r, const EmgConstants& k) {
   const double h = lp.h, hp = -lp.h * lp.z_plus_h;
   const double zs = -r * k.is2 - k.im, zm = k.sigma * k.im2;
   EmgTerms e;
-  e.log_f = z <= -5.0 ? -k.log_mu - 0.5 * (r * k.is) * (r * k.is) - kHalfLog2Pi - std::log(h)
-                      : -k.log_mu + k.half_s2_m2 - r * k.im + lp.log_phi;
+  e.log_f = z < 0.0 ? -k.log_mu - 0.5 * (r * k.is) * (r * k.is) + lp.log_scaled
+                     : -k.log_mu + k.half_s2_m2 - r * k.im + lp.log_phi;
   e.d_r = -k.im + h * k.is;
   e.d_s = zm + h * zs;
   e.d_m = -k.im - k.sigma * zm * k.im + r * k.im2 + h * zm;
@@ -417,6 +488,71 @@ struct ClientNlosProblem {
   }
 };
 
+// Spread of the sample positions as FitApLocation tests it (ApFitOptions::
+// min_spread_m): the square root of the smaller eigenvalue of their covariance
+// (centred first, so that identical positions give exactly 0).
+double SampleSpreadM(const std::vector<double>& x, const std::vector<double>& y) {
+  const size_t n = x.size();
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (size_t i = 0; i < n; ++i) mean += Eigen::Vector2d(x[i], y[i]);
+  mean /= static_cast<double>(n);
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d v(x[i] - mean[0], y[i] - mean[1]);
+    cov.noalias() += v * v.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig;
+  eig.computeDirect(cov / static_cast<double>(n), Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(eig.eigenvalues()[0], 0.0));
+}
+
+// The Eq. 6 start of FitApNlos, with the samples filtered into ws (x, y, t)
+// as FitApLocation filters them. With at least twice `start_samples` rows the
+// Eq. 6 fit runs on a strided subset of about start_samples of them: it only
+// has to find the basin that the likelihood's starts refine (and its own LM
+// passes over all rows cost about a third of FitApNlos at 10k samples,
+// docs/benchmarks.md). The sample count and the spread test stay on all
+// usable rows, and a subset that fails either test falls back to the fit on
+// all rows, so the statuses are those of FitApLocation on all samples.
+ApFit Eq6Start(std::span<const double> x_m, std::span<const double> y_m,
+               std::span<const double> rtt_ns, std::span<const double> rssi_dbm,
+               const ApFitOptions& eq6, int start_samples, FitWorkspace* ws) {
+  const size_t n_in = std::min({x_m.size(), y_m.size(), rtt_ns.size()});
+  const size_t m = start_samples > 0 ? static_cast<size_t>(start_samples) : n_in;
+  if (n_in < 2 * m) return FitApLocation(x_m, y_m, rtt_ns, rssi_dbm, eq6, ws);
+  const size_t stride = (n_in + m - 1) / m;
+  const bool have_rssi = rssi_dbm.size() >= n_in;
+  std::vector<double> xs, ys, ts, rs;
+  for (size_t i = 0; i < n_in; i += stride) {
+    xs.push_back(x_m[i]);
+    ys.push_back(y_m[i]);
+    ts.push_back(rtt_ns[i]);
+    if (have_rssi) rs.push_back(rssi_dbm[i]);
+  }
+  ApFit start = FitApLocation(xs, ys, ts, rs, eq6, ws);
+  if (start.status == FitStatus::kTooFewSamples || start.status == FitStatus::kDegenerateGeometry) {
+    return FitApLocation(x_m, y_m, rtt_ns, rssi_dbm, eq6, ws);
+  }
+  ws->x.clear();
+  ws->y.clear();
+  ws->t.clear();
+  for (size_t i = 0; i < n_in; ++i) {
+    if (!std::isfinite(x_m[i]) || !std::isfinite(y_m[i]) || !std::isfinite(rtt_ns[i])) continue;
+    ws->x.push_back(x_m[i]);
+    ws->y.push_back(y_m[i]);
+    ws->t.push_back(rtt_ns[i]);
+  }
+  // All usable rows are at least the subset's, so the count test passes.
+  start.samples = static_cast<int32_t>(ws->x.size());
+  const double spread = SampleSpreadM(ws->x, ws->y);
+  if (!(spread >= eq6.min_spread_m) || !(spread > 0.0)) {
+    start = ApFit{};
+    start.samples = static_cast<int32_t>(ws->x.size());
+    start.status = FitStatus::kDegenerateGeometry;
+  }
+  return start;
+}
+
 }  // namespace
 
 EmgTerms EmgLogDensity(double r, double sigma, double mu) {
@@ -467,10 +603,9 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
   NlosApFit fit;
   FitWorkspace local;
   FitWorkspace& ws = workspace != nullptr ? *workspace : local;
-  // The Eq. 6 fit gives the start and filters the samples into ws (x, y, t).
   ApFitOptions eq6 = options.ap;
   eq6.loss = Loss::kSquared;
-  const ApFit start = FitApLocation(x_m, y_m, rtt_ns, rssi_dbm, eq6, &ws);
+  const ApFit start = Eq6Start(x_m, y_m, rtt_ns, rssi_dbm, eq6, options.start_samples, &ws);
   fit.samples = start.samples;
   // Too few samples or a degenerate geometry (spread, or a singular Eq. 6
   // normal matrix: then the richer model is not identifiable either).
