@@ -689,7 +689,9 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
   // all polished, so the best of the starts is still judged on all samples.
   const size_t m = options.start_samples > 0 ? static_cast<size_t>(options.start_samples) : n;
   const size_t stride = n >= 2 * m ? (n + m - 1) / m : 1;
-  const ApNlosProblem problem{ws.x.data(), ws.y.data(), ws.t.data(), n, &lo, &hi, stride};
+  // fused_trial on the subset too: its steps are nearly all accepted (BM_ApNlosExcessData/10000/1
+  // 5.2 ms fused against 5.5 ms with separate trial costs, interleaved runs).
+  const ApNlosProblem problem{ws.x.data(), ws.y.data(), ws.t.data(), n, &lo, &hi, stride, true};
   // Start by the method of moments of the EMG on the Eq. 6 residuals: mu from
   // the third central moment 2 mu^3 (at most 0.9 of the spread), sigma from
   // var = sigma^2 + mu^2, and c moved down by the excess mean so that the

@@ -114,6 +114,26 @@ TEST(EmgLogDensity, IsTheConvolutionDensity) {
   EXPECT_NEAR(below.d_mm, above.d_mm, 2e-9 * 1e3 + 1e-12 * std::abs(above.d_mm));
 }
 
+// log Phi by Cody's erfcx (nlos_fit.cc) against the C library's erfc in long
+// double, over every branch (w = -z / sqrt 2 below 0.5, on [0.5, 4], above 4;
+// z >= 0 below and above u = 0.5) down to z = -37, where Phi is 1e-300: with
+// mu >> sigma the EMG density is Phi(r / sigma) / mu up to terms computed
+// exactly here, so log Phi(z) = log f + log mu - sigma^2 / (2 mu^2) + r / mu
+// at z = r / sigma - sigma / mu.
+// Cody's approximations are good to ~1e-16 relative; the bound 1e-14 relative
+// (plus 1e-14 absolute near log Phi = 0) allows for the few roundings around it.
+TEST(EmgLogDensity, LogPhiMatchesTheErrorFunction) {
+  const double sigma = 1.0, mu = 1e8;
+  for (double r = -37.0; r <= 9.0; r += 0.0137) {
+    const double log_f = EmgLogDensity(r, sigma, mu).log_f;
+    const double log_phi = log_f + std::log(mu) - 0.5 / (mu * mu) + r / mu;
+    const long double z = static_cast<long double>(r) / sigma - static_cast<long double>(sigma) / mu;
+    const long double ref = std::log(0.5L * std::erfc(-z / std::sqrt(2.0L)));
+    EXPECT_NEAR(log_phi, static_cast<double>(ref), 1e-14 * std::abs(static_cast<double>(ref)) + 2e-14)
+        << "z=" << z;
+  }
+}
+
 // The solver's model of the AP likelihood: gradient and Hessian of the NLL
 // over (x, y, c, alpha, sigma, mu) against central differences of the NLL and
 // of the gradient, at iterates off the optimum.
@@ -275,6 +295,12 @@ TEST(FitApNlos, TooFewSamplesAndDegenerateGeometry) {
   EXPECT_EQ(b.status, FitStatus::kDegenerateGeometry);
   EXPECT_EQ(b.x_m, 0.0);
   for (double c : b.covariance) EXPECT_EQ(c, 0.0);
+  // Enough rows for the Eq. 6 start on a subset (>= 2 start_samples): the
+  // statuses are still those of all rows.
+  std::vector<double> xl(3000, 3.0), yl(3000, 4.0), tl(3000, 10000.0);
+  const NlosApFit c = FitApNlos(xl, yl, tl, {}, Options());
+  EXPECT_EQ(c.status, FitStatus::kDegenerateGeometry);
+  EXPECT_EQ(c.samples, 3000);
 }
 
 // The client fix on readings drawn from the model with known AP parameters:
