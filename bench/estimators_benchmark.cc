@@ -77,8 +77,8 @@ BENCHMARK(BM_ApNlos)->ArgsProduct({{1000, 10000, 100000}, {0, 1}})->Unit(benchma
 
 // The same two fits on samples with a one-sided excess (Exp, mean 8 ns) on top
 // of the 4 ns noise: what the builders see on the paper's scenarios (Gaussian
-// data above is peeploc_nlos's worst case: mu goes to its bound, every reading
-// in the continued-fraction branch). <fit>: 0 = Eq. 6 (FitApLocation), 1 = FitApNlos.
+// data above is peeploc_nlos's worst case: mu goes to its bound and the solver
+// needs many iterations). <fit>: 0 = Eq. 6 (FitApLocation), 1 = FitApNlos.
 void BM_ApNlosExcessData(benchmark::State& state) {
   Samples s = Draw(static_cast<int>(state.range(0)));
   RandomStream r(43, EntityKind::kAp, 0, Purpose::kRanging);

@@ -91,8 +91,8 @@ TEST(EmgLogDensity, DerivativesMatchCentralDifferences) {
 }
 
 // The density integrates to 1 and has mean mu (the excess) and variance
-// sigma^2 + mu^2; log Phi's two branches (erfc, continued fraction) meet at
-// z = -5.
+// sigma^2 + mu^2; log Phi's branches (nlos_fit.cc: z >= 0; erfcx's intervals
+// for z < 0, which meet at w = -z / sqrt 2 = 0.5 and 4) join continuously.
 TEST(EmgLogDensity, IsTheConvolutionDensity) {
   for (const double mu : {0.3, 2.0, 15.0}) {
     const double sigma = 1.5, dr = 1e-3;
@@ -107,11 +107,16 @@ TEST(EmgLogDensity, IsTheConvolutionDensity) {
     EXPECT_NEAR(mean, mu, 1e-5 * (1.0 + mu)) << mu;
     EXPECT_NEAR(second - mean * mean, sigma * sigma + mu * mu, 1e-4 * (1.0 + mu * mu)) << mu;
   }
-  // z = r / sigma - sigma / mu = -5 at r = 0 for sigma = 1, mu = 0.2.
-  const EmgTerms below = EmgLogDensity(-1e-9, 1.0, 0.2), above = EmgLogDensity(1e-9, 1.0, 0.2);
-  // The two sides differ by the derivative times the 2e-9 step in r.
-  EXPECT_NEAR(below.log_f, above.log_f, 2e-9 * std::abs(above.d_r) + 1e-13);
-  EXPECT_NEAR(below.d_mm, above.d_mm, 2e-9 * 1e3 + 1e-12 * std::abs(above.d_mm));
+  // z = r / sigma - sigma / mu = r - 5 for sigma = 1, mu = 0.2: the branches
+  // switch at z = 0, -0.5 sqrt 2 and -4 sqrt 2.
+  for (const double z_edge : {0.0, -0.5 * std::sqrt(2.0), -4.0 * std::sqrt(2.0)}) {
+    const double r = z_edge + 5.0;
+    const EmgTerms below = EmgLogDensity(r - 1e-9, 1.0, 0.2), above = EmgLogDensity(r + 1e-9, 1.0, 0.2);
+    // The two sides differ by the derivative times the 2e-9 step in r.
+    EXPECT_NEAR(below.log_f, above.log_f, 2e-9 * std::abs(above.d_r) + 1e-13) << z_edge;
+    EXPECT_NEAR(below.d_r, above.d_r, 2e-9 * std::abs(above.d_rr) + 1e-13) << z_edge;
+    EXPECT_NEAR(below.d_mm, above.d_mm, 2e-9 * 1e3 + 1e-12 * std::abs(above.d_mm)) << z_edge;
+  }
 }
 
 // log Phi by Cody's erfcx (nlos_fit.cc) against the C library's erfc in long

@@ -45,11 +45,11 @@ namespace peeploc::est {
 enum class ExcessModel : uint8_t { kExponential, kNone };
 
 // log f(r) of the EMG above and its first and second derivatives with respect
-// to (r, sigma, mu). Stable for any z = r / sigma - sigma / mu: log Phi(z) by
-// erfc for z > -5, below by Laplace's continued fraction of the Mills ratio
-// phi / Phi (< 1e-14 relative), which also gives z + phi / Phi
-// without cancellation, so that no underflow or cancellation reaches the
-// derivatives.
+// to (r, sigma, mu). Stable for any z = r / sigma - sigma / mu: log Phi(z) and
+// the Mills ratio phi / Phi from Cody's rational approximations of the scaled
+// erfcx (< 1e-14 relative against erfc), whose asymptotic form gives
+// z + phi / Phi without cancellation for z < -4 sqrt 2, so that no underflow
+// or cancellation reaches the derivatives.
 struct EmgTerms {
   double log_f = 0.0;
   double d_r = 0.0, d_s = 0.0, d_m = 0.0;
