@@ -2,6 +2,7 @@
 # Sections 4.2-4.3 (docs/estimators.md). Eigen comes PUBLIC through peeploc::core.
 peeploc_add_library(estimators SOURCES
   src/estimator.cc
+  src/floor_fit.cc
   src/joint_refine.cc
   src/nlos_fit.cc
   src/ranging_estimators.cc

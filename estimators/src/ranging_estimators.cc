@@ -29,6 +29,7 @@
 
 #include "peeploc/core/ranging_model.h"
 #include "peeploc/core/statistics.h"
+#include "peeploc/estimators/floor_fit.h"
 #include "peeploc/estimators/joint_refine.h"
 #include "peeploc/estimators/nlos_fit.h"
 #include "peeploc/estimators/ranging_fit.h"
@@ -55,6 +56,8 @@ struct RangingMapConfig {
   // peeploc_nlos: the AP fit is FitApNlos (alpha_j fitted jointly, no Eq. 7 step).
   bool nlos = false;
   NlosFitOptions nlos_fit;
+  // peeploc: on multi-floor data the map is refined in 3-D (floor_fit.h).
+  bool floors = false;
 };
 
 bool IsOracle(MapMode mode) { return mode != MapMode::kFitted; }
@@ -150,7 +153,22 @@ Result<ApMap> RangingMapBuilder::Build(const Observations& obs, const ApTruthVie
                        " APs, the directory " + std::to_string(m));
     }
   }
-  return Fit(GatherCrowdSamples(obs), oracle);
+  Result<ApMap> map = Fit(GatherCrowdSamples(obs), oracle);
+  if (config_.floors && map.ok() && obs.floors.count() > 1) {  // floor_fit.h, step 2
+    FloorFitOptions o;
+    o.bounds = obs.world.bounds.Expanded(config_.margin_m);
+    o.offset_min_ns = config_.ap.offset_min_ns;
+    o.offset_max_ns = config_.ap.offset_max_ns;
+    o.slope_min_ns_per_m = config_.slope_min_ns_per_m;
+    o.slope_max_ns_per_m = config_.slope_max_ns_per_m;
+    o.max_iterations = config_.ap.max_iterations;
+    o.min_samples = config_.ap.min_samples;
+    if (Status s = RefineMapFloors(obs, CrowdFloors(obs), o, &map.value()); !s.ok()) {
+      return s.error();
+    }
+    map->provenance.data += ", " + std::to_string(obs.floors.count()) + " floors";
+  }
+  return map;
 }
 
 Result<ApMap> RangingMapBuilder::Fit(const CrowdSamples& crowd, const ApTruthView* oracle) const {
@@ -281,6 +299,8 @@ struct RangingLocatorConfig {
   bool aggregate_median = true;
   // peeploc_nlos: maximum likelihood over every reading (FitClientNlos), no aggregation.
   bool nlos = false;
+  // peeploc: on multi-floor data the floor-deciding fix (floor_fit.h).
+  bool floors = false;
 };
 
 // Eq. 8 per test point: a point's readings of one AP are aggregated, corrected
@@ -352,6 +372,13 @@ std::array<double, 4> FixCovariance(const std::vector<ClientAp>& heard, double x
 Result<std::vector<ClientFix>> RangingLocator::Locate(const ApMap& map,
                                                       const Observations& obs) const {
   if (Status s = ValidateTestReadings(obs); !s.ok()) return s.error();
+  if (config_.floors && obs.floors.count() > 1) {  // floor_fit.h, step 3
+    FloorLocateOptions o;
+    o.bounds = map.bounds.Expanded(config_.margin_m);
+    o.max_iterations = config_.client.max_iterations;
+    o.aggregate_median = config_.aggregate_median;
+    return LocateFloors(map, obs, o);
+  }
   const std::vector<const MappedAp*> aligned = AlignMap(map, obs.aps);
   const AlignedDeviceOffsets devices = AlignDevices(map, obs);
   // Readings grouped by point (CSR).
@@ -564,6 +591,7 @@ Result<std::unique_ptr<MapBuilder>> MakeRangingBuilder(MapMode mode, std::string
     c.ap.min_spread_m = v.Number("min_spread_m");
     c.device_iterations = v.Int("device_iterations");
   }
+  c.floors = mode == MapMode::kFitted && !nlos && c.builder == "peeploc";
   if (FitsSlope(mode)) {
     c.slope_min_ns_per_m = v.Number("slope_min_ns_per_m");
     c.slope_max_ns_per_m = v.Number("slope_max_ns_per_m");
@@ -587,6 +615,7 @@ Result<std::unique_ptr<Locator>> MakeRangingLocator(bool use_slope, const std::s
   c.client.grid_cells = v.Int("client_grid_cells");
   c.client.starts = v.Int("client_starts");
   c.client.max_iterations = v.Int("max_iterations");
+  c.floors = use_slope && !nlos && name == "peeploc";
   return std::unique_ptr<Locator>(std::make_unique<RangingLocator>(std::move(c)));
 }
 
@@ -672,6 +701,8 @@ void RegisterBuiltinEstimators(Registry& registry) {
                                 "PeepLoc: AP map by bounded least squares (Eq. 6), per-AP slope "
                                 "(Eq. 7), client fit (Eq. 8)",
                                 "peeploc", "peeploc"));
+  // Multi-floor data (floor_fit.h): the peeploc builder and locator.
+  CheckOk(registry.DeclareSupportsFloors("peeploc"));
   CheckOk(registry.RegisterPair("naive",
                                 "PeepLoc's AP map (Eq. 6) with the fixed slope 2/c for the client "
                                 "fit (ablation, paper Fig. 9c)",

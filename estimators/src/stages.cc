@@ -292,6 +292,7 @@ std::vector<ApEstimate> ApEstimatesOf(const ApMap& map) {
     }
     e.samples = a.samples;
     e.status = a.status;
+    e.floor = a.floor;
   }
   return out;
 }

@@ -19,13 +19,12 @@ namespace {
 TEST(FloorSupport, DeclaredPerStageAndNeededByBoth) {
   est::Registry r;
   est::RegisterBuiltinEstimators(r);
-  EXPECT_FALSE(r.supports_floors("peeploc").value());
-  EXPECT_FALSE(r.supports_floors("peeploc:naive").value());
-  EXPECT_FALSE(r.supports_floors("nonesuch").ok());
-  ASSERT_TRUE(r.DeclareSupportsFloors("peeploc").ok());  // the builder and the locator "peeploc"
+  // The peeploc builder and locator are floor-aware (estimators/floor_fit.h).
   EXPECT_TRUE(r.supports_floors("peeploc").value());
+  EXPECT_FALSE(r.supports_floors("nonesuch").ok());
   EXPECT_FALSE(r.supports_floors("naive").value());  // its locator "naive" does not
   EXPECT_FALSE(r.supports_floors("peeploc:naive").value());
+  EXPECT_FALSE(r.supports_floors("oracle_slope").value());  // its builder does not
   ASSERT_TRUE(r.DeclareSupportsFloors("naive").ok());
   EXPECT_TRUE(r.supports_floors("peeploc:naive").value());
   EXPECT_FALSE(r.DeclareSupportsFloors("nonesuch").ok());
@@ -49,7 +48,7 @@ TEST(FloorSupport, RunLoopReportsTwoDimensionalEstimatorsInapplicable) {
   s.test_points.duration_s = 2.0;
   s.test_points.min_aps = 1;
   EstimatorSelection selection;
-  auto entries = ParseEstimatorList("-e", "peeploc,knn=fingerprint_knn");
+  auto entries = ParseEstimatorList("-e", "naive,knn=fingerprint_knn");
   ASSERT_TRUE(entries.ok()) << entries.error().ToString();
   selection.entries = entries.value();
   auto run = RunScenario(app::BuiltinRegistry(), s, 1, selection);
@@ -57,9 +56,9 @@ TEST(FloorSupport, RunLoopReportsTwoDimensionalEstimatorsInapplicable) {
   EXPECT_TRUE(run->evaluation.outputs.empty());
   const auto& dropped = run->evaluation.errors.inapplicable;
   ASSERT_EQ(dropped.size(), 2u);
-  EXPECT_EQ(dropped[0].first, "peeploc");
+  EXPECT_EQ(dropped[0].first, "naive");
   EXPECT_EQ(dropped[0].second,
-            "the dataset has 2 floors and peeploc is a 2-D estimator (does not support several floors)");
+            "the dataset has 2 floors and naive is a 2-D estimator (does not support several floors)");
   EXPECT_EQ(dropped[1].first, "knn");
   const std::string json = analysis::RunJson(run->evaluation.errors);
   EXPECT_NE(json.find("\"inapplicable\": {"), std::string::npos) << json;

@@ -48,6 +48,7 @@ struct ApEstimate {
   std::array<double, 9> covariance{};
   int32_t samples = 0;  // usable crowd samples of this AP
   FitStatus status = FitStatus::kTooFewSamples;
+  int32_t floor = -1;   // multi-floor maps: the AP's floor (0 = ground); -1: a 2-D map
 };
 
 // Position fix of one test point (paper Eq. 8). Failed fixes: x_m = y_m = 0.
@@ -61,6 +62,11 @@ struct ClientFix {
   // with sigma^2 = RSS / (n - 2) over the n APs used; zero when not fixed or
   // when the locator does not estimate it.
   std::array<double, 4> covariance{};
+  // Multi-floor locators (estimators/floor_fit.h): the floor decided (0 =
+  // ground) and the phone's height above the ground floor (m); -1 / 0 from a
+  // 2-D locator.
+  int32_t floor = -1;
+  double z_m = 0.0;
 };
 
 // The crowd's walks as a map builder refined them (peeploc_joint, issue 16):

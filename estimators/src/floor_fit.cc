@@ -1,0 +1,416 @@
+// The multi-floor path of `peeploc` (floor_fit.h has the model and the steps).
+#include "peeploc/estimators/floor_fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "peeploc/core/ranging_model.h"
+#include "peeploc/estimators/ranging_fit.h"
+#include "peeploc/estimators/stages.h"
+#include "lm_solver.h"
+
+namespace peeploc::est {
+namespace {
+
+// Slant distance and its first and second derivatives with respect to the
+// free point's (x, y) (the other end and both heights fixed).
+struct Slant {
+  double d = 0.0;
+  double gx = 0.0, gy = 0.0;             // dd/dx, dd/dy
+  double hxx = 0.0, hxy = 0.0, hyy = 0.0;  // second derivatives
+};
+
+Slant SlantOf(double x, double y, double z, double ox, double oy, double oz) {
+  Slant s;
+  const double dx = x - ox, dy = y - oy, dz = z - oz;
+  s.d = std::sqrt(dx * dx + dy * dy + dz * dz);
+  if (!(s.d > 0.0)) return s;  // coincident: gradient taken as 0 (as ranging_fit.h)
+  s.gx = dx / s.d;
+  s.gy = dy / s.d;
+  s.hxx = (1.0 - s.gx * s.gx) / s.d;
+  s.hxy = -s.gx * s.gy / s.d;
+  s.hyy = (1.0 - s.gy * s.gy) / s.d;
+  return s;
+}
+
+// Eq. 6 with slant ranges for one AP at a fixed height: theta = (x, y, c).
+struct ApProblem3d {
+  const std::vector<double>* x;
+  const std::vector<double>* y;
+  const std::vector<double>* z;
+  const std::vector<double>* t;
+  double ap_z_m = 0.0;
+  double slope = kTwoOverC_ns_per_m;
+
+  double Cost(const lm::Vec<3>& th) const {
+    double cost = 0.0;
+    for (size_t i = 0; i < x->size(); ++i) {
+      const Slant s = SlantOf(th[0], th[1], ap_z_m, (*x)[i], (*y)[i], (*z)[i]);
+      const double r = (*t)[i] - (slope * s.d + th[2]);
+      cost += r * r;
+    }
+    return cost;
+  }
+  double Normal(const lm::Vec<3>& th, lm::Mat<3>* jtj, lm::Vec<3>* jtr, lm::Mat<3>* hessian) const {
+    jtj->setZero();
+    jtr->setZero();
+    lm::Mat<3> curvature = lm::Mat<3>::Zero();
+    double cost = 0.0;
+    for (size_t i = 0; i < x->size(); ++i) {
+      const Slant s = SlantOf(th[0], th[1], ap_z_m, (*x)[i], (*y)[i], (*z)[i]);
+      const double r = (*t)[i] - (slope * s.d + th[2]);
+      const lm::Vec<3> j(slope * s.gx, slope * s.gy, 1.0);
+      *jtj += j * j.transpose();
+      *jtr += j * r;
+      curvature(0, 0) += r * slope * s.hxx;
+      curvature(0, 1) += r * slope * s.hxy;
+      curvature(1, 1) += r * slope * s.hyy;
+      cost += r * r;
+    }
+    curvature(1, 0) = curvature(0, 1);
+    *hessian = *jtj - curvature;
+    return cost;
+  }
+};
+
+// Eq. 8 with slant ranges at a fixed phone height: theta = (x, y).
+struct ClientAp3d {
+  double x_m, y_m, z_m, offset_ns, slope_ns_per_m, rtt_ns;
+};
+struct ClientProblem3d {
+  const std::vector<ClientAp3d>* aps;
+  double z_m = 0.0;
+
+  double Cost(const lm::Vec<2>& th) const {
+    double cost = 0.0;
+    for (const ClientAp3d& a : *aps) {
+      const Slant s = SlantOf(th[0], th[1], z_m, a.x_m, a.y_m, a.z_m);
+      const double r = a.rtt_ns - (a.slope_ns_per_m * s.d + a.offset_ns);
+      cost += r * r;
+    }
+    return cost;
+  }
+  double Normal(const lm::Vec<2>& th, lm::Mat<2>* jtj, lm::Vec<2>* jtr, lm::Mat<2>* hessian) const {
+    jtj->setZero();
+    jtr->setZero();
+    lm::Mat<2> curvature = lm::Mat<2>::Zero();
+    double cost = 0.0;
+    for (const ClientAp3d& a : *aps) {
+      const Slant s = SlantOf(th[0], th[1], z_m, a.x_m, a.y_m, a.z_m);
+      const double r = a.rtt_ns - (a.slope_ns_per_m * s.d + a.offset_ns);
+      const lm::Vec<2> j(a.slope_ns_per_m * s.gx, a.slope_ns_per_m * s.gy);
+      *jtj += j * j.transpose();
+      *jtr += j * r;
+      curvature(0, 0) += r * a.slope_ns_per_m * s.hxx;
+      curvature(0, 1) += r * a.slope_ns_per_m * s.hxy;
+      curvature(1, 1) += r * a.slope_ns_per_m * s.hyy;
+      cost += r * r;
+    }
+    curvature(1, 0) = curvature(0, 1);
+    *hessian = *jtj - curvature;
+    return cost;
+  }
+};
+
+// sigma^2 (J^T J)^-1, sigma^2 = cost / (n - N); zeros when n <= N or singular.
+template <int N>
+std::vector<double> Covariance(const lm::LmResult<N>& fit, size_t n) {
+  std::vector<double> out(N * N, 0.0);
+  if (n <= static_cast<size_t>(N)) return out;
+  lm::Mat<N> inverse;
+  bool invertible = false;
+  fit.jtj.computeInverseWithCheck(inverse, invertible);  // closed form for N <= 4
+  if (!invertible) return out;
+  const lm::Mat<N> cov = inverse * (fit.cost / static_cast<double>(n - N));
+  for (int r = 0; r < N; ++r) {
+    for (int c = 0; c < N; ++c) out[r * N + c] = cov(r, c);
+  }
+  if (!std::all_of(out.begin(), out.end(), [](double v) { return std::isfinite(v); })) {
+    std::fill(out.begin(), out.end(), 0.0);
+  }
+  return out;
+}
+
+// Rows of each walk in /trajectory, in time order.
+std::vector<std::vector<size_t>> WalkRows(const TrajectoryTable& tr, size_t walks) {
+  std::vector<std::vector<size_t>> rows(walks);
+  for (size_t i = 0; i < tr.size(); ++i) {
+    const int32_t w = tr.walk[i];
+    if (w >= 0 && static_cast<size_t>(w) < walks) rows[w].push_back(i);
+  }
+  for (auto& r : rows) {
+    std::stable_sort(r.begin(), r.end(),
+                     [&](size_t a, size_t b) { return tr.time_ns[a] < tr.time_ns[b]; });
+  }
+  return rows;
+}
+
+}  // namespace
+
+int32_t NearestFloor(const std::vector<double>& floor_base_z_m, double z_m) {
+  int32_t best = 0;
+  for (size_t f = 1; f < floor_base_z_m.size(); ++f) {
+    if (std::abs(z_m - floor_base_z_m[f]) < std::abs(z_m - floor_base_z_m[best])) {
+      best = static_cast<int32_t>(f);
+    }
+  }
+  return best;
+}
+
+std::vector<int32_t> CrowdFloors(const Observations& obs) {
+  std::vector<int32_t> floor(obs.crowd.size(), 0);
+  const std::vector<double>& baro = obs.floors.trajectory_baro_height_m;
+  const std::vector<double>& base = obs.floors.floor_base_z_m;
+  if (base.size() < 2 || baro.size() != obs.trajectory.size()) return floor;
+  const std::vector<std::vector<size_t>> rows = WalkRows(obs.trajectory, obs.walks.size());
+  // Smoothed height per trajectory row: a centred mean within its walk.
+  std::vector<double> smooth(baro.size(), std::numeric_limits<double>::quiet_NaN());
+  for (const std::vector<size_t>& r : rows) {
+    const int64_t n = static_cast<int64_t>(r.size());
+    for (int64_t k = 0; k < n; ++k) {
+      double sum = 0.0;
+      int count = 0;
+      for (int64_t m = std::max<int64_t>(0, k - kBaroHalfWindow);
+           m <= std::min<int64_t>(n - 1, k + kBaroHalfWindow); ++m) {
+        if (std::isfinite(baro[r[m]])) {
+          sum += baro[r[m]];
+          ++count;
+        }
+      }
+      if (count > 0) smooth[r[k]] = sum / count;
+    }
+  }
+  const TrajectoryTable& tr = obs.trajectory;
+  for (size_t i = 0; i < obs.crowd.size(); ++i) {
+    const int32_t w = obs.crowd.walk[i];
+    if (w < 0 || static_cast<size_t>(w) >= rows.size() || rows[w].empty()) continue;
+    const std::vector<size_t>& r = rows[w];
+    const int64_t t = obs.crowd.time_ns[i];
+    const auto it = std::lower_bound(r.begin(), r.end(), t,
+                                     [&](size_t row, int64_t v) { return tr.time_ns[row] < v; });
+    double h;
+    if (it == r.begin()) {
+      h = smooth[r.front()];
+    } else if (it == r.end()) {
+      h = smooth[r.back()];
+    } else {
+      const size_t b = *it, a = *(it - 1);
+      const double span = static_cast<double>(tr.time_ns[b] - tr.time_ns[a]);
+      const double u = span > 0.0 ? static_cast<double>(t - tr.time_ns[a]) / span : 0.0;
+      h = smooth[a] + u * (smooth[b] - smooth[a]);
+    }
+    if (std::isfinite(h)) floor[i] = NearestFloor(base, h);
+  }
+  return floor;
+}
+
+Status RefineMapFloors(const Observations& obs, const std::vector<int32_t>& crowd_floor,
+                       const FloorFitOptions& options, ApMap* map) {
+  const std::vector<double>& base = obs.floors.floor_base_z_m;
+  if (base.size() < 2) return Status::Ok();
+  if (crowd_floor.size() != obs.crowd.size()) {
+    return MakeError("RefineMapFloors: " + std::to_string(crowd_floor.size()) +
+                     " crowd floors for " + std::to_string(obs.crowd.size()) + " crowd rows");
+  }
+  const size_t m = std::min(map->aps.size(), obs.aps.size());
+  // Per AP: the corrected samples and their phone heights.
+  std::vector<std::vector<size_t>> rows(m);
+  for (size_t i = 0; i < obs.crowd.size(); ++i) {
+    const int32_t j = obs.crowd.ap[i];
+    if (j < 0 || static_cast<size_t>(j) >= m) continue;
+    if (!std::isfinite(obs.crowd.est_x_m[i]) || !std::isfinite(obs.crowd.est_y_m[i]) ||
+        !std::isfinite(obs.crowd.rtt_ns[i])) {
+      continue;
+    }
+    rows[j].push_back(i);
+  }
+  const lm::Vec<3> lo(options.bounds.min.x, options.bounds.min.y, options.offset_min_ns);
+  const lm::Vec<3> hi(options.bounds.max.x, options.bounds.max.y, options.offset_max_ns);
+  std::vector<double> x, y, z, t;
+  for (size_t j = 0; j < m; ++j) {
+    MappedAp& a = map->aps[j];
+    if (a.status != FitStatus::kConverged) continue;
+    x.clear();
+    y.clear();
+    z.clear();
+    t.clear();
+    for (const size_t i : rows[j]) {
+      const int32_t walk = obs.crowd.walk[i];
+      const int32_t device = obs.walks.device[walk];
+      const double delta = device >= 0 && static_cast<size_t>(device) < map->devices.size()
+                               ? map->devices[device].offset_ns
+                               : 0.0;
+      x.push_back(obs.crowd.est_x_m[i]);
+      y.push_back(obs.crowd.est_y_m[i]);
+      z.push_back(base[crowd_floor[i]] + kPhoneHeightM);
+      t.push_back(obs.crowd.rtt_ns[i] - delta);
+    }
+    ApProblem3d problem{&x, &y, &z, &t, 0.0, kTwoOverC_ns_per_m};
+    bool found = false;
+    lm::LmResult<3> best;
+    int32_t best_floor = -1;
+    for (size_t f = 0; f < base.size(); ++f) {
+      problem.ap_z_m = base[f] + kApHeightM;
+      // Starts: the 2-D fit, and the centroid of this floor's samples (an AP
+      // heard mostly from its own floor sits near them).
+      std::vector<lm::Vec<3>> starts = {lm::Vec<3>(a.x_m, a.y_m, a.offset_ns)};
+      double cx = 0.0, cy = 0.0;
+      int on_floor = 0;
+      for (size_t k = 0; k < x.size(); ++k) {
+        if (crowd_floor[rows[j][k]] != static_cast<int32_t>(f)) continue;
+        cx += x[k];
+        cy += y[k];
+        ++on_floor;
+      }
+      if (on_floor >= options.min_samples) {
+        starts.emplace_back(cx / on_floor, cy / on_floor, a.offset_ns);
+      }
+      for (const lm::Vec<3>& start : starts) {
+        const lm::LmResult<3> fit =
+            lm::BoundedLm<3>(problem, start, lo, hi, options.max_iterations);
+        if (!fit.converged || !std::isfinite(fit.cost)) continue;
+        if (!found || fit.cost < best.cost) {
+          best = fit;
+          best_floor = static_cast<int32_t>(f);
+          found = true;
+        }
+      }
+    }
+    if (!found) {
+      a.status = FitStatus::kNoConvergence;
+      a.x_m = a.y_m = a.offset_ns = 0.0;
+      std::fill(a.covariance.begin(), a.covariance.end(), 0.0);
+      continue;
+    }
+    a.x_m = best.theta[0];
+    a.y_m = best.theta[1];
+    a.offset_ns = best.theta[2];
+    a.floor = best_floor;
+    a.z_m = base[best_floor] + kApHeightM;
+    a.covariance = Covariance<3>(best, x.size());
+    // Eq. 7 on the slant ranges: alpha = sum d (t - c) / sum d^2, clamped.
+    double num = 0.0, den = 0.0;
+    for (size_t k = 0; k < x.size(); ++k) {
+      const double d = SlantOf(a.x_m, a.y_m, a.z_m, x[k], y[k], z[k]).d;
+      num += d * (t[k] - a.offset_ns);
+      den += d * d;
+    }
+    const double slope = den > 0.0 ? num / den : kTwoOverC_ns_per_m;
+    a.model.slope_ns_per_m =
+        std::clamp(slope, options.slope_min_ns_per_m, options.slope_max_ns_per_m);
+  }
+  return Status::Ok();
+}
+
+Result<std::vector<ClientFix>> LocateFloors(const ApMap& map, const Observations& obs,
+                                            const FloorLocateOptions& options) {
+  if (Status s = ValidateTestReadings(obs); !s.ok()) return s.error();
+  const std::vector<double>& base = obs.floors.floor_base_z_m;
+  if (base.empty()) return MakeError("LocateFloors: the data has no /floors");
+  const std::vector<const MappedAp*> aligned = AlignMap(map, obs.aps);
+  for (const MappedAp* a : aligned) {
+    if (a != nullptr && a->status == FitStatus::kConverged && a->floor < 0) {
+      return MakeError("the map of AP " + a->bssid +
+                       " has no floor (a 2-D map) but the data has " +
+                       std::to_string(base.size()) + " floors");
+    }
+  }
+  const AlignedDeviceOffsets devices = AlignDevices(map, obs);
+  const size_t points = obs.test_points.size();
+  std::vector<std::vector<std::pair<int32_t, double>>> readings(points);
+  for (size_t i = 0; i < obs.test.size(); ++i) {
+    const MappedAp* a = aligned[obs.test.ap[i]];
+    if (std::isfinite(obs.test.rtt_ns[i]) && a != nullptr && a->status == FitStatus::kConverged) {
+      readings[obs.test.point[i]].emplace_back(obs.test.ap[i], obs.test.rtt_ns[i]);
+    }
+  }
+  const bool has_baro = obs.floors.test_baro_height_m.size() == points;
+  const lm::Vec<2> lo(options.bounds.min.x, options.bounds.min.y);
+  const lm::Vec<2> hi(options.bounds.max.x, options.bounds.max.y);
+  std::vector<ClientFix> fixes(points);
+  std::vector<ClientAp3d> heard;
+  std::vector<ClientAp> planar;
+  std::vector<double> values;
+  for (size_t p = 0; p < points; ++p) {
+    ClientFix& fix = fixes[p];
+    fix.point = static_cast<int32_t>(p);
+    std::vector<std::pair<int32_t, double>>& local = readings[p];
+    std::sort(local.begin(), local.end());
+    heard.clear();
+    planar.clear();
+    for (size_t k = 0; k < local.size();) {
+      size_t e = k;
+      values.clear();
+      while (e < local.size() && local[e].first == local[k].first) values.push_back(local[e++].second);
+      const MappedAp& a = *aligned[local[k].first];
+      const double t = AggregateReadings(values, options.aggregate_median) -
+                       devices.offset_ns[obs.test_points.device[p]];
+      heard.push_back(ClientAp3d{a.x_m, a.y_m, a.z_m, a.offset_ns, a.model.slope_ns_per_m, t});
+      planar.push_back(ClientAp{a.x_m, a.y_m, a.offset_ns, a.model.slope_ns_per_m, t});
+      k = e;
+    }
+    fix.aps_used = static_cast<int32_t>(heard.size());
+    if (devices.known[obs.test_points.device[p]] == 0) {
+      fix.status = FitStatus::kUnknownDeviceOffset;
+      continue;
+    }
+    if (heard.size() < 3) {
+      fix.status = FitStatus::kTooFewAps;
+      continue;
+    }
+    // Start: the planar Eq. 8 fix (heights ignored), then each floor's optimum.
+    ClientFitOptions planar_options;
+    planar_options.bounds = options.bounds;
+    planar_options.max_iterations = options.max_iterations;
+    const ClientPosition start = FitClientPosition(planar, planar_options);
+    std::vector<lm::Vec<2>> starts = {lm::Vec<2>(start.x_m, start.y_m)};
+    const double n = static_cast<double>(heard.size());
+    double best_score = -std::numeric_limits<double>::infinity();
+    bool found = false;
+    lm::LmResult<2> best;
+    std::vector<lm::LmResult<2>> per_floor;
+    for (size_t f = 0; f < base.size(); ++f) {
+      ClientProblem3d problem{&heard, base[f] + kPhoneHeightM};
+      bool floor_found = false;
+      lm::LmResult<2> floor_best;
+      for (const lm::Vec<2>& s : starts) {
+        const lm::LmResult<2> fit = lm::BoundedLm<2>(problem, s, lo, hi, options.max_iterations);
+        if (!fit.converged || !std::isfinite(fit.cost)) continue;
+        if (!floor_found || fit.cost < floor_best.cost) floor_best = fit;
+        floor_found = true;
+      }
+      if (!floor_found) continue;
+      starts.push_back(floor_best.theta);
+      double score = 0.0;
+      if (options.use_ranging) score -= 0.5 * n * std::log(std::max(floor_best.cost, n) / n);
+      if (has_baro && std::isfinite(obs.floors.test_baro_height_m[p])) {
+        const double dz = obs.floors.test_baro_height_m[p] - base[f];
+        score -= dz * dz / (2.0 * options.baro_sigma_m * options.baro_sigma_m);
+      }
+      if (!found || score > best_score) {
+        best_score = score;
+        best = floor_best;
+        fix.floor = static_cast<int32_t>(f);
+        found = true;
+      }
+    }
+    if (!found) {
+      fix.status = FitStatus::kNoConvergence;
+      fix.floor = -1;
+      continue;
+    }
+    fix.x_m = best.theta[0];
+    fix.y_m = best.theta[1];
+    fix.z_m = base[fix.floor] + kPhoneHeightM;
+    fix.status = FitStatus::kConverged;
+    const std::vector<double> cov = Covariance<2>(best, heard.size());
+    std::copy(cov.begin(), cov.end(), fix.covariance.begin());
+  }
+  return fixes;
+}
+
+}  // namespace peeploc::est
