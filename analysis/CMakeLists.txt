@@ -9,7 +9,8 @@ peeploc_add_library(analysis SOURCES
   src/results_h5.cc
   src/efficiency.cc
   src/walk_errors.cc
-  src/tracking.cc)
+  src/tracking.cc
+  src/floor_errors.cc)
 # estimators is PUBLIC: errors.h takes est::EstimatorOutput. io stays PRIVATE
 # (results_h5.cc only); HDF5 never reaches analysis' users.
 target_link_libraries(peeploc_analysis PUBLIC peeploc::core peeploc::estimators PRIVATE peeploc::io)

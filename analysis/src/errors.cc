@@ -123,6 +123,7 @@ Result<EstimatorErrors> ComputeEstimatorErrors(const std::string& name,
     }
     out.walks = walks.value();
   }
+  out.floors = ComputeFloorErrors(output, rows->fix_error_m, dataset);
   return out;
 }
 

@@ -315,7 +315,10 @@ std::string RunJson(const RunErrors& run) {
   for (const EstimatorErrors& e : run.estimators) {
     w.Key(e.name).BeginObject();
     for (const StatBlock& block : StatBlocks()) {
-      if (block.present(e)) WriteStatsBlock(w, block, block.stats(e, run.has_truth), [] {});
+      if (!block.present(e)) continue;
+      WriteStatsBlock(w, block, block.stats(e, run.has_truth), [&] {
+        if (&block == &StatBlocks()[kClientBlock] && e.floors) WriteFloorMembers(w, *e.floors);
+      });
     }
     if (!run.crlb.empty()) {
       std::array<bool, kNumStatBlocks> present{};

@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "peeploc/analysis/efficiency.h"
+#include "peeploc/analysis/floor_errors.h"
 #include "peeploc/analysis/json.h"
 #include "peeploc/analysis/stats.h"
 #include "peeploc/analysis/walk_errors.h"
@@ -66,6 +67,8 @@ struct EstimatorErrors {
   // The walks' ATE/RTE, raw PDR and refined (walk_errors.h): estimators that
   // refine the walks, with truth.
   std::optional<WalkErrors> walks = {};
+  // Multi-floor data, estimators that decide floors (floor_errors.h).
+  std::optional<FloorErrors> floors = {};
 };
 
 struct RunErrors {
