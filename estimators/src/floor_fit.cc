@@ -162,10 +162,16 @@ int32_t NearestFloor(const std::vector<double>& floor_base_z_m, double z_m) {
 }
 
 std::vector<int32_t> CrowdFloors(const Observations& obs) {
-  std::vector<int32_t> floor(obs.crowd.size(), 0);
+  // Rows counted by `ap` (ValidateCrowd's columns); without times every row
+  // stays on the ground floor.
+  const size_t rows_n = obs.crowd.ap.size();
+  std::vector<int32_t> floor(rows_n, 0);
   const std::vector<double>& baro = obs.floors.trajectory_baro_height_m;
   const std::vector<double>& base = obs.floors.floor_base_z_m;
-  if (base.size() < 2 || baro.size() != obs.trajectory.size()) return floor;
+  if (base.size() < 2 || baro.size() != obs.trajectory.size() ||
+      obs.crowd.time_ns.size() != rows_n) {
+    return floor;
+  }
   const std::vector<std::vector<size_t>> rows = WalkRows(obs.trajectory, obs.walks.size());
   // Smoothed height per trajectory row: a centred mean within its walk.
   std::vector<double> smooth(baro.size(), std::numeric_limits<double>::quiet_NaN());
@@ -185,7 +191,7 @@ std::vector<int32_t> CrowdFloors(const Observations& obs) {
     }
   }
   const TrajectoryTable& tr = obs.trajectory;
-  for (size_t i = 0; i < obs.crowd.size(); ++i) {
+  for (size_t i = 0; i < rows_n; ++i) {
     const int32_t w = obs.crowd.walk[i];
     if (w < 0 || static_cast<size_t>(w) >= rows.size() || rows[w].empty()) continue;
     const std::vector<size_t>& r = rows[w];
@@ -212,14 +218,14 @@ Status RefineMapFloors(const Observations& obs, const std::vector<int32_t>& crow
                        const FloorFitOptions& options, ApMap* map) {
   const std::vector<double>& base = obs.floors.floor_base_z_m;
   if (base.size() < 2) return Status::Ok();
-  if (crowd_floor.size() != obs.crowd.size()) {
+  if (crowd_floor.size() != obs.crowd.ap.size()) {
     return MakeError("RefineMapFloors: " + std::to_string(crowd_floor.size()) +
-                     " crowd floors for " + std::to_string(obs.crowd.size()) + " crowd rows");
+                     " crowd floors for " + std::to_string(obs.crowd.ap.size()) + " crowd rows");
   }
   const size_t m = std::min(map->aps.size(), obs.aps.size());
   // Per AP: the corrected samples and their phone heights.
   std::vector<std::vector<size_t>> rows(m);
-  for (size_t i = 0; i < obs.crowd.size(); ++i) {
+  for (size_t i = 0; i < obs.crowd.ap.size(); ++i) {
     const int32_t j = obs.crowd.ap[i];
     if (j < 0 || static_cast<size_t>(j) >= m) continue;
     if (!std::isfinite(obs.crowd.est_x_m[i]) || !std::isfinite(obs.crowd.est_y_m[i]) ||

@@ -1,5 +1,5 @@
 # Tests of the estimators library (STYLE.md 8).
-foreach(unit ranging_fit nlos_fit registry ranging_estimators edge_cases)
+foreach(unit ranging_fit nlos_fit registry ranging_estimators edge_cases floor_fit)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${unit}_test.cc)
     peeploc_add_test(estimators_${unit}_test SOURCES ${unit}_test.cc LIBS peeploc::estimators OpenMP::OpenMP_CXX)
   endif()

@@ -1,0 +1,249 @@
+// The multi-floor path of peeploc (estimators/floor_fit.h, issue 19) on
+// synthetic data from its own model: noise-free 3-D recovery of the APs and
+// their floors, the crowd's floors from the barometer, the floor-deciding
+// client fix, the barometer-only floor hit rate against its closed form, and a
+// single-floor dataset never entering the floor path.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "peeploc/core/random.h"
+#include "peeploc/core/ranging_model.h"
+#include "peeploc/estimators/floor_fit.h"
+#include "peeploc/estimators/registry.h"
+#include "peeploc/estimators/stages.h"
+
+namespace peeploc::est {
+namespace {
+
+constexpr double kFloorH = 3.5;
+const std::vector<double> kBase = {0.0, kFloorH, 2.0 * kFloorH};
+
+struct TrueAp {
+  double x, y;
+  int floor;
+  double offset_ns;
+};
+// Two APs on the middle floor, one each on the others; offsets inside [8, 12] us.
+const std::vector<TrueAp> kAps = {
+    {5.0, 5.0, 0, 9500.0}, {25.0, 6.0, 1, 9600.0}, {15.0, 15.0, 2, 9700.0}, {8.0, 16.0, 1, 9800.0}};
+
+double Rtt(const TrueAp& a, double x, double y, double phone_z) {
+  const double dx = x - a.x, dy = y - a.y, dz = phone_z - (kBase[a.floor] + kApHeightM);
+  return kTwoOverC_ns_per_m * std::sqrt(dx * dx + dy * dy + dz * dz) + a.offset_ns;
+}
+
+// One walk of 180 one-second samples, 60 on each floor going up, every AP
+// ranged exactly (noise-free) at every sample; the barometer reads the
+// feet's height. `true_floor` gets each crowd row's floor.
+Observations ThreeFloorCrowd(std::vector<int32_t>* true_floor) {
+  Observations obs;
+  obs.world.bounds = Rect{{0.0, 0.0}, {30.0, 20.0}};
+  for (size_t j = 0; j < kAps.size(); ++j) obs.aps.bssid.push_back("02:00:00:00:00:0" + std::to_string(j));
+  obs.device_names = {"phone"};
+  obs.walks.device = {0};
+  obs.walks.start_ns = {0};
+  obs.walks.switch_ns = {0};
+  obs.walks.end_ns = {180'000'000'000};
+  obs.floors.floor_base_z_m = kBase;
+  for (int k = 0; k < 180; ++k) {
+    const int floor = k / 60;
+    const double x = 15.0 + 12.0 * std::sin(0.37 * k), y = 10.0 + 8.0 * std::sin(0.23 * k + 1.0);
+    const int64_t t = static_cast<int64_t>(k) * 1'000'000'000;
+    obs.trajectory.walk.push_back(0);
+    obs.trajectory.time_ns.push_back(t);
+    obs.trajectory.est_x_m.push_back(x);
+    obs.trajectory.est_y_m.push_back(y);
+    obs.trajectory.source.push_back(static_cast<uint8_t>(PositionSource::kPdr));
+    obs.floors.trajectory_baro_height_m.push_back(kBase[floor]);
+    for (size_t j = 0; j < kAps.size(); ++j) {
+      obs.crowd.time_ns.push_back(t);
+      obs.crowd.walk.push_back(0);
+      obs.crowd.est_x_m.push_back(x);
+      obs.crowd.est_y_m.push_back(y);
+      obs.crowd.ap.push_back(static_cast<int32_t>(j));
+      obs.crowd.rtt_cycles.push_back(0);
+      obs.crowd.rtt_ns.push_back(Rtt(kAps[j], x, y, kBase[floor] + kPhoneHeightM));
+      obs.crowd.rssi_dbm.push_back(-50.0);
+      true_floor->push_back(floor);
+    }
+  }
+  return obs;
+}
+
+// Test points at (x, y, floor), each hearing every AP once (noise-free), the
+// barometer reading `baro_error_m` off the true floor level.
+void AddTestPoints(Observations* obs, const std::vector<std::array<double, 3>>& points,
+                   double baro_error_m) {
+  for (size_t p = 0; p < points.size(); ++p) {
+    const auto& [x, y, f] = points[p];
+    const int floor = static_cast<int>(f);
+    obs->test_points.device.push_back(0);
+    obs->floors.test_baro_height_m.push_back(kBase[floor] + baro_error_m);
+    for (size_t j = 0; j < kAps.size(); ++j) {
+      obs->test.point.push_back(static_cast<int32_t>(p));
+      obs->test.time_ns.push_back(0);
+      obs->test.ap.push_back(static_cast<int32_t>(j));
+      obs->test.rtt_cycles.push_back(0);
+      obs->test.rtt_ns.push_back(Rtt(kAps[j], x, y, kBase[floor] + kPhoneHeightM));
+      obs->test.rssi_dbm.push_back(-50.0);
+    }
+  }
+}
+
+TEST(FloorFit, CrowdFloorsFromTheBarometer) {
+  std::vector<int32_t> truth;
+  const Observations obs = ThreeFloorCrowd(&truth);
+  EXPECT_EQ(CrowdFloors(obs), truth);
+  EXPECT_EQ(NearestFloor(kBase, 1.74), 0);
+  EXPECT_EQ(NearestFloor(kBase, 1.76), 1);
+  EXPECT_EQ(NearestFloor(kBase, 100.0), 2);
+  // Without barometer heights every row is on the ground floor.
+  Observations no_baro = obs;
+  no_baro.floors.trajectory_baro_height_m.clear();
+  EXPECT_EQ(CrowdFloors(no_baro), std::vector<int32_t>(truth.size(), 0));
+}
+
+// Noise-free data from the model: the 3-D fit recovers every AP's position,
+// offset and floor to solver precision, and the slope is 2/c; the floor-
+// deciding fix puts each test point on its floor and position, even with a
+// barometer a whole floor off (the ranging likelihood overrules a broad prior).
+TEST(FloorFit, NoiseFreeRecoveryInThreeDimensions) {
+  std::vector<int32_t> truth;
+  Observations obs = ThreeFloorCrowd(&truth);
+  const std::vector<std::array<double, 3>> points = {
+      {10.0, 10.0, 0}, {20.0, 12.0, 1}, {14.0, 4.0, 2}, {26.0, 17.0, 1}, {3.0, 18.0, 2}};
+  AddTestPoints(&obs, points, 0.0);
+  Registry registry;
+  RegisterBuiltinEstimators(registry);
+  auto builder = registry.CreateBuilder("peeploc", {});
+  ASSERT_TRUE(builder.ok()) << builder.error().ToString();
+  auto map = builder.value()->Build(obs, nullptr);
+  ASSERT_TRUE(map.ok()) << map.error().ToString();
+  ASSERT_EQ(map->aps.size(), kAps.size());
+  for (size_t j = 0; j < kAps.size(); ++j) {
+    const MappedAp& a = map->aps[j];
+    SCOPED_TRACE("AP " + std::to_string(j));
+    ASSERT_EQ(a.status, FitStatus::kConverged);
+    EXPECT_EQ(a.floor, kAps[j].floor);
+    EXPECT_NEAR(a.z_m, kBase[kAps[j].floor] + kApHeightM, 1e-12);
+    EXPECT_NEAR(a.x_m, kAps[j].x, 1e-4);
+    EXPECT_NEAR(a.y_m, kAps[j].y, 1e-4);
+    EXPECT_NEAR(a.offset_ns, kAps[j].offset_ns, 1e-3);
+    EXPECT_NEAR(a.model.slope_ns_per_m, kTwoOverC_ns_per_m, 1e-6);
+  }
+  EXPECT_NE(map->provenance.data.find("3 floors"), std::string::npos) << map->provenance.data;
+
+  auto locator = registry.CreateLocator("peeploc", {});
+  ASSERT_TRUE(locator.ok());
+  for (const double baro_error_m : {0.0, kFloorH}) {
+    SCOPED_TRACE("barometer error " + std::to_string(baro_error_m));
+    Observations o = obs;
+    o.floors.test_baro_height_m.clear();
+    o.test_points.device.clear();
+    o.test = {};
+    AddTestPoints(&o, points, baro_error_m);
+    std::vector<ClientFix> fixes;
+    if (baro_error_m == 0.0) {
+      auto r = locator.value()->Locate(map.value(), o);
+      ASSERT_TRUE(r.ok()) << r.error().ToString();
+      fixes = r.value();
+    } else {  // a broad prior (10 floors): ranging decides
+      FloorLocateOptions options;
+      options.bounds = o.world.bounds;
+      options.baro_sigma_m = 10.0 * kFloorH;
+      auto r = LocateFloors(map.value(), o, options);
+      ASSERT_TRUE(r.ok()) << r.error().ToString();
+      fixes = r.value();
+    }
+    ASSERT_EQ(fixes.size(), points.size());
+    for (size_t p = 0; p < points.size(); ++p) {
+      SCOPED_TRACE("point " + std::to_string(p));
+      ASSERT_EQ(fixes[p].status, FitStatus::kConverged);
+      EXPECT_EQ(fixes[p].floor, static_cast<int32_t>(points[p][2]));
+      EXPECT_NEAR(fixes[p].x_m, points[p][0], 1e-4);
+      EXPECT_NEAR(fixes[p].y_m, points[p][1], 1e-4);
+      EXPECT_NEAR(fixes[p].z_m, kBase[fixes[p].floor] + kPhoneHeightM, 1e-12);
+    }
+  }
+}
+
+// The barometer prior alone (use_ranging = false) picks the nearest floor
+// level to h_baro = b_f + N(0, s^2). A middle floor is right when |n| < h/2,
+// the bottom and top floors when n > -h/2 and n < h/2 respectively:
+//   P_hit = [(F - 2)(2 Phi(h / 2s) - 1) + 2 Phi(h / 2s)] / F
+// over points spread evenly across F floors. s = 1.5 m, h = 3.5 m, F = 3:
+// 0.8378. 3000 points: binomial sd 0.0067; tolerance 4 sd.
+TEST(FloorFit, BarometerOnlyHitRateMatchesTheClosedForm) {
+  std::vector<int32_t> truth;
+  Observations obs = ThreeFloorCrowd(&truth);
+  ApMap map;
+  map.model = RangingModelKind::kRttPerApSlope;
+  map.bounds = obs.world.bounds;
+  for (size_t j = 0; j < kAps.size(); ++j) {
+    MappedAp a = EmptyMappedAp(map.model, obs.aps.bssid[j], static_cast<int32_t>(j));
+    a.x_m = kAps[j].x;
+    a.y_m = kAps[j].y;
+    a.offset_ns = kAps[j].offset_ns;
+    a.model.slope_ns_per_m = kTwoOverC_ns_per_m;
+    a.floor = kAps[j].floor;
+    a.z_m = kBase[a.floor] + kApHeightM;
+    a.status = FitStatus::kConverged;
+    map.aps.push_back(a);
+  }
+  map.devices = {DeviceOffsetEstimate{"phone", 0.0, true}};
+  constexpr int kPoints = 3000;
+  constexpr double kSigmaM = 1.5;
+  std::vector<std::array<double, 3>> points;
+  for (int p = 0; p < kPoints; ++p) points.push_back({15.0, 10.0, static_cast<double>(p % 3)});
+  AddTestPoints(&obs, points, 0.0);
+  RandomStream rng(19u);
+  for (double& h : obs.floors.test_baro_height_m) h += rng.Normal(0.0, kSigmaM);
+  FloorLocateOptions options;
+  options.bounds = obs.world.bounds;
+  options.use_ranging = false;
+  auto fixes = LocateFloors(map, obs, options);
+  ASSERT_TRUE(fixes.ok()) << fixes.error().ToString();
+  int hits = 0;
+  for (int p = 0; p < kPoints; ++p) hits += fixes.value()[p].floor == p % 3 ? 1 : 0;
+  const double phi = 0.5 * std::erfc(-(kFloorH / (2.0 * kSigmaM)) / std::sqrt(2.0));
+  const double predicted = ((3 - 2) * (2.0 * phi - 1.0) + 2.0 * phi) / 3.0;
+  const double sd = std::sqrt(predicted * (1.0 - predicted) / kPoints);
+  EXPECT_NEAR(static_cast<double>(hits) / kPoints, predicted, 4.0 * sd);
+}
+
+// One floor: the floor path is never entered (no AP or fix has a floor), and a
+// 2-D map on multi-floor data is an error, not a silent 2-D answer.
+TEST(FloorFit, SingleFloorStaysTwoDimensional) {
+  std::vector<int32_t> truth;
+  Observations obs = ThreeFloorCrowd(&truth);
+  obs.floors = {};
+  AddTestPoints(&obs, {{10.0, 10.0, 0}}, 0.0);
+  obs.floors = {};
+  Registry registry;
+  RegisterBuiltinEstimators(registry);
+  auto estimator = registry.Create("peeploc", {});
+  ASSERT_TRUE(estimator.ok());
+  auto out = estimator.value()->Run(obs, nullptr);
+  ASSERT_TRUE(out.ok()) << out.error().ToString();
+  for (const ApEstimate& a : out->aps) EXPECT_EQ(a.floor, -1);
+  ASSERT_EQ(out->fixes.size(), 1u);
+  EXPECT_EQ(out->fixes[0].floor, -1);
+
+  ApMap flat;
+  flat.bounds = obs.world.bounds;
+  MappedAp a = EmptyMappedAp(RangingModelKind::kRttPerApSlope, obs.aps.bssid[0], 0);
+  a.status = FitStatus::kConverged;
+  flat.aps.push_back(a);
+  obs.floors.floor_base_z_m = kBase;
+  auto fixes = LocateFloors(flat, obs, FloorLocateOptions{});
+  ASSERT_FALSE(fixes.ok());
+  EXPECT_EQ(fixes.error().message,
+            "the map of AP 02:00:00:00:00:00 has no floor (a 2-D map) but the data has 3 floors");
+}
+
+}  // namespace
+}  // namespace peeploc::est
