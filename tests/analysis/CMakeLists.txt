@@ -1,4 +1,4 @@
-foreach(unit stats json report errors results_h5 efficiency walk_errors)
+foreach(unit stats json report errors results_h5 efficiency walk_errors floor_errors)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${unit}_test.cc)
     peeploc_add_test(analysis_${unit}_test SOURCES ${unit}_test.cc LIBS peeploc::analysis peeploc::io)
   endif()
