@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "peeploc/core/ranging_model.h"
+#include "peeploc/core/statistics.h"
 #include "peeploc/estimators/ranging_fit.h"
 #include "peeploc/estimators/stages.h"
 #include "lm_solver.h"
@@ -149,6 +150,40 @@ std::vector<std::vector<size_t>> WalkRows(const TrajectoryTable& tr, size_t walk
   return rows;
 }
 
+// The floor whose crowd samples of one AP hear it loudest for their distance:
+// per floor the median of rssi_i + 20 log10(max(d_i, 1 m)) (free-space
+// spreading removed, d_i the planar distance to the 2-D fit; floors with at
+// least min_samples finite readings), the highest wins; -1 when no floor
+// qualifies. A slab costs 15 dB (ITU-R P.1238, docs/parameters.md), so the
+// AP's own floor stands out where the slant ranges alone are nearly symmetric
+// in height (a phone 1.3 m above its floor, the AP 2.5 m: the vertical offsets
+// to the floors below and above are 1.2 m and 2.3 m). Chosen on office3 seeds
+// 1-10 over the 90th and 100th percentiles and uncorrected RSSI
+// (docs/results.md "Multi-floor").
+int32_t RssiFloor(const Observations& obs, const std::vector<size_t>& rows,
+                  const std::vector<int32_t>& crowd_floor, size_t floors, int min_samples,
+                  double ap_x, double ap_y) {
+  if (obs.crowd.rssi_dbm.size() != obs.crowd.ap.size()) return -1;
+  std::vector<std::vector<double>> rssi(floors);
+  for (const size_t i : rows) {
+    const double d = std::hypot(obs.crowd.est_x_m[i] - ap_x, obs.crowd.est_y_m[i] - ap_y);
+    const double r = obs.crowd.rssi_dbm[i] + 20.0 * std::log10(std::max(d, 1.0));
+    if (std::isfinite(r)) rssi[crowd_floor[i]].push_back(r);
+  }
+  int32_t best = -1;
+  double best_median = 0.0;
+  for (size_t f = 0; f < floors; ++f) {
+    std::vector<double>& v = rssi[f];
+    if (static_cast<int>(v.size()) < min_samples) continue;
+    const double median = Median(v);
+    if (best < 0 || median > best_median) {
+      best = static_cast<int32_t>(f);
+      best_median = median;
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 int32_t NearestFloor(const std::vector<double>& floor_base_z_m, double z_m) {
@@ -259,7 +294,10 @@ Status RefineMapFloors(const Observations& obs, const std::vector<int32_t>& crow
     bool found = false;
     lm::LmResult<3> best;
     int32_t best_floor = -1;
+    const int32_t rssi_floor = RssiFloor(obs, rows[j], crowd_floor, base.size(), options.min_samples, a.x_m, a.y_m);
     for (size_t f = 0; f < base.size(); ++f) {
+      // The RSSI decides the floor where it can; else the least slant-range cost.
+      if (rssi_floor >= 0 && static_cast<int32_t>(f) != rssi_floor) continue;
       problem.ap_z_m = base[f] + kApHeightM;
       // Starts: the 2-D fit, and the centroid of this floor's samples (an AP
       // heard mostly from its own floor sits near them).

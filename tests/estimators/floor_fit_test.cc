@@ -5,6 +5,7 @@
 // single-floor dataset never entering the floor path.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
@@ -34,6 +35,12 @@ const std::vector<TrueAp> kAps = {
 double Rtt(const TrueAp& a, double x, double y, double phone_z) {
   const double dx = x - a.x, dy = y - a.y, dz = phone_z - (kBase[a.floor] + kApHeightM);
   return kTwoOverC_ns_per_m * std::sqrt(dx * dx + dy * dy + dz * dz) + a.offset_ns;
+}
+
+// Free-space spreading plus 15 dB per slab (the floors' RSSI cue, floor_fit.h).
+double Rssi(const TrueAp& a, double x, double y, int floor) {
+  const double d = std::max(1.0, std::hypot(x - a.x, y - a.y));
+  return -30.0 - 20.0 * std::log10(d) - 15.0 * std::abs(floor - a.floor);
 }
 
 // One walk of 180 one-second samples, 60 on each floor going up, every AP
@@ -67,7 +74,7 @@ Observations ThreeFloorCrowd(std::vector<int32_t>* true_floor) {
       obs.crowd.ap.push_back(static_cast<int32_t>(j));
       obs.crowd.rtt_cycles.push_back(0);
       obs.crowd.rtt_ns.push_back(Rtt(kAps[j], x, y, kBase[floor] + kPhoneHeightM));
-      obs.crowd.rssi_dbm.push_back(-50.0);
+      obs.crowd.rssi_dbm.push_back(Rssi(kAps[j], x, y, floor));
       true_floor->push_back(floor);
     }
   }
@@ -136,6 +143,17 @@ TEST(FloorFit, NoiseFreeRecoveryInThreeDimensions) {
     EXPECT_NEAR(a.model.slope_ns_per_m, kTwoOverC_ns_per_m, 1e-6);
   }
   EXPECT_NE(map->provenance.data.find("3 floors"), std::string::npos) << map->provenance.data;
+  {  // Without RSSI the least slant-range cost decides the floor: the same map.
+    Observations no_rssi = obs;
+    no_rssi.crowd.rssi_dbm.clear();
+    auto cost_map = builder.value()->Build(no_rssi, nullptr);
+    ASSERT_TRUE(cost_map.ok()) << cost_map.error().ToString();
+    for (size_t j = 0; j < kAps.size(); ++j) {
+      EXPECT_EQ(cost_map->aps[j].floor, kAps[j].floor) << j;
+      EXPECT_NEAR(cost_map->aps[j].x_m, kAps[j].x, 1e-4) << j;
+      EXPECT_NEAR(cost_map->aps[j].y_m, kAps[j].y, 1e-4) << j;
+    }
+  }
 
   auto locator = registry.CreateLocator("peeploc", {});
   ASSERT_TRUE(locator.ok());

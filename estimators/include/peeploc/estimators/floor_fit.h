@@ -17,9 +17,11 @@
 //    Eq. 6 with slant ranges,
 //      min over f, (x, y, c) of  sum_i (t_i - (2/c_light d_i(x, y, b_f + kApHeightM) + c))^2,
 //    (x, y) in the box, c in [c_min, c_max]; per floor a bounded LM from the
-//    2-D fit's (x, y, c) and from the centroid of that floor's samples, the
-//    floor with the least cost wins; then Eq. 7's slope on the slant ranges.
-//    The 2-D fit supplies the start and the device offsets.
+//    2-D fit's (x, y, c) and from the centroid of that floor's samples. The
+//    floor: the one whose samples hear the AP loudest for their distance (per
+//    floor the median of rssi + 20 log10 d, a slab costing 15 dB), else (no
+//    RSSI) the floor with the least cost; then Eq. 7's slope on the slant
+//    ranges. The 2-D fit supplies the start and the device offsets.
 // 3. The floor-deciding client fix (LocateFloors), Eq. 8 extended: per floor f
 //    Eq. 8 with slant ranges at z = b_f + kPhoneHeightM (bounded LM from the
 //    planar fix), and the floor maximising
