@@ -38,72 +38,50 @@ Slant SlantOf(double x, double y, double z, double ox, double oy, double oz) {
   return s;
 }
 
-// Eq. 6 with slant ranges for one AP at a fixed height: theta = (x, y, c).
-struct ApProblem3d {
-  const std::vector<double>* x;
-  const std::vector<double>* y;
-  const std::vector<double>* z;
-  const std::vector<double>* t;
-  double ap_z_m = 0.0;
-  double slope = kTwoOverC_ns_per_m;
-
-  double Cost(const lm::Vec<3>& th) const {
-    double cost = 0.0;
-    for (size_t i = 0; i < x->size(); ++i) {
-      const Slant s = SlantOf(th[0], th[1], ap_z_m, (*x)[i], (*y)[i], (*z)[i]);
-      const double r = (*t)[i] - (slope * s.d + th[2]);
-      cost += r * r;
-    }
-    return cost;
-  }
-  double Normal(const lm::Vec<3>& th, lm::Mat<3>* jtj, lm::Vec<3>* jtr, lm::Mat<3>* hessian) const {
-    jtj->setZero();
-    jtr->setZero();
-    lm::Mat<3> curvature = lm::Mat<3>::Zero();
-    double cost = 0.0;
-    for (size_t i = 0; i < x->size(); ++i) {
-      const Slant s = SlantOf(th[0], th[1], ap_z_m, (*x)[i], (*y)[i], (*z)[i]);
-      const double r = (*t)[i] - (slope * s.d + th[2]);
-      const lm::Vec<3> j(slope * s.gx, slope * s.gy, 1.0);
-      *jtj += j * j.transpose();
-      *jtr += j * r;
-      curvature(0, 0) += r * slope * s.hxx;
-      curvature(0, 1) += r * slope * s.hxy;
-      curvature(1, 1) += r * slope * s.hyy;
-      cost += r * r;
-    }
-    curvature(1, 0) = curvature(0, 1);
-    *hessian = *jtj - curvature;
-    return cost;
-  }
+// One slant-range term: the fixed end (x, y, z), its slope and offset, the RTT.
+struct SlantTerm {
+  double x_m, y_m, z_m, slope_ns_per_m, offset_ns, rtt_ns;
 };
 
-// Eq. 8 with slant ranges at a fixed phone height: theta = (x, y).
-struct ClientAp3d {
-  double x_m, y_m, z_m, offset_ns, slope_ns_per_m, rtt_ns;
-};
-struct ClientProblem3d {
-  const std::vector<ClientAp3d>* aps;
+// Least squares over slant-range terms, the free end at height z_m.
+//   N = 3: Eq. 6 for one AP, theta = (x, y, c) (the terms are its crowd
+//          samples; their offset_ns is unused, c is theta[2]);
+//   N = 2: Eq. 8 for one client, theta = (x, y) (the terms are the APs heard).
+// Interface of lm::BoundedLm (lm_solver.h): cost = sum r^2, J of the
+// prediction, hessian = J^T J - sum r d^2 f.
+template <int N>
+struct SlantProblem {
+  const std::vector<SlantTerm>* terms;
   double z_m = 0.0;
 
-  double Cost(const lm::Vec<2>& th) const {
+  static double Offset(const SlantTerm& a, const lm::Vec<N>& th) {
+    if constexpr (N == 3) {
+      return th[2];
+    } else {
+      return a.offset_ns;
+    }
+  }
+  double Cost(const lm::Vec<N>& th) const {
     double cost = 0.0;
-    for (const ClientAp3d& a : *aps) {
-      const Slant s = SlantOf(th[0], th[1], z_m, a.x_m, a.y_m, a.z_m);
-      const double r = a.rtt_ns - (a.slope_ns_per_m * s.d + a.offset_ns);
+    for (const SlantTerm& a : *terms) {
+      const double d = SlantOf(th[0], th[1], z_m, a.x_m, a.y_m, a.z_m).d;
+      const double r = a.rtt_ns - (a.slope_ns_per_m * d + Offset(a, th));
       cost += r * r;
     }
     return cost;
   }
-  double Normal(const lm::Vec<2>& th, lm::Mat<2>* jtj, lm::Vec<2>* jtr, lm::Mat<2>* hessian) const {
+  double Normal(const lm::Vec<N>& th, lm::Mat<N>* jtj, lm::Vec<N>* jtr, lm::Mat<N>* hessian) const {
     jtj->setZero();
     jtr->setZero();
-    lm::Mat<2> curvature = lm::Mat<2>::Zero();
+    lm::Mat<N> curvature = lm::Mat<N>::Zero();
     double cost = 0.0;
-    for (const ClientAp3d& a : *aps) {
+    for (const SlantTerm& a : *terms) {
       const Slant s = SlantOf(th[0], th[1], z_m, a.x_m, a.y_m, a.z_m);
-      const double r = a.rtt_ns - (a.slope_ns_per_m * s.d + a.offset_ns);
-      const lm::Vec<2> j(a.slope_ns_per_m * s.gx, a.slope_ns_per_m * s.gy);
+      const double r = a.rtt_ns - (a.slope_ns_per_m * s.d + Offset(a, th));
+      lm::Vec<N> j = lm::Vec<N>::Zero();
+      j[0] = a.slope_ns_per_m * s.gx;
+      j[1] = a.slope_ns_per_m * s.gy;
+      if constexpr (N == 3) j[2] = 1.0;
       *jtj += j * j.transpose();
       *jtr += j * r;
       curvature(0, 0) += r * a.slope_ns_per_m * s.hxx;
@@ -271,26 +249,22 @@ Status RefineMapFloors(const Observations& obs, const std::vector<int32_t>& crow
   }
   const lm::Vec<3> lo(options.bounds.min.x, options.bounds.min.y, options.offset_min_ns);
   const lm::Vec<3> hi(options.bounds.max.x, options.bounds.max.y, options.offset_max_ns);
-  std::vector<double> x, y, z, t;
+  std::vector<SlantTerm> samples;
   for (size_t j = 0; j < m; ++j) {
     MappedAp& a = map->aps[j];
     if (a.status != FitStatus::kConverged) continue;
-    x.clear();
-    y.clear();
-    z.clear();
-    t.clear();
+    samples.clear();
     for (const size_t i : rows[j]) {
       const int32_t walk = obs.crowd.walk[i];
       const int32_t device = obs.walks.device[walk];
       const double delta = device >= 0 && static_cast<size_t>(device) < map->devices.size()
                                ? map->devices[device].offset_ns
                                : 0.0;
-      x.push_back(obs.crowd.est_x_m[i]);
-      y.push_back(obs.crowd.est_y_m[i]);
-      z.push_back(base[crowd_floor[i]] + kPhoneHeightM);
-      t.push_back(obs.crowd.rtt_ns[i] - delta);
+      samples.push_back(SlantTerm{obs.crowd.est_x_m[i], obs.crowd.est_y_m[i],
+                                  base[crowd_floor[i]] + kPhoneHeightM, kTwoOverC_ns_per_m, 0.0,
+                                  obs.crowd.rtt_ns[i] - delta});
     }
-    ApProblem3d problem{&x, &y, &z, &t, 0.0, kTwoOverC_ns_per_m};
+    SlantProblem<3> problem{&samples, 0.0};
     bool found = false;
     lm::LmResult<3> best;
     int32_t best_floor = -1;
@@ -298,16 +272,16 @@ Status RefineMapFloors(const Observations& obs, const std::vector<int32_t>& crow
     for (size_t f = 0; f < base.size(); ++f) {
       // The RSSI decides the floor where it can; else the least slant-range cost.
       if (rssi_floor >= 0 && static_cast<int32_t>(f) != rssi_floor) continue;
-      problem.ap_z_m = base[f] + kApHeightM;
+      problem.z_m = base[f] + kApHeightM;
       // Starts: the 2-D fit, and the centroid of this floor's samples (an AP
       // heard mostly from its own floor sits near them).
       std::vector<lm::Vec<3>> starts = {lm::Vec<3>(a.x_m, a.y_m, a.offset_ns)};
       double cx = 0.0, cy = 0.0;
       int on_floor = 0;
-      for (size_t k = 0; k < x.size(); ++k) {
+      for (size_t k = 0; k < samples.size(); ++k) {
         if (crowd_floor[rows[j][k]] != static_cast<int32_t>(f)) continue;
-        cx += x[k];
-        cy += y[k];
+        cx += samples[k].x_m;
+        cy += samples[k].y_m;
         ++on_floor;
       }
       if (on_floor >= options.min_samples) {
@@ -335,12 +309,12 @@ Status RefineMapFloors(const Observations& obs, const std::vector<int32_t>& crow
     a.offset_ns = best.theta[2];
     a.floor = best_floor;
     a.z_m = base[best_floor] + kApHeightM;
-    a.covariance = Covariance<3>(best, x.size());
+    a.covariance = Covariance<3>(best, samples.size());
     // Eq. 7 on the slant ranges: alpha = sum d (t - c) / sum d^2, clamped.
     double num = 0.0, den = 0.0;
-    for (size_t k = 0; k < x.size(); ++k) {
-      const double d = SlantOf(a.x_m, a.y_m, a.z_m, x[k], y[k], z[k]).d;
-      num += d * (t[k] - a.offset_ns);
+    for (const SlantTerm& q : samples) {
+      const double d = SlantOf(a.x_m, a.y_m, a.z_m, q.x_m, q.y_m, q.z_m).d;
+      num += d * (q.rtt_ns - a.offset_ns);
       den += d * d;
     }
     const double slope = den > 0.0 ? num / den : kTwoOverC_ns_per_m;
@@ -376,7 +350,7 @@ Result<std::vector<ClientFix>> LocateFloors(const ApMap& map, const Observations
   const lm::Vec<2> lo(options.bounds.min.x, options.bounds.min.y);
   const lm::Vec<2> hi(options.bounds.max.x, options.bounds.max.y);
   std::vector<ClientFix> fixes(points);
-  std::vector<ClientAp3d> heard;
+  std::vector<SlantTerm> heard;
   std::vector<ClientAp> planar;
   std::vector<double> values;
   for (size_t p = 0; p < points; ++p) {
@@ -393,7 +367,7 @@ Result<std::vector<ClientFix>> LocateFloors(const ApMap& map, const Observations
       const MappedAp& a = *aligned[local[k].first];
       const double t = AggregateReadings(values, options.aggregate_median) -
                        devices.offset_ns[obs.test_points.device[p]];
-      heard.push_back(ClientAp3d{a.x_m, a.y_m, a.z_m, a.offset_ns, a.model.slope_ns_per_m, t});
+      heard.push_back(SlantTerm{a.x_m, a.y_m, a.z_m, a.model.slope_ns_per_m, a.offset_ns, t});
       planar.push_back(ClientAp{a.x_m, a.y_m, a.offset_ns, a.model.slope_ns_per_m, t});
       k = e;
     }
@@ -418,7 +392,7 @@ Result<std::vector<ClientFix>> LocateFloors(const ApMap& map, const Observations
     lm::LmResult<2> best;
     std::vector<lm::LmResult<2>> per_floor;
     for (size_t f = 0; f < base.size(); ++f) {
-      ClientProblem3d problem{&heard, base[f] + kPhoneHeightM};
+      SlantProblem<2> problem{&heard, base[f] + kPhoneHeightM};
       bool floor_found = false;
       lm::LmResult<2> floor_best;
       for (const lm::Vec<2>& s : starts) {
