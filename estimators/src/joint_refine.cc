@@ -28,6 +28,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -456,6 +457,32 @@ class GaussNewtonCovariance {
   Eigen::MatrixXd inverse_;  // H^-1 restricted to the wanted blocks' rows and columns
 };
 
+// The same covariance from ceres::Covariance (sparse QR of the Jacobian, in
+// the blocks' ambient coordinates, bounds ignored), with GaussNewtonCovariance's
+// interface: only for the cross-check (JointOptions::ceres_covariance), since
+// its QR of the whole Jacobian is the cost GaussNewtonCovariance removes. Every
+// pair of wanted blocks is requested, so Block takes any two of them.
+class CeresCovariance {
+ public:
+  bool Compute(const std::vector<double*>& wanted, ceres::Problem* problem) {
+    std::vector<std::pair<const double*, const double*>> pairs;
+    for (size_t a = 0; a < wanted.size(); ++a) {
+      for (size_t b = a; b < wanted.size(); ++b) pairs.emplace_back(wanted[a], wanted[b]);
+    }
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::SPARSE_QR;
+    co.num_threads = 1;
+    covariance_ = std::make_unique<ceres::Covariance>(co);
+    return covariance_->Compute(pairs, problem);
+  }
+  void Block(const double* a, const double* b, double* out) const {
+    covariance_->GetCovarianceBlock(a, b, out);
+  }
+
+ private:
+  std::unique_ptr<ceres::Covariance> covariance_;
+};
+
 }  // namespace
 
 Vec2 RefinedPosition(const WalkCorrection& w, const JointOptions& options, int64_t time_ns,
@@ -822,39 +849,49 @@ Result<JointSolution> RefineJoint(const Observations& obs, const ApMap& init,
           if (problem.HasParameterBlock(wb[w].rot_scale)) blocks.push_back(wb[w].rot_scale);
         }
       }
-      GaussNewtonCovariance cov;
-      const bool have_cov = !blocks.empty() && cov.Compute(blocks, &problem);
-      if (have_cov && o.ap_covariance) {
-        for (size_t j = 0; j < m; ++j) {
-          if (active[j] == 0 || !problem.HasParameterBlock(ap[j].data())) continue;
-          double c4[16];
-          cov.Block(ap[j].data(), ap[j].data(), c4);
-          MappedAp& a = sol.map.aps[j];
-          a.covariance.assign(9, 0.0);
-          for (int r = 0; r < 3; ++r) {
-            for (int c = 0; c < 3; ++c) a.covariance[r * 3 + c] = c4[r * 4 + c];
-          }
-        }
-      }
-      if (have_cov && o.walk_covariance) {
-        for (size_t w = 0; w < walks; ++w) {
-          if (!wb[w].used) continue;
-          std::array<double, 16>& out = sol.walks[w].covariance;
-          double dd[4];
-          cov.Block(wb[w].offset, wb[w].offset, dd);
-          out[0] = dd[0], out[1] = dd[1], out[4] = dd[2], out[5] = dd[3];
-          if (!problem.HasParameterBlock(wb[w].rot_scale)) continue;
-          double dr[4], rr[4];
-          cov.Block(wb[w].offset, wb[w].rot_scale, dr);
-          cov.Block(wb[w].rot_scale, wb[w].rot_scale, rr);
-          for (int r = 0; r < 2; ++r) {
-            for (int c = 0; c < 2; ++c) {
-              out[r * 4 + 2 + c] = dr[r * 2 + c];
-              out[(2 + c) * 4 + r] = dr[r * 2 + c];
-              out[(2 + r) * 4 + 2 + c] = rr[r * 2 + c];
+      // Written through a generic lambda so that JointOptions::ceres_covariance
+      // (the cross-check of tests/estimators/joint_refine_test.cc) fills the
+      // same fields from ceres::Covariance.
+      auto write = [&](const auto& cov) {
+        if (o.ap_covariance) {
+          for (size_t j = 0; j < m; ++j) {
+            if (active[j] == 0 || !problem.HasParameterBlock(ap[j].data())) continue;
+            double c4[16];
+            cov.Block(ap[j].data(), ap[j].data(), c4);
+            MappedAp& a = sol.map.aps[j];
+            a.covariance.assign(9, 0.0);
+            for (int r = 0; r < 3; ++r) {
+              for (int c = 0; c < 3; ++c) a.covariance[r * 3 + c] = c4[r * 4 + c];
             }
           }
         }
+        if (o.walk_covariance) {
+          for (size_t w = 0; w < walks; ++w) {
+            if (!wb[w].used) continue;
+            std::array<double, 16>& out = sol.walks[w].covariance;
+            double dd[4];
+            cov.Block(wb[w].offset, wb[w].offset, dd);
+            out[0] = dd[0], out[1] = dd[1], out[4] = dd[2], out[5] = dd[3];
+            if (!problem.HasParameterBlock(wb[w].rot_scale)) continue;
+            double dr[4], rr[4];
+            cov.Block(wb[w].offset, wb[w].rot_scale, dr);
+            cov.Block(wb[w].rot_scale, wb[w].rot_scale, rr);
+            for (int r = 0; r < 2; ++r) {
+              for (int c = 0; c < 2; ++c) {
+                out[r * 4 + 2 + c] = dr[r * 2 + c];
+                out[(2 + c) * 4 + r] = dr[r * 2 + c];
+                out[(2 + r) * 4 + 2 + c] = rr[r * 2 + c];
+              }
+            }
+          }
+        }
+      };
+      if (!blocks.empty() && o.ceres_covariance) {
+        CeresCovariance cov;
+        if (cov.Compute(blocks, &problem)) write(cov);
+      } else if (!blocks.empty()) {
+        GaussNewtonCovariance cov;
+        if (cov.Compute(blocks, &problem)) write(cov);
       }
     }
 

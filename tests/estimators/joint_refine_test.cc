@@ -10,6 +10,7 @@
 // rows believed at q = h + (1 + s) R(b) (p - h) about the exact hand-off point
 // h, with b ~ N(0, 3 deg) and s ~ N(0, 0.03) (the builder's default priors).
 // The correction that undoes them is theta = -b, 1 + k = 1 / (1 + s).
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -173,6 +174,61 @@ TEST(JointRefine, InitialMapOfAnotherDirectoryIsAnError) {
   auto sol = RefineJoint(d.obs, init, o);
   ASSERT_FALSE(sol.ok());
   EXPECT_EQ(sol.error().message, "peeploc_joint: the initial map has 0 APs, the directory 4");
+}
+
+// The Gauss-Newton covariance (sparse LDL^T of J^T J, joint_refine.cc) is the
+// quantity ceres::Covariance computes (sparse QR of J): both the inverse of
+// the same information matrix at the same solution, in the blocks' ambient
+// coordinates with the bounds ignored. They must agree to rounding, entry by
+// entry relative to the standard deviations (1e-6: H's condition number here
+// can reach ~1e8 (metres against ns offsets), so rounding reaches ~1e-8).
+TEST(JointRefine, GaussNewtonCovarianceMatchesCeresCovariance) {
+  const Data d = MakeData(11, 4, 5);
+  Registry registry;
+  RegisterBuiltinEstimators(registry);
+  auto init_builder = registry.CreateBuilder("peeploc_nlos", {});
+  ASSERT_TRUE(init_builder.ok());
+  auto init = init_builder.value()->Build(d.obs, nullptr);
+  ASSERT_TRUE(init.ok()) << init.error().ToString();
+  JointOptions o;
+  o.bounds = d.obs.world.bounds;
+  o.walk_covariance = true;
+  auto ours = RefineJoint(d.obs, init.value(), o);
+  ASSERT_TRUE(ours.ok()) << ours.error().ToString();
+  o.ceres_covariance = true;
+  auto ceres = RefineJoint(d.obs, init.value(), o);
+  ASSERT_TRUE(ceres.ok()) << ceres.error().ToString();
+  // Same solve, so the same point: only the covariance's algorithm differs.
+  ASSERT_EQ(ours->walks.size(), ceres->walks.size());
+  for (size_t w = 0; w < ours->walks.size(); ++w) {
+    const std::array<double, 16>& a = ours->walks[w].covariance;
+    const std::array<double, 16>& b = ceres->walks[w].covariance;
+    ASSERT_EQ(ours->walks[w].heading_rad, ceres->walks[w].heading_rad);
+    for (int r = 0; r < 4; ++r) {
+      ASSERT_GT(a[r * 4 + r], 0.0) << "walk " << w << " variance " << r;  // informative
+      for (int c = 0; c < 4; ++c) {
+        const double tol = 1e-6 * std::sqrt(a[r * 4 + r] * a[c * 4 + c]);
+        EXPECT_NEAR(a[r * 4 + c], b[r * 4 + c], tol) << "walk " << w << " (" << r << ", " << c << ")";
+      }
+    }
+  }
+  int aps = 0;
+  for (size_t j = 0; j < ours->map.aps.size(); ++j) {
+    const std::vector<double>& a = ours->map.aps[j].covariance;
+    const std::vector<double>& b = ceres->map.aps[j].covariance;
+    if (ours->map.aps[j].status != FitStatus::kConverged) continue;
+    ++aps;
+    ASSERT_EQ(a.size(), 9u);
+    ASSERT_EQ(b.size(), 9u);
+    for (int r = 0; r < 3; ++r) {
+      ASSERT_GT(a[r * 3 + r], 0.0) << "AP " << j;
+      for (int c = 0; c < 3; ++c) {
+        const double tol = 1e-6 * std::sqrt(a[r * 3 + r] * a[c * 3 + c]);
+        EXPECT_NEAR(a[r * 3 + c], b[r * 3 + c], tol) << "AP " << j << " (" << r << ", " << c << ")";
+      }
+    }
+  }
+  EXPECT_EQ(aps, 5);
 }
 
 }  // namespace

@@ -69,6 +69,9 @@ struct JointOptions {
   bool sparse_schur = true;  // else SPARSE_NORMAL_CHOLESKY
   bool walk_covariance = false;  // Gauss-Newton covariance (J^T J)^-1 of (d, theta, k) per walk
   bool ap_covariance = true;     // the same of (x, y, c) per AP (else peeploc_nlos's)
+  // Take those covariances from ceres::Covariance (sparse QR) instead of the
+  // LDL^T of J^T J: the same quantity, slower; the cross-check of the tests.
+  bool ceres_covariance = false;
   // AP bounds (from the builder's parameters).
   Rect bounds;
   double offset_min_ns = 8000.0, offset_max_ns = 12000.0;
