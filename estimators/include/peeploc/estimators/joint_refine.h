@@ -57,7 +57,9 @@ struct JointOptions {
   double gps_correlation_s = 10.0;          // tau_gps
   // Readings of one walk to one AP within this window share their NLOS
   // excess and count as one (weight 1 / their number); 0: every reading counts.
-  double decorrelation_s = 1.0;
+  // 5 s: the excess's slowly varying part is still correlated across it
+  // (docs/parameters.md, "peeploc_joint priors").
+  double decorrelation_s = 5.0;
   // Bounds of the walk corrections (beyond any plausible phone error: they
   // keep a bad start from folding a walk over, not the estimate in place).
   double max_heading_deg = 30.0;
