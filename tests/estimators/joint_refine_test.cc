@@ -112,16 +112,26 @@ Data MakeData(uint64_t seed, int walks, int aps) {
   return d;
 }
 
-TEST(JointRefine, RecoversHeadingBiasAndScaleWithinTheirCovariance) {
-  const Data d = MakeData(7, 12, 8);
+// The joint solve's start: peeploc_nlos's map of the data, as the builder does.
+Result<ApMap> InitialMap(const Data& d) {
   Registry registry;
   RegisterBuiltinEstimators(registry);
-  auto init_builder = registry.CreateBuilder("peeploc_nlos", {});
-  ASSERT_TRUE(init_builder.ok());
-  auto init = init_builder.value()->Build(d.obs, nullptr);
-  ASSERT_TRUE(init.ok()) << init.error().ToString();
+  auto builder = registry.CreateBuilder("peeploc_nlos", {});
+  if (!builder.ok()) return builder.error();
+  return builder.value()->Build(d.obs, nullptr);
+}
+
+JointOptions OptionsFor(const Data& d) {
   JointOptions o;
   o.bounds = d.obs.world.bounds;
+  return o;
+}
+
+TEST(JointRefine, RecoversHeadingBiasAndScaleWithinTheirCovariance) {
+  const Data d = MakeData(7, 12, 8);
+  const Result<ApMap> init = InitialMap(d);
+  ASSERT_TRUE(init.ok()) << init.error().ToString();
+  JointOptions o = OptionsFor(d);
   o.decorrelation_s = 0.0;
   // The walks have no drift: a drift prior of the default's size would let
   // the knots take up part of each rotation (the covariance says so: 0.66 deg
@@ -184,14 +194,9 @@ TEST(JointRefine, InitialMapOfAnotherDirectoryIsAnError) {
 // can reach ~1e8 (metres against ns offsets), so rounding reaches ~1e-8).
 TEST(JointRefine, GaussNewtonCovarianceMatchesCeresCovariance) {
   const Data d = MakeData(11, 4, 5);
-  Registry registry;
-  RegisterBuiltinEstimators(registry);
-  auto init_builder = registry.CreateBuilder("peeploc_nlos", {});
-  ASSERT_TRUE(init_builder.ok());
-  auto init = init_builder.value()->Build(d.obs, nullptr);
+  const Result<ApMap> init = InitialMap(d);
   ASSERT_TRUE(init.ok()) << init.error().ToString();
-  JointOptions o;
-  o.bounds = d.obs.world.bounds;
+  JointOptions o = OptionsFor(d);
   o.walk_covariance = true;
   auto ours = RefineJoint(d.obs, init.value(), o);
   ASSERT_TRUE(ours.ok()) << ours.error().ToString();
@@ -208,7 +213,8 @@ TEST(JointRefine, GaussNewtonCovarianceMatchesCeresCovariance) {
       ASSERT_GT(a[r * 4 + r], 0.0) << "walk " << w << " variance " << r;  // informative
       for (int c = 0; c < 4; ++c) {
         const double tol = 1e-6 * std::sqrt(a[r * 4 + r] * a[c * 4 + c]);
-        EXPECT_NEAR(a[r * 4 + c], b[r * 4 + c], tol) << "walk " << w << " (" << r << ", " << c << ")";
+        EXPECT_NEAR(a[r * 4 + c], b[r * 4 + c], tol)
+            << "walk " << w << " (" << r << ", " << c << ")";
       }
     }
   }
