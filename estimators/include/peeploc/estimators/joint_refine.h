@@ -57,7 +57,9 @@ struct JointOptions {
   double gps_correlation_s = 10.0;          // tau_gps
   // Readings of one walk to one AP within this window share their NLOS
   // excess and count as one (weight 1 / their number); 0: every reading counts.
-  double decorrelation_s = 1.0;
+  // 5 s: the excess's slowly varying part is still correlated across it
+  // (docs/parameters.md, "peeploc_joint priors").
+  double decorrelation_s = 5.0;
   // Bounds of the walk corrections (beyond any plausible phone error: they
   // keep a bad start from folding a walk over, not the estimate in place).
   double max_heading_deg = 30.0;
@@ -69,6 +71,9 @@ struct JointOptions {
   bool sparse_schur = true;  // else SPARSE_NORMAL_CHOLESKY
   bool walk_covariance = false;  // Gauss-Newton covariance (J^T J)^-1 of (d, theta, k) per walk
   bool ap_covariance = true;     // the same of (x, y, c) per AP (else peeploc_nlos's)
+  // Take those covariances from ceres::Covariance (sparse QR) instead of the
+  // LDL^T of J^T J: the same quantity, slower; the cross-check of the tests.
+  bool ceres_covariance = false;
   // AP bounds (from the builder's parameters).
   Rect bounds;
   double offset_min_ns = 8000.0, offset_max_ns = 12000.0;
