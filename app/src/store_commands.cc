@@ -219,8 +219,11 @@ CommandSpec MapSpec() {
             "update: treat all crowd device models as one (no online device offsets)"},
            {"origin", 0, "LAT,LON[,ALT]",
             "update: geodetic origin of the building's local frame (deg, deg, m)"},
+           {"estimator", 'e', "NAME",
+            "update: the estimator whose map builder refits the building: peeploc (default) "
+            "or peeploc_nlos (docs/store.md \"Map builder\"); locate serves with its locator"},
            {"param", 0, "NAME=VALUE,...",
-            "update: parameters of the `peeploc` estimator for the refit (see `peeploc "
+            "update: parameters of that estimator for the refit (see `peeploc "
             "estimators`)"},
            {"source", 0, "TEXT", "update: provenance label of the batch (default: the data path)"},
            {"format", 'f', "csv|json", "export: output format (default csv)"},
@@ -258,6 +261,7 @@ int RunMap(const ParsedArgs& args) {
     options.age_out_batches = age.value();
     options.learn_device_offsets = !args.Has("pool-devices");
     options.detect_changes = !args.Has("no-detect-changes");
+    options.estimator = args.Get("estimator").value_or(options.estimator);
     if (auto p = args.Get("change-false-alarm")) {
       char* end = nullptr;
       const double v = std::strtod(p->c_str(), &end);
@@ -292,7 +296,8 @@ int RunMap(const ParsedArgs& args) {
       const bool bad_input = report.error().key == "reservoir_capacity" ||
                              report.error().key == "age_out_batches" ||
                              report.error().message.rfind("unknown parameter", 0) == 0 ||
-                             report.error().message.rfind("parameter ", 0) == 0;
+                             report.error().message.rfind("parameter ", 0) == 0 ||
+                             report.error().message.rfind("unknown estimator", 0) == 0;
       return Fail("map", report.error(), bad_input ? 2 : 1);
     }
     if (args.Has("json")) {
@@ -419,7 +424,8 @@ int RunLocate(const ParsedArgs& args) {
   auto output = store::Locate(map.value(), dataset->obs, options);
   if (!output.ok()) return Fail("locate", output.error(), 2);
   std::vector<analysis::NamedOutput> outputs;
-  outputs.push_back({"peeploc", std::move(output).value(), options.estimator_params});
+  outputs.push_back({store::ServingEstimator(map.value()), std::move(output).value(),
+                     options.estimator_params});
   // Scored by the eval library's path, as `peeploc run --data` scores.
   auto outcome = eval::ScoreOutputs(dataset.value(), std::move(outputs), dataset->obs.meta.scenario_name);
   if (!outcome.ok()) return Fail("locate", outcome.error(), 1);

@@ -57,12 +57,14 @@ def feed(cli, data, db, flags):
         upd = json.loads(run([cli, "map", "update", "--store", db, "--data", data, "--walks", walks,
                               "--json"] + flags))
         loc = json.loads(run([cli, "locate", "--store", db, "--data", data, "--json"]))
-        out.append((upd, loc["estimators"]["peeploc"]["client"]["median_m"]))
+        # one estimator: the one serving the map (peeploc or --estimator's)
+        (served,) = loc["estimators"].values()
+        out.append((upd, served["client"]["median_m"]))
     return out
 
 
 def one_seed(args):
-    cli, seed, tmp = args
+    cli, seed, tmp, extra = args
     d = os.path.join(tmp, "s%d" % seed)
     os.makedirs(d, exist_ok=True)
     changed = os.path.join(d, "changed.h5")
@@ -89,9 +91,9 @@ def one_seed(args):
             sel = (ap_col == a) & (walk >= first_walk) & (walk < first_walk + 2 * WALKS_PER_BATCH)
             dist_m = ((ex[sel] - tx[a]) ** 2 + (ey[sel] - ty[a]) ** 2) ** 0.5
             near[bssids[int(a)]] = int((dist_m < NEAR_M).sum())
-    det = feed(cli, changed, os.path.join(d, "det.db"), [])
-    nodet = feed(cli, changed, os.path.join(d, "nodet.db"), ["--no-detect-changes"])
-    ref = feed(cli, none, os.path.join(d, "none.db"), [])
+    det = feed(cli, changed, os.path.join(d, "det.db"), extra)
+    nodet = feed(cli, changed, os.path.join(d, "nodet.db"), extra + ["--no-detect-changes"])
+    ref = feed(cli, none, os.path.join(d, "none.db"), extra)
     return seed, truth, near, det, nodet, ref
 
 
@@ -102,11 +104,16 @@ def main():
     p.add_argument("--first-seed", type=int, default=1)
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("-o", "--out", default="out/store_changes")
+    p.add_argument("--estimator", default="peeploc",
+                   help="map update --estimator: the map builder of the stores (peeploc, peeploc_nlos)")
+    p.add_argument("--update-flag", action="append", default=[],
+                   help="a further `map update` flag (repeatable), e.g. --update-flag=--change-false-alarm=0.005")
     a = p.parse_args()
+    extra = ["--estimator", a.estimator] + a.update_flag
     os.makedirs(a.out, exist_ok=True)
     with tempfile.TemporaryDirectory(dir="/dev/shm" if os.path.isdir("/dev/shm") else None) as tmp:
         with Pool(a.jobs) as pool:
-            results = pool.map(one_seed, [(a.cli, s, tmp) for s in
+            results = pool.map(one_seed, [(a.cli, s, tmp, extra) for s in
                                           range(a.first_seed, a.first_seed + a.seeds)])
     changes = reported = kind_right = 0
     tested = tested_run = false_alarms = 0
@@ -161,7 +168,8 @@ def main():
     for key in ("detect_m", "no_detect_m", "unchanged_m"):
         mean[key] = [sum(r[key] for r in rows if r["batch"] == b) / a.seeds
                      for b in range(1, BATCHES + 1)]
-    lines = ["seeds %d, changes %d" % (a.seeds, changes),
+    lines = ["seeds %d-%d, changes %d, estimator %s %s" % (
+                 a.first_seed, a.first_seed + a.seeds - 1, changes, a.estimator, " ".join(a.update_flag)),
              "reported within 2 batches: %d/%d = %.1f%% (kind right %d)" % (
                  reported, changes, 100.0 * reported / changes, kind_right),
              "false alarms: %d / %d converged AP-batches = %.2f%%" % (

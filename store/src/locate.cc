@@ -87,12 +87,19 @@ ApMap ToApMap(const BuildingMap& map) {
   return out;
 }
 
-Result<est::EstimatorOutput> Locate(const BuildingMap& map, const Observations& obs,
-                                    const LocateOptions& options) {
-  // Client parameters: validated by the registry as `peeploc`'s, defaults from its specs.
+std::string ServingEstimator(const BuildingMap& map) {
   est::Registry registry;
   est::RegisterBuiltinEstimators(registry);
-  auto stages = registry.CreateStages("peeploc", options.estimator_params);
+  const auto stages = registry.stages_of(map.building.map_builder);
+  return stages && stages->first == map.building.map_builder ? map.building.map_builder : "peeploc";
+}
+
+Result<est::EstimatorOutput> Locate(const BuildingMap& map, const Observations& obs,
+                                    const LocateOptions& options) {
+  // Client parameters: validated by the registry as the serving estimator's, defaults from its specs.
+  est::Registry registry;
+  est::RegisterBuiltinEstimators(registry);
+  auto stages = registry.CreateStages(ServingEstimator(map), options.estimator_params);
   if (!stages.ok()) return stages.error();
 
   // Held APs (moved hold_after_moves times, docs/store.md) are not served.

@@ -531,7 +531,7 @@ Result<UpdateReport> SqlMapStore::Update(const Observations& obs, const UpdateOp
   est::RegisterBuiltinEstimators(registry);
   // All of `peeploc`'s parameters are accepted (the locator's too, as before);
   // the builder gets those it declares.
-  auto stages = registry.CreateStages("peeploc", options.estimator_params);
+  auto stages = registry.CreateStages(options.estimator, options.estimator_params);
   if (!stages.ok()) return stages.error();
   auto r = InWrite<UpdateReport>(
       *conn_, [&]() { return UpdateLocked(obs, options, *stages->builder); });

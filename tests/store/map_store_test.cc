@@ -612,6 +612,45 @@ TEST_P(StoreTest, ApHeldAfterRepeatedMovesIsNotServedToLocate) {
   EXPECT_EQ(served->aps[3].x_m, a->x_m);
 }
 
+TEST_P(StoreTest, RemovedApIsReportedAfterTwoSilentBatchesWhileNeighboursAreHeard) {
+  // AP 2 (the middle one, within 30 m of every other) is removed after walk
+  // 15: heard in batches 1-5, silent in 6 and 7, so reported removed in batch
+  // 7 (kRemovalSilentBatches = 2), once, and kept until the age-out (7).
+  const Dataset d = SimulateChanges("rm", "  changes:\n    - {ap: 2, after_walk: 15, remove: true}\n");
+  const std::string bssid = d.obs.aps.bssid[2];
+  auto store = Open(NewUri("rm"));
+  ASSERT_NE(store, nullptr);
+  const std::string id = UniqueId("rm");
+  const auto reports = Feed(*store, d.obs, id, UpdateOptions{});
+  ASSERT_EQ(reports.size(), static_cast<size_t>(kChangeBatches));
+  std::vector<int64_t> removed_in;
+  for (const auto& r : reports) {
+    for (const auto& c : r.changes) {
+      if (c.kind == "removed") {
+        EXPECT_EQ(c.bssid, bssid);
+        EXPECT_EQ(c.evidence, 1.0);
+        removed_in.push_back(r.batch);
+      }
+    }
+  }
+  EXPECT_EQ(removed_in, std::vector<int64_t>{7});
+  auto map = store->Load(id);
+  ASSERT_TRUE(map.ok());
+  const StoredAp* a = FindAp(map.value(), bssid);
+  ASSERT_NE(a, nullptr) << "dropped before the age-out";
+  EXPECT_EQ(a->change_kind, "removed");
+  EXPECT_EQ(a->changed_batch, 7);
+  EXPECT_EQ(a->last_heard_batch, 5);
+  bool logged = false;
+  for (const auto& c : map->changes) logged = logged || (c.bssid == bssid && c.kind == "removed" && c.batch == 7);
+  EXPECT_TRUE(logged) << "no removal event in ap_changes";
+  // (Silent for one batch, in batch 6, is not yet a removal: removed_in above.)
+  // With detection off none is reported.
+  UpdateOptions off;
+  off.detect_changes = false;
+  for (const auto& r : Feed(*store, d.obs, UniqueId("rm_off"), off)) EXPECT_TRUE(r.changes.empty());
+}
+
 TEST_P(StoreTest, UnchangedApsRaiseFalseAlarmsAtTheStatedRate) {
   // Four unchanged worlds (seeds) at P = 0.1 (so the binomial band is
   // informative with a few hundred AP-batches): the alarms must fall within

@@ -160,7 +160,10 @@ struct UpdateOptions {
   int64_t age_out_batches = 7;        // drop APs not heard for this many batches
   bool learn_device_offsets = true;   // false: all crowd devices pooled as one
   std::optional<GeodeticOrigin> origin;
-  // Parameters of the `peeploc` estimator for the refit (registry names).
+  // The registered estimator pair whose map builder refits the building
+  // ("peeploc", or "peeploc_nlos": docs/store.md "Map builder"), and its
+  // parameters (registry names).
+  std::string estimator = "peeploc";
   std::map<std::string, std::string> estimator_params;
   // Change detection (docs/store.md): per AP and batch, the batch's median
   // residual under the stored map against the AP's own batch-to-batch spread
@@ -210,10 +213,14 @@ std::string BuildingIdFor(const Observations& obs, const std::string& requested)
 
 struct LocateOptions {
   bool apply_device_offsets = true;
-  // Client-fit parameters of the `peeploc` estimator (margin_m, aggregate,
-  // client_grid_cells, client_starts, max_iterations); defaults from the registry.
+  // Client-fit parameters of the serving estimator (ServingEstimator: margin_m,
+  // aggregate, client_grid_cells, client_starts, max_iterations); defaults from the registry.
   std::map<std::string, std::string> estimator_params;
 };
+
+// The registered pair whose locator serves a building: the one named by the
+// map's builder (`buildings.map_builder`, e.g. "peeploc_nlos"), else "peeploc".
+std::string ServingEstimator(const BuildingMap& map);
 
 // The ApMap fields of a stored AP (core/ap_map_fields.h) and back: the one
 // place the store's fields meet the ApMap's (the aps table, the map JSON and
