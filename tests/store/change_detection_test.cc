@@ -151,5 +151,67 @@ TEST(ChangeDetection, DetectsAReplacedAndAMovedApAndTellsThemApart) {
   EXPECT_LT(ChangeZ(same, Median(same, u), test), test.threshold);
 }
 
+double Gain(const StoredAp& ap, const Batch& b) { return RefitGainNs(ap, b.x, b.y, b.t, b.o); }
+
+// As WithHistory, with the refit gain g_jb (what `map update` tests).
+std::vector<StoredAp> WithGainHistory(std::mt19937_64& rng, int count, double spacing_m, int batches,
+                                      int n) {
+  std::vector<StoredAp> aps;
+  for (int j = 0; j < count; ++j) aps.push_back(Ap(spacing_m * j, 0.0));
+  for (int batch = 0; batch < batches; ++batch) {
+    for (StoredAp& a : aps) AddResidual(&a, Gain(a, Readings(rng, a.x_m, a.y_m, a.x_m, a.y_m, kOffsetNs, n)));
+  }
+  return aps;
+}
+
+TEST(ChangeDetection, RefitGainNullFalseAlarmRateWithinTheBinomialBand) {
+  // As NullFalseAlarmRateMatchesTheStudentTClosedForm, with the refit gain:
+  // 200 buildings of 4 unchanged APs (pooled dof 8), one AP tested each at
+  // P = 0.1, so the alarms are Binomial(200, 0.1) (20 +- 4.2) when the gain's
+  // batch-to-batch law is close enough to the normal the t test assumes. The
+  // gain is a maximum over the move grid, so it is right-skewed; the band is
+  // the check that the skew does not break the stated rate. (200 x 13 gain
+  // evaluations of 20 readings, each over the ~1000-point move grid: the
+  // reason for the small counts.)
+  constexpr double kP = 0.1;
+  constexpr int kBuildings = 200;
+  std::mt19937_64 rng(20262);
+  int64_t alarms = 0;
+  for (int building = 0; building < kBuildings; ++building) {
+    const std::vector<StoredAp> aps = WithGainHistory(rng, 4, 60.0, 3, 20);
+    const ChangeTest test = Calibrate(aps, kP);
+    ASSERT_EQ(test.dof, 8);
+    const StoredAp& a = aps[0];
+    const double g = Gain(a, Readings(rng, a.x_m, a.y_m, a.x_m, a.y_m, kOffsetNs, 20));
+    EXPECT_GE(g, 0.0);
+    alarms += ChangeZ(a, g, test) > test.threshold;
+  }
+  const double expected = kP * kBuildings;
+  const double sigma = std::sqrt(expected * (1.0 - kP));
+  EXPECT_LE(std::abs(static_cast<double>(alarms) - expected), 3.0 * sigma)
+      << alarms << " alarms in " << kBuildings << " independent tests (expected " << expected << ")";
+}
+
+TEST(ChangeDetection, RefitGainDetectsAMoveAndAReplacement) {
+  // An AP moved 6 m along x, read from positions around its *old* place (the
+  // residuals alpha (d_new - d_old) change sign across the AP), and one
+  // replaced (+150 ns): both detected at P = 0.005 on an unchanged history,
+  // an unchanged AP not.
+  constexpr double kP = 0.005;
+  std::mt19937_64 rng(11);
+  std::vector<StoredAp> gain_aps = WithGainHistory(rng, 6, 60.0, 4, 100);
+  const ChangeTest gain_test = Calibrate(gain_aps, kP);
+  ASSERT_GT(gain_test.threshold, 0.0);
+  const StoredAp& a = gain_aps[0];
+  const Batch b = Readings(rng, a.x_m, a.y_m, a.x_m + 6.0, a.y_m, kOffsetNs, 100);
+  EXPECT_GT(ChangeZ(a, Gain(a, b), gain_test), gain_test.threshold);
+  EXPECT_TRUE(ClassifyMoved(a, b.x, b.y, b.t, b.o));
+  const Batch r = Readings(rng, a.x_m, a.y_m, a.x_m, a.y_m, kOffsetNs + 150.0, 100);
+  EXPECT_GT(ChangeZ(gain_aps[1], Gain(gain_aps[1], r), gain_test), gain_test.threshold);
+  const StoredAp& same = gain_aps[2];
+  const Batch u = Readings(rng, same.x_m, same.y_m, same.x_m, same.y_m, kOffsetNs, 100);
+  EXPECT_LT(ChangeZ(same, Gain(same, u), gain_test), gain_test.threshold);
+}
+
 }  // namespace
 }  // namespace peeploc::store::internal
