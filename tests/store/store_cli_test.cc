@@ -106,6 +106,27 @@ TEST_F(StoreCli, LocateEqualsRunOnTheSameCrowd) {
   EXPECT_NE(loc.out.find("\"peeploc\""), std::string::npos);
 }
 
+// --estimator peeploc_nlos: the store refits with that pair's builder and
+// locate serves with its locator, so (one batch, unsaturated reservoirs) locate
+// equals `run --estimators peeploc_nlos`, labelled so. An unknown name exits 2.
+TEST_F(StoreCli, EstimatorOptionBuildsAndServesWithThatPair) {
+  const std::string store = NewStore("nlos");
+  const Exec u = Peeploc({"map", "update", "--store", store, "--data", Data(), "--reservoir", "1000000",
+                          "--estimator", "peeploc_nlos"});
+  ASSERT_EQ(u.status, 0) << u.err;
+  const Exec loc = Peeploc({"locate", "--store", store, "--data", Data(), "--json"});
+  ASSERT_EQ(loc.status, 0) << loc.err;
+  const Exec run = Peeploc({"run", "--data", Data(), "--estimators", "peeploc_nlos", "--json"});
+  ASSERT_EQ(run.status, 0) << run.err;
+  auto but_provenance = [](const std::string& json) { return json.substr(0, json.find(",\n  \"provenance\": {")); };
+  EXPECT_EQ(but_provenance(loc.out), but_provenance(run.out));
+  EXPECT_NE(loc.out.find("\"peeploc_nlos\""), std::string::npos);
+  const Exec bad = Peeploc({"map", "update", "--store", NewStore("nlos_bad"), "--data", Data(),
+                            "--estimator", "nope"});
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_EQ(bad.err.rfind("peeploc map: unknown estimator \"nope\"; valid: ", 0), 0u) << bad.err;
+}
+
 // Sums the column called `name` of a CSV export (no quoted cells before it).
 long long SumColumn(const std::string& csv, const std::string& name) {
   std::istringstream in(csv);
@@ -219,7 +240,7 @@ TEST_F(StoreCli, UsageErrorsExitTwoAndHelpExplainsEveryOption) {
   const Exec help = Peeploc({"map", "--help"});
   EXPECT_EQ(help.status, 0);
   for (const char* opt : {"--store", "--data", "--building", "--walks", "--reservoir", "--age-out",
-                          "--pool-devices", "--origin", "--param", "--source", "--format",
+                          "--pool-devices", "--origin", "--estimator", "--param", "--source", "--format",
                           "--output", "--quiet"}) {
     EXPECT_NE(help.out.find(opt), std::string::npos) << opt;
   }
