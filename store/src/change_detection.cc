@@ -36,54 +36,6 @@ double MedianAbsNs(std::vector<double> residuals_ns) {
   return Median(std::move(residuals_ns));
 }
 
-namespace {
-// min over dc of mean |r_i - dc| for the AP at (x, y): dc = median(r).
-double L1AtNs(const StoredAp& ap, double ax_m, double ay_m, const std::vector<double>& x_m,
-              const std::vector<double>& y_m, const std::vector<double>& rtt_ns,
-              const std::vector<double>& device_offset_ns, std::vector<double>* r) {
-  r->resize(x_m.size());
-  for (size_t i = 0; i < x_m.size(); ++i) {
-    const double d = PlanarDistanceM(x_m[i], y_m[i], ax_m, ay_m);
-    (*r)[i] = rtt_ns[i] - (ap.slope_ns_per_m * d + ap.offset_ns + device_offset_ns[i]);
-  }
-  const double m = Median(*r);
-  double l1 = 0.0;
-  for (double v : *r) l1 += std::abs(v - m);
-  return l1 / static_cast<double>(x_m.size());
-}
-}  // namespace
-
-double RefitGainNs(const StoredAp& ap, const std::vector<double>& x_m, const std::vector<double>& y_m,
-                   const std::vector<double>& rtt_ns, const std::vector<double>& device_offset_ns) {
-  if (x_m.empty()) return 0.0;
-  double stored = 0.0;
-  for (double v : ResidualsNs(ap, x_m, y_m, rtt_ns, device_offset_ns)) stored += std::abs(v);
-  stored /= static_cast<double>(x_m.size());
-  std::vector<double> r;
-  // Coarse grid over the search square, then the fine grid around its best
-  // point (the L1 surface is piecewise smooth at the scale of the samples'
-  // spacing; a local refinement suffices).
-  double best = std::numeric_limits<double>::infinity();
-  double bx = ap.x_m, by = ap.y_m;
-  const int coarse = static_cast<int>(std::lround(kMoveSearchM / kGainCoarseStepM));
-  for (int i = -coarse; i <= coarse; ++i) {
-    for (int j = -coarse; j <= coarse; ++j) {
-      const double ax = ap.x_m + i * kGainCoarseStepM, ay = ap.y_m + j * kGainCoarseStepM;
-      const double l1 = L1AtNs(ap, ax, ay, x_m, y_m, rtt_ns, device_offset_ns, &r);
-      if (l1 < best) best = l1, bx = ax, by = ay;
-    }
-  }
-  const int fine = static_cast<int>(std::lround(kGainCoarseStepM / kMoveGridStepM));
-  const double cx = bx, cy = by;
-  for (int i = -fine; i <= fine; ++i) {
-    for (int j = -fine; j <= fine; ++j) {
-      best = std::min(best, L1AtNs(ap, cx + i * kMoveGridStepM, cy + j * kMoveGridStepM, x_m, y_m,
-                                   rtt_ns, device_offset_ns, &r));
-    }
-  }
-  return std::max(0.0, stored - best);
-}
-
 bool ClassifyMoved(const StoredAp& ap, const std::vector<double>& x_m, const std::vector<double>& y_m,
                    const std::vector<double>& rtt_ns, const std::vector<double>& device_offset_ns) {
   const std::vector<double> r = ResidualsNs(ap, x_m, y_m, rtt_ns, device_offset_ns);

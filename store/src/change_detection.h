@@ -1,22 +1,19 @@
 // Internal to peeploc_store: the per-AP, per-batch change test of `map update`
 // (docs/store.md "Change detection").
 //
-// For AP j and a new batch b, the statistic is g_jb, the batch's refit gain
-// (RefitGainNs below): how much the mean absolute residual
-// |t_i - (alpha_j d_i + c_j + o_dev)| of the batch's samples under the map
-// *before* the batch (Eq. 7 with the stored parameters and device offsets)
-// drops when the batch alone may move the AP and shift c_j. A replaced AP
-// (another t_proc) is fitted by the shift of c_j, a moved one by the move,
-// whatever side of the AP the walks pass (the median |r| of schema <= 4 mixed
-// the signs of alpha_j (d_new - d_old) and saw moves only near the AP). Noise-
-// only covariances understate how much g_jb moves between batches of an
-// unchanged AP (each batch's walks see other NLOS, and the map's own error), so
-// the test is calibrated on the spread between batches actually observed: each
-// AP keeps the count k_j, mean and sum of squared deviations of its past g_jb
-// since its last change, the building's APs pool them into s^2 with
-// sum (k_j - 1) degrees of freedom, and
+// For AP j and a new batch b, m_jb is the median over the batch's samples of
+// the absolute residual |t_i - (alpha_j d_i + c_j + o_dev)| under the map
+// *before* the batch (Eq. 7 with the stored parameters and device offsets). A
+// replaced AP (another t_proc) shifts every residual by the change of c_j, a
+// moved one spreads them by alpha_j times the change of distance: both raise
+// m_jb. Noise-only covariances understate how much m_jb moves between batches
+// of an unchanged AP (each batch's walks see other NLOS), so the test is
+// calibrated on the spread between batches actually observed: each AP keeps the
+// count k_j, mean and sum of squared deviations of its past m_jb since its last
+// change, the building's APs pool them into s^2 with sum (k_j - 1) degrees of
+// freedom, and
 //
-//   z_jb = (g_jb - mean_j) / (s sqrt(1 + 1/k_j))
+//   z_jb = (m_jb - mean_j) / (s sqrt(1 + 1/k_j))
 //
 // is Student-t distributed under "no change" (a new draw against the mean of
 // k_j earlier ones, normal batch statistics assumed), so the one-sided
@@ -35,23 +32,6 @@ std::vector<double> ResidualsNs(const StoredAp& ap, const std::vector<double>& x
                                 const std::vector<double>& device_offset_ns);
 // m_jb: the median absolute residual.
 double MedianAbsNs(std::vector<double> residuals_ns);
-
-// g_jb, the refit gain (ns): how much the batch's mean absolute residual under
-// the stored AP drops when the batch alone may move the AP (within
-// kMoveSearchM, a coarse kGainCoarseStepM grid refined at kMoveGridStepM) and
-// shift its offset c_j (to the median residual, the L1 optimum):
-//
-//   g_jb = mean_i |r_i(0, 0)| - min_{delta, dc} mean_i |r_i(delta) - dc|
-//
-// an L1 generalised-likelihood-ratio statistic (a Laplace likelihood's log
-// ratio per sample, times the scale) for "moved or replaced" against "as
-// stored". Unlike m_jb, a move raises it whatever side of the AP the walks
-// pass: the residuals' sign pattern alpha_j (d_new - d_old) is what the moved
-// hypothesis fits. Under "no change" it is >= 0 (the batch overfits its own
-// NLOS and the map's own error), the part the calibration measures.
-inline constexpr double kGainCoarseStepM = 1.0;
-double RefitGainNs(const StoredAp& ap, const std::vector<double>& x_m, const std::vector<double>& y_m,
-                   const std::vector<double>& rtt_ns, const std::vector<double>& device_offset_ns);
 
 // The kind of a detected change, from the batch's samples against two
 // hypotheses with the stored AP: "replaced" keeps the position and frees the

@@ -152,13 +152,6 @@ std::vector<std::vector<std::string>> Migrations() {
       "ALTER TABLE aps ADD COLUMN path_loss_exponent DOUBLE PRECISION NOT NULL DEFAULT 0",
       "ALTER TABLE aps ADD COLUMN noise_sigma_ns DOUBLE PRECISION NOT NULL DEFAULT 0",
       "ALTER TABLE aps ADD COLUMN excess_mean_ns DOUBLE PRECISION NOT NULL DEFAULT 0",
-  }, {
-      // Version 5 (issue 21): the change test's per-batch statistic is the
-      // refit gain g_jb (change_detection.h), no longer the median absolute
-      // residual m_jb. A history of m_jb would calibrate g_jb's test wrongly,
-      // so every AP's history restarts (tested again after kMinApHistory
-      // batches); the change state and events are kept.
-      "UPDATE aps SET resid_batches = 0, resid_mean_ns = 0, resid_m2_ns2 = 0",
   }};
 }
 
@@ -684,12 +677,11 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
         const bool known = options.learn_device_offsets && k < old.devices.size() && old.devices[k].known;
         o.push_back(known ? old.devices[k].offset_ns : 0.0);
       }
-      // g_jb, the batch's refit gain (change_detection.h), tested against the
-      // spread of the AP's own past g_jb.
-      const double gain_ns = internal::RefitGainNs(ap, x, y, t, o);
+      const std::vector<double> residuals = internal::ResidualsNs(ap, x, y, t, o);
+      const double median = internal::MedianAbsNs(residuals);
       const bool testable = test.threshold > 0.0 && ap.resid_batches >= internal::kMinApHistory;
       aps_tested += testable;
-      const double z = testable ? internal::ChangeZ(ap, gain_ns, test) : 0.0;
+      const double z = testable ? internal::ChangeZ(ap, median, test) : 0.0;
       if (z > test.threshold && test.threshold > 0.0) {
         detected.push_back({bssid, z, ap.x_m, ap.y_m, x, y, t, o});
         stored_before.emplace(bssid, ap);
@@ -697,7 +689,7 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
         ap.seen_samples = 0;
         internal::ResetResiduals(&ap);
       } else {
-        internal::AddResidual(&ap, gain_ns);
+        internal::AddResidual(&ap, median);
       }
     }
   }

@@ -644,8 +644,11 @@ TEST_P(StoreTest, RemovedApIsReportedAfterTwoSilentBatchesWhileNeighboursAreHear
   bool logged = false;
   for (const auto& c : map->changes) logged = logged || (c.bssid == bssid && c.kind == "removed" && c.batch == 7);
   EXPECT_TRUE(logged) << "no removal event in ap_changes";
-  // (Silent for one batch, in batch 6, is not yet a removal: removed_in above.
-  // Detection off reports nothing: UnchangedApsRaiseFalseAlarmsAtTheStatedRate.)
+  // (Silent for one batch, in batch 6, is not yet a removal: removed_in above.)
+  // With detection off none is reported.
+  UpdateOptions off;
+  off.detect_changes = false;
+  for (const auto& r : Feed(*store, d.obs, UniqueId("rm_off"), off)) EXPECT_TRUE(r.changes.empty());
 }
 
 TEST_P(StoreTest, UnchangedApsRaiseFalseAlarmsAtTheStatedRate) {
@@ -922,41 +925,11 @@ TEST(StoreSchema, MigratesAVersion3StoreAndKeepsItsMap) {
   EXPECT_EQ(a.fit_samples, 120);
   EXPECT_EQ(a.seen_samples, 130);
   EXPECT_EQ(a.change_kind, "moved");
-  EXPECT_EQ(a.heard_batches, 1);
-  EXPECT_EQ(a.resid_batches, 0);  // migration 5 restarts the history
-  EXPECT_EQ(a.resid_m2_ns2, 0.0);
+  EXPECT_EQ(a.resid_m2_ns2, 0.25);
   EXPECT_EQ(a.noise_sigma_ns, 0.0);
   EXPECT_EQ(a.excess_mean_ns, 0.0);
   EXPECT_EQ(a.ref_rssi_dbm, 0.0);
   EXPECT_EQ(a.path_loss_exponent, 0.0);
-}
-
-// A store as a version-4 build left it: its APs' change-test history was of
-// the median absolute residual, so migration 5 restarts it (the refit gain is
-// tested, change_detection.h); the map and the change state are kept.
-TEST(StoreSchema, MigratesAVersion4StoreAndRestartsItsChangeHistory) {
-  const std::string sql =
-      std::string("UPDATE store_meta SET value = '4' WHERE key = 'schema_version';") + kHallRow +
-      HallApRow(", 'rtt_per_ap_slope', 'moved', 3, 1, 1, 5, 4, 21.5, 8.25, -38, 2.5, 6, 14");
-  const std::string path = OldStore("v4", sql);
-  ASSERT_FALSE(path.empty()) << "sqlite3 shell failed (apt-get install sqlite3)";
-  auto map = MigrateAndLoad(path);
-  ASSERT_TRUE(map.ok()) << map.error().ToString();
-  ASSERT_EQ(map->aps.size(), 1u);
-  const StoredAp& a = map->aps[0];
-  EXPECT_EQ(a.resid_batches, 0);
-  EXPECT_EQ(a.resid_mean_ns, 0.0);
-  EXPECT_EQ(a.resid_m2_ns2, 0.0);
-  EXPECT_EQ(a.change_kind, "moved");
-  EXPECT_EQ(a.changed_batch, 3);
-  EXPECT_EQ(a.moves, 1);
-  EXPECT_TRUE(a.held);
-  EXPECT_EQ(a.heard_batches, 5);
-  EXPECT_EQ(a.x_m, 12.5);
-  EXPECT_EQ(a.fit_samples, 120);
-  EXPECT_EQ(a.ref_rssi_dbm, -38.0);
-  EXPECT_EQ(a.noise_sigma_ns, 6.0);
-  EXPECT_EQ(a.excess_mean_ns, 14.0);
 }
 
 BuildingMap SmallMap() {

@@ -49,7 +49,7 @@ namespace peeploc::store {
 // aps columns named as core/ap_map_fields.h names every ApMap field, and the
 // ranging-model parameters ref_rssi_dbm, path_loss_exponent, noise_sigma_ns and
 // excess_mean_ns).
-inline constexpr int kStoreSchemaVersion = 5;
+inline constexpr int kStoreSchemaVersion = 4;
 
 enum class Backend : uint8_t { kSqlite, kPostgres };
 
@@ -102,9 +102,8 @@ struct StoredAp {
   int64_t moves = 0;             // moves detected
   bool held = false;             // moved >= hold_after_moves times: not served to locate
   int64_t heard_batches = 0;     // batches that had samples of the AP
-  // Per-batch refit gain g_jb of the AP's samples against the map before the
-  // batch (ns, change_detection.h; schema 5: before, the median absolute
-  // residual): count, mean and sum of squared deviations (Welford) since the
+  // Per-batch median residual of the AP's samples under the map before the
+  // batch (ns): count, mean and sum of squared deviations (Welford) since the
   // last change; the spread between batches the test is calibrated on.
   int64_t resid_batches = 0;
   double resid_mean_ns = 0.0;
@@ -116,7 +115,7 @@ struct ChangeEvent {
   std::string bssid;
   std::string kind;      // "moved", "replaced", "removed"
   int64_t batch = 0;
-  double evidence = 0.0; // z of the batch's refit gain (moved/replaced); 1 (removed)
+  double evidence = 0.0; // |z| of the batch's median residual (moved/replaced); batches silent (removed)
   double shift_m = 0.0;  // moved/replaced: distance between the old and the re-mapped position
 };
 
