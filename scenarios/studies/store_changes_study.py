@@ -64,7 +64,7 @@ def feed(cli, data, db, flags):
 
 
 def one_seed(args):
-    cli, seed, tmp, extra = args
+    cli, seed, tmp, extra, skip_nodet = args
     d = os.path.join(tmp, "s%d" % seed)
     os.makedirs(d, exist_ok=True)
     changed = os.path.join(d, "changed.h5")
@@ -92,7 +92,10 @@ def one_seed(args):
             dist_m = ((ex[sel] - tx[a]) ** 2 + (ey[sel] - ty[a]) ** 2) ** 0.5
             near[bssids[int(a)]] = int((dist_m < NEAR_M).sum())
     det = feed(cli, changed, os.path.join(d, "det.db"), extra)
-    nodet = feed(cli, changed, os.path.join(d, "nodet.db"), extra + ["--no-detect-changes"])
+    # (--no-detect-changes does not depend on the detector: --skip-no-detect
+    # leaves it out, its column then repeats the detection run's first batches)
+    nodet = (feed(cli, changed, os.path.join(d, "nodet.db"), extra + ["--no-detect-changes"])
+             if not skip_nodet else det)
     ref = feed(cli, none, os.path.join(d, "none.db"), extra)
     return seed, truth, near, det, nodet, ref
 
@@ -108,12 +111,15 @@ def main():
                    help="map update --estimator: the map builder of the stores (peeploc, peeploc_nlos)")
     p.add_argument("--update-flag", action="append", default=[],
                    help="a further `map update` flag (repeatable), e.g. --update-flag=--change-false-alarm=0.005")
+    p.add_argument("--skip-no-detect", action="store_true",
+                   help="leave out the --no-detect-changes runs (a third of the time; its column "
+                        "then copies the detection run)")
     a = p.parse_args()
     extra = ["--estimator", a.estimator] + a.update_flag
     os.makedirs(a.out, exist_ok=True)
     with tempfile.TemporaryDirectory(dir="/dev/shm" if os.path.isdir("/dev/shm") else None) as tmp:
         with Pool(a.jobs) as pool:
-            results = pool.map(one_seed, [(a.cli, s, tmp, extra) for s in
+            results = pool.map(one_seed, [(a.cli, s, tmp, extra, a.skip_no_detect) for s in
                                           range(a.first_seed, a.first_seed + a.seeds)])
     changes = reported = kind_right = 0
     tested = tested_run = false_alarms = 0

@@ -644,11 +644,8 @@ TEST_P(StoreTest, RemovedApIsReportedAfterTwoSilentBatchesWhileNeighboursAreHear
   bool logged = false;
   for (const auto& c : map->changes) logged = logged || (c.bssid == bssid && c.kind == "removed" && c.batch == 7);
   EXPECT_TRUE(logged) << "no removal event in ap_changes";
-  // (Silent for one batch, in batch 6, is not yet a removal: removed_in above.)
-  // With detection off none is reported.
-  UpdateOptions off;
-  off.detect_changes = false;
-  for (const auto& r : Feed(*store, d.obs, UniqueId("rm_off"), off)) EXPECT_TRUE(r.changes.empty());
+  // (Silent for one batch, in batch 6, is not yet a removal: removed_in above.
+  // Detection off reports nothing: UnchangedApsRaiseFalseAlarmsAtTheStatedRate.)
 }
 
 TEST_P(StoreTest, UnchangedApsRaiseFalseAlarmsAtTheStatedRate) {
