@@ -56,7 +56,7 @@ endif()
 # cmake --install: libraries, headers, `peeploc` and the exported package (docs/packaging.md).
 include(cmake/PeeplocInstall.cmake)
 
-# libFuzzer targets (clang only: `cmake --preset fuzz`, docs/reliability.md).
+# libFuzzer targets (clang only: `cmake --preset asan`, docs/reliability.md).
 option(PEEPLOC_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 if(PEEPLOC_BUILD_FUZZERS)
   add_subdirectory(fuzz)

@@ -1,10 +1,10 @@
 # libFuzzer targets (issue 8, docs/reliability.md). Built only with
-# -DPEEPLOC_BUILD_FUZZERS=ON and clang (the `fuzz` preset); the libraries are then
+# -DPEEPLOC_BUILD_FUZZERS=ON and clang (the `asan` preset, build-asan, which also builds the tests); the libraries are then
 # compiled with -fsanitize=fuzzer-no-link (coverage) by the preset's flags and
 # the targets link -fsanitize=fuzzer. Seed corpora: fuzz/corpus/<target>/.
-# Run: .ci/tiers/fuzz-smoke.sh, or build-fuzz/fuzz/<target> fuzz/corpus/<target>.
+# Run: .ci/tiers/fuzz-smoke.sh, or build-asan/fuzz/<target> fuzz/corpus/<target>.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  message(FATAL_ERROR "PEEPLOC_BUILD_FUZZERS needs clang (libFuzzer): use `cmake --preset fuzz`")
+  message(FATAL_ERROR "PEEPLOC_BUILD_FUZZERS needs clang (libFuzzer): use `cmake --preset asan`")
 endif()
 
 function(peeploc_add_fuzzer name)

@@ -1,13 +1,20 @@
 #!/usr/bin/env bash
 # CI tier: the whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer
-# (CMake preset `asan`: GCC, RelWithDebInfo, -fsanitize=address,undefined,
+# (CMake preset `asan`: clang 14, -O1 -gline-tables-only, -fsanitize=address,undefined,
 # -fno-sanitize-recover=undefined, so any UB finding fails its test). Leaks are
 # reported (detect_leaks=1) and any finding aborts the test (abort_on_error=1).
+# The same build (build-asan) carries libFuzzer's coverage instrumentation
+# (-fsanitize=fuzzer-no-link) and the fuzz targets, so the fuzz-smoke tier that
+# follows compiles nothing: one sanitized build of the project per CI run, not two
+# (the GCC -O2 -g ASan build alone took ~20 of CI's 45 minutes). -O1 with line
+# tables only is what OSS-Fuzz builds sanitizers with: findings keep file:line.
 # Reduced set: PEEPLOC_ASAN_EXCLUDE (a ctest -E regex) leaves out the slowest
 # end-to-end cases, which run unsanitized in tier 1; set it to "" for all.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-scripts/setup.sh   # self-contained: the main build's packages on a bare machine
+# Self-contained: the main build's packages on a bare machine, plus clang, LLVM's
+# OpenMP and compiler-rt (the sanitizer and libFuzzer runtimes).
+scripts/setup.sh clang libomp-dev libclang-rt-14-dev
 start=$(date +%s)
 jobs=${PEEPLOC_JOBS:-2}
 cmake --preset asan >/dev/null

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# CI tier: builds the libFuzzer targets (preset `fuzz`: clang, ASan+UBSan,
-# -fsanitize=fuzzer) and runs each over its seed corpus (fuzz/corpus/<target>)
-# and its regression inputs (fuzz/regressions/<target>), then fuzzes each for
+# CI tier: builds the libFuzzer targets (preset `asan`, build-asan: clang,
+# ASan+UBSan, -fsanitize=fuzzer; after the asan tier they are built already) and
+# runs each over its seed corpus (fuzz/corpus/<target>) and its regression
+# inputs (fuzz/regressions/<target>), then fuzzes each for
 # PEEPLOC_FUZZ_SECONDS (default 20) s. Any crash, leak, UB, timeout (> 10 s per
 # input) or out-of-memory (> 2 GB) fails the tier; libFuzzer writes the input
 # as crash-*/timeout-*/oom-* into $artifacts for the regression set.
@@ -13,10 +14,10 @@ seconds=${PEEPLOC_FUZZ_SECONDS:-20}
 # clang, LLVM's OpenMP (find_package(OpenMP) with clang needs libomp) and
 # compiler-rt (libFuzzer and the sanitizer runtimes), beside the main build's.
 scripts/setup.sh clang libomp-dev libclang-rt-14-dev
-cmake --preset fuzz >/dev/null
+cmake --preset asan >/dev/null
 targets=(scenario sweep record phone_inputs h5_schema interchange)
-ninja -C build-fuzz -j"$jobs" "${targets[@]/%/_fuzzer}"
-artifacts=build-fuzz/artifacts
+ninja -C build-asan -j"$jobs" "${targets[@]/%/_fuzzer}"
+artifacts=build-asan/artifacts
 mkdir -p "$artifacts"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
@@ -24,8 +25,8 @@ export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 export LSAN_OPTIONS=suppressions=$PWD/tests/hardening/lsan.supp
 status=0
 for t in "${targets[@]}"; do
-  bin=build-fuzz/fuzz/${t}_fuzzer
-  work=build-fuzz/corpus-work/$t
+  bin=build-asan/fuzz/${t}_fuzzer
+  work=build-asan/corpus-work/$t
   mkdir -p "$work"
   inputs=(fuzz/corpus/"$t")
   [[ -d fuzz/regressions/$t ]] && inputs+=(fuzz/regressions/"$t")
@@ -35,11 +36,11 @@ for t in "${targets[@]}"; do
   # New inputs go to $work (the checked-in corpus stays as it is).
   if ! "$bin" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=4096 \
       -print_final_stats=1 -artifact_prefix="$artifacts/$t-" "$work" "${inputs[@]}" \
-      >"build-fuzz/$t.log" 2>&1; then
+      >"build-asan/$t.log" 2>&1; then
     status=1
-    tail -n 40 "build-fuzz/$t.log"
+    tail -n 40 "build-asan/$t.log"
   fi
-  grep -E '^stat::number_of_executed_units|^stat::peak_rss_mb|^#[0-9]+ *DONE' "build-fuzz/$t.log" | tr '\n' ' '
+  grep -E '^stat::number_of_executed_units|^stat::peak_rss_mb|^#[0-9]+ *DONE' "build-asan/$t.log" | tr '\n' ' '
   echo
 done
 echo "fuzz-smoke tier finished in $(( $(date +%s) - start )) s (status $status)"
