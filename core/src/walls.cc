@@ -597,10 +597,18 @@ WallFan::WallFan(const WallIndex& index, Vec2 origin, int32_t bins)
   // Endpoints of walls that can be crossed (a point wall never is). A wall in
   // always_ makes SameCrossings refuse, so its angles need not be reliable.
   endpoint_angles_.reserve(2 * walls.size());
+  // An endpoint at the origin has no angle (PseudoAngle(0, 0) is 0/0): its wall
+  // is in always_ already (width NaN above), so it needs none, and a NaN would
+  // break the sort's ordering and the bin cast below (UB that clang's UBSan,
+  // float-cast-overflow, reports in WallFan.MatchesBruteForce...DegenerateRays).
+  const auto push_angle = [&](Vec2 p) {
+    const double angle = PseudoAngle(p.x - origin.x, p.y - origin.y);
+    if (!std::isnan(angle)) endpoint_angles_.push_back(angle);
+  };
   for (const Wall& w : walls) {
     if (w.segment.a == w.segment.b) continue;
-    endpoint_angles_.push_back(PseudoAngle(w.segment.a.x - origin.x, w.segment.a.y - origin.y));
-    endpoint_angles_.push_back(PseudoAngle(w.segment.b.x - origin.x, w.segment.b.y - origin.y));
+    push_angle(w.segment.a);
+    push_angle(w.segment.b);
   }
   std::sort(endpoint_angles_.begin(), endpoint_angles_.end());
   // Bucket start per bin (the bin of an angle as in Cross): a look-up replaces

@@ -247,8 +247,14 @@ inline Grid MakeGrid(const Rect& box, double cell_m, int max_cells) {
   Grid g;
   const double w = std::max(box.width_m(), 0.0), h = std::max(box.height_m(), 0.0);
   double cell = std::max(cell_m, 1e-6);
+  // Cells per side, at least 1. A non-finite box or cell size (bad options) gives
+  // one cell, and a huge count is capped before the cast: converting NaN or a
+  // value beyond int's range is UB (clang's UBSan, float-cast-overflow). The
+  // cap (2^30) is far above any max_cells, so the loop below still grows the cell.
   auto count = [&](double extent) {
-    return std::max(1, static_cast<int>(std::ceil(extent / cell - 1e-9)));
+    const double n = std::ceil(extent / cell - 1e-9);
+    if (!(n >= 1.0)) return 1;
+    return static_cast<int>(std::min(n, 1073741824.0));
   };
   g.nx = count(w);
   g.ny = count(h);
