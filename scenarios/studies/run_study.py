@@ -56,8 +56,14 @@ def main():
     ap.add_argument("--peeploc", default="build/app/peeploc")
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--json-dir", default="")
+    ap.add_argument("--estimators", default="",
+                    help="comma-separated estimators passed to `peeploc paper -e` (default: paper's "
+                         "own set); the table's columns follow them and the AP columns are the "
+                         "first one's map")
     args = ap.parse_args()
-    names = ["peeploc", "naive", "oracle_slope", "oracle_naive"]
+    names = (args.estimators.split(",") if args.estimators
+             else ["peeploc", "naive", "oracle_slope", "oracle_naive"])
+    extra = ["-e", args.estimators] if args.estimators else []
     print("| study | AP median | AP mean | AP unresolved | " +
           " | ".join(f"{n} mean / median" for n in names) + " | discarded |")
     print("|---|---|---|---|" + "---|" * len(names) + "---|")
@@ -67,7 +73,7 @@ def main():
         with tempfile.TemporaryDirectory(prefix="peeploc-study-") as tmp:
             write_resolved(study, tmp)
             out = subprocess.run([args.peeploc, "paper", "--scenarios", tmp, "--json", "-q",
-                                  "--seeds", str(args.seeds)], capture_output=True, text=True)
+                                  "--seeds", str(args.seeds)] + extra, capture_output=True, text=True)
             if out.returncode != 0:
                 sys.exit(f"{study_path}: peeploc paper failed ({out.returncode}):\n{out.stderr}")
         doc = json.loads(out.stdout)
@@ -76,12 +82,12 @@ def main():
             with open(os.path.join(args.json_dir, study["name"] + ".json"), "w") as f:
                 f.write(out.stdout)
         est = doc["pooled"]["estimators"]
-        apb = est["peeploc"].get("ap") or {}
+        apb = est[names[0]].get("ap") or {}
         cells = [f'{fmt(est[n]["client"]["mean_m"])} / {fmt(est[n]["client"]["median_m"])}'
                  for n in names]
         print(f'| {study["name"]} | {fmt(apb.get("median_m"))} | {fmt(apb.get("mean_m"))} | '
               f'{apb.get("unresolved", "-")} | ' + " | ".join(cells) +
-              f' | {est["peeploc"]["client"]["discarded"]} |', flush=True)
+              f' | {est[names[0]]["client"]["discarded"]} |', flush=True)
 
 
 if __name__ == "__main__":
