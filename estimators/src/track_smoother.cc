@@ -503,10 +503,10 @@ Result<TrackTable> SmootherTracker::Track(const ApMap& map, const Observations& 
         const double f = static_cast<double>(since % update_ns) / static_cast<double>(update_ns);
         double x = 0.0, y = 0.0;
         std::array<double, 3> cov = {0.0, 0.0, 0.0};
-        const bool cov_ok = ok && sm.Position(k, f, &x, &y, &cov);
+        // Position's false means no covariance yet: cov then stays 0, as written.
+        if (ok) sm.Position(k, f, &x, &y, &cov);
         out.Push(static_cast<int32_t>(w), epochs[e], x, y, cov[0], cov[1], cov[2], aps_of_epoch[e],
                  ok ? FitStatus::kConverged : FitStatus::kNoConvergence);
-        (void)cov_ok;
       }
     }
   }
