@@ -20,6 +20,7 @@
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "../tests/common/small_dataset.h"
@@ -36,7 +37,10 @@ struct Base {
 
 herr_t VisitObject(hid_t, const char* name, const H5O_info_t*, void* data) {
   auto* base = static_cast<Base*>(data);
-  const std::string path = std::string(name) == "." ? "/" : "/" + std::string(name);
+  // Appended rather than `"/" + std::string(name)`: GCC 12 warns (-Wrestrict, a known false positive of
+  // operator+(const char*, string&&)) on the latter.
+  std::string path = "/";
+  if (std::string_view(name) != ".") path.append(name);
   base->objects.push_back(path);
   return 0;
 }

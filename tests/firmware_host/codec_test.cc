@@ -219,8 +219,8 @@ TEST(RecordCodec, TruncationGarbageAndPartialTail) {
   constexpr uint32_t kN = 6;
   const auto clean = Stream(kN);
   // Record 2 truncated to 20 bytes (its tail and its closing delimiter lost).
-  std::vector<uint8_t> s(clean.begin(), clean.begin() + 2 * kRecordFrameLen + 20);
-  s.insert(s.end(), clean.begin() + 3 * kRecordFrameLen, clean.end());
+  std::vector<uint8_t> s = clean;
+  s.erase(s.begin() + 2 * kRecordFrameLen + 20, s.begin() + 3 * kRecordFrameLen);
   EXPECT_EQ(DecodeAll(s), AllBut(kN, {2}));
 
   // Garbage (with and without zeros, and a fake debug tag) between records 3 and 4.
