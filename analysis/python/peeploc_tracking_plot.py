@@ -35,28 +35,25 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import peeploc_h5  # noqa: E402  (the one /tracks reader)
+
 STATIC = "static"  # the reserved tracker name of the 2 s-window baseline
 
 
-def _col(group, name):
-    return np.asarray(group[name][()]) if name in group else None
+_COLUMNS = ("walk", "t_s", "x_m", "y_m", "status", "error_m")
 
 
 def read_tracks(path):
-    """{map: {tracker: {column: array}}} of /tracks, or None without it."""
-    with h5py.File(path, "r") as f:
-        if "/tracks" not in f:
-            return None
-        out = {}
-        for m in sorted(f["/tracks"].keys()):
-            for t in sorted(f["/tracks/" + m].keys()):
-                g = f["/tracks/%s/%s" % (m, t)]
-                cols = {c: _col(g, c) for c in ("walk", "t_s", "x_m", "y_m", "status", "error_m")}
-                if any(v is None for v in cols.values()):
-                    raise ValueError("%s: /tracks/%s/%s lacks a column of walk, t_s, x_m, y_m, "
-                                     "status, error_m" % (path, m, t))
-                out.setdefault(m, {})[t] = cols
-        return out
+    """{map: {tracker: {column: array}}} of /tracks (peeploc_h5.read_tracks), or None without it."""
+    tracks = peeploc_h5.read_tracks(path)
+    if not tracks:
+        return None
+    for m, by_tracker in tracks.items():
+        for t, cols in by_tracker.items():
+            if any(c not in cols for c in _COLUMNS):
+                raise ValueError("%s: /tracks/%s/%s lacks a column of %s" % (path, m, t, ", ".join(_COLUMNS)))
+    return tracks
 
 
 def read_true_paths(path):

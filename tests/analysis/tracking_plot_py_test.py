@@ -50,6 +50,9 @@ def write_file(path, with_tracks):
             f[g + "/y_m"] = np.array(err)
             f[g + "/status"] = np.array(status, dtype=np.uint8)
             f[g + "/error_m"] = np.array(err)
+        # The writer's attributes (docs/results-schema.md, "Tracks"): the maps and each map's trackers in order.
+        f["/tracks"].attrs["maps"] = "peeploc"
+        f["/tracks/peeploc"].attrs["order"] = "ekf,smoother,static"
 
 
 def main():
