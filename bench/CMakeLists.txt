@@ -4,6 +4,7 @@ foreach(unit walls simulate estimators paper decode fingerprint store sweep join
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${unit}_benchmark.cc)
     add_executable(${unit}_benchmark ${unit}_benchmark.cc)
     target_link_libraries(${unit}_benchmark PRIVATE peeploc::app_lib benchmark::benchmark peeploc::warnings)
+    target_compile_definitions(${unit}_benchmark PRIVATE PEEPLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endif()
 endforeach()
 
