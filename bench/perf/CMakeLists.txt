@@ -16,3 +16,12 @@ if(PEEPLOC_BUILD_TESTS AND EXISTS /usr/bin/python3)
       ${CMAKE_CURRENT_BINARY_DIR}/perf_compare_test)
   set_tests_properties(PerfGate.Compare PROPERTIES TIMEOUT 60)
 endif()
+
+# PerfGate.PaperBreakdown: paper_breakdown.py's parsing and per-estimator
+# arithmetic on synthetic callgrind_annotate text (docs/benchmarks.md).
+if(PEEPLOC_BUILD_TESTS AND EXISTS /usr/bin/python3)
+  add_test(NAME PerfGate.PaperBreakdown
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/paper_breakdown_test.py
+      ${CMAKE_CURRENT_SOURCE_DIR}/paper_breakdown.py)
+  set_tests_properties(PerfGate.PaperBreakdown PROPERTIES TIMEOUT 60)
+endif()
