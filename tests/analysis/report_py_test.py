@@ -307,7 +307,9 @@ def main():
     check("pooled over 5 files: synthetic (seeds 1, 2, 3, 4, 5)" in all_texts,
           "titles do not say what is pooled: %s" % all_texts)
     summary = open(os.path.join(out, "summary.md"), encoding="utf-8").read()
-    check("paper" not in summary.replace("the paper)", "") and "(paper only)" not in summary,
+    # The summary lists its input files by path: a checkout under a directory named "*paper*" must not fail this.
+    summary_text = summary.replace(os.path.abspath(work), "").replace(work, "")
+    check("paper" not in summary_text.replace("the paper)", "") and "(paper only)" not in summary_text,
           "paper numbers in the summary of a non-paper scenario")
 
     # Pooled statistics and intervals: summary.md, summary.csv, summary.tex against numpy.
