@@ -84,7 +84,33 @@ inline double LossCurvature(Loss loss, double r, double s) {
   return 1.0;
 }
 
-// Eq. 6 over one AP's samples.
+// One sample's term of Eq. 6 at theta = (a_x, a_y, c): the residual
+// r = t - (slope d + c), the prediction's Jacobian (g dx, g dy, 1) with
+// g = slope / d (0 at d = 0), and the offsets dx, dy and distance d. Inline,
+// so that ApProblem's passes over the samples (Normal below, once per LM
+// iteration: most of a fit) compute each distance once and make no call per
+// sample; ApResidualAndJacobian, which the tests check against central
+// differences, is this function, so the solver still runs the tested arithmetic.
+struct ApSampleTerm {
+  double r, j0, j1, dx, dy, d;
+};
+inline ApSampleTerm ApTerm(double sx, double sy, double t, double ax, double ay, double c,
+                           double slope) {
+  ApSampleTerm e;
+  e.dx = ax - sx;
+  e.dy = ay - sy;
+  e.d = std::sqrt(e.dx * e.dx + e.dy * e.dy);  // PlanarDistanceM(ax, ay, sx, sy)
+  e.r = t - PredictRttNs(e.d, c, slope);
+  const double g = e.d > 0.0 ? slope / e.d : 0.0;
+  e.j0 = g * e.dx;
+  e.j1 = g * e.dy;
+  return e;
+}
+
+// Eq. 6 over one AP's samples. The loss is a template argument of the passes
+// (CostFor, NormalFor), so the squared loss of the paper's default runs a
+// loop without the per-sample switch and with w = 1 folded away: the same
+// operations in the same order as the generic loop, so bit-identical to it.
 struct ApProblem {
   const double* x;
   const double* y;
@@ -94,40 +120,63 @@ struct ApProblem {
   Loss loss;
   double scale;
 
-  double Cost(const Vec<3>& th) const {
+  template <Loss kLoss>
+  double CostFor(const Vec<3>& th) const {
     double cost = 0.0;
     for (size_t i = 0; i < n; ++i) {
       const double d = PlanarDistanceM(x[i], y[i], th[0], th[1]);
       const double r = t[i] - PredictRttNs(d, th[2], slope);
-      cost += LossRho(loss, r, scale);
+      cost += LossRho(kLoss, r, scale);
     }
     return cost;
+  }
+
+  double Cost(const Vec<3>& th) const {
+    switch (loss) {
+      case Loss::kHuber:
+        return CostFor<Loss::kHuber>(th);
+      case Loss::kCauchy:
+        return CostFor<Loss::kCauchy>(th);
+      case Loss::kSquared:
+        break;
+    }
+    return CostFor<Loss::kSquared>(th);
+  }
+
+  double Normal(const Vec<3>& th, Mat<3>* jtj, Vec<3>* jtr, Mat<3>* hessian,
+                double* wrss = nullptr) const {
+    switch (loss) {
+      case Loss::kHuber:
+        return NormalFor<Loss::kHuber>(th, jtj, jtr, hessian, wrss);
+      case Loss::kCauchy:
+        return NormalFor<Loss::kCauchy>(th, jtj, jtr, hessian, wrss);
+      case Loss::kSquared:
+        break;
+    }
+    return NormalFor<Loss::kSquared>(th, jtj, jtr, hessian, wrss);
   }
 
   // hessian (optional) = J^T V J - sum_i w_i r_i d^2 f_i, the exact Hessian of
   // sum rho / 2 (V = diag(rho_i'' / 2), LossCurvature; V = W = I when squared), with
   // d^2 f_i / d(x, y)^2 = slope (I - u_i u_i^T) / d_i (u_i the unit vector
   // from the sample to the AP) and no second derivative in c.
-  double Normal(const Vec<3>& th, Mat<3>* jtj, Vec<3>* jtr, Mat<3>* hessian,
-                double* wrss = nullptr) const {
+  template <Loss kLoss>
+  double NormalFor(const Vec<3>& th, Mat<3>* jtj, Vec<3>* jtr, Mat<3>* hessian,
+                   double* wrss) const {
     // Accumulate the distinct entries in scalars (no allocation, vectorisable).
     double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0, b0 = 0, b1 = 0, b2 = 0;
     double h00 = 0, h01 = 0, h11 = 0;
     // J^T diag(rho''/2) J of the exact Hessian (robust losses only; for the
     // squared loss it is J^T J and the sums above are used as they are).
-    const bool robust = loss != Loss::kSquared;
+    constexpr bool robust = kLoss != Loss::kSquared;
+    const bool curvature = robust && hessian != nullptr;
     std::array<double, 6> curv{};  // (00, 01, 02, 11, 12, 22) of J^T V J
     double cost = 0.0, weighted = 0.0;
     for (size_t i = 0; i < n; ++i) {
-      // The residual and Jacobian the tests check against central differences
-      // (ApResidualAndJacobian), so the solver runs the tested function.
-      double r, jac[3];
-      ApResidualAndJacobian(x[i], y[i], t[i], th[0], th[1], th[2], slope, &r, jac);
-      const double dx = th[0] - x[i];
-      const double dy = th[1] - y[i];
-      const double d = std::sqrt(dx * dx + dy * dy);
-      const double j0 = jac[0], j1 = jac[1];
-      const double w = LossWeight(loss, r, scale);
+      const ApSampleTerm e = ApTerm(x[i], y[i], t[i], th[0], th[1], th[2], slope);
+      const double r = e.r, dx = e.dx, dy = e.dy, d = e.d;
+      const double j0 = e.j0, j1 = e.j1;
+      const double w = LossWeight(kLoss, r, scale);
       if (d > 1e-9) {
         // slope (I - u u^T) / d = slope (d^2 I - delta delta^T) / d^3.
         const double q = w * r * slope / (d * d * d);
@@ -135,8 +184,8 @@ struct ApProblem {
         h01 += q * dx * dy;
         h11 -= q * dx * dx;
       }
-      if (robust && hessian != nullptr) {
-        const double v = LossCurvature(loss, r, scale);
+      if (curvature) {
+        const double v = LossCurvature(kLoss, r, scale);
         const double terms[6] = {j0 * j0, j0 * j1, j0, j1 * j1, j1, 1.0};
         for (int k = 0; k < 6; ++k) curv[k] += v * terms[k];
       }
@@ -149,7 +198,7 @@ struct ApProblem {
       b0 += w * j0 * r;
       b1 += w * j1 * r;
       b2 += w * r;
-      cost += LossRho(loss, r, scale);
+      cost += LossRho(kLoss, r, scale);
       weighted += w * r * r;
     }
     *jtj << a00, a01, a02, a01, a11, a12, a02, a12, a22;
@@ -258,11 +307,11 @@ NormalEquations<2> ClientFitNormalEquations(std::span<const ClientAp> aps, doubl
 void ApResidualAndJacobian(double sample_x_m, double sample_y_m, double rtt_ns,
                            double ap_x_m, double ap_y_m, double offset_ns,
                            double slope_ns_per_m, double* residual, double jacobian[3]) {
-  const double d = PlanarDistanceM(ap_x_m, ap_y_m, sample_x_m, sample_y_m);
-  *residual = rtt_ns - PredictRttNs(d, offset_ns, slope_ns_per_m);
-  const double g = d > 0.0 ? slope_ns_per_m / d : 0.0;
-  jacobian[0] = g * (ap_x_m - sample_x_m);
-  jacobian[1] = g * (ap_y_m - sample_y_m);
+  const ApSampleTerm e =
+      ApTerm(sample_x_m, sample_y_m, rtt_ns, ap_x_m, ap_y_m, offset_ns, slope_ns_per_m);
+  *residual = e.r;
+  jacobian[0] = e.j0;
+  jacobian[1] = e.j1;
   jacobian[2] = 1.0;
 }
 
