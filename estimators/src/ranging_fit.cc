@@ -107,6 +107,105 @@ inline ApSampleTerm ApTerm(double sx, double sy, double t, double ax, double ay,
   return e;
 }
 
+// The squared loss's pass over the samples (the paper's Eq. 6 as shipped:
+// Loss::kSquared), vectorized over samples: kSimdLanes samples side by side in
+// Eigen arrays (SSE2/AVX packets), one lane-wise accumulator per sum, reduced
+// across lanes at the end. With u = dx / d, v = dy / d the prediction's
+// Jacobian row is (k u, k v, 1) and the curvature term of the Hessian is
+// k r (I - (u, v)(u, v)^T) / d (ApProblem::NormalFor), so the pass sums the 12
+// k-free moments below and scales by k once. The sums run in a different order
+// (per lane) and with the slope factored out, so they differ from the scalar
+// loop's in the last bits: the LM converges to the same optimum within its
+// tolerances (kStepTolerance), not bit for bit. The LM iterations were 55 % of
+// a 1k-sample fit (docs/benchmarks.md "AP discovery: the LM vectorized").
+struct SquaredMoments {
+  double su2 = 0, suv = 0, sv2 = 0, su = 0, sv = 0;     // J^T J / k^2, / k
+  double sur = 0, svr = 0, sr = 0, srr = 0;              // J^T r / k, sum r, sum r^2
+  double sv2q = 0, suvq = 0, su2q = 0;                   // sum r (v^2, uv, u^2) / d
+};
+
+constexpr int kSimdLanes = 2;
+
+// One block of L samples at theta (ax, ay, c): adds its moments lane-wise.
+template <int L>
+struct MomentLanes {
+  using A = Eigen::Array<double, L, 1>;
+  A su2 = A::Zero(), suv = A::Zero(), sv2 = A::Zero(), su = A::Zero(), sv = A::Zero();
+  A sur = A::Zero(), svr = A::Zero(), sr = A::Zero(), srr = A::Zero();
+  A sv2q = A::Zero(), suvq = A::Zero(), su2q = A::Zero();
+
+  void Add(const double* x, const double* y, const double* t, double ax, double ay, double c,
+           double k) {
+    const A dx = ax - Eigen::Map<const A>(x);
+    const A dy = ay - Eigen::Map<const A>(y);
+    const A d = (dx * dx + dy * dy).sqrt();
+    const A r = Eigen::Map<const A>(t) - (k * d + c);
+    // g = 0 at d = 0 (ApTerm); the curvature term only beyond 1e-9 m (NormalFor).
+    const A inv = (d > 0.0).select(d.inverse(), A::Zero());
+    const A u = dx * inv, v = dy * inv;
+    const A q = (d > 1e-9).select(r * inv, A::Zero());
+    su2 += u * u;
+    suv += u * v;
+    sv2 += v * v;
+    su += u;
+    sv += v;
+    sur += u * r;
+    svr += v * r;
+    sr += r;
+    srr += r * r;
+    sv2q += q * v * v;
+    suvq += q * u * v;
+    su2q += q * u * u;
+  }
+  void ReduceInto(SquaredMoments* m) const {
+    m->su2 += su2.sum();
+    m->suv += suv.sum();
+    m->sv2 += sv2.sum();
+    m->su += su.sum();
+    m->sv += sv.sum();
+    m->sur += sur.sum();
+    m->svr += svr.sum();
+    m->sr += sr.sum();
+    m->srr += srr.sum();
+    m->sv2q += sv2q.sum();
+    m->suvq += suvq.sum();
+    m->su2q += su2q.sum();
+  }
+};
+
+SquaredMoments SquaredPass(const double* x, const double* y, const double* t, size_t n,
+                           double ax, double ay, double c, double k) {
+  SquaredMoments m;
+  MomentLanes<kSimdLanes> lanes;
+  size_t i = 0;
+  for (; i + kSimdLanes <= n; i += kSimdLanes) lanes.Add(x + i, y + i, t + i, ax, ay, c, k);
+  lanes.ReduceInto(&m);
+  MomentLanes<1> tail;
+  for (; i < n; ++i) tail.Add(x + i, y + i, t + i, ax, ay, c, k);
+  tail.ReduceInto(&m);
+  return m;
+}
+
+// sum r^2 alone (the LM's trial points), vectorized the same way.
+double SquaredCost(const double* x, const double* y, const double* t, size_t n, double ax,
+                   double ay, double c, double k) {
+  using A = Eigen::Array<double, kSimdLanes, 1>;
+  A acc = A::Zero();
+  size_t i = 0;
+  for (; i + kSimdLanes <= n; i += kSimdLanes) {
+    const A dx = ax - Eigen::Map<const A>(x + i);
+    const A dy = ay - Eigen::Map<const A>(y + i);
+    const A r = Eigen::Map<const A>(t + i) - (k * (dx * dx + dy * dy).sqrt() + c);
+    acc += r * r;
+  }
+  double cost = acc.sum();
+  for (; i < n; ++i) {
+    const double r = t[i] - PredictRttNs(PlanarDistanceM(x[i], y[i], ax, ay), c, k);
+    cost += r * r;
+  }
+  return cost;
+}
+
 // Eq. 6 over one AP's samples. The loss is a template argument of the passes
 // (CostFor, NormalFor), so the squared loss of the paper's default runs a
 // loop without the per-sample switch and with w = 1 folded away: the same
@@ -140,7 +239,7 @@ struct ApProblem {
       case Loss::kSquared:
         break;
     }
-    return CostFor<Loss::kSquared>(th);
+    return SquaredCost(x, y, t, n, th[0], th[1], th[2], slope);
   }
 
   double Normal(const Vec<3>& th, Mat<3>* jtj, Vec<3>* jtr, Mat<3>* hessian,
@@ -153,7 +252,26 @@ struct ApProblem {
       case Loss::kSquared:
         break;
     }
-    return NormalFor<Loss::kSquared>(th, jtj, jtr, hessian, wrss);
+    return NormalSquared(th, jtj, jtr, hessian, wrss);
+  }
+
+  // NormalFor<kSquared> from the vectorized moments (SquaredPass).
+  double NormalSquared(const Vec<3>& th, Mat<3>* jtj, Vec<3>* jtr, Mat<3>* hessian,
+                       double* wrss) const {
+    const SquaredMoments m = SquaredPass(x, y, t, n, th[0], th[1], th[2], slope);
+    const double k = slope, k2 = slope * slope;
+    *jtj << k2 * m.su2, k2 * m.suv, k * m.su, k2 * m.suv, k2 * m.sv2, k * m.sv, k * m.su,
+        k * m.sv, static_cast<double>(n);
+    *jtr << k * m.sur, k * m.svr, m.sr;
+    if (hessian != nullptr) {
+      *hessian = *jtj;
+      (*hessian)(0, 0) -= k * m.sv2q;
+      (*hessian)(0, 1) += k * m.suvq;
+      (*hessian)(1, 0) += k * m.suvq;
+      (*hessian)(1, 1) -= k * m.su2q;
+    }
+    if (wrss != nullptr) *wrss = m.srr;
+    return m.srr;
   }
 
   // hessian (optional) = J^T V J - sum_i w_i r_i d^2 f_i, the exact Hessian of
