@@ -444,17 +444,10 @@ void ClientResidualAndJacobian(const ClientAp& ap, double x_m, double y_m, doubl
 
 namespace {
 
-// The start grid's cost (the profile of FitApLocation below: the closed-form
-// best offset at each cell centre over the strided subset, Eq. 6) for every
-// cell, cost[i * ny + j]. The same arithmetic as the per-cell profile, in the
-// same order for each cell, so the costs are bit-identical to it: the subset
-// is gathered once into contiguous arrays (t relative to t[0]), and kLanes
-// cells of one grid column (same x, so dx^2 is shared) are evaluated side by
-// side, one accumulator pair per cell, which the compiler keeps in SIMD
-// registers (sqrt is correctly rounded in every lane). The grid was 70 % of
-// a 1k-sample fit (docs/benchmarks.md, "AP discovery").
-void GridCosts(FitWorkspace& ws, size_t n, size_t stride, double ref, double k, double c_lo,
-               double c_hi, const Grid& grid, double* cost) {
+// The strided subset of the start grid (every `stride`-th filtered sample),
+// gathered once into contiguous arrays, t relative to t[0] (`ref`) to avoid
+// cancellation in sum r^2.
+void GatherGridSubset(FitWorkspace& ws, size_t n, size_t stride, double ref) {
   ws.gx.clear();
   ws.gy.clear();
   ws.gt.clear();
@@ -463,18 +456,34 @@ void GridCosts(FitWorkspace& ws, size_t n, size_t stride, double ref, double k, 
     ws.gy.push_back(ws.y[i]);
     ws.gt.push_back(ws.t[i] - ref);
   }
+}
+
+// The start grid's cost (the profile of FitApLocation below: the closed-form
+// best offset at each cell centre, Eq. 6) over every `sub`-th sample of the
+// gathered subset, for the cells (i, j) of the block [i0, i1) x [j0, j1),
+// cost[(i - i0) * (j1 - j0) + j - j0]. The same arithmetic as the per-cell
+// profile, in the same order for each cell, so with sub = 1 the costs are
+// bit-identical to it: kLanes cells of one grid column (same x, so dx^2 is
+// shared) are evaluated side by side, one accumulator pair per cell, which the
+// compiler keeps in SIMD registers (sqrt is correctly rounded in every lane).
+// One sqrt per cell and sample: the grid was 70 % of a 1k-sample fit before
+// it was vectorized and 60 % after the LM was (docs/benchmarks.md, "AP discovery").
+void GridCosts(const FitWorkspace& ws, size_t sub, double k, double c_lo, double c_hi,
+               const Grid& grid, int i0, int i1, int j0, int j1, double* cost) {
   const size_t m_count = ws.gx.size();
-  const double m = static_cast<double>(m_count);  // the per-cell "m += 1.0", exact
-  constexpr int kLanes = 8;
+  double m = 0.0;  // the per-cell "m += 1.0", exact
+  for (size_t s = 0; s < m_count; s += sub) m += 1.0;
+  constexpr int kLanes = 4;
   using Lanes = Eigen::Array<double, kLanes, 1>;
-  for (int i = 0; i < grid.nx; ++i) {
+  const int width = j1 - j0;
+  for (int i = i0; i < i1; ++i) {
     const double px = grid.cx(i);
-    for (int j0 = 0; j0 < grid.ny; j0 += kLanes) {
-      const int lanes = std::min(kLanes, grid.ny - j0);
+    for (int jb = j0; jb < j1; jb += kLanes) {
+      const int lanes = std::min(kLanes, j1 - jb);
       Lanes py;
-      for (int l = 0; l < kLanes; ++l) py[l] = grid.cy(j0 + std::min(l, lanes - 1));
+      for (int l = 0; l < kLanes; ++l) py[l] = grid.cy(jb + std::min(l, lanes - 1));
       Lanes s1 = Lanes::Zero(), s2 = Lanes::Zero();
-      for (size_t s = 0; s < m_count; ++s) {
+      for (size_t s = 0; s < m_count; s += sub) {
         const double dx = ws.gx[s] - px;
         const double dx2 = dx * dx;
         const Lanes dy = ws.gy[s] - py;
@@ -484,10 +493,56 @@ void GridCosts(FitWorkspace& ws, size_t n, size_t stride, double ref, double k, 
       }
       for (int l = 0; l < lanes; ++l) {
         const double c = std::clamp(s1[l] / m, c_lo, c_hi);
-        cost[i * grid.ny + j0 + l] = s2[l] - 2.0 * c * s1[l] + m * c * c;
+        cost[(i - i0) * width + jb - j0 + l] = s2[l] - 2.0 * c * s1[l] + m * c * c;
       }
     }
   }
+}
+
+// Coarse-to-fine starts of Eq. 6 (the grid should cost what its information
+// is worth, issue 20): the local minima of a coarse grid (cells of twice
+// grid_cell_m, at most a quarter of max_grid_cells) ranked on every
+// kCoarseSub-th sample of the subset, then each refined to the best cell of
+// the fine grid (grid_cell_m, max_grid_cells) in the 4 x 4 block of fine cells
+// around the coarse centre, ranked on the whole subset. A coarse cell spans
+// about 2 x 2 fine cells, so the block is the coarse cell plus half of each
+// neighbour. Evaluates about max_grid_cells / 4 cells on a quarter of the
+// samples plus 16 cells per start: 1/16 + 16 starts / max_grid_cells of the
+// full fine grid. Writes the fine cells (i * ny + j, distinct, in the coarse
+// minima's order) to `out` and returns their number.
+constexpr size_t kCoarseSub = 4;
+
+int CoarseToFineStarts(FitWorkspace& ws, const ApFitOptions& options, double k, double c_lo,
+                       double c_hi, const Grid& fine, int* out) {
+  const Grid coarse =
+      MakeGrid(options.bounds, 2.0 * options.grid_cell_m, std::max(options.max_grid_cells / 4, 1));
+  ws.grid_cost.resize(static_cast<size_t>(coarse.nx) * coarse.ny);
+  GridCosts(ws, kCoarseSub, k, c_lo, c_hi, coarse, 0, coarse.nx, 0, coarse.ny,
+            ws.grid_cost.data());
+  int coarse_cells[kMaxStarts];
+  const int n_coarse = BestLocalMinima(ws.grid_cost.data(), coarse,
+                                       std::clamp(options.starts, 1, kMaxStarts), coarse_cells);
+  int found = 0;
+  for (int s = 0; s < n_coarse; ++s) {
+    const double px = coarse.cx(coarse_cells[s] / coarse.ny);
+    const double py = coarse.cy(coarse_cells[s] % coarse.ny);
+    // Fine cells whose centres are within 2 fine cells of (px, py).
+    auto first = [](double p, double p0, double d, int cells) {
+      const int c = d > 0.0 ? static_cast<int>(std::floor((p - p0) / d + 0.5)) - 2 : 0;
+      return std::clamp(c, 0, std::max(cells - 4, 0));
+    };
+    const int i0 = first(px, fine.x0, fine.dx, fine.nx), i1 = std::min(i0 + 4, fine.nx);
+    const int j0 = first(py, fine.y0, fine.dy, fine.ny), j1 = std::min(j0 + 4, fine.ny);
+    double block[16];
+    GridCosts(ws, 1, k, c_lo, c_hi, fine, i0, i1, j0, j1, block);
+    int best = 0;
+    for (int b = 1; b < (i1 - i0) * (j1 - j0); ++b) {
+      if (block[b] < block[best]) best = b;
+    }
+    const int cell = (i0 + best / (j1 - j0)) * fine.ny + j0 + best % (j1 - j0);
+    if (std::find(out, out + found, cell) == out + found) out[found++] = cell;
+  }
+  return found;
 }
 
 }  // namespace
@@ -576,12 +631,10 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
   };
 
   const Grid grid = MakeGrid(box, options.grid_cell_m, std::max(options.max_grid_cells, 1));
-  ws.grid_cost.resize(static_cast<size_t>(grid.nx) * grid.ny);
-  GridCosts(ws, n, stride, ref, k, options.offset_min_ns - ref, options.offset_max_ns - ref, grid,
-            ws.grid_cost.data());
+  GatherGridSubset(ws, n, stride, ref);
   int best_cells[kMaxStarts];
-  const int n_grid = BestLocalMinima(ws.grid_cost.data(), grid, std::clamp(options.starts, 1, kMaxStarts),
-                                     best_cells);
+  const int n_grid = CoarseToFineStarts(ws, options, k, options.offset_min_ns - ref,
+                                        options.offset_max_ns - ref, grid, best_cells);
 
   std::array<Vec<3>, kMaxStarts + 1> starts;
   int n_starts = 0;
