@@ -557,20 +557,28 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
   const bool have_rssi = rssi_dbm.size() >= n_in;
 
   // Filter non-finite samples once; the RSSI becomes a linear centroid weight.
-  ws.x.clear();
-  ws.y.clear();
-  ws.t.clear();
-  ws.w.clear();
+  // Sized once and written by index (not push_back: its capacity check per
+  // element was a tenth of a 1k-sample fit once the grid and the LM were cut).
+  ws.x.resize(n_in);
+  ws.y.resize(n_in);
+  ws.t.resize(n_in);
+  ws.w.resize(n_in);
   double rssi_max = -std::numeric_limits<double>::infinity();
+  size_t kept = 0;
   for (size_t i = 0; i < n_in; ++i) {
     if (!std::isfinite(x_m[i]) || !std::isfinite(y_m[i]) || !std::isfinite(rtt_ns[i])) continue;
-    ws.x.push_back(x_m[i]);
-    ws.y.push_back(y_m[i]);
-    ws.t.push_back(rtt_ns[i]);
+    ws.x[kept] = x_m[i];
+    ws.y[kept] = y_m[i];
+    ws.t[kept] = rtt_ns[i];
     const double r = have_rssi ? rssi_dbm[i] : 0.0;
-    ws.w.push_back(r);
+    ws.w[kept] = r;
     if (std::isfinite(r)) rssi_max = std::max(rssi_max, r);
+    ++kept;
   }
+  ws.x.resize(kept);
+  ws.y.resize(kept);
+  ws.t.resize(kept);
+  ws.w.resize(kept);
   const size_t n = ws.x.size();
   fit.samples = static_cast<int32_t>(n);
   if (n < static_cast<size_t>(std::max(options.min_samples, 4))) {
@@ -645,9 +653,13 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
     starts[n_starts++] = Vec<3>(grid.cx(i), grid.cy(j), c);
   }
   {  // RSSI-weighted centroid (weights in linear power, relative to the strongest).
+    // 10^(x / 10) as exp(x ln(10) / 10): glibc's pow was 15 % of a 1k-sample
+    // fit, exp is about a third of it; the weights move by an ulp, the start
+    // by ~1e-15 m, and the LM ends at the same optimum.
+    constexpr double kLn10Over10 = 0.23025850929940456840;
     double sw = 0, sx = 0, sy = 0;
     for (size_t i = 0; i < n; ++i) {
-      const double w = std::isfinite(ws.w[i]) ? std::pow(10.0, 0.1 * (ws.w[i] - rssi_max)) : 0.0;
+      const double w = std::isfinite(ws.w[i]) ? std::exp(kLn10Over10 * (ws.w[i] - rssi_max)) : 0.0;
       sw += w;
       sx += w * ws.x[i];
       sy += w * ws.y[i];

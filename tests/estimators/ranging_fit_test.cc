@@ -127,6 +127,44 @@ TEST(ApFitNormalEquations, GradientAndHessianMatchCentralDifferences) {
   }
 }
 
+// The squared loss's vectorized pass (SquaredPass: samples side by side, the
+// slope factored out of 12 moments) against the scalar per-sample loop that
+// the robust losses run: Huber with a scale far above every residual is the
+// squared loss term by term (rho = r^2, w = 1, rho''/2 = 1), so the two must
+// agree to rounding. An odd count exercises the tail after the last full
+// block of lanes; a sample at the AP (d = 0: no distance gradient) and one
+// 1e-10 m from it (gradient, no curvature term: NormalFor's d > 1e-9) exercise
+// the guards.
+TEST(ApFitNormalEquations, VectorizedSquaredPassMatchesTheScalarLoop) {
+  RandomStream r(29, EntityKind::kRun, 0, Purpose::kEstimator);
+  for (const int n : {1, 2, 3, 31, 64, 257}) {
+    SCOPED_TRACE(n);
+    const double ax = r.Uniform(5, 35), ay = r.Uniform(5, 20), c = r.Uniform(9000, 11000);
+    Samples s = Draw(500 + n, kBox, n, ax, ay, c, 5.0);
+    const double th[3] = {ax + r.Uniform(-3, 3), ay + r.Uniform(-3, 3), c + r.Uniform(-20, 20)};
+    if (n >= 3) {
+      s.x[n / 2] = th[0];
+      s.y[n / 2] = th[1];
+      s.x[n - 1] = th[0] + 1e-10;
+      s.y[n - 1] = th[1];
+    }
+    const NormalEquations<3> fast =
+        ApFitNormalEquations(s.x, s.y, s.t, th[0], th[1], th[2], kTwoOverC_ns_per_m);
+    const NormalEquations<3> scalar = ApFitNormalEquations(
+        s.x, s.y, s.t, th[0], th[1], th[2], kTwoOverC_ns_per_m, Loss::kHuber, 1e9);
+    // Sums of n terms of either sign: rounding ~ n eps times the largest term.
+    const double tol = 1e-13 * n;
+    EXPECT_NEAR(fast.cost, scalar.cost, tol * (1.0 + scalar.cost));
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(fast.jtr[k], scalar.jtr[k], tol * (1.0 + std::abs(scalar.jtr[k]) + scalar.cost));
+    }
+    for (int k = 0; k < 9; ++k) {
+      EXPECT_NEAR(fast.jtj[k], scalar.jtj[k], tol * (1.0 + std::abs(scalar.jtj[k])));
+      EXPECT_NEAR(fast.hessian[k], scalar.hessian[k], tol * (1.0 + std::abs(scalar.hessian[k])) * 1e3);
+    }
+  }
+}
+
 // The robust losses' model is the exact Hessian too: with the IRLS weights
 // held fixed (the model before the Cauchy convergence fix) the J^T J term is
 // off by (1 + u^2) / (1 - u^2) per sample and this check fails; the solver
