@@ -218,6 +218,12 @@ struct ApProblem {
   double slope;
   Loss loss;
   double scale;
+  // BoundedLm evaluates trial points with Normal (FusedTrial, lm_solver.h): an
+  // accepted step then needs no second pass over the samples, and nearly every
+  // step of Eq. 6 is accepted (a rejected one costs a Normal instead of a
+  // Cost). Normal's cost is the same sum in the same order as Cost's, so the
+  // iterates are the same as with a separate trial pass, bit for bit.
+  static constexpr bool fused_trial = true;
 
   template <Loss kLoss>
   double CostFor(const Vec<3>& th) const {
@@ -692,10 +698,14 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
     return fit;
   }
 
-  Mat<3> jtj;
-  Vec<3> jtr;
-  double wrss = 0.0;
-  problem.Normal(best.theta, &jtj, &jtr, nullptr, &wrss);
+  // The LM result carries Normal's J^T W J at its theta; for the squared loss
+  // the weighted RSS is the cost itself, so no further pass over the samples.
+  Mat<3> jtj = best.jtj;
+  double wrss = best.cost;
+  if (options.loss != Loss::kSquared) {
+    Vec<3> jtr;
+    problem.Normal(best.theta, &jtj, &jtr, nullptr, &wrss);
+  }
   Eigen::SelfAdjointEigenSolver<Mat<3>> eig;
   eig.computeDirect(jtj);
   const double ev_min = eig.eigenvalues()[0], ev_max = eig.eigenvalues()[2];
