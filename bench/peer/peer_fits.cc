@@ -135,7 +135,7 @@ int main(int argc, char** argv) {
   std::fprintf(starts, "ap,x_m,y_m,c_ns\n");
   FILE* ours = open("ours_ap.csv");
   std::fprintf(ours,
-               "ap,samples,status,x_m,y_m,c_ns,x2_m,y2_m,c2_ns,own_s,two_s\n");
+               "ap,samples,status,x_m,y_m,c_ns,x2_m,y2_m,c2_ns,own_s,two_s,iterations,iterations2\n");
   peeploc::est::FitWorkspace ws;
   std::vector<ApFit> fits(m);
   int n_fitted = 0;
@@ -170,9 +170,10 @@ int main(int argc, char** argv) {
       fit2 = peeploc::est::FitApLocation(xs[j], ys[j], ts[j], rs[j], two, &ws);
     });
     fits[j] = fit;
-    std::fprintf(ours, "%zu,%zu,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.9g,%.9g\n", j, n,
+    // iterations: LM iterations of the winning start (ApFit::iterations).
+    std::fprintf(ours, "%zu,%zu,%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.9g,%.9g,%d,%d\n", j, n,
                  peeploc::est::ToString(fit.status), fit.x_m, fit.y_m, fit.offset_ns, fit2.x_m,
-                 fit2.y_m, fit2.offset_ns, own_s, two_s);
+                 fit2.y_m, fit2.offset_ns, own_s, two_s, fit.iterations, fit2.iterations);
     ++n_fitted;
   }
   std::fclose(samples);

@@ -659,17 +659,17 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
     starts[n_starts++] = Vec<3>(grid.cx(i), grid.cy(j), c);
   }
   {  // RSSI-weighted centroid (weights in linear power, relative to the strongest).
-    // 10^(x / 10) as exp(x ln(10) / 10): glibc's pow was 15 % of a 1k-sample
-    // fit, exp is about a third of it; the weights move by an ulp, the start
-    // by ~1e-15 m, and the LM ends at the same optimum.
+    // 10^(x / 10) as exp(x ln(10) / 10) in Eigen's vectorized exp (glibc's
+    // pow was 15 % of a 1k-sample fit and scalar exp still a quarter of the
+    // fixed cost per start); the weights move by an ulp or so, the start by
+    // ~1e-15 m, and the LM ends at the same optimum. In place: ws.w holds the
+    // RSSI until here and the weights after.
     constexpr double kLn10Over10 = 0.23025850929940456840;
-    double sw = 0, sx = 0, sy = 0;
-    for (size_t i = 0; i < n; ++i) {
-      const double w = std::isfinite(ws.w[i]) ? std::exp(kLn10Over10 * (ws.w[i] - rssi_max)) : 0.0;
-      sw += w;
-      sx += w * ws.x[i];
-      sy += w * ws.y[i];
-    }
+    Eigen::Map<Eigen::ArrayXd> w(ws.w.data(), static_cast<Eigen::Index>(n));
+    const Eigen::Map<const Eigen::ArrayXd> wx(ws.x.data(), static_cast<Eigen::Index>(n));
+    const Eigen::Map<const Eigen::ArrayXd> wy(ws.y.data(), static_cast<Eigen::Index>(n));
+    w = w.isFinite().select((kLn10Over10 * (w - rssi_max)).exp(), 0.0);
+    double sw = w.sum(), sx = (w * wx).sum(), sy = (w * wy).sum();
     if (!(sw > 0.0)) {
       sw = static_cast<double>(n);
       sx = sy = 0;
@@ -687,10 +687,51 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
 
   const ApProblem problem{ws.x.data(), ws.y.data(), ws.t.data(), n, k, options.loss,
                           std::max(options.loss_scale_ns, 1e-12)};
+  // Subset first (fewer passes over all samples, issue 20): with at least
+  // 4 kLmSubset samples each start is first refined on a strided subset of
+  // about kLmSubset samples, and the subset's optimum (within ~1/sqrt(n/kLmSubset)
+  // of the full one's noise, well inside its basin) is then polished on all
+  // samples, which takes 2-4 Newton iterations instead of the 5-9 from the
+  // start. Starts whose subset optima coincide (to 1e-6 m and 1e-6 ns: the
+  // same basin, e.g. a grid minimum next to the centroid) are polished once.
+  // The polish runs to the same tolerances, so the fit is the same optimum of
+  // Eq. 6 on all samples; iterations counts both stages of the winning start.
+  constexpr size_t kLmSubset = 512;
+  const bool subset_first = n >= 4 * kLmSubset;
+  std::array<Vec<3>, kMaxStarts + 1> seeds;
+  std::array<int, kMaxStarts + 1> seed_iterations{};
+  int n_seeds = 0;
+  if (subset_first) {
+    // The grid's subset arrays are free again; they now hold the LM subset (t as is).
+    const size_t lm_stride = n / kLmSubset;
+    ws.gx.clear();
+    ws.gy.clear();
+    ws.gt.clear();
+    for (size_t i = 0; i < n; i += lm_stride) {
+      ws.gx.push_back(ws.x[i]);
+      ws.gy.push_back(ws.y[i]);
+      ws.gt.push_back(ws.t[i]);
+    }
+    const ApProblem subset{ws.gx.data(), ws.gy.data(), ws.gt.data(), ws.gx.size(), k,
+                           problem.loss, problem.scale};
+    for (int s = 0; s < n_starts; ++s) {
+      const LmResult<3> r = BoundedLm<3>(subset, starts[s], lo, hi, options.max_iterations);
+      bool same = false;
+      for (int q = 0; q < n_seeds && !same; ++q) {
+        same = (seeds[q] - r.theta).cwiseAbs().maxCoeff() <= 1e-6;
+      }
+      if (same) continue;
+      seeds[n_seeds] = r.theta;
+      seed_iterations[n_seeds++] = r.iterations;
+    }
+  } else {
+    for (int s = 0; s < n_starts; ++s) seeds[n_seeds++] = starts[s];
+  }
   LmResult<3> best;
   best.cost = std::numeric_limits<double>::infinity();
-  for (int s = 0; s < n_starts; ++s) {
-    const LmResult<3> r = BoundedLm<3>(problem, starts[s], lo, hi, options.max_iterations);
+  for (int s = 0; s < n_seeds; ++s) {
+    LmResult<3> r = BoundedLm<3>(problem, seeds[s], lo, hi, options.max_iterations);
+    r.iterations += seed_iterations[s];
     if (r.cost < best.cost) best = r;
   }
   if (!std::isfinite(best.cost)) {

@@ -248,6 +248,43 @@ TEST(FitApLocation, RecoversNoiseFreeApExactly) {
 // The covariance sigma^2 (J^T J)^-1 predicts the scatter: over 300 seeds the
 // true (x, y, c) falls inside the 95% ellipsoid (chi-square, 3 dof: 7.815) with
 // rate 0.95 +- 3.2 binomial standard errors (SE = sqrt(.95 * .05 / 300) = 0.0126).
+// From 2,048 samples FitApLocation refines each start on a ~512-sample subset
+// first and polishes the subset's optimum on all samples (ranging_fit.cc,
+// "Subset first"). The result must be the optimum of Eq. 6 on all samples, not
+// the subset's: the undamped Newton step of the full problem at the fit is
+// below a micrometre (the subset's optimum is centimetres away at 4 ns noise:
+// sigma_xy ~ 4 ns / (2/c) / sqrt(512) ~ 3 cm). 3,000 and 10,000 samples, so
+// the subset strides 5 and 19; about 30 ms under load 12.
+TEST(FitApLocation, SubsetFirstEndsAtTheOptimumOnAllSamples) {
+  for (const int n : {3000, 10000}) {
+    SCOPED_TRACE(n);
+    const Samples s = Draw(61, kBox, n, 17.0, 9.0, 10100.0, 4.0);
+    ApFitOptions o = Options(kBox);
+    o.starts = 4;
+    const ApFit fit = FitApLocation(s.x, s.y, s.t, s.rssi, o);
+    ASSERT_EQ(fit.status, FitStatus::kConverged);
+    const NormalEquations<3> ne =
+        ApFitNormalEquations(s.x, s.y, s.t, fit.x_m, fit.y_m, fit.offset_ns, o.slope_ns_per_m);
+    const Eigen::Matrix3d h =
+        Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(ne.hessian.data());
+    const Eigen::Vector3d step = h.ldlt().solve(Eigen::Vector3d(ne.jtr[0], ne.jtr[1], ne.jtr[2]));
+    EXPECT_LT(std::abs(step[0]), 1e-6);
+    EXPECT_LT(std::abs(step[1]), 1e-6);
+    EXPECT_LT(std::abs(step[2]), 1e-5);
+    // And the subset alone (every 5th sample, below 2,048: no subset stage) is
+    // measurably elsewhere, so the check above can tell the two apart.
+    Samples sub;
+    for (size_t i = 0; i < s.x.size(); i += 5) {
+      sub.x.push_back(s.x[i]);
+      sub.y.push_back(s.y[i]);
+      sub.t.push_back(s.t[i]);
+      sub.rssi.push_back(s.rssi[i]);
+    }
+    const ApFit coarse = FitApLocation(sub.x, sub.y, sub.t, sub.rssi, o);
+    EXPECT_GT(std::hypot(coarse.x_m - fit.x_m, coarse.y_m - fit.y_m), 1e-4);
+  }
+}
+
 TEST(FitApLocation, CovarianceEllipseCoversTheTruthAt95Percent) {
   const int seeds = 300;
   int inside = 0;
