@@ -18,9 +18,9 @@ that both reach the same solution to the centimetre, and prints two ratios:
 
   per start  the same local solves from the same two starts on both sides
              (box centre and weighted centroid; our time includes the fit's
-             fixed overhead)                                     target >= 10x
+             fixed overhead)              target >= 25x (issue 20; was 10x)
   per AP     each side with its own start strategy (ours: grid ranking + 3
-             local minima + centroid; scipy: 3 x 3 grid)           target >= 30x
+             local minima + centroid; scipy: 3 x 3 grid)  target >= 100x (issue 20; was 30x)
 
 Usage: /usr/bin/python3 bench/peer/peer_compare.py --peer-fits BUILD/bench/peer/peer_fits
        [--scenario scenarios/paper/A.yaml] [--seed 1] [--repeats 5]
@@ -209,8 +209,8 @@ def main():
         print(f"  same solution: own strategies max |diff| {cworst_own:.2e} m "
               f"({cdisagree} of {n_pts} differ > 1 cm), same starts {cworst_two:.2e} m")
     print("\nRatios (scipy time / our time):")
-    print(f"  AP discovery per start: {per_start_ap:7.1f}x   (target >= 10x)")
-    print(f"  AP discovery per AP:    {per_ap:7.1f}x   (target >= 30x)")
+    print(f"  AP discovery per start: {per_start_ap:7.1f}x   (target >= 25x)")
+    print(f"  AP discovery per AP:    {per_ap:7.1f}x   (target >= 100x)")
     if n_pts:
         print(f"  client fix per start:   {ctot['sp_two'] / ctot['two']:7.1f}x")
         print(f"  client fix per fix:     {ctot['sp_grid'] / ctot['own']:7.1f}x")

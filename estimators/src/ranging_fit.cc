@@ -117,22 +117,23 @@ inline ApSampleTerm ApTerm(double sx, double sy, double t, double ax, double ay,
 // (per lane) and with the slope factored out, so they differ from the scalar
 // loop's in the last bits: the LM converges to the same optimum within its
 // tolerances (kStepTolerance), not bit for bit. The LM iterations were 55 % of
-// a 1k-sample fit (docs/benchmarks.md "AP discovery: the LM vectorized").
-struct SquaredMoments {
-  double su2 = 0, suv = 0, sv2 = 0, su = 0, sv = 0;     // J^T J / k^2, / k
-  double sur = 0, svr = 0, sr = 0, srr = 0;              // J^T r / k, sum r, sum r^2
-  double sv2q = 0, suvq = 0, su2q = 0;                   // sum r (v^2, uv, u^2) / d
+// a 1k-sample fit (docs/benchmarks.md "AP discovery round 2").
+enum Moment {
+  kSu2, kSuv, kSv2, kSu, kSv,  // J^T J / k^2, / k
+  kSur, kSvr, kSr, kSrr,       // J^T r / k, sum r, sum r^2
+  kSv2q, kSuvq, kSu2q,         // sum r (v^2, uv, u^2) / d
+  kMoments
 };
+using SquaredMoments = Eigen::Array<double, 1, kMoments>;
 
 constexpr int kSimdLanes = 2;
 
-// One block of L samples at theta (ax, ay, c): adds its moments lane-wise.
+// One block of L samples at theta (ax, ay, c): adds its moments lane-wise,
+// one column of `s` per moment.
 template <int L>
 struct MomentLanes {
   using A = Eigen::Array<double, L, 1>;
-  A su2 = A::Zero(), suv = A::Zero(), sv2 = A::Zero(), su = A::Zero(), sv = A::Zero();
-  A sur = A::Zero(), svr = A::Zero(), sr = A::Zero(), srr = A::Zero();
-  A sv2q = A::Zero(), suvq = A::Zero(), su2q = A::Zero();
+  Eigen::Array<double, L, kMoments> s = Eigen::Array<double, L, kMoments>::Zero();
 
   void Add(const double* x, const double* y, const double* t, double ax, double ay, double c,
            double k) {
@@ -144,38 +145,25 @@ struct MomentLanes {
     const A inv = (d > 0.0).select(d.inverse(), A::Zero());
     const A u = dx * inv, v = dy * inv;
     const A q = (d > 1e-9).select(r * inv, A::Zero());
-    su2 += u * u;
-    suv += u * v;
-    sv2 += v * v;
-    su += u;
-    sv += v;
-    sur += u * r;
-    svr += v * r;
-    sr += r;
-    srr += r * r;
-    sv2q += q * v * v;
-    suvq += q * u * v;
-    su2q += q * u * u;
+    s.col(kSu2) += u * u;
+    s.col(kSuv) += u * v;
+    s.col(kSv2) += v * v;
+    s.col(kSu) += u;
+    s.col(kSv) += v;
+    s.col(kSur) += u * r;
+    s.col(kSvr) += v * r;
+    s.col(kSr) += r;
+    s.col(kSrr) += r * r;
+    s.col(kSv2q) += q * v * v;
+    s.col(kSuvq) += q * u * v;
+    s.col(kSu2q) += q * u * u;
   }
-  void ReduceInto(SquaredMoments* m) const {
-    m->su2 += su2.sum();
-    m->suv += suv.sum();
-    m->sv2 += sv2.sum();
-    m->su += su.sum();
-    m->sv += sv.sum();
-    m->sur += sur.sum();
-    m->svr += svr.sum();
-    m->sr += sr.sum();
-    m->srr += srr.sum();
-    m->sv2q += sv2q.sum();
-    m->suvq += suvq.sum();
-    m->su2q += su2q.sum();
-  }
+  void ReduceInto(SquaredMoments* m) const { *m += s.colwise().sum(); }
 };
 
 SquaredMoments SquaredPass(const double* x, const double* y, const double* t, size_t n,
                            double ax, double ay, double c, double k) {
-  SquaredMoments m;
+  SquaredMoments m = SquaredMoments::Zero();
   MomentLanes<kSimdLanes> lanes;
   size_t i = 0;
   for (; i + kSimdLanes <= n; i += kSimdLanes) lanes.Add(x + i, y + i, t + i, ax, ay, c, k);
@@ -206,10 +194,11 @@ double SquaredCost(const double* x, const double* y, const double* t, size_t n, 
   return cost;
 }
 
-// Eq. 6 over one AP's samples. The loss is a template argument of the passes
-// (CostFor, NormalFor), so the squared loss of the paper's default runs a
-// loop without the per-sample switch and with w = 1 folded away: the same
-// operations in the same order as the generic loop, so bit-identical to it.
+// Eq. 6 over one AP's samples. The squared loss (the paper's default) runs
+// the vectorized SquaredPass / SquaredCost; the robust losses run the scalar
+// per-sample loops, with the loss a template argument (CostFor, NormalFor) so
+// that the per-sample switch is resolved at compile time (bit-identical to the
+// loop with the switch inside it).
 struct ApProblem {
   const double* x;
   const double* y;
@@ -266,18 +255,18 @@ struct ApProblem {
                        double* wrss) const {
     const SquaredMoments m = SquaredPass(x, y, t, n, th[0], th[1], th[2], slope);
     const double k = slope, k2 = slope * slope;
-    *jtj << k2 * m.su2, k2 * m.suv, k * m.su, k2 * m.suv, k2 * m.sv2, k * m.sv, k * m.su,
-        k * m.sv, static_cast<double>(n);
-    *jtr << k * m.sur, k * m.svr, m.sr;
+    *jtj << k2 * m[kSu2], k2 * m[kSuv], k * m[kSu], k2 * m[kSuv], k2 * m[kSv2], k * m[kSv],
+        k * m[kSu], k * m[kSv], static_cast<double>(n);
+    *jtr << k * m[kSur], k * m[kSvr], m[kSr];
     if (hessian != nullptr) {
       *hessian = *jtj;
-      (*hessian)(0, 0) -= k * m.sv2q;
-      (*hessian)(0, 1) += k * m.suvq;
-      (*hessian)(1, 0) += k * m.suvq;
-      (*hessian)(1, 1) -= k * m.su2q;
+      (*hessian)(0, 0) -= k * m[kSv2q];
+      (*hessian)(0, 1) += k * m[kSuvq];
+      (*hessian)(1, 0) += k * m[kSuvq];
+      (*hessian)(1, 1) -= k * m[kSu2q];
     }
-    if (wrss != nullptr) *wrss = m.srr;
-    return m.srr;
+    if (wrss != nullptr) *wrss = m[kSrr];
+    return m[kSrr];
   }
 
   // hessian (optional) = J^T V J - sum_i w_i r_i d^2 f_i, the exact Hessian of
@@ -450,10 +439,10 @@ void ClientResidualAndJacobian(const ClientAp& ap, double x_m, double y_m, doubl
 
 namespace {
 
-// The strided subset of the start grid (every `stride`-th filtered sample),
-// gathered once into contiguous arrays, t relative to t[0] (`ref`) to avoid
-// cancellation in sum r^2.
-void GatherGridSubset(FitWorkspace& ws, size_t n, size_t stride, double ref) {
+// A strided subset (every `stride`-th filtered sample) gathered into the
+// contiguous arrays ws.gx, gy, gt, with t - ref: the start grid's (ref = t[0],
+// to avoid cancellation in sum r^2) and then the subset-first LM's (ref = 0).
+void GatherSubset(FitWorkspace& ws, size_t n, size_t stride, double ref) {
   ws.gx.clear();
   ws.gy.clear();
   ws.gt.clear();
@@ -645,7 +634,7 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
   };
 
   const Grid grid = MakeGrid(box, options.grid_cell_m, std::max(options.max_grid_cells, 1));
-  GatherGridSubset(ws, n, stride, ref);
+  GatherSubset(ws, n, stride, ref);
   int best_cells[kMaxStarts];
   const int n_grid = CoarseToFineStarts(ws, options, k, options.offset_min_ns - ref,
                                         options.offset_max_ns - ref, grid, best_cells);
@@ -668,7 +657,11 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
     Eigen::Map<Eigen::ArrayXd> w(ws.w.data(), static_cast<Eigen::Index>(n));
     const Eigen::Map<const Eigen::ArrayXd> wx(ws.x.data(), static_cast<Eigen::Index>(n));
     const Eigen::Map<const Eigen::ArrayXd> wy(ws.y.data(), static_cast<Eigen::Index>(n));
-    w = w.isFinite().select((kLn10Over10 * (w - rssi_max)).exp(), 0.0);
+    // exp first, on its own (Eigen vectorizes it there, not inside a select);
+    // a finite RSSI gives a weight in (0, 1], a non-finite one NaN, inf or 0,
+    // which the select (no exp in it) sets to 0.
+    w = (kLn10Over10 * (w - rssi_max)).exp();
+    w = w.isFinite().select(w, 0.0);
     double sw = w.sum(), sx = (w * wx).sum(), sy = (w * wy).sum();
     if (!(sw > 0.0)) {
       sw = static_cast<double>(n);
@@ -689,10 +682,11 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
                           std::max(options.loss_scale_ns, 1e-12)};
   // Subset first (fewer passes over all samples, issue 20): with at least
   // 4 kLmSubset samples each start is first refined on a strided subset of
-  // about kLmSubset samples, and the subset's optimum (within ~1/sqrt(n/kLmSubset)
-  // of the full one's noise, well inside its basin) is then polished on all
-  // samples, which takes 2-4 Newton iterations instead of the 5-9 from the
-  // start. Starts whose subset optima coincide (to 1e-6 m and 1e-6 ns: the
+  // about kLmSubset samples, and the subset's optimum (about one standard
+  // error of a 512-sample fit from the full optimum, centimetres at 4 ns
+  // noise: well inside its basin) is then polished on all samples in a few
+  // Newton iterations; the starts' 5-9 iterations from tens of metres away
+  // run on the subset. Starts whose subset optima coincide (to 1e-6 m and 1e-6 ns: the
   // same basin, e.g. a grid minimum next to the centroid) are polished once.
   // The polish runs to the same tolerances, so the fit is the same optimum of
   // Eq. 6 on all samples; iterations counts both stages of the winning start.
@@ -703,15 +697,7 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
   int n_seeds = 0;
   if (subset_first) {
     // The grid's subset arrays are free again; they now hold the LM subset (t as is).
-    const size_t lm_stride = n / kLmSubset;
-    ws.gx.clear();
-    ws.gy.clear();
-    ws.gt.clear();
-    for (size_t i = 0; i < n; i += lm_stride) {
-      ws.gx.push_back(ws.x[i]);
-      ws.gy.push_back(ws.y[i]);
-      ws.gt.push_back(ws.t[i]);
-    }
+    GatherSubset(ws, n, n / kLmSubset, 0.0);
     const ApProblem subset{ws.gx.data(), ws.gy.data(), ws.gt.data(), ws.gx.size(), k,
                            problem.loss, problem.scale};
     for (int s = 0; s < n_starts; ++s) {
