@@ -84,7 +84,121 @@ inline double LossCurvature(Loss loss, double r, double s) {
   return 1.0;
 }
 
-// Eq. 6 over one AP's samples.
+// One sample's term of Eq. 6 at theta = (a_x, a_y, c): the residual
+// r = t - (slope d + c), the prediction's Jacobian (g dx, g dy, 1) with
+// g = slope / d (0 at d = 0), and the offsets dx, dy and distance d. Inline,
+// so that ApProblem's passes over the samples (Normal below, once per LM
+// iteration: most of a fit) compute each distance once and make no call per
+// sample; ApResidualAndJacobian, which the tests check against central
+// differences, is this function, so the solver still runs the tested arithmetic.
+struct ApSampleTerm {
+  double r, j0, j1, dx, dy, d;
+};
+inline ApSampleTerm ApTerm(double sx, double sy, double t, double ax, double ay, double c,
+                           double slope) {
+  ApSampleTerm e;
+  e.dx = ax - sx;
+  e.dy = ay - sy;
+  e.d = std::sqrt(e.dx * e.dx + e.dy * e.dy);  // PlanarDistanceM(ax, ay, sx, sy)
+  e.r = t - PredictRttNs(e.d, c, slope);
+  const double g = e.d > 0.0 ? slope / e.d : 0.0;
+  e.j0 = g * e.dx;
+  e.j1 = g * e.dy;
+  return e;
+}
+
+// The squared loss's pass over the samples (the paper's Eq. 6 as shipped:
+// Loss::kSquared), vectorized over samples: kSimdLanes samples side by side in
+// Eigen arrays (SSE2/AVX packets), one lane-wise accumulator per sum, reduced
+// across lanes at the end. With u = dx / d, v = dy / d the prediction's
+// Jacobian row is (k u, k v, 1) and the curvature term of the Hessian is
+// k r (I - (u, v)(u, v)^T) / d (ApProblem::NormalFor), so the pass sums the 12
+// k-free moments below and scales by k once. The sums run in a different order
+// (per lane) and with the slope factored out, so they differ from the scalar
+// loop's in the last bits: the LM converges to the same optimum within its
+// tolerances (kStepTolerance), not bit for bit. The LM iterations were 55 % of
+// a 1k-sample fit (docs/benchmarks.md "AP discovery round 2").
+enum Moment {
+  kSu2, kSuv, kSv2, kSu, kSv,  // J^T J / k^2, / k
+  kSur, kSvr, kSr, kSrr,       // J^T r / k, sum r, sum r^2
+  kSv2q, kSuvq, kSu2q,         // sum r (v^2, uv, u^2) / d
+  kMoments
+};
+using SquaredMoments = Eigen::Array<double, 1, kMoments>;
+
+constexpr int kSimdLanes = 2;
+
+// One block of L samples at theta (ax, ay, c): adds its moments lane-wise,
+// one column of `s` per moment.
+template <int L>
+struct MomentLanes {
+  using A = Eigen::Array<double, L, 1>;
+  Eigen::Array<double, L, kMoments> s = Eigen::Array<double, L, kMoments>::Zero();
+
+  void Add(const double* x, const double* y, const double* t, double ax, double ay, double c,
+           double k) {
+    const A dx = ax - Eigen::Map<const A>(x);
+    const A dy = ay - Eigen::Map<const A>(y);
+    const A d = (dx * dx + dy * dy).sqrt();
+    const A r = Eigen::Map<const A>(t) - (k * d + c);
+    // g = 0 at d = 0 (ApTerm); the curvature term only beyond 1e-9 m (NormalFor).
+    const A inv = (d > 0.0).select(d.inverse(), A::Zero());
+    const A u = dx * inv, v = dy * inv;
+    const A q = (d > 1e-9).select(r * inv, A::Zero());
+    s.col(kSu2) += u * u;
+    s.col(kSuv) += u * v;
+    s.col(kSv2) += v * v;
+    s.col(kSu) += u;
+    s.col(kSv) += v;
+    s.col(kSur) += u * r;
+    s.col(kSvr) += v * r;
+    s.col(kSr) += r;
+    s.col(kSrr) += r * r;
+    s.col(kSv2q) += q * v * v;
+    s.col(kSuvq) += q * u * v;
+    s.col(kSu2q) += q * u * u;
+  }
+  void ReduceInto(SquaredMoments* m) const { *m += s.colwise().sum(); }
+};
+
+SquaredMoments SquaredPass(const double* x, const double* y, const double* t, size_t n,
+                           double ax, double ay, double c, double k) {
+  SquaredMoments m = SquaredMoments::Zero();
+  MomentLanes<kSimdLanes> lanes;
+  size_t i = 0;
+  for (; i + kSimdLanes <= n; i += kSimdLanes) lanes.Add(x + i, y + i, t + i, ax, ay, c, k);
+  lanes.ReduceInto(&m);
+  MomentLanes<1> tail;
+  for (; i < n; ++i) tail.Add(x + i, y + i, t + i, ax, ay, c, k);
+  tail.ReduceInto(&m);
+  return m;
+}
+
+// sum r^2 alone (the LM's trial points), vectorized the same way.
+double SquaredCost(const double* x, const double* y, const double* t, size_t n, double ax,
+                   double ay, double c, double k) {
+  using A = Eigen::Array<double, kSimdLanes, 1>;
+  A acc = A::Zero();
+  size_t i = 0;
+  for (; i + kSimdLanes <= n; i += kSimdLanes) {
+    const A dx = ax - Eigen::Map<const A>(x + i);
+    const A dy = ay - Eigen::Map<const A>(y + i);
+    const A r = Eigen::Map<const A>(t + i) - (k * (dx * dx + dy * dy).sqrt() + c);
+    acc += r * r;
+  }
+  double cost = acc.sum();
+  for (; i < n; ++i) {
+    const double r = t[i] - PredictRttNs(PlanarDistanceM(x[i], y[i], ax, ay), c, k);
+    cost += r * r;
+  }
+  return cost;
+}
+
+// Eq. 6 over one AP's samples. The squared loss (the paper's default) runs
+// the vectorized SquaredPass / SquaredCost; the robust losses run the scalar
+// per-sample loops, with the loss a template argument (CostFor, NormalFor) so
+// that the per-sample switch is resolved at compile time (bit-identical to the
+// loop with the switch inside it).
 struct ApProblem {
   const double* x;
   const double* y;
@@ -93,41 +207,89 @@ struct ApProblem {
   double slope;
   Loss loss;
   double scale;
+  // BoundedLm evaluates trial points with Normal (FusedTrial, lm_solver.h): an
+  // accepted step then needs no second pass over the samples, and nearly every
+  // step of Eq. 6 is accepted (a rejected one costs a Normal instead of a
+  // Cost). Normal's cost is the same sum in the same order as Cost's, so the
+  // iterates are the same as with a separate trial pass, bit for bit.
+  static constexpr bool fused_trial = true;
 
-  double Cost(const Vec<3>& th) const {
+  template <Loss kLoss>
+  double CostFor(const Vec<3>& th) const {
     double cost = 0.0;
     for (size_t i = 0; i < n; ++i) {
       const double d = PlanarDistanceM(x[i], y[i], th[0], th[1]);
       const double r = t[i] - PredictRttNs(d, th[2], slope);
-      cost += LossRho(loss, r, scale);
+      cost += LossRho(kLoss, r, scale);
     }
     return cost;
+  }
+
+  double Cost(const Vec<3>& th) const {
+    switch (loss) {
+      case Loss::kHuber:
+        return CostFor<Loss::kHuber>(th);
+      case Loss::kCauchy:
+        return CostFor<Loss::kCauchy>(th);
+      case Loss::kSquared:
+        break;
+    }
+    return SquaredCost(x, y, t, n, th[0], th[1], th[2], slope);
+  }
+
+  double Normal(const Vec<3>& th, Mat<3>* jtj, Vec<3>* jtr, Mat<3>* hessian,
+                double* wrss = nullptr) const {
+    switch (loss) {
+      case Loss::kHuber:
+        return NormalFor<Loss::kHuber>(th, jtj, jtr, hessian, wrss);
+      case Loss::kCauchy:
+        return NormalFor<Loss::kCauchy>(th, jtj, jtr, hessian, wrss);
+      case Loss::kSquared:
+        break;
+    }
+    return NormalSquared(th, jtj, jtr, hessian, wrss);
+  }
+
+  // NormalFor<kSquared> from the vectorized moments (SquaredPass).
+  double NormalSquared(const Vec<3>& th, Mat<3>* jtj, Vec<3>* jtr, Mat<3>* hessian,
+                       double* wrss) const {
+    const SquaredMoments m = SquaredPass(x, y, t, n, th[0], th[1], th[2], slope);
+    const double k = slope, k2 = slope * slope;
+    *jtj << k2 * m[kSu2], k2 * m[kSuv], k * m[kSu], k2 * m[kSuv], k2 * m[kSv2], k * m[kSv],
+        k * m[kSu], k * m[kSv], static_cast<double>(n);
+    *jtr << k * m[kSur], k * m[kSvr], m[kSr];
+    if (hessian != nullptr) {
+      *hessian = *jtj;
+      (*hessian)(0, 0) -= k * m[kSv2q];
+      (*hessian)(0, 1) += k * m[kSuvq];
+      (*hessian)(1, 0) += k * m[kSuvq];
+      (*hessian)(1, 1) -= k * m[kSu2q];
+    }
+    if (wrss != nullptr) *wrss = m[kSrr];
+    return m[kSrr];
   }
 
   // hessian (optional) = J^T V J - sum_i w_i r_i d^2 f_i, the exact Hessian of
   // sum rho / 2 (V = diag(rho_i'' / 2), LossCurvature; V = W = I when squared), with
   // d^2 f_i / d(x, y)^2 = slope (I - u_i u_i^T) / d_i (u_i the unit vector
   // from the sample to the AP) and no second derivative in c.
-  double Normal(const Vec<3>& th, Mat<3>* jtj, Vec<3>* jtr, Mat<3>* hessian,
-                double* wrss = nullptr) const {
+  template <Loss kLoss>
+  double NormalFor(const Vec<3>& th, Mat<3>* jtj, Vec<3>* jtr, Mat<3>* hessian,
+                   double* wrss) const {
     // Accumulate the distinct entries in scalars (no allocation, vectorisable).
     double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0, b0 = 0, b1 = 0, b2 = 0;
     double h00 = 0, h01 = 0, h11 = 0;
     // J^T diag(rho''/2) J of the exact Hessian (robust losses only; for the
     // squared loss it is J^T J and the sums above are used as they are).
-    const bool robust = loss != Loss::kSquared;
+    constexpr bool robust = kLoss != Loss::kSquared;
+    const bool curvature = robust && hessian != nullptr;
     std::array<double, 6> curv{};  // (00, 01, 02, 11, 12, 22) of J^T V J
     double cost = 0.0, weighted = 0.0;
     for (size_t i = 0; i < n; ++i) {
-      // The residual and Jacobian the tests check against central differences
-      // (ApResidualAndJacobian), so the solver runs the tested function.
-      double r, jac[3];
-      ApResidualAndJacobian(x[i], y[i], t[i], th[0], th[1], th[2], slope, &r, jac);
-      const double dx = th[0] - x[i];
-      const double dy = th[1] - y[i];
-      const double d = std::sqrt(dx * dx + dy * dy);
-      const double j0 = jac[0], j1 = jac[1];
-      const double w = LossWeight(loss, r, scale);
+      const ApSampleTerm e = ApTerm(x[i], y[i], t[i], th[0], th[1], th[2], slope);
+      const double r = e.r, dx = e.dx, dy = e.dy, d = e.d;
+      const double j0 = e.j0, j1 = e.j1;
+      const double w = LossWeight(kLoss, r, scale);
       if (d > 1e-9) {
         // slope (I - u u^T) / d = slope (d^2 I - delta delta^T) / d^3.
         const double q = w * r * slope / (d * d * d);
@@ -135,8 +297,8 @@ struct ApProblem {
         h01 += q * dx * dy;
         h11 -= q * dx * dx;
       }
-      if (robust && hessian != nullptr) {
-        const double v = LossCurvature(loss, r, scale);
+      if (curvature) {
+        const double v = LossCurvature(kLoss, r, scale);
         const double terms[6] = {j0 * j0, j0 * j1, j0, j1 * j1, j1, 1.0};
         for (int k = 0; k < 6; ++k) curv[k] += v * terms[k];
       }
@@ -149,7 +311,7 @@ struct ApProblem {
       b0 += w * j0 * r;
       b1 += w * j1 * r;
       b2 += w * r;
-      cost += LossRho(loss, r, scale);
+      cost += LossRho(kLoss, r, scale);
       weighted += w * r * r;
     }
     *jtj << a00, a01, a02, a01, a11, a12, a02, a12, a22;
@@ -258,11 +420,11 @@ NormalEquations<2> ClientFitNormalEquations(std::span<const ClientAp> aps, doubl
 void ApResidualAndJacobian(double sample_x_m, double sample_y_m, double rtt_ns,
                            double ap_x_m, double ap_y_m, double offset_ns,
                            double slope_ns_per_m, double* residual, double jacobian[3]) {
-  const double d = PlanarDistanceM(ap_x_m, ap_y_m, sample_x_m, sample_y_m);
-  *residual = rtt_ns - PredictRttNs(d, offset_ns, slope_ns_per_m);
-  const double g = d > 0.0 ? slope_ns_per_m / d : 0.0;
-  jacobian[0] = g * (ap_x_m - sample_x_m);
-  jacobian[1] = g * (ap_y_m - sample_y_m);
+  const ApSampleTerm e =
+      ApTerm(sample_x_m, sample_y_m, rtt_ns, ap_x_m, ap_y_m, offset_ns, slope_ns_per_m);
+  *residual = e.r;
+  jacobian[0] = e.j0;
+  jacobian[1] = e.j1;
   jacobian[2] = 1.0;
 }
 
@@ -277,17 +439,10 @@ void ClientResidualAndJacobian(const ClientAp& ap, double x_m, double y_m, doubl
 
 namespace {
 
-// The start grid's cost (the profile of FitApLocation below: the closed-form
-// best offset at each cell centre over the strided subset, Eq. 6) for every
-// cell, cost[i * ny + j]. The same arithmetic as the per-cell profile, in the
-// same order for each cell, so the costs are bit-identical to it: the subset
-// is gathered once into contiguous arrays (t relative to t[0]), and kLanes
-// cells of one grid column (same x, so dx^2 is shared) are evaluated side by
-// side, one accumulator pair per cell, which the compiler keeps in SIMD
-// registers (sqrt is correctly rounded in every lane). The grid was 70 % of
-// a 1k-sample fit (docs/benchmarks.md, "AP discovery").
-void GridCosts(FitWorkspace& ws, size_t n, size_t stride, double ref, double k, double c_lo,
-               double c_hi, const Grid& grid, double* cost) {
+// A strided subset (every `stride`-th filtered sample) gathered into the
+// contiguous arrays ws.gx, gy, gt, with t - ref: the start grid's (ref = t[0],
+// to avoid cancellation in sum r^2) and then the subset-first LM's (ref = 0).
+void GatherSubset(FitWorkspace& ws, size_t n, size_t stride, double ref) {
   ws.gx.clear();
   ws.gy.clear();
   ws.gt.clear();
@@ -296,18 +451,34 @@ void GridCosts(FitWorkspace& ws, size_t n, size_t stride, double ref, double k, 
     ws.gy.push_back(ws.y[i]);
     ws.gt.push_back(ws.t[i] - ref);
   }
+}
+
+// The start grid's cost (the profile of FitApLocation below: the closed-form
+// best offset at each cell centre, Eq. 6) over every `sub`-th sample of the
+// gathered subset, for the cells (i, j) of the block [i0, i1) x [j0, j1),
+// cost[(i - i0) * (j1 - j0) + j - j0]. The same arithmetic as the per-cell
+// profile, in the same order for each cell, so with sub = 1 the costs are
+// bit-identical to it: kLanes cells of one grid column (same x, so dx^2 is
+// shared) are evaluated side by side, one accumulator pair per cell, which the
+// compiler keeps in SIMD registers (sqrt is correctly rounded in every lane).
+// One sqrt per cell and sample: the grid was 70 % of a 1k-sample fit before
+// it was vectorized and 60 % after the LM was (docs/benchmarks.md, "AP discovery").
+void GridCosts(const FitWorkspace& ws, size_t sub, double k, double c_lo, double c_hi,
+               const Grid& grid, int i0, int i1, int j0, int j1, double* cost) {
   const size_t m_count = ws.gx.size();
-  const double m = static_cast<double>(m_count);  // the per-cell "m += 1.0", exact
-  constexpr int kLanes = 8;
+  double m = 0.0;  // the per-cell "m += 1.0", exact
+  for (size_t s = 0; s < m_count; s += sub) m += 1.0;
+  constexpr int kLanes = 4;
   using Lanes = Eigen::Array<double, kLanes, 1>;
-  for (int i = 0; i < grid.nx; ++i) {
+  const int width = j1 - j0;
+  for (int i = i0; i < i1; ++i) {
     const double px = grid.cx(i);
-    for (int j0 = 0; j0 < grid.ny; j0 += kLanes) {
-      const int lanes = std::min(kLanes, grid.ny - j0);
+    for (int jb = j0; jb < j1; jb += kLanes) {
+      const int lanes = std::min(kLanes, j1 - jb);
       Lanes py;
-      for (int l = 0; l < kLanes; ++l) py[l] = grid.cy(j0 + std::min(l, lanes - 1));
+      for (int l = 0; l < kLanes; ++l) py[l] = grid.cy(jb + std::min(l, lanes - 1));
       Lanes s1 = Lanes::Zero(), s2 = Lanes::Zero();
-      for (size_t s = 0; s < m_count; ++s) {
+      for (size_t s = 0; s < m_count; s += sub) {
         const double dx = ws.gx[s] - px;
         const double dx2 = dx * dx;
         const Lanes dy = ws.gy[s] - py;
@@ -317,10 +488,56 @@ void GridCosts(FitWorkspace& ws, size_t n, size_t stride, double ref, double k, 
       }
       for (int l = 0; l < lanes; ++l) {
         const double c = std::clamp(s1[l] / m, c_lo, c_hi);
-        cost[i * grid.ny + j0 + l] = s2[l] - 2.0 * c * s1[l] + m * c * c;
+        cost[(i - i0) * width + jb - j0 + l] = s2[l] - 2.0 * c * s1[l] + m * c * c;
       }
     }
   }
+}
+
+// Coarse-to-fine starts of Eq. 6 (the grid should cost what its information
+// is worth, issue 20): the local minima of a coarse grid (cells of twice
+// grid_cell_m, at most a quarter of max_grid_cells) ranked on every
+// kCoarseSub-th sample of the subset, then each refined to the best cell of
+// the fine grid (grid_cell_m, max_grid_cells) in the 4 x 4 block of fine cells
+// around the coarse centre, ranked on the whole subset. A coarse cell spans
+// about 2 x 2 fine cells, so the block is the coarse cell plus half of each
+// neighbour. Evaluates about max_grid_cells / 4 cells on a quarter of the
+// samples plus 16 cells per start: 1/16 + 16 starts / max_grid_cells of the
+// full fine grid. Writes the fine cells (i * ny + j, distinct, in the coarse
+// minima's order) to `out` and returns their number.
+constexpr size_t kCoarseSub = 4;
+
+int CoarseToFineStarts(FitWorkspace& ws, const ApFitOptions& options, double k, double c_lo,
+                       double c_hi, const Grid& fine, int* out) {
+  const Grid coarse =
+      MakeGrid(options.bounds, 2.0 * options.grid_cell_m, std::max(options.max_grid_cells / 4, 1));
+  ws.grid_cost.resize(static_cast<size_t>(coarse.nx) * coarse.ny);
+  GridCosts(ws, kCoarseSub, k, c_lo, c_hi, coarse, 0, coarse.nx, 0, coarse.ny,
+            ws.grid_cost.data());
+  int coarse_cells[kMaxStarts];
+  const int n_coarse = BestLocalMinima(ws.grid_cost.data(), coarse,
+                                       std::clamp(options.starts, 1, kMaxStarts), coarse_cells);
+  int found = 0;
+  for (int s = 0; s < n_coarse; ++s) {
+    const double px = coarse.cx(coarse_cells[s] / coarse.ny);
+    const double py = coarse.cy(coarse_cells[s] % coarse.ny);
+    // Fine cells whose centres are within 2 fine cells of (px, py).
+    auto first = [](double p, double p0, double d, int cells) {
+      const int c = d > 0.0 ? static_cast<int>(std::floor((p - p0) / d + 0.5)) - 2 : 0;
+      return std::clamp(c, 0, std::max(cells - 4, 0));
+    };
+    const int i0 = first(px, fine.x0, fine.dx, fine.nx), i1 = std::min(i0 + 4, fine.nx);
+    const int j0 = first(py, fine.y0, fine.dy, fine.ny), j1 = std::min(j0 + 4, fine.ny);
+    double block[16];
+    GridCosts(ws, 1, k, c_lo, c_hi, fine, i0, i1, j0, j1, block);
+    int best = 0;
+    for (int b = 1; b < (i1 - i0) * (j1 - j0); ++b) {
+      if (block[b] < block[best]) best = b;
+    }
+    const int cell = (i0 + best / (j1 - j0)) * fine.ny + j0 + best % (j1 - j0);
+    if (std::find(out, out + found, cell) == out + found) out[found++] = cell;
+  }
+  return found;
 }
 
 }  // namespace
@@ -335,20 +552,28 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
   const bool have_rssi = rssi_dbm.size() >= n_in;
 
   // Filter non-finite samples once; the RSSI becomes a linear centroid weight.
-  ws.x.clear();
-  ws.y.clear();
-  ws.t.clear();
-  ws.w.clear();
+  // Sized once and written by index (not push_back: its capacity check per
+  // element was a tenth of a 1k-sample fit once the grid and the LM were cut).
+  ws.x.resize(n_in);
+  ws.y.resize(n_in);
+  ws.t.resize(n_in);
+  ws.w.resize(n_in);
   double rssi_max = -std::numeric_limits<double>::infinity();
+  size_t kept = 0;
   for (size_t i = 0; i < n_in; ++i) {
     if (!std::isfinite(x_m[i]) || !std::isfinite(y_m[i]) || !std::isfinite(rtt_ns[i])) continue;
-    ws.x.push_back(x_m[i]);
-    ws.y.push_back(y_m[i]);
-    ws.t.push_back(rtt_ns[i]);
+    ws.x[kept] = x_m[i];
+    ws.y[kept] = y_m[i];
+    ws.t[kept] = rtt_ns[i];
     const double r = have_rssi ? rssi_dbm[i] : 0.0;
-    ws.w.push_back(r);
+    ws.w[kept] = r;
     if (std::isfinite(r)) rssi_max = std::max(rssi_max, r);
+    ++kept;
   }
+  ws.x.resize(kept);
+  ws.y.resize(kept);
+  ws.t.resize(kept);
+  ws.w.resize(kept);
   const size_t n = ws.x.size();
   fit.samples = static_cast<int32_t>(n);
   if (n < static_cast<size_t>(std::max(options.min_samples, 4))) {
@@ -409,12 +634,10 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
   };
 
   const Grid grid = MakeGrid(box, options.grid_cell_m, std::max(options.max_grid_cells, 1));
-  ws.grid_cost.resize(static_cast<size_t>(grid.nx) * grid.ny);
-  GridCosts(ws, n, stride, ref, k, options.offset_min_ns - ref, options.offset_max_ns - ref, grid,
-            ws.grid_cost.data());
+  GatherSubset(ws, n, stride, ref);
   int best_cells[kMaxStarts];
-  const int n_grid = BestLocalMinima(ws.grid_cost.data(), grid, std::clamp(options.starts, 1, kMaxStarts),
-                                     best_cells);
+  const int n_grid = CoarseToFineStarts(ws, options, k, options.offset_min_ns - ref,
+                                        options.offset_max_ns - ref, grid, best_cells);
 
   std::array<Vec<3>, kMaxStarts + 1> starts;
   int n_starts = 0;
@@ -425,13 +648,21 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
     starts[n_starts++] = Vec<3>(grid.cx(i), grid.cy(j), c);
   }
   {  // RSSI-weighted centroid (weights in linear power, relative to the strongest).
-    double sw = 0, sx = 0, sy = 0;
-    for (size_t i = 0; i < n; ++i) {
-      const double w = std::isfinite(ws.w[i]) ? std::pow(10.0, 0.1 * (ws.w[i] - rssi_max)) : 0.0;
-      sw += w;
-      sx += w * ws.x[i];
-      sy += w * ws.y[i];
-    }
+    // 10^(x / 10) as exp(x ln(10) / 10) in Eigen's vectorized exp (glibc's
+    // pow was 15 % of a 1k-sample fit and scalar exp still a quarter of the
+    // fixed cost per start); the weights move by an ulp or so, the start by
+    // ~1e-15 m, and the LM ends at the same optimum. In place: ws.w holds the
+    // RSSI until here and the weights after.
+    constexpr double kLn10Over10 = 0.23025850929940456840;
+    Eigen::Map<Eigen::ArrayXd> w(ws.w.data(), static_cast<Eigen::Index>(n));
+    const Eigen::Map<const Eigen::ArrayXd> wx(ws.x.data(), static_cast<Eigen::Index>(n));
+    const Eigen::Map<const Eigen::ArrayXd> wy(ws.y.data(), static_cast<Eigen::Index>(n));
+    // exp first, on its own (Eigen vectorizes it there, not inside a select);
+    // a finite RSSI gives a weight in (0, 1], a non-finite one NaN, inf or 0,
+    // which the select (no exp in it) sets to 0.
+    w = (kLn10Over10 * (w - rssi_max)).exp();
+    w = w.isFinite().select(w, 0.0);
+    double sw = w.sum(), sx = (w * wx).sum(), sy = (w * wy).sum();
     if (!(sw > 0.0)) {
       sw = static_cast<double>(n);
       sx = sy = 0;
@@ -449,10 +680,44 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
 
   const ApProblem problem{ws.x.data(), ws.y.data(), ws.t.data(), n, k, options.loss,
                           std::max(options.loss_scale_ns, 1e-12)};
+  // Subset first (fewer passes over all samples, issue 20): with at least
+  // 4 kLmSubset samples each start is first refined on a strided subset of
+  // about kLmSubset samples, and the subset's optimum (about one standard
+  // error of a 512-sample fit from the full optimum, centimetres at 4 ns
+  // noise: well inside its basin) is then polished on all samples in a few
+  // Newton iterations; the starts' 5-9 iterations from tens of metres away
+  // run on the subset. Starts whose subset optima coincide (to 1e-6 m and 1e-6 ns: the
+  // same basin, e.g. a grid minimum next to the centroid) are polished once.
+  // The polish runs to the same tolerances, so the fit is the same optimum of
+  // Eq. 6 on all samples; iterations counts both stages of the winning start.
+  constexpr size_t kLmSubset = 512;
+  const bool subset_first = n >= 4 * kLmSubset;
+  std::array<Vec<3>, kMaxStarts + 1> seeds;
+  std::array<int, kMaxStarts + 1> seed_iterations{};
+  int n_seeds = 0;
+  if (subset_first) {
+    // The grid's subset arrays are free again; they now hold the LM subset (t as is).
+    GatherSubset(ws, n, n / kLmSubset, 0.0);
+    const ApProblem subset{ws.gx.data(), ws.gy.data(), ws.gt.data(), ws.gx.size(), k,
+                           problem.loss, problem.scale};
+    for (int s = 0; s < n_starts; ++s) {
+      const LmResult<3> r = BoundedLm<3>(subset, starts[s], lo, hi, options.max_iterations);
+      bool same = false;
+      for (int q = 0; q < n_seeds && !same; ++q) {
+        same = (seeds[q] - r.theta).cwiseAbs().maxCoeff() <= 1e-6;
+      }
+      if (same) continue;
+      seeds[n_seeds] = r.theta;
+      seed_iterations[n_seeds++] = r.iterations;
+    }
+  } else {
+    for (int s = 0; s < n_starts; ++s) seeds[n_seeds++] = starts[s];
+  }
   LmResult<3> best;
   best.cost = std::numeric_limits<double>::infinity();
-  for (int s = 0; s < n_starts; ++s) {
-    const LmResult<3> r = BoundedLm<3>(problem, starts[s], lo, hi, options.max_iterations);
+  for (int s = 0; s < n_seeds; ++s) {
+    LmResult<3> r = BoundedLm<3>(problem, seeds[s], lo, hi, options.max_iterations);
+    r.iterations += seed_iterations[s];
     if (r.cost < best.cost) best = r;
   }
   if (!std::isfinite(best.cost)) {
@@ -460,10 +725,14 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
     return fit;
   }
 
-  Mat<3> jtj;
-  Vec<3> jtr;
-  double wrss = 0.0;
-  problem.Normal(best.theta, &jtj, &jtr, nullptr, &wrss);
+  // The LM result carries Normal's J^T W J at its theta; for the squared loss
+  // the weighted RSS is the cost itself, so no further pass over the samples.
+  Mat<3> jtj = best.jtj;
+  double wrss = best.cost;
+  if (options.loss != Loss::kSquared) {
+    Vec<3> jtr;
+    problem.Normal(best.theta, &jtj, &jtr, nullptr, &wrss);
+  }
   Eigen::SelfAdjointEigenSolver<Mat<3>> eig;
   eig.computeDirect(jtj);
   const double ev_min = eig.eigenvalues()[0], ev_max = eig.eigenvalues()[2];
