@@ -56,6 +56,12 @@ struct RangingMapConfig {
   // peeploc_nlos: the AP fit is FitApNlos (alpha_j fitted jointly, no Eq. 7 step).
   bool nlos = false;
   NlosFitOptions nlos_fit;
+  // peeploc_nlos: per-reading crowd-position uncertainty (CrowdPositionSigmas).
+  bool position_uncertainty = false;
+  double gps_sigma_m = 2.5;
+  double pdr_drift = 0.06;
+  double walk_weight_power = 0.0;  // CrowdWalkWeights
+  double slope_pool_sigma_ns_per_m = 0.0;  // FitMap's second pass
   // peeploc: on multi-floor data the map is refined in 3-D (floor_fit.h).
   bool floors = false;
 };
@@ -82,15 +88,96 @@ class RangingMapBuilder final : public MapBuilder {
   Result<ApMap> Fit(const CrowdSamples& crowd, const ApTruthView* oracle) const;
   void FitMap(const CrowdSamples& crowd, const std::vector<double>& t_corrected,
               const ApFitOptions& options, ApMap* map) const;
+  std::vector<double> CrowdPositionSigmas(const CrowdSamples& crowd) const;
+  std::vector<double> CrowdWalkWeights(const CrowdSamples& crowd) const;
   RangingMapConfig config_;
 };
+
+// What the phone knows of its own position's error, per crowd sample
+// (docs/estimators.md, "Crowd-position uncertainty"): a GPS row is off by
+// gps_sigma_m per axis; a PDR row by the hand-off's error plus a heading and
+// scale bias, which grow with the displacement D from the hand-off, so
+// s^2 = gps_sigma_m^2 + (pdr_drift D)^2; a surveyed row is exact. Empty when
+// the option is off or the crowd carries no sources (the store).
+std::vector<double> RangingMapBuilder::CrowdPositionSigmas(const CrowdSamples& crowd) const {
+  std::vector<double> out;
+  if (!config_.position_uncertainty || crowd.source.size() != crowd.size() ||
+      crowd.handoff_distance_m.size() != crowd.size()) {
+    return out;
+  }
+  out.resize(crowd.size());
+  const double g2 = config_.gps_sigma_m * config_.gps_sigma_m;
+  for (size_t k = 0; k < crowd.size(); ++k) {
+    const auto src = static_cast<PositionSource>(crowd.source[k]);
+    const double drift = config_.pdr_drift * crowd.handoff_distance_m[k];
+    out[k] = src == PositionSource::kSurveyed ? 0.0
+             : src == PositionSource::kPdr    ? std::sqrt(g2 + drift * drift)
+                                              : config_.gps_sigma_m;
+  }
+  return out;
+}
+
+// Per crowd sample, its weight in its AP's log-likelihood: n_wj^-p for the
+// n_wj readings of the AP from the sample's walk, scaled so that the AP's
+// weights sum to its reading count. A walk's readings share its position
+// error (the hand-off offset, the PDR heading and scale bias), so they are
+// not n_wj independent views of the AP: p = 1 gives every walk past the AP
+// the same say. Empty when p = 0 or the walks are unknown.
+std::vector<double> RangingMapBuilder::CrowdWalkWeights(const CrowdSamples& crowd) const {
+  std::vector<double> out;
+  const double p = config_.walk_weight_power;
+  if (!(p > 0.0) || crowd.walk.size() != crowd.size()) return out;
+  out.assign(crowd.size(), 1.0);
+  std::vector<std::pair<int32_t, size_t>> per_walk;
+  for (size_t j = 0; j + 1 < crowd.start.size(); ++j) {
+    const size_t b = crowd.start[j], e = crowd.start[j + 1];
+    per_walk.clear();
+    for (size_t k = b; k < e; ++k) per_walk.emplace_back(crowd.walk[k], 0);
+    std::sort(per_walk.begin(), per_walk.end());
+    std::vector<int32_t> walks;
+    std::vector<double> count;
+    for (const auto& pw : per_walk) {
+      if (walks.empty() || walks.back() != pw.first) {
+        walks.push_back(pw.first);
+        count.push_back(0.0);
+      }
+      count.back() += 1.0;
+    }
+    double sum = 0.0;
+    for (size_t k = b; k < e; ++k) {
+      const size_t at = std::lower_bound(walks.begin(), walks.end(), crowd.walk[k]) - walks.begin();
+      out[k] = std::pow(count[at], -p);
+      sum += out[k];
+    }
+    for (size_t k = b; k < e && sum > 0.0; ++k) out[k] *= static_cast<double>(e - b) / sum;
+  }
+  return out;
+}
 
 void RangingMapBuilder::FitMap(const CrowdSamples& crowd, const std::vector<double>& t_corrected,
                                const ApFitOptions& options, ApMap* map) const {
   const int64_t m = static_cast<int64_t>(map->aps.size());
+  const std::vector<double> pos_sigma = config_.nlos ? CrowdPositionSigmas(crowd) : std::vector<double>{};
+  const std::vector<double> walk_w = config_.nlos ? CrowdWalkWeights(crowd) : std::vector<double>{};
   // APs are independent, so the result is the same for any thread count. Small
   // maps run serially: waking a thread team costs more than it saves.
   const bool parallel = m > 1 && crowd.size() >= kParallelMinSamples;
+  // peeploc_nlos with slope_pool_sigma_ns_per_m: a second pass with a prior on
+  // every alpha_j at the median of the first pass's converged slopes (the
+  // slopes of one building share their physics; a per-AP slope diluted by the
+  // crowd's position error trades against the AP's distance from the walks).
+  NlosFitOptions nlos_options = config_.nlos_fit;
+  const int passes = config_.nlos && config_.slope_pool_sigma_ns_per_m > 0.0 ? 2 : 1;
+  for (int pass = 0; pass < passes; ++pass) {
+  if (pass == 1) {
+    std::vector<double> slopes;
+    for (const MappedAp& a : map->aps) {
+      if (a.status == FitStatus::kConverged) slopes.push_back(a.model.slope_ns_per_m);
+    }
+    if (slopes.size() < 3) break;
+    nlos_options.slope_prior_mean_ns_per_m = Median(slopes);
+    nlos_options.slope_prior_sigma_ns_per_m = config_.slope_pool_sigma_ns_per_m;
+  }
 #pragma omp parallel if (parallel)
   {
     FitWorkspace ws;
@@ -102,10 +189,12 @@ void RangingMapBuilder::FitMap(const CrowdSamples& crowd, const std::vector<doub
       };
       MappedAp& a = map->aps[j];
       if (config_.nlos) {
-        NlosFitOptions o = config_.nlos_fit;
+        NlosFitOptions o = nlos_options;
         o.ap = options;
-        const NlosApFit fit = FitApNlos(span(crowd.x_m), span(crowd.y_m), span(t_corrected),
-                                        span(crowd.rssi_dbm), o, &ws);
+        const NlosApFit fit =
+            FitApNlos(span(crowd.x_m), span(crowd.y_m), span(t_corrected), span(crowd.rssi_dbm), o,
+                      &ws, pos_sigma.empty() ? std::span<const double>() : span(pos_sigma),
+                      walk_w.empty() ? std::span<const double>() : span(walk_w));
         a.x_m = fit.x_m;
         a.y_m = fit.y_m;
         a.offset_ns = fit.offset_ns;
@@ -134,6 +223,7 @@ void RangingMapBuilder::FitMap(const CrowdSamples& crowd, const std::vector<doub
       a.status = fit.status;
       a.model.slope_ns_per_m = kTwoOverC_ns_per_m;
     }
+  }
   }
 }
 
@@ -544,6 +634,22 @@ std::vector<ParamSpec> NlosSpecs() {
           "sigma -> 0; the sniffer's quantisation alone is 1.2 ns)"),
       Num("excess_mean_max_ns", "ns", 500.0, 1.0, 1e6,
           "upper bound of the per-AP mean NLOS excess mu_j (lower bound 0.1 ns)"),
+      Choice("position_uncertainty", {"none", "phone"}, "none",
+             "phone: each crowd reading's Gaussian part gets the variance sigma_j^2 + "
+             "(alpha_j s_i)^2, s_i the phone's nominal position error (gps_sigma_m, pdr_drift; "
+             "errors in variables); none: every reading has sigma_j"),
+      Num("gps_sigma_m", "m", 2.5, 0.0, 1e3,
+          "nominal per-axis error of a GPS crowd position and of the PDR hand-off (smartphone "
+          "GPS 2 m and 1.5 m facade bias: sqrt(2^2 + 1.5^2))"),
+      Num("pdr_drift", "", 0.06, 0.0, 10.0,
+          "nominal PDR error per metre of displacement from the hand-off (3% scale and 3 deg "
+          "heading bias of learned inertial odometry: sqrt(0.03^2 + 0.052^2))"),
+      Num("walk_weight_power", "", 0.0, 0.0, 1.0,
+          "a crowd reading weighs n^-p in its AP's likelihood, n the AP's readings from its "
+          "walk (which share one position error): 0 every reading alike, 1 every walk alike"),
+      Num("slope_pool_sigma_ns_per_m", "ns/m", 0.0, 0.0, 1e3,
+          "> 0: refit every AP with a Gaussian prior of this width on alpha_j at the median "
+          "slope of the map's first fit; 0: no prior"),
   };
 }
 
@@ -581,6 +687,11 @@ Result<std::unique_ptr<MapBuilder>> MakeRangingBuilder(MapMode mode, std::string
           v.Choice("excess") == "none" ? ExcessModel::kNone : ExcessModel::kExponential;
       c.nlos_fit.sigma_floor_ns = v.Number("sigma_floor_ns");
       c.nlos_fit.excess_mean_max_ns = v.Number("excess_mean_max_ns");
+      c.position_uncertainty = v.Choice("position_uncertainty") == "phone";
+      c.gps_sigma_m = v.Number("gps_sigma_m");
+      c.pdr_drift = v.Number("pdr_drift");
+      c.walk_weight_power = v.Number("walk_weight_power");
+      c.slope_pool_sigma_ns_per_m = v.Number("slope_pool_sigma_ns_per_m");
     } else {
       const std::string& loss = v.Choice("loss");
       c.ap.loss =
