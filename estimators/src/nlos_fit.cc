@@ -206,16 +206,6 @@ struct EmgConstants {
   EmgConstants(double s, double m)
       : sigma(s), is(1.0 / s), is2(is * is), im(1.0 / m), im2(im * im), im3(im2 * im),
         s_over_m(s * im), log_mu(std::log(m)), half_s2_m2(0.5 * s_over_m * s_over_m) {}
-  // The same mu with another sigma (one reading's inflated sigma_i, EivSigma).
-  EmgConstants WithSigma(double s) const {
-    EmgConstants k = *this;
-    k.sigma = s;
-    k.is = 1.0 / s;
-    k.is2 = k.is * k.is;
-    k.s_over_m = s * im;
-    k.half_s2_m2 = 0.5 * k.s_over_m * k.s_over_m;
-    return k;
-  }
 };
 
 // Every term of a reading's log density times w (a weighted log-likelihood).
@@ -224,23 +214,6 @@ inline void ScaleTerms(double w, EmgTerms* e) {
                     &e->d_sm, &e->d_mm}) {
     *p *= w;
   }
-}
-
-// Errors in variables (docs/estimators.md, "Crowd-position uncertainty"): a
-// reading whose crowd position is off by e ~ N(0, v I) (v = s_i^2, per axis)
-// has its distance off by u . e to first order, so its Gaussian part has the
-// variance S^2 = sigma^2 + alpha^2 v. S and its derivatives in (sigma, alpha):
-//   S_s = sigma / S, S_a = alpha v / S,
-//   S_ss = alpha^2 v / S^3, S_sa = -sigma alpha v / S^3, S_aa = sigma^2 v / S^3.
-struct EivSigma {
-  double S, s, a, ss, sa, aa;
-};
-inline EivSigma EivSigmaAt(double sigma, double alpha, double v) {
-  const double s2 = sigma * sigma + alpha * alpha * v;
-  const double S = std::sqrt(s2);
-  const double inv = 1.0 / S, inv3 = inv / s2;
-  return {S, sigma * inv, alpha * v * inv, alpha * alpha * v * inv3, -sigma * alpha * v * inv3,
-          sigma * sigma * v * inv3};
 }
 
 // log f alone (the solver's trial costs): for z < 0 only log(erfcx / 2)
@@ -309,32 +282,18 @@ struct ApNlosProblem {
   size_t stride = 1;
   bool fused_trial = false;
   bool flat_likelihood = true;
-  // Per-reading crowd-position variance v_i = s_i^2 (m^2, per axis; EivSigma),
-  // or nullptr: every reading's Gaussian part has sigma.
-  const double* v = nullptr;
-  // Per-reading weights of the log-likelihood (a walk's share, WalkWeights), or nullptr: 1.
+  // Per-reading weights of the log-likelihood (FitApNlos's `weights`), or nullptr: 1.
   const double* w = nullptr;
-  // A Gaussian prior on alpha (NlosFitOptions::slope_prior_*): NLL += (alpha -
-  // m)^2 / (2 tau^2), divided by the stride on a subset so that it weighs
-  // against the same share of readings.
-  double slope_prior_mean = 0.0, slope_prior_inv_var = 0.0;
-  double PriorNll(double alpha) const {
-    const double d = alpha - slope_prior_mean;
-    return 0.5 * slope_prior_inv_var * d * d / static_cast<double>(stride);
-  }
 
   double Cost(const Vec<kP>& th) const {
     const EmgConstants k(th[4], th[5]);
     double nll = 0.0;
     for (size_t i = 0; i < n; i += stride) {
       const double d = PlanarDistanceM(x[i], y[i], th[0], th[1]);
-      const double r = t[i] - th[2] - th[3] * d;
-      const double lf = v != nullptr && v[i] > 0.0
-                            ? EmgLogFOnly(r, k.WithSigma(std::sqrt(th[4] * th[4] + th[3] * th[3] * v[i])))
-                            : EmgLogFOnly(r, k);
+      const double lf = EmgLogFOnly(t[i] - th[2] - th[3] * d, k);
       nll -= w != nullptr ? w[i] * lf : lf;
     }
-    return 2.0 * (nll + PriorNll(th[3]));
+    return 2.0 * nll;
   }
 
   double Normal(const Vec<kP>& th, Mat<kP>* jtj, Vec<kP>* jtr, Mat<kP>* hessian) const {
@@ -347,32 +306,11 @@ struct ApNlosProblem {
     double hss = 0, hsm = 0, hmm = 0, fss = 0, fsm = 0, fmm = 0;
     double grad[kP] = {0, 0, 0, 0, 0, 0};
     double nll = 0.0;
-    double hsa[4] = {0, 0, 0, 0};  // EIV: -l_rS S_a g (the alpha row's S coupling)
-    double ha3 = 0.0, has = 0.0;    // EIV: the rest of the (alpha, alpha) and (sigma, alpha) terms
     for (size_t i = 0; i < n; i += stride) {
       const Geometry q = ReadingGeometry(x[i], y[i], t[i], th[0], th[1], th[2], th[3]);
       const double* g = q.g;
-      EmgTerms e;
-      if (v != nullptr && v[i] > 0.0) {
-        // The chain rule through S (EivSigma): l_sigma = l_S S_s, l_alpha gains
-        // l_S S_a, and the Hessian gains the terms of S's derivatives.
-        const EivSigma es = EivSigmaAt(th[4], th[3], v[i]);
-        e = EmgTermsAt(q.r, k.WithSigma(es.S));
-        if (w != nullptr) ScaleTerms(w[i], &e);
-        grad[3] -= e.d_s * es.a;
-        for (int a = 0; a < 4; ++a) hsa[a] -= e.d_rs * es.a * g[a];
-        ha3 -= e.d_ss * es.a * es.a + e.d_s * es.aa;
-        has -= e.d_ss * es.a * es.s + e.d_s * es.sa;
-        hm[3] -= e.d_sm * es.a;
-        // The sigma row: S_s times the S derivatives (plus l_S S_ss).
-        e.d_ss = e.d_ss * es.s * es.s + e.d_s * es.ss;
-        e.d_s *= es.s;
-        e.d_rs *= es.s;
-        e.d_sm *= es.s;
-      } else {
-        e = EmgTermsAt(q.r, k);
-        if (w != nullptr) ScaleTerms(w[i], &e);
-      }
+      EmgTerms e = EmgTermsAt(q.r, k);
+      if (w != nullptr) ScaleTerms(w[i], &e);  // a weighted reading: every term times w_i
       nll -= e.log_f;
       for (int a = 0; a < 4; ++a) grad[a] -= e.d_r * g[a];
       grad[4] -= e.d_s;
@@ -403,12 +341,6 @@ struct ApNlosProblem {
       hmm -= e.d_mm;
     }
     Mat<kP> h, f = Mat<kP>::Zero();
-    if (slope_prior_inv_var > 0.0) {
-      const double iv = slope_prior_inv_var / static_cast<double>(stride);
-      nll += PriorNll(th[3]);
-      grad[3] += iv * (th[3] - slope_prior_mean);
-      gg[3][3] += iv;
-    }
     for (int a = 0; a < 4; ++a) {
       for (int b = 0; b <= a; ++b) f(a, b) = gg[a][b];
     }
@@ -428,11 +360,6 @@ struct ApNlosProblem {
     h(4, 4) = hss;
     h(5, 4) = hsm;
     h(5, 5) = hmm;
-    if (v != nullptr) {  // EIV: d^2 / d alpha d(x, y, c), d alpha^2 and d sigma d alpha through S
-      for (int a = 0; a < 3; ++a) h(3, a) += hsa[a];
-      h(3, 3) += 2.0 * hsa[3] + ha3;
-      h(4, 3) += has;
-    }
     h = h.selfadjointView<Eigen::Lower>();
     f = f.selfadjointView<Eigen::Lower>();
     if (lo != nullptr && hi != nullptr) {
@@ -674,10 +601,10 @@ EmgTerms EmgLogDensity(double r, double sigma, double mu) {
 NlosApModel NlosApNegLogLikelihood(std::span<const double> x_m, std::span<const double> y_m,
                                    std::span<const double> rtt_ns,
                                    const std::array<double, kNlosApParams>& theta,
-                                   std::span<const double> position_var_m2) {
+                                   std::span<const double> weights) {
   ApNlosProblem problem{x_m.data(), y_m.data(), rtt_ns.data(),
                         std::min({x_m.size(), y_m.size(), rtt_ns.size()})};
-  if (position_var_m2.size() >= problem.n) problem.v = position_var_m2.data();
+  if (weights.size() >= problem.n) problem.w = weights.data();
   Vec<kP> th;
   for (int k = 0; k < kP; ++k) th[k] = theta[k];
   Mat<kP> f, h;
@@ -694,7 +621,7 @@ NlosApModel NlosApNegLogLikelihood(std::span<const double> x_m, std::span<const 
 NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
                     std::span<const double> rtt_ns, std::span<const double> rssi_dbm,
                     const NlosFitOptions& options, FitWorkspace* workspace,
-                    std::span<const double> position_sigma_m, std::span<const double> weights) {
+                    std::span<const double> weights) {
   NlosApFit fit;
   FitWorkspace local;
   FitWorkspace& ws = workspace != nullptr ? *workspace : local;
@@ -710,25 +637,18 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
     return fit;
   }
   const size_t n = ws.x.size();
-  // Per-reading crowd-position variances s_i^2, filtered as ws is (finite
-  // position and RTT, Eq6Start / FitApLocation); only the EMG likelihood uses
-  // them (ExcessModel::kNone stays the plain 4-parameter least squares).
-  std::vector<double> pos_var, wts;
+  // Per-reading weights, filtered as ws is (finite position and RTT: Eq6Start,
+  // FitApLocation); the Eq. 6 start and excess = none ignore them.
+  std::vector<double> wts;
   const size_t n_in = std::min({x_m.size(), y_m.size(), rtt_ns.size()});
-  const bool emg = options.excess == ExcessModel::kExponential;
-  for (size_t i = 0; i < n_in; ++i) {
-    if (!std::isfinite(x_m[i]) || !std::isfinite(y_m[i]) || !std::isfinite(rtt_ns[i])) continue;
-    if (emg && position_sigma_m.size() >= n_in) {
-      const double s = position_sigma_m[i];
-      pos_var.push_back(std::isfinite(s) ? s * s : 0.0);
+  if (options.excess == ExcessModel::kExponential && weights.size() >= n_in) {
+    wts.reserve(n);
+    for (size_t i = 0; i < n_in; ++i) {
+      if (!std::isfinite(x_m[i]) || !std::isfinite(y_m[i]) || !std::isfinite(rtt_ns[i])) continue;
+      wts.push_back(std::isfinite(weights[i]) && weights[i] > 0.0 ? weights[i] : 0.0);
     }
-    if (emg && weights.size() >= n_in) wts.push_back(std::isfinite(weights[i]) ? weights[i] : 0.0);
+    if (wts.size() != n) wts.clear();  // cannot happen: the same filter
   }
-  if (pos_var.size() != n) pos_var.clear();  // cannot happen: the same filter
-  if (wts.size() != n) wts.clear();
-  double mean_var = 0.0;
-  for (const double v : pos_var) mean_var += v;
-  if (!pos_var.empty()) mean_var /= static_cast<double>(pos_var.size());
   const double k0 = kTwoOverC_ns_per_m;
   const double a_lo = options.slope_min_ns_per_m, a_hi = options.slope_max_ns_per_m;
   const double alpha0 = std::clamp(k0, a_lo, a_hi);
@@ -806,12 +726,7 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
   // fused_trial on the subset too: its steps are nearly all accepted (BM_ApNlosExcessData/10000/1
   // 5.2 ms fused against 5.5 ms with separate trial costs, interleaved runs).
   ApNlosProblem problem{ws.x.data(), ws.y.data(), ws.t.data(), n, &lo, &hi, stride, true};
-  if (!pos_var.empty()) problem.v = pos_var.data();
   if (!wts.empty()) problem.w = wts.data();
-  if (options.slope_prior_sigma_ns_per_m > 0.0) {
-    problem.slope_prior_mean = options.slope_prior_mean_ns_per_m;
-    problem.slope_prior_inv_var = 1.0 / (options.slope_prior_sigma_ns_per_m * options.slope_prior_sigma_ns_per_m);
-  }
   // Start by the method of moments of the EMG on the Eq. 6 residuals: mu from
   // the third central moment 2 mu^3 (at most 0.9 of the spread), sigma from
   // var = sigma^2 + mu^2, and c moved down by the excess mean so that the
@@ -822,11 +737,7 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
   const double mu_mom =
       std::clamp(std::cbrt(std::max(third, 0.0) / 2.0), spread / std::sqrt(2.0), 0.9 * spread);
   const double mu0 = std::clamp(mu_mom, m_lo, m_hi);
-  // With crowd-position variances the Gaussian part starts without their mean
-  // share alpha^2 E[s^2] (at most half of what is left of the spread).
-  const double gauss_var = std::max(var - mu_mom * mu_mom, 0.0);
-  const double sigma0 = std::clamp(
-      std::sqrt(std::max(gauss_var - alpha0 * alpha0 * mean_var, 0.5 * gauss_var)), s_lo, s_hi);
+  const double sigma0 = std::clamp(std::sqrt(std::max(var - mu_mom * mu_mom, 0.0)), s_lo, s_hi);
   const double c0 = start.offset_ns + mean - mu0;
   const double alpha7 = FitApSlope(ws.x, ws.y, ws.t, start.x_m, start.y_m, c0, a_lo, a_hi);
   std::array<LmResult<kP>, 2> subset;

@@ -56,12 +56,8 @@ struct RangingMapConfig {
   // peeploc_nlos: the AP fit is FitApNlos (alpha_j fitted jointly, no Eq. 7 step).
   bool nlos = false;
   NlosFitOptions nlos_fit;
-  // peeploc_nlos: per-reading crowd-position uncertainty (CrowdPositionSigmas).
-  bool position_uncertainty = false;
-  double gps_sigma_m = 2.5;
-  double pdr_drift = 0.06;
-  double walk_weight_power = 0.0;  // CrowdWalkWeights
-  double slope_pool_sigma_ns_per_m = 0.0;  // FitMap's second pass
+  // peeploc_nlos: the power of the per-walk weights (CrowdWalkWeights).
+  double walk_weight_power = 0.0;
   // peeploc: on multi-floor data the map is refined in 3-D (floor_fit.h).
   bool floors = false;
 };
@@ -85,37 +81,16 @@ class RangingMapBuilder final : public MapBuilder {
   }
 
  private:
-  Result<ApMap> Fit(const CrowdSamples& crowd, const ApTruthView* oracle) const;
-  void FitMap(const CrowdSamples& crowd, const std::vector<double>& t_corrected,
-              const ApFitOptions& options, ApMap* map) const;
-  std::vector<double> CrowdPositionSigmas(const CrowdSamples& crowd) const;
-  std::vector<double> CrowdWalkWeights(const CrowdSamples& crowd) const;
+  // `walks`: the walk of every crowd sample (CrowdWalks), or empty (the store).
+  Result<ApMap> Fit(const CrowdSamples& crowd, const ApTruthView* oracle,
+                    const std::vector<int32_t>& walks = {}) const;
+  void FitMap(const CrowdSamples& crowd, const std::vector<int32_t>& walks,
+              const std::vector<double>& t_corrected, const ApFitOptions& options,
+              ApMap* map) const;
+  std::vector<double> CrowdWalkWeights(const CrowdSamples& crowd,
+                                       const std::vector<int32_t>& walks) const;
   RangingMapConfig config_;
 };
-
-// What the phone knows of its own position's error, per crowd sample
-// (docs/estimators.md, "Crowd-position uncertainty"): a GPS row is off by
-// gps_sigma_m per axis; a PDR row by the hand-off's error plus a heading and
-// scale bias, which grow with the displacement D from the hand-off, so
-// s^2 = gps_sigma_m^2 + (pdr_drift D)^2; a surveyed row is exact. Empty when
-// the option is off or the crowd carries no sources (the store).
-std::vector<double> RangingMapBuilder::CrowdPositionSigmas(const CrowdSamples& crowd) const {
-  std::vector<double> out;
-  if (!config_.position_uncertainty || crowd.source.size() != crowd.size() ||
-      crowd.handoff_distance_m.size() != crowd.size()) {
-    return out;
-  }
-  out.resize(crowd.size());
-  const double g2 = config_.gps_sigma_m * config_.gps_sigma_m;
-  for (size_t k = 0; k < crowd.size(); ++k) {
-    const auto src = static_cast<PositionSource>(crowd.source[k]);
-    const double drift = config_.pdr_drift * crowd.handoff_distance_m[k];
-    out[k] = src == PositionSource::kSurveyed ? 0.0
-             : src == PositionSource::kPdr    ? std::sqrt(g2 + drift * drift)
-                                              : config_.gps_sigma_m;
-  }
-  return out;
-}
 
 // Per crowd sample, its weight in its AP's log-likelihood: n_wj^-p for the
 // n_wj readings of the AP from the sample's walk, scaled so that the AP's
@@ -123,30 +98,21 @@ std::vector<double> RangingMapBuilder::CrowdPositionSigmas(const CrowdSamples& c
 // error (the hand-off offset, the PDR heading and scale bias), so they are
 // not n_wj independent views of the AP: p = 1 gives every walk past the AP
 // the same say. Empty when p = 0 or the walks are unknown.
-std::vector<double> RangingMapBuilder::CrowdWalkWeights(const CrowdSamples& crowd) const {
+std::vector<double> RangingMapBuilder::CrowdWalkWeights(const CrowdSamples& crowd,
+                                                        const std::vector<int32_t>& walks) const {
   std::vector<double> out;
   const double p = config_.walk_weight_power;
-  if (!(p > 0.0) || crowd.walk.size() != crowd.size()) return out;
+  if (!(p > 0.0) || walks.size() != crowd.size()) return out;
   out.assign(crowd.size(), 1.0);
-  std::vector<std::pair<int32_t, size_t>> per_walk;
+  std::vector<int32_t> sorted;  // one AP's walk indices
   for (size_t j = 0; j + 1 < crowd.start.size(); ++j) {
     const size_t b = crowd.start[j], e = crowd.start[j + 1];
-    per_walk.clear();
-    for (size_t k = b; k < e; ++k) per_walk.emplace_back(crowd.walk[k], 0);
-    std::sort(per_walk.begin(), per_walk.end());
-    std::vector<int32_t> walks;
-    std::vector<double> count;
-    for (const auto& pw : per_walk) {
-      if (walks.empty() || walks.back() != pw.first) {
-        walks.push_back(pw.first);
-        count.push_back(0.0);
-      }
-      count.back() += 1.0;
-    }
+    sorted.assign(walks.begin() + b, walks.begin() + e);
+    std::sort(sorted.begin(), sorted.end());
     double sum = 0.0;
     for (size_t k = b; k < e; ++k) {
-      const size_t at = std::lower_bound(walks.begin(), walks.end(), crowd.walk[k]) - walks.begin();
-      out[k] = std::pow(count[at], -p);
+      const auto same = std::equal_range(sorted.begin(), sorted.end(), walks[k]);
+      out[k] = std::pow(static_cast<double>(same.second - same.first), -p);
       sum += out[k];
     }
     for (size_t k = b; k < e && sum > 0.0; ++k) out[k] *= static_cast<double>(e - b) / sum;
@@ -154,30 +120,27 @@ std::vector<double> RangingMapBuilder::CrowdWalkWeights(const CrowdSamples& crow
   return out;
 }
 
-void RangingMapBuilder::FitMap(const CrowdSamples& crowd, const std::vector<double>& t_corrected,
+// The walk of every row of GatherCrowdSamples(obs): its rows are grouped by AP
+// in crowd order, which a stable sort by AP reproduces.
+std::vector<int32_t> CrowdWalks(const Observations& obs) {
+  const CrowdTable& c = obs.crowd;
+  std::vector<size_t> order(c.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return c.ap[a] < c.ap[b]; });
+  std::vector<int32_t> walks(order.size());
+  for (size_t k = 0; k < order.size(); ++k) walks[k] = c.walk[order[k]];
+  return walks;
+}
+
+void RangingMapBuilder::FitMap(const CrowdSamples& crowd, const std::vector<int32_t>& walks,
+                               const std::vector<double>& t_corrected,
                                const ApFitOptions& options, ApMap* map) const {
   const int64_t m = static_cast<int64_t>(map->aps.size());
-  const std::vector<double> pos_sigma = config_.nlos ? CrowdPositionSigmas(crowd) : std::vector<double>{};
-  const std::vector<double> walk_w = config_.nlos ? CrowdWalkWeights(crowd) : std::vector<double>{};
+  const std::vector<double> walk_w =
+      config_.nlos ? CrowdWalkWeights(crowd, walks) : std::vector<double>{};
   // APs are independent, so the result is the same for any thread count. Small
   // maps run serially: waking a thread team costs more than it saves.
   const bool parallel = m > 1 && crowd.size() >= kParallelMinSamples;
-  // peeploc_nlos with slope_pool_sigma_ns_per_m: a second pass with a prior on
-  // every alpha_j at the median of the first pass's converged slopes (the
-  // slopes of one building share their physics; a per-AP slope diluted by the
-  // crowd's position error trades against the AP's distance from the walks).
-  NlosFitOptions nlos_options = config_.nlos_fit;
-  const int passes = config_.nlos && config_.slope_pool_sigma_ns_per_m > 0.0 ? 2 : 1;
-  for (int pass = 0; pass < passes; ++pass) {
-  if (pass == 1) {
-    std::vector<double> slopes;
-    for (const MappedAp& a : map->aps) {
-      if (a.status == FitStatus::kConverged) slopes.push_back(a.model.slope_ns_per_m);
-    }
-    if (slopes.size() < 3) break;
-    nlos_options.slope_prior_mean_ns_per_m = Median(slopes);
-    nlos_options.slope_prior_sigma_ns_per_m = config_.slope_pool_sigma_ns_per_m;
-  }
 #pragma omp parallel if (parallel)
   {
     FitWorkspace ws;
@@ -189,12 +152,11 @@ void RangingMapBuilder::FitMap(const CrowdSamples& crowd, const std::vector<doub
       };
       MappedAp& a = map->aps[j];
       if (config_.nlos) {
-        NlosFitOptions o = nlos_options;
+        NlosFitOptions o = config_.nlos_fit;
         o.ap = options;
         const NlosApFit fit =
             FitApNlos(span(crowd.x_m), span(crowd.y_m), span(t_corrected), span(crowd.rssi_dbm), o,
-                      &ws, pos_sigma.empty() ? std::span<const double>() : span(pos_sigma),
-                      walk_w.empty() ? std::span<const double>() : span(walk_w));
+                      &ws, walk_w.empty() ? std::span<const double>() : span(walk_w));
         a.x_m = fit.x_m;
         a.y_m = fit.y_m;
         a.offset_ns = fit.offset_ns;
@@ -224,7 +186,6 @@ void RangingMapBuilder::FitMap(const CrowdSamples& crowd, const std::vector<doub
       a.model.slope_ns_per_m = kTwoOverC_ns_per_m;
     }
   }
-  }
 }
 
 Result<ApMap> RangingMapBuilder::Build(const Observations& obs, const ApTruthView* oracle) const {
@@ -243,7 +204,9 @@ Result<ApMap> RangingMapBuilder::Build(const Observations& obs, const ApTruthVie
                        " APs, the directory " + std::to_string(m));
     }
   }
-  Result<ApMap> map = Fit(GatherCrowdSamples(obs), oracle);
+  const bool walk_weights = config_.nlos && config_.walk_weight_power > 0.0;
+  Result<ApMap> map =
+      Fit(GatherCrowdSamples(obs), oracle, walk_weights ? CrowdWalks(obs) : std::vector<int32_t>{});
   if (config_.floors && map.ok() && obs.floors.count() > 1) {  // floor_fit.h, step 2
     FloorFitOptions o;
     o.bounds = obs.world.bounds.Expanded(config_.margin_m);
@@ -261,7 +224,8 @@ Result<ApMap> RangingMapBuilder::Build(const Observations& obs, const ApTruthVie
   return map;
 }
 
-Result<ApMap> RangingMapBuilder::Fit(const CrowdSamples& crowd, const ApTruthView* oracle) const {
+Result<ApMap> RangingMapBuilder::Fit(const CrowdSamples& crowd, const ApTruthView* oracle,
+                                     const std::vector<int32_t>& walks) const {
   const MapMode mode = config_.mode;
   const size_t m = crowd.bssid.size();
   const size_t devices = crowd.device_names.size();
@@ -329,7 +293,7 @@ Result<ApMap> RangingMapBuilder::Fit(const CrowdSamples& crowd, const ApTruthVie
       if (!finite) a.x_m = a.y_m = a.offset_ns = 0.0;
     }
   } else {
-    FitMap(crowd, t_corrected, ap_options, &map);
+    FitMap(crowd, walks, t_corrected, ap_options, &map);
     if (crowd_devices > 1) {
       // Alternate map fit and device-offset update (see the file comment).
       std::vector<std::vector<double>> residuals(devices);
@@ -356,7 +320,7 @@ Result<ApMap> RangingMapBuilder::Fit(const CrowdSamples& crowd, const ApTruthVie
         }
         if (change < 1e-6) break;
         correct();
-        FitMap(crowd, t_corrected, ap_options, &map);
+        FitMap(crowd, walks, t_corrected, ap_options, &map);
       }
     }
   }
@@ -634,22 +598,9 @@ std::vector<ParamSpec> NlosSpecs() {
           "sigma -> 0; the sniffer's quantisation alone is 1.2 ns)"),
       Num("excess_mean_max_ns", "ns", 500.0, 1.0, 1e6,
           "upper bound of the per-AP mean NLOS excess mu_j (lower bound 0.1 ns)"),
-      Choice("position_uncertainty", {"none", "phone"}, "none",
-             "phone: each crowd reading's Gaussian part gets the variance sigma_j^2 + "
-             "(alpha_j s_i)^2, s_i the phone's nominal position error (gps_sigma_m, pdr_drift; "
-             "errors in variables); none: every reading has sigma_j"),
-      Num("gps_sigma_m", "m", 2.5, 0.0, 1e3,
-          "nominal per-axis error of a GPS crowd position and of the PDR hand-off (smartphone "
-          "GPS 2 m and 1.5 m facade bias: sqrt(2^2 + 1.5^2))"),
-      Num("pdr_drift", "", 0.06, 0.0, 10.0,
-          "nominal PDR error per metre of displacement from the hand-off (3% scale and 3 deg "
-          "heading bias of learned inertial odometry: sqrt(0.03^2 + 0.052^2))"),
       Num("walk_weight_power", "", 0.0, 0.0, 1.0,
           "a crowd reading weighs n^-p in its AP's likelihood, n the AP's readings from its "
           "walk (which share one position error): 0 every reading alike, 1 every walk alike"),
-      Num("slope_pool_sigma_ns_per_m", "ns/m", 0.0, 0.0, 1e3,
-          "> 0: refit every AP with a Gaussian prior of this width on alpha_j at the median "
-          "slope of the map's first fit; 0: no prior"),
   };
 }
 
@@ -687,11 +638,7 @@ Result<std::unique_ptr<MapBuilder>> MakeRangingBuilder(MapMode mode, std::string
           v.Choice("excess") == "none" ? ExcessModel::kNone : ExcessModel::kExponential;
       c.nlos_fit.sigma_floor_ns = v.Number("sigma_floor_ns");
       c.nlos_fit.excess_mean_max_ns = v.Number("excess_mean_max_ns");
-      c.position_uncertainty = v.Choice("position_uncertainty") == "phone";
-      c.gps_sigma_m = v.Number("gps_sigma_m");
-      c.pdr_drift = v.Number("pdr_drift");
       c.walk_weight_power = v.Number("walk_weight_power");
-      c.slope_pool_sigma_ns_per_m = v.Number("slope_pool_sigma_ns_per_m");
     } else {
       const std::string& loss = v.Choice("loss");
       c.ap.loss =

@@ -180,52 +180,6 @@ size_t DeviceCount(const Observations& obs) {
 
 }  // namespace
 
-namespace {
-
-// Per crowd row (crowd order): the source of the walk's trajectory row at or
-// before the reading's time (the first row if none is earlier) and, for PDR,
-// the distance from the walk's first PDR row (CrowdSamples). Empty when the
-// observations have no trajectory.
-void CrowdRowSources(const Observations& obs, std::vector<uint8_t>* source,
-                     std::vector<double>* handoff_m) {
-  const CrowdTable& c = obs.crowd;
-  const TrajectoryTable& tr = obs.trajectory;
-  source->clear();
-  handoff_m->clear();
-  if (tr.size() == 0 || tr.source.size() != tr.size()) return;
-  const size_t walks = obs.walks.size();
-  std::vector<std::vector<size_t>> rows(walks);  // per walk, by time
-  for (size_t i = 0; i < tr.size(); ++i) {
-    if (tr.walk[i] >= 0 && static_cast<size_t>(tr.walk[i]) < walks) rows[tr.walk[i]].push_back(i);
-  }
-  std::vector<double> hx(walks, 0.0), hy(walks, 0.0);
-  for (size_t w = 0; w < walks; ++w) {
-    std::stable_sort(rows[w].begin(), rows[w].end(),
-                     [&](size_t a, size_t b) { return tr.time_ns[a] < tr.time_ns[b]; });
-    for (const size_t i : rows[w]) {
-      if (tr.source[i] != static_cast<uint8_t>(PositionSource::kPdr)) continue;
-      hx[w] = tr.est_x_m[i];
-      hy[w] = tr.est_y_m[i];
-      break;
-    }
-  }
-  source->assign(c.size(), static_cast<uint8_t>(PositionSource::kGps));
-  handoff_m->assign(c.size(), 0.0);
-  for (size_t i = 0; i < c.size(); ++i) {
-    const std::vector<size_t>& r = rows[c.walk[i]];
-    if (r.empty()) continue;
-    auto it = std::upper_bound(r.begin(), r.end(), c.time_ns[i],
-                               [&](int64_t t, size_t k) { return t < tr.time_ns[k]; });
-    const size_t k = it == r.begin() ? r.front() : *(it - 1);
-    (*source)[i] = tr.source[k];
-    if (tr.source[k] == static_cast<uint8_t>(PositionSource::kPdr)) {
-      (*handoff_m)[i] = std::hypot(c.est_x_m[i] - hx[c.walk[i]], c.est_y_m[i] - hy[c.walk[i]]);
-    }
-  }
-}
-
-}  // namespace
-
 CrowdSamples GatherCrowdSamples(const Observations& obs) {
   const size_t m = obs.aps.size();
   const CrowdTable& c = obs.crowd;
@@ -245,14 +199,6 @@ CrowdSamples GatherCrowdSamples(const Observations& obs) {
   g.rtt_ns.resize(n);
   g.rssi_dbm.resize(n);
   g.device.resize(n);
-  std::vector<uint8_t> source;
-  std::vector<double> handoff_m;
-  CrowdRowSources(obs, &source, &handoff_m);
-  if (!source.empty()) {
-    g.source.resize(n);
-    g.handoff_distance_m.resize(n);
-  }
-  g.walk.resize(n);
   std::vector<size_t> next(g.start.begin(), g.start.end() - 1);
   for (size_t i = 0; i < n; ++i) {  // stable: crowd row order within an AP
     const size_t k = next[c.ap[i]]++;
@@ -261,11 +207,6 @@ CrowdSamples GatherCrowdSamples(const Observations& obs) {
     g.rtt_ns[k] = c.rtt_ns[i];
     g.rssi_dbm[k] = c.rssi_dbm.empty() ? 0.0 : c.rssi_dbm[i];
     g.device[k] = obs.walks.device[c.walk[i]];
-    g.walk[k] = c.walk[i];
-    if (!source.empty()) {
-      g.source[k] = source[i];
-      g.handoff_distance_m[k] = handoff_m[i];
-    }
   }
   return g;
 }

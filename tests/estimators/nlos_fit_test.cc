@@ -15,6 +15,8 @@
 
 #include "peeploc/core/random.h"
 #include "peeploc/core/ranging_model.h"
+#include "peeploc/estimators/registry.h"
+#include "synthetic.h"
 
 namespace peeploc::est {
 namespace {
@@ -322,6 +324,134 @@ TEST(FitApNlos, StartsOnASubsetReachTheFullDataOptimum) {
   EXPECT_NEAR(a.neg_log_likelihood, b.neg_log_likelihood, 1e-8 * std::abs(a.neg_log_likelihood));
   for (int k = 0; k < 36; ++k) {
     EXPECT_NEAR(a.covariance[k], b.covariance[k], 1e-5 * std::abs(a.covariance[(k / 6) * 7])) << k;
+  }
+}
+
+// The weighted likelihood sum_i w_i log f (FitApNlos's `weights`, the
+// builder's walk weights): its gradient and Hessian against central
+// differences, as in the unweighted test above.
+TEST(FitApNlos, WeightedGradientAndHessianMatchCentralDifferences) {
+  RandomStream r(41, EntityKind::kRun, 0, Purpose::kEstimator);
+  for (int trial = 0; trial < 5; ++trial) {
+    const double ax = r.Uniform(5, 35), ay = r.Uniform(5, 20), c = r.Uniform(9000, 11000);
+    const Samples s = Draw(700 + trial, 40, ax, ay, c, 7.5, 1.5, 6.0);
+    std::vector<double> w;
+    for (size_t i = 0; i < s.x.size(); ++i) w.push_back(r.Uniform(0.2, 3.0));
+    const std::array<double, 6> th = {ax + r.Uniform(-2, 2), ay + r.Uniform(-2, 2),
+                                      c + r.Uniform(-5, 5),  r.Uniform(6.5, 9.0),
+                                      r.Uniform(1.0, 3.0),   r.Uniform(2.0, 10.0)};
+    const NlosApModel m = NlosApNegLogLikelihood(s.x, s.y, s.t, th, w);
+    const NlosApModel plain = NlosApNegLogLikelihood(s.x, s.y, s.t, th);
+    EXPECT_GT(std::abs(m.neg_log_likelihood - plain.neg_log_likelihood), 1.0);  // the weights act
+    for (int k = 0; k < 6; ++k) {
+      std::array<double, 6> p = th, q = th;
+      const double h = 1e-5 * (1.0 + std::abs(th[k]) * (k == 2 ? 1e-3 : 1.0));
+      p[k] += h;
+      q[k] -= h;
+      const NlosApModel mp = NlosApNegLogLikelihood(s.x, s.y, s.t, p, w);
+      const NlosApModel mq = NlosApNegLogLikelihood(s.x, s.y, s.t, q, w);
+      const double g = (mp.neg_log_likelihood - mq.neg_log_likelihood) / (2 * h);
+      EXPECT_NEAR(m.gradient[k], g, 1e-5 * (1.0 + std::abs(g))) << "k=" << k;
+      for (int row = 0; row < 6; ++row) {
+        const double numeric = (mp.gradient[row] - mq.gradient[row]) / (2 * h);
+        EXPECT_NEAR(m.hessian[row * 6 + k], numeric, 1e-5 * (1.0 + std::abs(numeric)))
+            << "row=" << row << " k=" << k;
+      }
+    }
+  }
+}
+
+// Integer weights fit as if each reading were repeated that many times: the
+// same optimum, likelihood and covariance as the fit of the repeated rows
+// (from different Eq. 6 starts, so to the solver's tolerance, as in
+// StartsOnASubsetReachTheFullDataOptimum); and weights that differ from 1
+// move the fit (by far more than that tolerance).
+TEST(FitApNlos, IntegerWeightsEqualRepeatedReadings) {
+  const Samples s = Draw(53, 500, 19.0, 12.0, 10100.0, 1.2 * kTwoOverC_ns_per_m, 3.0, 7.0);
+  Samples rep;
+  std::vector<double> w;
+  for (size_t i = 0; i < s.x.size(); ++i) {
+    const int copies = 1 + static_cast<int>(i % 3);  // 1, 2, 3
+    w.push_back(copies);
+    for (int c = 0; c < copies; ++c) {
+      rep.x.push_back(s.x[i]);
+      rep.y.push_back(s.y[i]);
+      rep.t.push_back(s.t[i]);
+      rep.rssi.push_back(s.rssi[i]);
+    }
+  }
+  NlosFitOptions o = Options();
+  o.start_samples = 0;  // both fits on all rows
+  const NlosApFit weighted = FitApNlos(s.x, s.y, s.t, s.rssi, o, nullptr, w);
+  const NlosApFit repeated = FitApNlos(rep.x, rep.y, rep.t, rep.rssi, o);
+  const NlosApFit plain = FitApNlos(s.x, s.y, s.t, s.rssi, o);
+  ASSERT_EQ(weighted.status, FitStatus::kConverged);
+  ASSERT_EQ(repeated.status, FitStatus::kConverged);
+  ASSERT_EQ(plain.status, FitStatus::kConverged);
+  EXPECT_NEAR(weighted.x_m, repeated.x_m, 1e-6);
+  EXPECT_NEAR(weighted.y_m, repeated.y_m, 1e-6);
+  EXPECT_NEAR(weighted.offset_ns, repeated.offset_ns, 1e-4);
+  EXPECT_NEAR(weighted.slope_ns_per_m, repeated.slope_ns_per_m, 1e-6);  // via c (1e-4 ns over ~20 m)
+  EXPECT_NEAR(weighted.sigma_ns, repeated.sigma_ns, 1e-6);
+  EXPECT_NEAR(weighted.excess_mean_ns, repeated.excess_mean_ns, 1e-6);
+  EXPECT_NEAR(weighted.neg_log_likelihood, repeated.neg_log_likelihood,
+              1e-8 * std::abs(repeated.neg_log_likelihood));
+  for (int k = 0; k < 36; ++k) {
+    EXPECT_NEAR(weighted.covariance[k], repeated.covariance[k],
+                1e-5 * std::abs(repeated.covariance[(k / 6) * 7])) << k;
+  }
+  EXPECT_GT(std::hypot(weighted.x_m - plain.x_m, weighted.y_m - plain.y_m), 1e-3);
+}
+
+// The builder's walk weights (walk_weight_power p, ranging_estimators.cc):
+// a reading weighs n^-p, n its AP's readings from its walk. With p = 1 every
+// walk has the same say, so repeating one walk's rows three times leaves the
+// map where it was; with p = 0 (the default) the repeated walk pulls it.
+TEST(PeeplocNlosBuilder, WalkWeightsGiveEveryWalkTheSameSay) {
+  testing::SyntheticSpec spec;
+  spec.aps = 3;
+  spec.samples_per_ap = 300;
+  spec.test_points = 3;
+  spec.crowd_devices = {0, 0, 0};  // three walks, rows round-robin
+  spec.noise_ns = 3.0;
+  const testing::Synthetic data = testing::MakeSynthetic(spec);
+  Observations repeated = data.obs;
+  CrowdTable& c = repeated.crowd;
+  const size_t n = c.size();
+  for (int copy = 0; copy < 2; ++copy) {
+    for (size_t i = 0; i < n; ++i) {
+      if (c.walk[i] != 0) continue;
+      c.time_ns.push_back(c.time_ns[i]);
+      c.walk.push_back(c.walk[i]);
+      c.est_x_m.push_back(c.est_x_m[i]);
+      c.est_y_m.push_back(c.est_y_m[i]);
+      c.ap.push_back(c.ap[i]);
+      c.rtt_cycles.push_back(c.rtt_cycles[i]);
+      c.rtt_ns.push_back(c.rtt_ns[i]);
+      c.rssi_dbm.push_back(c.rssi_dbm[i]);
+    }
+  }
+  Registry registry;
+  RegisterBuiltinEstimators(registry);
+  auto aps_of = [&](const std::string& power, const Observations& obs) {
+    auto est = registry.Create("peeploc_nlos", {{"walk_weight_power", power}});
+    EXPECT_TRUE(est.ok());
+    auto out = est.value()->Run(obs, nullptr);
+    EXPECT_TRUE(out.ok());
+    return out.value().aps;
+  };
+  const auto once1 = aps_of("1", data.obs), thrice1 = aps_of("1", repeated);
+  const auto once0 = aps_of("0", data.obs), thrice0 = aps_of("0", repeated);
+  ASSERT_EQ(once1.size(), 3u);
+  for (size_t j = 0; j < once1.size(); ++j) {
+    SCOPED_TRACE(j);
+    ASSERT_EQ(once1[j].status, FitStatus::kConverged);
+    ASSERT_EQ(thrice1[j].status, FitStatus::kConverged);
+    EXPECT_NEAR(once1[j].x_m, thrice1[j].x_m, 1e-5);  // the solver's tolerance (two starts)
+    EXPECT_NEAR(once1[j].y_m, thrice1[j].y_m, 1e-5);
+    EXPECT_GT(std::hypot(once0[j].x_m - thrice0[j].x_m, once0[j].y_m - thrice0[j].y_m), 1e-3);
+    // Equal walks with the same count weigh 1 each: p = 1 is the plain fit here.
+    EXPECT_NEAR(once1[j].x_m, once0[j].x_m, 1e-5);
   }
 }
 

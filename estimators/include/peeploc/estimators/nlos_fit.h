@@ -79,10 +79,6 @@ struct NlosFitOptions {
   // samples; <= 0: the starts run on all samples. Only the cost changes: the
   // polish converges to the full likelihood's optimum (benchmarks.md).
   int start_samples = 1000;
-  // A Gaussian prior on alpha_j, N(mean, sigma^2) (sigma <= 0: none): the
-  // builder's pooled slope (ranging_estimators.cc, slope_pool_sigma_ns_per_m).
-  double slope_prior_mean_ns_per_m = kTwoOverC_ns_per_m;
-  double slope_prior_sigma_ns_per_m = 0.0;
 };
 
 inline constexpr int kNlosApParams = 6;  // (x, y, c, alpha, sigma, mu)
@@ -107,20 +103,19 @@ struct NlosApFit {
 // Eq. 7 slope there, (sigma, mu, c) by the EMG's method of moments on its
 // residuals; the best likelihood wins. Failed fits have zero values.
 //
-// `position_sigma_m` (optional, one per sample): the crowd position's
-// uncertainty s_i (m, per axis). With it the EMG's Gaussian part of reading i
-// has the variance sigma^2 + alpha^2 s_i^2 (errors in variables, first order in
-// the position error: only its radial part moves the distance), so readings
-// taken far into a PDR walk weigh less. Empty, or excess = none: every reading
-// has sigma.
+// `weights` (optional, one per sample, >= 0): the likelihood maximized is
+// sum_i w_i log f(r_i) (a weighted likelihood; the builder's walk weights,
+// docs/estimators.md). Integer weights fit as if each reading were repeated
+// w_i times, and the covariance is the inverse Hessian of that weighted NLL,
+// so weights should sum to the sample count. Empty, or excess = none: all 1.
 NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
                     std::span<const double> rtt_ns, std::span<const double> rssi_dbm,
                     const NlosFitOptions& options, FitWorkspace* workspace = nullptr,
-                    std::span<const double> position_sigma_m = {},
                     std::span<const double> weights = {});
 
 // Negative log-likelihood and its gradient / Hessian over (x, y, c, alpha,
-// sigma, mu), as the solver builds them (for the derivative tests). Row-major.
+// sigma, mu), as the solver builds them (for the derivative tests), with
+// FitApNlos's optional per-sample weights. Row-major.
 struct NlosApModel {
   double neg_log_likelihood = 0.0;
   std::array<double, kNlosApParams> gradient{};
@@ -129,7 +124,7 @@ struct NlosApModel {
 NlosApModel NlosApNegLogLikelihood(std::span<const double> x_m, std::span<const double> y_m,
                                    std::span<const double> rtt_ns,
                                    const std::array<double, kNlosApParams>& theta,
-                                   std::span<const double> position_var_m2 = {});
+                                   std::span<const double> weights = {});
 
 // One reading at a test point against its AP's fitted parameters (RTT already
 // corrected for the client's device offset). excess_mean_ns <= 0: Gaussian.

@@ -60,15 +60,6 @@ struct CrowdSamples {
   std::vector<size_t> start;              // size bssid.size() + 1
   std::vector<double> x_m, y_m, rtt_ns, rssi_dbm;  // per sample, AP-major
   std::vector<int32_t> device;
-  // Per sample, what the phone knows of its own position's quality (empty when
-  // unknown, e.g. the store's reservoirs): the position source (PositionSource
-  // of the walk's trajectory row at or before the reading) and, for PDR rows,
-  // the distance of the estimated position from the walk's estimated hand-off
-  // position (the first PDR row), else 0. peeploc_nlos's builder turns them
-  // into a per-reading position uncertainty (docs/estimators.md).
-  std::vector<uint8_t> source;
-  std::vector<double> handoff_distance_m;
-  std::vector<int32_t> walk;  // per sample, the walk's index (empty when unknown)
   size_t size() const { return x_m.size(); }
 };
 
