@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <span>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -141,6 +142,34 @@ TEST(EmgLogDensity, LogPhiMatchesTheErrorFunction) {
   }
 }
 
+// Central differences of the NLL and of its gradient against the solver's
+// gradient and Hessian at `th` (with FitApNlos's optional weights).
+void ExpectDerivativesMatch(const Samples& s, const std::array<double, 6>& th,
+                            std::span<const double> w) {
+  const NlosApModel m = NlosApNegLogLikelihood(s.x, s.y, s.t, th, w);
+  for (int k = 0; k < 6; ++k) {
+    std::array<double, 6> p = th, q = th;
+    const double h = 1e-5 * (1.0 + std::abs(th[k]) * (k == 2 ? 1e-3 : 1.0));
+    p[k] += h;
+    q[k] -= h;
+    const NlosApModel mp = NlosApNegLogLikelihood(s.x, s.y, s.t, p, w);
+    const NlosApModel mq = NlosApNegLogLikelihood(s.x, s.y, s.t, q, w);
+    const double g = (mp.neg_log_likelihood - mq.neg_log_likelihood) / (2 * h);
+    EXPECT_NEAR(m.gradient[k], g, 1e-5 * (1.0 + std::abs(g))) << "k=" << k;
+    for (int row = 0; row < 6; ++row) {
+      const double numeric = (mp.gradient[row] - mq.gradient[row]) / (2 * h);
+      EXPECT_NEAR(m.hessian[row * 6 + k], numeric, 1e-5 * (1.0 + std::abs(numeric)))
+          << "row=" << row << " k=" << k;
+    }
+  }
+}
+
+// An iterate off the optimum of an AP at (ax, ay) with offset c.
+std::array<double, 6> OffOptimum(RandomStream& r, double ax, double ay, double c) {
+  return {ax + r.Uniform(-2, 2), ay + r.Uniform(-2, 2), c + r.Uniform(-5, 5),
+          r.Uniform(6.5, 9.0),   r.Uniform(1.0, 3.0),   r.Uniform(2.0, 10.0)};
+}
+
 // The solver's model of the AP likelihood: gradient and Hessian of the NLL
 // over (x, y, c, alpha, sigma, mu) against central differences of the NLL and
 // of the gradient, at iterates off the optimum.
@@ -149,25 +178,7 @@ TEST(FitApNlos, GradientAndHessianMatchCentralDifferences) {
   for (int trial = 0; trial < 20; ++trial) {
     const double ax = r.Uniform(5, 35), ay = r.Uniform(5, 20), c = r.Uniform(9000, 11000);
     const Samples s = Draw(400 + trial, 40, ax, ay, c, 7.5, 1.5, 6.0);
-    const std::array<double, 6> th = {ax + r.Uniform(-2, 2), ay + r.Uniform(-2, 2),
-                                      c + r.Uniform(-5, 5),  r.Uniform(6.5, 9.0),
-                                      r.Uniform(1.0, 3.0),   r.Uniform(2.0, 10.0)};
-    const NlosApModel m = NlosApNegLogLikelihood(s.x, s.y, s.t, th);
-    for (int k = 0; k < 6; ++k) {
-      std::array<double, 6> p = th, q = th;
-      const double h = 1e-5 * (1.0 + std::abs(th[k]) * (k == 2 ? 1e-3 : 1.0));
-      p[k] += h;
-      q[k] -= h;
-      const NlosApModel mp = NlosApNegLogLikelihood(s.x, s.y, s.t, p);
-      const NlosApModel mq = NlosApNegLogLikelihood(s.x, s.y, s.t, q);
-      const double g = (mp.neg_log_likelihood - mq.neg_log_likelihood) / (2 * h);
-      EXPECT_NEAR(m.gradient[k], g, 1e-5 * (1.0 + std::abs(g))) << "k=" << k;
-      for (int row = 0; row < 6; ++row) {
-        const double numeric = (mp.gradient[row] - mq.gradient[row]) / (2 * h);
-        EXPECT_NEAR(m.hessian[row * 6 + k], numeric, 1e-5 * (1.0 + std::abs(numeric)))
-            << "row=" << row << " k=" << k;
-      }
-    }
+    ExpectDerivativesMatch(s, OffOptimum(r, ax, ay, c), {});
   }
 }
 
@@ -337,27 +348,11 @@ TEST(FitApNlos, WeightedGradientAndHessianMatchCentralDifferences) {
     const Samples s = Draw(700 + trial, 40, ax, ay, c, 7.5, 1.5, 6.0);
     std::vector<double> w;
     for (size_t i = 0; i < s.x.size(); ++i) w.push_back(r.Uniform(0.2, 3.0));
-    const std::array<double, 6> th = {ax + r.Uniform(-2, 2), ay + r.Uniform(-2, 2),
-                                      c + r.Uniform(-5, 5),  r.Uniform(6.5, 9.0),
-                                      r.Uniform(1.0, 3.0),   r.Uniform(2.0, 10.0)};
-    const NlosApModel m = NlosApNegLogLikelihood(s.x, s.y, s.t, th, w);
+    const std::array<double, 6> th = OffOptimum(r, ax, ay, c);
+    const NlosApModel weighted = NlosApNegLogLikelihood(s.x, s.y, s.t, th, w);
     const NlosApModel plain = NlosApNegLogLikelihood(s.x, s.y, s.t, th);
-    EXPECT_GT(std::abs(m.neg_log_likelihood - plain.neg_log_likelihood), 1.0);  // the weights act
-    for (int k = 0; k < 6; ++k) {
-      std::array<double, 6> p = th, q = th;
-      const double h = 1e-5 * (1.0 + std::abs(th[k]) * (k == 2 ? 1e-3 : 1.0));
-      p[k] += h;
-      q[k] -= h;
-      const NlosApModel mp = NlosApNegLogLikelihood(s.x, s.y, s.t, p, w);
-      const NlosApModel mq = NlosApNegLogLikelihood(s.x, s.y, s.t, q, w);
-      const double g = (mp.neg_log_likelihood - mq.neg_log_likelihood) / (2 * h);
-      EXPECT_NEAR(m.gradient[k], g, 1e-5 * (1.0 + std::abs(g))) << "k=" << k;
-      for (int row = 0; row < 6; ++row) {
-        const double numeric = (mp.gradient[row] - mq.gradient[row]) / (2 * h);
-        EXPECT_NEAR(m.hessian[row * 6 + k], numeric, 1e-5 * (1.0 + std::abs(numeric)))
-            << "row=" << row << " k=" << k;
-      }
-    }
+    EXPECT_GT(std::abs(weighted.neg_log_likelihood - plain.neg_log_likelihood), 1.0);  // they act
+    ExpectDerivativesMatch(s, th, w);
   }
 }
 
@@ -418,19 +413,21 @@ TEST(PeeplocNlosBuilder, WalkWeightsGiveEveryWalkTheSameSay) {
   Observations repeated = data.obs;
   CrowdTable& c = repeated.crowd;
   const size_t n = c.size();
+  std::vector<size_t> walk0;  // walk 0's rows, twice more
   for (int copy = 0; copy < 2; ++copy) {
     for (size_t i = 0; i < n; ++i) {
-      if (c.walk[i] != 0) continue;
-      c.time_ns.push_back(c.time_ns[i]);
-      c.walk.push_back(c.walk[i]);
-      c.est_x_m.push_back(c.est_x_m[i]);
-      c.est_y_m.push_back(c.est_y_m[i]);
-      c.ap.push_back(c.ap[i]);
-      c.rtt_cycles.push_back(c.rtt_cycles[i]);
-      c.rtt_ns.push_back(c.rtt_ns[i]);
-      c.rssi_dbm.push_back(c.rssi_dbm[i]);
+      if (c.walk[i] == 0) walk0.push_back(i);
     }
   }
+  auto append = [&](auto* column) {
+    for (const size_t i : walk0) {
+      const auto value = (*column)[i];
+      column->push_back(value);
+    }
+  };
+  for (std::vector<int64_t>* v : {&c.time_ns, &c.rtt_cycles}) append(v);
+  for (std::vector<int32_t>* v : {&c.walk, &c.ap}) append(v);
+  for (std::vector<double>* v : {&c.est_x_m, &c.est_y_m, &c.rtt_ns, &c.rssi_dbm}) append(v);
   Registry registry;
   RegisterBuiltinEstimators(registry);
   auto aps_of = [&](const std::string& power, const Observations& obs) {
