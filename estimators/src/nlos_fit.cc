@@ -208,6 +208,14 @@ struct EmgConstants {
         s_over_m(s * im), log_mu(std::log(m)), half_s2_m2(0.5 * s_over_m * s_over_m) {}
 };
 
+// Every term of a reading's log density times w (a weighted log-likelihood).
+inline void ScaleTerms(double w, EmgTerms* e) {
+  for (double* p : {&e->log_f, &e->d_r, &e->d_s, &e->d_m, &e->d_rr, &e->d_rs, &e->d_rm, &e->d_ss,
+                    &e->d_sm, &e->d_mm}) {
+    *p *= w;
+  }
+}
+
 // log f alone (the solver's trial costs): for z < 0 only log(erfcx / 2)
 // (one rational function and one log, no exp), above the standard form.
 inline double EmgLogFOnly(double r, const EmgConstants& k) {
@@ -274,13 +282,16 @@ struct ApNlosProblem {
   size_t stride = 1;
   bool fused_trial = false;
   bool flat_likelihood = true;
+  // Per-reading weights of the log-likelihood (FitApNlos's `weights`), or nullptr: 1.
+  const double* w = nullptr;
 
   double Cost(const Vec<kP>& th) const {
     const EmgConstants k(th[4], th[5]);
     double nll = 0.0;
     for (size_t i = 0; i < n; i += stride) {
       const double d = PlanarDistanceM(x[i], y[i], th[0], th[1]);
-      nll -= EmgLogFOnly(t[i] - th[2] - th[3] * d, k);
+      const double lf = EmgLogFOnly(t[i] - th[2] - th[3] * d, k);
+      nll -= w != nullptr ? w[i] * lf : lf;
     }
     return 2.0 * nll;
   }
@@ -297,16 +308,17 @@ struct ApNlosProblem {
     double nll = 0.0;
     for (size_t i = 0; i < n; i += stride) {
       const Geometry q = ReadingGeometry(x[i], y[i], t[i], th[0], th[1], th[2], th[3]);
-      const EmgTerms e = EmgTermsAt(q.r, k);
-      nll -= e.log_f;
       const double* g = q.g;
+      EmgTerms e = EmgTermsAt(q.r, k);
+      if (w != nullptr) ScaleTerms(w[i], &e);  // a weighted reading: every term times w_i
+      nll -= e.log_f;
       for (int a = 0; a < 4; ++a) grad[a] -= e.d_r * g[a];
       grad[4] -= e.d_s;
       grad[5] -= e.d_m;
       // -l_rr g g^T on (x, y, c, alpha): in both h and f.
-      const double w = -e.d_rr;
+      const double w_rr = -e.d_rr;
       for (int a = 0; a < 4; ++a) {
-        const double wa = w * g[a];
+        const double wa = w_rr * g[a];
         for (int b = 0; b <= a; ++b) gg[a][b] += wa * g[b];
       }
       fss += e.d_s * e.d_s;
@@ -588,9 +600,11 @@ EmgTerms EmgLogDensity(double r, double sigma, double mu) {
 
 NlosApModel NlosApNegLogLikelihood(std::span<const double> x_m, std::span<const double> y_m,
                                    std::span<const double> rtt_ns,
-                                   const std::array<double, kNlosApParams>& theta) {
-  const ApNlosProblem problem{x_m.data(), y_m.data(), rtt_ns.data(),
-                              std::min({x_m.size(), y_m.size(), rtt_ns.size()})};
+                                   const std::array<double, kNlosApParams>& theta,
+                                   std::span<const double> weights) {
+  ApNlosProblem problem{x_m.data(), y_m.data(), rtt_ns.data(),
+                        std::min({x_m.size(), y_m.size(), rtt_ns.size()})};
+  if (weights.size() >= problem.n) problem.w = weights.data();
   Vec<kP> th;
   for (int k = 0; k < kP; ++k) th[k] = theta[k];
   Mat<kP> f, h;
@@ -606,7 +620,8 @@ NlosApModel NlosApNegLogLikelihood(std::span<const double> x_m, std::span<const 
 
 NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
                     std::span<const double> rtt_ns, std::span<const double> rssi_dbm,
-                    const NlosFitOptions& options, FitWorkspace* workspace) {
+                    const NlosFitOptions& options, FitWorkspace* workspace,
+                    std::span<const double> weights) {
   NlosApFit fit;
   FitWorkspace local;
   FitWorkspace& ws = workspace != nullptr ? *workspace : local;
@@ -622,6 +637,18 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
     return fit;
   }
   const size_t n = ws.x.size();
+  // Per-reading weights, filtered as ws is (finite position and RTT: Eq6Start,
+  // FitApLocation); the Eq. 6 start and excess = none ignore them.
+  std::vector<double> wts;
+  const size_t n_in = std::min({x_m.size(), y_m.size(), rtt_ns.size()});
+  if (options.excess == ExcessModel::kExponential && weights.size() >= n_in) {
+    wts.reserve(n);
+    for (size_t i = 0; i < n_in; ++i) {
+      if (!std::isfinite(x_m[i]) || !std::isfinite(y_m[i]) || !std::isfinite(rtt_ns[i])) continue;
+      wts.push_back(std::isfinite(weights[i]) && weights[i] > 0.0 ? weights[i] : 0.0);
+    }
+    if (wts.size() != n) wts.clear();  // cannot happen: the same filter
+  }
   const double k0 = kTwoOverC_ns_per_m;
   const double a_lo = options.slope_min_ns_per_m, a_hi = options.slope_max_ns_per_m;
   const double alpha0 = std::clamp(k0, a_lo, a_hi);
@@ -698,7 +725,8 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
   const size_t stride = n >= 2 * m ? (n + m - 1) / m : 1;
   // fused_trial on the subset too: its steps are nearly all accepted (BM_ApNlosExcessData/10000/1
   // 5.2 ms fused against 5.5 ms with separate trial costs, interleaved runs).
-  const ApNlosProblem problem{ws.x.data(), ws.y.data(), ws.t.data(), n, &lo, &hi, stride, true};
+  ApNlosProblem problem{ws.x.data(), ws.y.data(), ws.t.data(), n, &lo, &hi, stride, true};
+  if (!wts.empty()) problem.w = wts.data();
   // Start by the method of moments of the EMG on the Eq. 6 residuals: mu from
   // the third central moment 2 mu^3 (at most 0.9 of the spread), sigma from
   // var = sigma^2 + mu^2, and c moved down by the excess mean so that the

@@ -56,6 +56,8 @@ struct RangingMapConfig {
   // peeploc_nlos: the AP fit is FitApNlos (alpha_j fitted jointly, no Eq. 7 step).
   bool nlos = false;
   NlosFitOptions nlos_fit;
+  // peeploc_nlos: the power of the per-walk weights (CrowdWalkWeights).
+  double walk_weight_power = 0.0;
   // peeploc: on multi-floor data the map is refined in 3-D (floor_fit.h).
   bool floors = false;
 };
@@ -79,15 +81,63 @@ class RangingMapBuilder final : public MapBuilder {
   }
 
  private:
-  Result<ApMap> Fit(const CrowdSamples& crowd, const ApTruthView* oracle) const;
-  void FitMap(const CrowdSamples& crowd, const std::vector<double>& t_corrected,
-              const ApFitOptions& options, ApMap* map) const;
+  // `walks`: the walk of every crowd sample (CrowdWalks), or empty (the store).
+  Result<ApMap> Fit(const CrowdSamples& crowd, const ApTruthView* oracle,
+                    const std::vector<int32_t>& walks = {}) const;
+  void FitMap(const CrowdSamples& crowd, const std::vector<int32_t>& walks,
+              const std::vector<double>& t_corrected, const ApFitOptions& options,
+              ApMap* map) const;
+  std::vector<double> CrowdWalkWeights(const CrowdSamples& crowd,
+                                       const std::vector<int32_t>& walks) const;
   RangingMapConfig config_;
 };
 
-void RangingMapBuilder::FitMap(const CrowdSamples& crowd, const std::vector<double>& t_corrected,
+// Per crowd sample, its weight in its AP's log-likelihood: n_wj^-p for the
+// n_wj readings of the AP from the sample's walk, scaled so that the AP's
+// weights sum to its reading count. A walk's readings share its position
+// error (the hand-off offset, the PDR heading and scale bias), so they are
+// not n_wj independent views of the AP: p = 1 gives every walk past the AP
+// the same say. Empty when p = 0 or the walks are unknown.
+std::vector<double> RangingMapBuilder::CrowdWalkWeights(const CrowdSamples& crowd,
+                                                        const std::vector<int32_t>& walks) const {
+  std::vector<double> out;
+  const double p = config_.walk_weight_power;
+  if (!(p > 0.0) || walks.size() != crowd.size()) return out;
+  out.assign(crowd.size(), 1.0);
+  std::vector<int32_t> sorted;  // one AP's walk indices
+  for (size_t j = 0; j + 1 < crowd.start.size(); ++j) {
+    const size_t b = crowd.start[j], e = crowd.start[j + 1];
+    sorted.assign(walks.begin() + b, walks.begin() + e);
+    std::sort(sorted.begin(), sorted.end());
+    double sum = 0.0;
+    for (size_t k = b; k < e; ++k) {
+      const auto same = std::equal_range(sorted.begin(), sorted.end(), walks[k]);
+      out[k] = std::pow(static_cast<double>(same.second - same.first), -p);
+      sum += out[k];
+    }
+    for (size_t k = b; k < e && sum > 0.0; ++k) out[k] *= static_cast<double>(e - b) / sum;
+  }
+  return out;
+}
+
+// The walk of every row of GatherCrowdSamples(obs): its rows are grouped by AP
+// in crowd order, which a stable sort by AP reproduces.
+std::vector<int32_t> CrowdWalks(const Observations& obs) {
+  const CrowdTable& c = obs.crowd;
+  std::vector<size_t> order(c.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return c.ap[a] < c.ap[b]; });
+  std::vector<int32_t> walks(order.size());
+  for (size_t k = 0; k < order.size(); ++k) walks[k] = c.walk[order[k]];
+  return walks;
+}
+
+void RangingMapBuilder::FitMap(const CrowdSamples& crowd, const std::vector<int32_t>& walks,
+                               const std::vector<double>& t_corrected,
                                const ApFitOptions& options, ApMap* map) const {
   const int64_t m = static_cast<int64_t>(map->aps.size());
+  const std::vector<double> walk_w =
+      config_.nlos ? CrowdWalkWeights(crowd, walks) : std::vector<double>{};
   // APs are independent, so the result is the same for any thread count. Small
   // maps run serially: waking a thread team costs more than it saves.
   const bool parallel = m > 1 && crowd.size() >= kParallelMinSamples;
@@ -104,8 +154,9 @@ void RangingMapBuilder::FitMap(const CrowdSamples& crowd, const std::vector<doub
       if (config_.nlos) {
         NlosFitOptions o = config_.nlos_fit;
         o.ap = options;
-        const NlosApFit fit = FitApNlos(span(crowd.x_m), span(crowd.y_m), span(t_corrected),
-                                        span(crowd.rssi_dbm), o, &ws);
+        const NlosApFit fit =
+            FitApNlos(span(crowd.x_m), span(crowd.y_m), span(t_corrected), span(crowd.rssi_dbm), o,
+                      &ws, walk_w.empty() ? std::span<const double>() : span(walk_w));
         a.x_m = fit.x_m;
         a.y_m = fit.y_m;
         a.offset_ns = fit.offset_ns;
@@ -153,7 +204,9 @@ Result<ApMap> RangingMapBuilder::Build(const Observations& obs, const ApTruthVie
                        " APs, the directory " + std::to_string(m));
     }
   }
-  Result<ApMap> map = Fit(GatherCrowdSamples(obs), oracle);
+  const bool walk_weights = config_.nlos && config_.walk_weight_power > 0.0;
+  Result<ApMap> map =
+      Fit(GatherCrowdSamples(obs), oracle, walk_weights ? CrowdWalks(obs) : std::vector<int32_t>{});
   if (config_.floors && map.ok() && obs.floors.count() > 1) {  // floor_fit.h, step 2
     FloorFitOptions o;
     o.bounds = obs.world.bounds.Expanded(config_.margin_m);
@@ -171,7 +224,8 @@ Result<ApMap> RangingMapBuilder::Build(const Observations& obs, const ApTruthVie
   return map;
 }
 
-Result<ApMap> RangingMapBuilder::Fit(const CrowdSamples& crowd, const ApTruthView* oracle) const {
+Result<ApMap> RangingMapBuilder::Fit(const CrowdSamples& crowd, const ApTruthView* oracle,
+                                     const std::vector<int32_t>& walks) const {
   const MapMode mode = config_.mode;
   const size_t m = crowd.bssid.size();
   const size_t devices = crowd.device_names.size();
@@ -239,7 +293,7 @@ Result<ApMap> RangingMapBuilder::Fit(const CrowdSamples& crowd, const ApTruthVie
       if (!finite) a.x_m = a.y_m = a.offset_ns = 0.0;
     }
   } else {
-    FitMap(crowd, t_corrected, ap_options, &map);
+    FitMap(crowd, walks, t_corrected, ap_options, &map);
     if (crowd_devices > 1) {
       // Alternate map fit and device-offset update (see the file comment).
       std::vector<std::vector<double>> residuals(devices);
@@ -266,7 +320,7 @@ Result<ApMap> RangingMapBuilder::Fit(const CrowdSamples& crowd, const ApTruthVie
         }
         if (change < 1e-6) break;
         correct();
-        FitMap(crowd, t_corrected, ap_options, &map);
+        FitMap(crowd, walks, t_corrected, ap_options, &map);
       }
     }
   }
@@ -544,6 +598,9 @@ std::vector<ParamSpec> NlosSpecs() {
           "sigma -> 0; the sniffer's quantisation alone is 1.2 ns)"),
       Num("excess_mean_max_ns", "ns", 500.0, 1.0, 1e6,
           "upper bound of the per-AP mean NLOS excess mu_j (lower bound 0.1 ns)"),
+      Num("walk_weight_power", "", 0.0, 0.0, 1.0,
+          "a crowd reading weighs n^-p in its AP's likelihood, n the AP's readings from its "
+          "walk (which share one position error): 0 every reading alike, 1 every walk alike"),
   };
 }
 
@@ -581,6 +638,7 @@ Result<std::unique_ptr<MapBuilder>> MakeRangingBuilder(MapMode mode, std::string
           v.Choice("excess") == "none" ? ExcessModel::kNone : ExcessModel::kExponential;
       c.nlos_fit.sigma_floor_ns = v.Number("sigma_floor_ns");
       c.nlos_fit.excess_mean_max_ns = v.Number("excess_mean_max_ns");
+      c.walk_weight_power = v.Number("walk_weight_power");
     } else {
       const std::string& loss = v.Choice("loss");
       c.ap.loss =

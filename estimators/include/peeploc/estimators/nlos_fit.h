@@ -102,12 +102,20 @@ struct NlosApFit {
 // Eq. 6 fit (FitApLocation, itself multi-start) with alpha = 2/c and with the
 // Eq. 7 slope there, (sigma, mu, c) by the EMG's method of moments on its
 // residuals; the best likelihood wins. Failed fits have zero values.
+//
+// `weights` (optional, one per sample, >= 0): the likelihood maximized is
+// sum_i w_i log f(r_i) (a weighted likelihood; the builder's walk weights,
+// docs/estimators.md). Integer weights fit as if each reading were repeated
+// w_i times, and the covariance is the inverse Hessian of that weighted NLL,
+// so weights should sum to the sample count. Empty, or excess = none: all 1.
 NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
                     std::span<const double> rtt_ns, std::span<const double> rssi_dbm,
-                    const NlosFitOptions& options, FitWorkspace* workspace = nullptr);
+                    const NlosFitOptions& options, FitWorkspace* workspace = nullptr,
+                    std::span<const double> weights = {});
 
 // Negative log-likelihood and its gradient / Hessian over (x, y, c, alpha,
-// sigma, mu), as the solver builds them (for the derivative tests). Row-major.
+// sigma, mu), as the solver builds them (for the derivative tests), with
+// FitApNlos's optional per-sample weights. Row-major.
 struct NlosApModel {
   double neg_log_likelihood = 0.0;
   std::array<double, kNlosApParams> gradient{};
@@ -115,7 +123,8 @@ struct NlosApModel {
 };
 NlosApModel NlosApNegLogLikelihood(std::span<const double> x_m, std::span<const double> y_m,
                                    std::span<const double> rtt_ns,
-                                   const std::array<double, kNlosApParams>& theta);
+                                   const std::array<double, kNlosApParams>& theta,
+                                   std::span<const double> weights = {});
 
 // One reading at a test point against its AP's fitted parameters (RTT already
 // corrected for the client's device offset). excess_mean_ns <= 0: Gaussian.
