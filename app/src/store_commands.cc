@@ -175,6 +175,15 @@ std::string UpdateJson(const store::UpdateReport& r) {
     w.EndObject();
   }
   w.EndArray();
+  w.Key("tests").BeginArray();
+  for (const auto& t : r.tests) {
+    w.BeginObject();
+    w.Key("ap").String(t.bssid);
+    w.Key("tested").Bool(t.tested);
+    WriteFields(w, {}, {{"median_abs_ns", t.median_abs_ns}, {"z", t.z}});
+    w.EndObject();
+  }
+  w.EndArray();
   w.Key("changes").BeginArray();
   for (const auto& c : r.changes) {
     w.BeginObject();

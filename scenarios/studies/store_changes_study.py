@@ -64,15 +64,13 @@ def feed(cli, data, db, flags):
 
 
 def one_seed(args):
-    cli, seed, tmp, extra, skip_nodet = args
+    cli, seed, tmp, extra, skip_nodet, scenario, scenario_none = args
     d = os.path.join(tmp, "s%d" % seed)
     os.makedirs(d, exist_ok=True)
     changed = os.path.join(d, "changed.h5")
     none = os.path.join(d, "none.h5")
-    run([cli, "simulate", os.path.join(ROOT, "scenarios/store/ap_changes.yaml"), "-o", changed,
-         "--seed", str(seed)])
-    run([cli, "simulate", os.path.join(ROOT, "scenarios/store/ap_changes_none.yaml"), "-o", none,
-         "--seed", str(seed)])
+    run([cli, "simulate", scenario, "-o", changed, "--seed", str(seed)])
+    run([cli, "simulate", scenario_none, "-o", none, "--seed", str(seed)])
     with h5py.File(changed, "r") as f:
         bssids = [b.decode() if isinstance(b, bytes) else b for b in f["/aps/bssid"][:]]
         ch = f["/truth/ap_changes"]
@@ -114,17 +112,22 @@ def main():
     p.add_argument("--skip-no-detect", action="store_true",
                    help="leave out the --no-detect-changes runs (a third of the time; its column "
                         "then copies the detection run)")
+    p.add_argument("--scenario", default=os.path.join(ROOT, "scenarios/store/ap_changes.yaml"),
+                   help="the changed world (its aps.changes are the changes counted)")
+    p.add_argument("--scenario-none", default=os.path.join(ROOT, "scenarios/store/ap_changes_none.yaml"),
+                   help="the same world unchanged (the reference client error)")
     a = p.parse_args()
     extra = ["--estimator", a.estimator] + a.update_flag
     os.makedirs(a.out, exist_ok=True)
     with tempfile.TemporaryDirectory(dir="/dev/shm" if os.path.isdir("/dev/shm") else None) as tmp:
         with Pool(a.jobs) as pool:
-            results = pool.map(one_seed, [(a.cli, s, tmp, extra, a.skip_no_detect) for s in
+            results = pool.map(one_seed, [(a.cli, s, tmp, extra, a.skip_no_detect, a.scenario, a.scenario_none) for s in
                                           range(a.first_seed, a.first_seed + a.seeds)])
     changes = reported = kind_right = 0
     tested = tested_run = false_alarms = 0
     rows = []
     events = []
+    tests = []  # every AP-batch's change test (update JSON "tests"), for other decision rules
     for seed, truth, near, det, nodet, ref in results:
         # first batch (1-based) whose walks hear the change
         first = {bssid: w // WALKS_PER_BATCH + 1 for bssid, w, _ in truth}
@@ -132,6 +135,12 @@ def main():
         seen = {}
         for upd, _ in det:
             b = upd["batch"]
+            for t in upd.get("tests", []):
+                tests.append({"seed": seed, "batch": b, "ap": t["ap"], "tested": int(t["tested"]),
+                              "median_abs_ns": t["median_abs_ns"], "z": t["z"],
+                              "threshold": upd["change_threshold"],
+                              "batches_since_change": b - first[t["ap"]] if t["ap"] in first else "",
+                              "reported_before": int(t["ap"] in seen)})
             for c in upd["changes"]:
                 ap = c["ap"]
                 if ap in first and ap not in seen and b >= first[ap]:
@@ -170,12 +179,18 @@ def main():
         w = csv.DictWriter(f, fieldnames=list(events[0].keys()))
         w.writeheader()
         w.writerows(events)
+    if tests:
+        with open(os.path.join(a.out, "store_changes_tests.csv"), "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(tests[0].keys()))
+            w.writeheader()
+            w.writerows(tests)
     mean = {}
     for key in ("detect_m", "no_detect_m", "unchanged_m"):
         mean[key] = [sum(r[key] for r in rows if r["batch"] == b) / a.seeds
                      for b in range(1, BATCHES + 1)]
-    lines = ["seeds %d-%d, changes %d, estimator %s %s" % (
-                 a.first_seed, a.first_seed + a.seeds - 1, changes, a.estimator, " ".join(a.update_flag)),
+    lines = ["%s, seeds %d-%d, changes %d, estimator %s %s" % (
+                 os.path.relpath(a.scenario, ROOT), a.first_seed, a.first_seed + a.seeds - 1, changes,
+                 a.estimator, " ".join(a.update_flag)),
              "reported within 2 batches: %d/%d = %.1f%% (kind right %d)" % (
                  reported, changes, 100.0 * reported / changes, kind_right),
              "false alarms: %d / %d converged AP-batches = %.2f%%" % (

@@ -662,6 +662,7 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
   std::map<std::string, StoredAp> stored_before;  // detected APs as stored before the batch
   double change_threshold = 0.0;
   int64_t aps_tested = 0;
+  std::vector<ChangeTestRow> tests;
   if (options.detect_changes) {
     std::map<std::string, std::vector<size_t>> rows_of;
     for (size_t i = 0; i < n; ++i) rows_of[obs.aps.bssid[crowd.ap[i]]].push_back(i);
@@ -688,6 +689,7 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
       const bool testable = test.threshold > 0.0 && ap.resid_batches >= internal::kMinApHistory;
       aps_tested += testable;
       const double z = testable ? internal::ChangeZ(ap, median, test) : 0.0;
+      tests.push_back({bssid, median, z, testable});
       if (z > test.threshold && test.threshold > 0.0) {
         detected.push_back({bssid, z, ap.x_m, ap.y_m, x, y, t, o});
         stored_before.emplace(bssid, ap);
@@ -935,6 +937,7 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
   report.changes = std::move(events);
   report.change_threshold = change_threshold;
   report.aps_tested = aps_tested;
+  report.tests = std::move(tests);
   for (const ApState* st : order) report.aps.push_back(st->ap);
   return report;
 }

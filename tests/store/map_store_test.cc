@@ -664,6 +664,22 @@ TEST_P(StoreTest, UnchangedApsRaiseFalseAlarmsAtTheStatedRate) {
     for (const auto& r : Feed(*store, d.obs, UniqueId("fa" + std::to_string(seed)), options)) {
       tested += r.aps_tested;
       alarms += static_cast<int64_t>(r.changes.size());
+      // The per-AP test rows (update JSON "tests"): one tested row per AP the
+      // test ran on, and an alarm exactly where z passed the threshold, its
+      // evidence that z.
+      int64_t rows_tested = 0, rows_over = 0;
+      for (const ChangeTestRow& t : r.tests) {
+        rows_tested += t.tested;
+        if (!t.tested || t.z <= r.change_threshold) continue;
+        ++rows_over;
+        bool reported = false;
+        for (const auto& c : r.changes) reported = reported || (c.bssid == t.bssid && c.evidence == t.z);
+        EXPECT_TRUE(reported) << t.bssid << " z " << t.z << " over " << r.change_threshold << " in batch "
+                              << r.batch << " but no change reported";
+      }
+      EXPECT_EQ(rows_tested, r.aps_tested);
+      EXPECT_EQ(rows_over, std::count_if(r.changes.begin(), r.changes.end(),
+                                         [](const ChangeEvent& c) { return c.kind != "removed"; }));
     }
   }
   ASSERT_GE(tested, 60);

@@ -181,6 +181,16 @@ struct UpdateOptions {
   std::function<void(std::string_view stage)> on_stage;
 };
 
+// One AP's change test in one batch (docs/store.md "Change detection"): m_jb,
+// the batch's median |residual| under the stored AP, and its z_jb (0 when the
+// AP or the building had too little history to test).
+struct ChangeTestRow {
+  std::string bssid;
+  double median_abs_ns = 0.0;
+  double z = 0.0;
+  bool tested = false;
+};
+
 struct UpdateReport {
   std::string building_id;
   int64_t batch = 0;
@@ -190,6 +200,7 @@ struct UpdateReport {
   std::vector<ChangeEvent> changes;   // detected in this batch
   double change_threshold = 0.0;      // z threshold used (0: no test possible yet)
   int64_t aps_tested = 0;             // APs the change test ran on in this batch
+  std::vector<ChangeTestRow> tests;   // every converged AP heard in this batch
   std::vector<StoredAp> aps;          // the APs after the update (status per AP)
 };
 
