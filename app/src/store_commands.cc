@@ -250,7 +250,7 @@ CommandSpec MapSpec() {
             "update: false-alarm rate of the change test per AP and batch (default 0.005)"},
            {"hold-after", 0, "N",
             "update: hold an AP (not served to locate) after N detected moves (default 3)"},
-           {"json", 0, "", "update: print 'peeploc-map-update/1' (per-AP status and changes)"}}};
+           {"json", 0, "", "update: print 'peeploc-map-update/1' (per-AP status, change tests and changes)"}}};
 }
 
 int RunMap(const ParsedArgs& args) {

@@ -21,6 +21,8 @@ final state) against the stored map. Measured:
 Writes store_changes.csv (per seed and batch), store_changes_events.csv (per
 seed and change: first changed batch, batch and kind reported, crowd samples of
 the AP within 5 m of its new place in the first two changed batches),
+store_changes_tests.csv (per seed, batch and AP: the change test's m_jb, z_jb
+and threshold, for scenarios/studies/store_changes_rules.py),
 store_changes_summary.txt and store_changes.png.
 """
 import argparse
