@@ -175,6 +175,15 @@ std::string UpdateJson(const store::UpdateReport& r) {
     w.EndObject();
   }
   w.EndArray();
+  w.Key("tests").BeginArray();
+  for (const auto& t : r.tests) {
+    w.BeginObject();
+    w.Key("ap").String(t.bssid);
+    w.Key("tested").Bool(t.tested);
+    WriteFields(w, {}, {{"median_abs_ns", t.median_abs_ns}, {"z", t.z}});
+    w.EndObject();
+  }
+  w.EndArray();
   w.Key("changes").BeginArray();
   for (const auto& c : r.changes) {
     w.BeginObject();
@@ -241,7 +250,7 @@ CommandSpec MapSpec() {
             "update: false-alarm rate of the change test per AP and batch (default 0.005)"},
            {"hold-after", 0, "N",
             "update: hold an AP (not served to locate) after N detected moves (default 3)"},
-           {"json", 0, "", "update: print 'peeploc-map-update/1' (per-AP status and changes)"}}};
+           {"json", 0, "", "update: print 'peeploc-map-update/1' (per-AP status, change tests and changes)"}}};
 }
 
 int RunMap(const ParsedArgs& args) {
