@@ -218,7 +218,7 @@ CommandSpec MapSpec() {
           "          marked moved or replaced; an AP heard in every batch that goes silent\n"
           "          while its neighbours are heard is marked removed.\n"
           "  show    prints a summary and the AP table of the building.\n"
-          "  export  writes the map as CSV (one row per AP) or JSON (peeploc-map/2).",
+          "  export  writes the map as CSV (one row per AP) or JSON (peeploc-map/3).",
           {"ACTION"},
           {{"store", 's', "URI", "the map store (required)"},
            {"data", 'd', "FILE", "update: the dataset (HDF5) whose crowd rows are the new batch"},
