@@ -183,6 +183,13 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
     }
     return radio.SameWalls(static_cast<int32_t>(ap), from, to, &angle);
   };
+  // A flat trajectory's TrueZAt is NaN at every time: its height is
+  // PhoneZ(NaN) = client.height_m, without the per-event call.
+  const bool flat = phone.flat();
+  const double flat_z_m = radio.PhoneZ(std::numeric_limits<double>::quiet_NaN());
+  const auto phone_z = [&](int64_t t_ns) {
+    return flat ? flat_z_m : radio.PhoneZ(phone.TrueZAt(t_ns));
+  };
   const bool bound_beacons = radio.walls_only_attenuate();
   const bool multi_floor = radio.slabs().multi_floor();
   // The phone's height (sim/floors.h): client.height_m on one floor.
@@ -246,7 +253,7 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
         const size_t j = next->target;
         ++local.beacons;
         const Vec2 position = phone.TrueAt(now);
-        const double z_m = radio.PhoneZ(phone.TrueZAt(now));
+        const double z_m = phone_z(now);
         PathMemo& m = memo_[j];
         path_without_walls(m, j, position, z_m);
         const double fading_db = radio.FadingDb(beacon_rng);
@@ -291,7 +298,7 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
         if (frame.generation != plan_generation) break;  // a superseded plan
         const size_t j = plan_ap[frame.target];
         const Vec2 position = phone.TrueAt(now);
-        const double z_m = radio.PhoneZ(phone.TrueZAt(now));
+        const double z_m = phone_z(now);
         const PathGeometry& path = full_path(j, position, z_m);
         // Re-sends follow an ACK timeout (100 us: the phone moves ~0.1 mm), so
         // they share the first attempt's path and true position.

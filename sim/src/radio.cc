@@ -63,9 +63,9 @@ class PhysicalNlos final : public NlosModel {
         scale_(std::max(0.0, config.scale)),
         resolution_factor_(resolution_factor) {}
 
-
- private:
-  double DoExcessNs(const PathGeometry& path, double rssi_dbm) const override {
+  // DoExcessNs without the virtual call, for the per-frame path
+  // (SampleRttCycles): the same expression, so the same bits.
+  double Excess(const PathGeometry& path, double rssi_dbm) const {
     double wall_delay_ns = path.crossings.excess_delay_ns;
     double multipath = path.crossings.multipath_excess;
     if (path.slabs.count > 0) {  // slabs add like walls (sim/floors.h)
@@ -76,6 +76,11 @@ class PhysicalNlos final : public NlosModel {
         kTwoOverC_ns_per_m * path.slant_range_m * std::min(multipath, cap_) * resolution_factor_;
     const double low_rssi_ns = low_rssi_ns_per_db_ * std::max(0.0, low_rssi_ref_dbm_ - rssi_dbm);
     return scale_ * (wall_delay_ns + multipath_ns + low_rssi_ns);
+  }
+
+ private:
+  double DoExcessNs(const PathGeometry& path, double rssi_dbm) const override {
+    return Excess(path, rssi_dbm);
   }
 
   double cap_;
@@ -188,6 +193,7 @@ RadioModel::RadioModel(const Scenario& scenario, const WallIndex& walls,
     ap_constants_.push_back(k);
     fans_.emplace_back(walls, ap.position);
   }
+  nlos_physical_ = dynamic_cast<const PhysicalNlos*>(nlos_.get()) != nullptr;
   for (const Material& m : walls.materials()) {
     if (!(m.attenuation_db >= 0.0)) walls_only_attenuate_ = false;
   }
@@ -428,7 +434,17 @@ double RadioModel::SampleFtmRttNs(int32_t ap, const PathGeometry& path, double r
 int64_t RadioModel::SampleRttCycles(int32_t ap, const PathGeometry& path, double rssi_dbm,
                                     double client_offset_ns, RandomStream& rng) const {
   const NoiseConfig& noise = scenario_->radio.noise;
-  double rtt_ns = MeanRttNs(ap, path, rssi_dbm, client_offset_ns);
+  // MeanRttNs(ap, path, rssi_dbm, client_offset_ns) written out (called for
+  // every delivered frame): Eq. 1's line with the crowd exchange's turnaround,
+  // plus the NLOS excess, the physical model called through its final class
+  // (no virtual call). The same operations in the same order: the same bits.
+  const ApConstants& k = ap_constants_[static_cast<size_t>(ap)];
+  const double los_ns = PredictRttNs(k.range_slope * path.slant_range_m + k.range_offset_m,
+                                     k.turnaround_ns + client_offset_ns);
+  const double excess_ns = nlos_physical_
+                               ? static_cast<const PhysicalNlos&>(*nlos_).Excess(path, rssi_dbm)
+                               : nlos_->ExcessNs(path, rssi_dbm);
+  double rtt_ns = los_ns + excess_ns;
   if (noise.sigma_ns > 0.0) rtt_ns += noise.sigma_ns * rng.Normal();
   if (noise.outlier_fraction > 0.0 && rng.Uniform() < noise.outlier_fraction) {
     rtt_ns += rng.Exponential(noise.outlier_scale_ns);

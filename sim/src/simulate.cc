@@ -49,6 +49,7 @@
 #include "ap_changes.h"
 #include "simulate_common.h"
 #include "tracking.h"
+#include "walk_cursor.h"
 
 namespace peeploc::sim {
 namespace {
@@ -64,14 +65,20 @@ using internal::PickDevice;
 class WalkTrajectory final : public PhoneTrajectory {
  public:
   WalkTrajectory(const WalkSamples& samples, int64_t start_ns)
-      : samples_(&samples), start_ns_(start_ns) {}
+      : samples_(&samples), start_ns_(start_ns), cursor_(samples.time_ns, samples.true_position) {
+    flat_ = samples.true_z_m.empty();  // TrueZAt is NaN throughout
+  }
 
  private:
-  Vec2 DoTrueAt(int64_t t_ns) override { return samples_->TrueAt(t_ns - start_ns_, &hint_); }
+  // samples_->TrueAt(t_ns - start_ns_, &hint) through the cursor (walk_cursor.h).
+  Vec2 DoTrueAt(int64_t t_ns) override {
+    return cursor_.At(t_ns - start_ns_,
+                      [this](int64_t t, size_t* hint) { return samples_->TrueAt(t, hint); });
+  }
   double DoTrueZAt(int64_t t_ns) override { return samples_->TrueZAt(t_ns - start_ns_, &z_hint_); }
   const WalkSamples* samples_;
   int64_t start_ns_;
-  size_t hint_ = 0;
+  internal::WalkCursor cursor_;
   size_t z_hint_ = 0;
 };
 
@@ -338,11 +345,14 @@ void SimulateCrowd(const CrowdContext& ctx, int n_walks, int64_t budget, int chu
         if (!keep) continue;
         // The phone tags each reading with where it believes it is (GPS fusion
         // or PDR), never the truth (Section 4.2).
-        size_t hint = 0;
+        internal::WalkCursor estimate(samples.time_ns, samples.est_position);  // EstimateAt
+        const auto estimate_at = [&samples](int64_t t, size_t* hint) {
+          return samples.EstimateAt(t, hint);
+        };
         result.est_x_m.reserve(result.rows.size());
         result.est_y_m.reserve(result.rows.size());
         for (size_t i = 0; i < result.rows.size(); ++i) {
-          const Vec2 est = samples.EstimateAt(result.rows.time_ns[i] - result.start_ns, &hint);
+          const Vec2 est = estimate.At(result.rows.time_ns[i] - result.start_ns, estimate_at);
           result.est_x_m.push_back(est.x);
           result.est_y_m.push_back(est.y);
         }

@@ -46,6 +46,12 @@ class PhoneTrajectory {
   // ground floor at client.height_m (RadioModel::PhoneZ). Called after TrueAt
   // with the same time.
   double TrueZAt(int64_t t_ns) { return DoTrueZAt(t_ns); }
+  // Whether TrueZAt is NaN at every time (one floor, no heights), so the
+  // protocol need not ask per event; false (ask) unless a subclass knows.
+  bool flat() const { return flat_; }
+
+ protected:
+  bool flat_ = false;
 
  private:
   virtual Vec2 DoTrueAt(int64_t t_ns) = 0;
@@ -55,7 +61,9 @@ class PhoneTrajectory {
 class FixedPosition final : public PhoneTrajectory {
  public:
   explicit FixedPosition(Vec2 position, double z_m = std::numeric_limits<double>::quiet_NaN())
-      : position_(position), z_m_(z_m) {}
+      : position_(position), z_m_(z_m) {
+    flat_ = !(z_m == z_m);
+  }
 
  private:
   Vec2 DoTrueAt(int64_t) override { return position_; }

@@ -238,6 +238,7 @@ class RadioModel {
   SlabModel slabs_;
   std::unique_ptr<NlosModel> nlos_;      // at radio.exchange's bandwidth
   std::unique_ptr<NlosModel> ftm_nlos_;  // at ftm.bandwidth_mhz (the FTM baseline)
+  bool nlos_physical_ = false;           // nlos_ is the physical model (called directly per frame)
   bool ftm_exchange_ = false;            // radio.exchange is an ftm_* kind
   double ftm_noise_sigma_ns_ = 0.0;      // radio.noise.sigma_ns * 20 / B (FTM exchange)
   double ftm_range_sigma_m_ = 0.0;       // ftm.range_sigma_m * 20 / ftm.bandwidth_mhz
