@@ -29,16 +29,4 @@ void PhoneCalendar::Start(int64_t start_ns, int64_t interval_ns, int64_t beacon_
   head_ = 0;
 }
 
-void PhoneCalendar::NextBeacon() {
-  CalendarEvent& head = beacons_[head_];
-  head.time_ns += beacon_period_ns_;
-  head.sequence = sequence_++;
-  head_ = head_ + 1 == beacons_.size() ? 0 : head_ + 1;
-}
-
-void PhoneCalendar::NextBoundary() {
-  boundary_.time_ns += interval_ns_;
-  boundary_.sequence = sequence_++;
-}
-
 }  // namespace peeploc::sim

@@ -53,9 +53,18 @@ class PhoneCalendar {
   bool BeaconFirst() const { return has_beacons() && Before(beacon(), boundary_); }
 
   // The earliest beacon has run: its AP's next one is one period later.
-  void NextBeacon();
+  // (Inline: one call per beacon.)
+  void NextBeacon() {
+    CalendarEvent& head = beacons_[head_];
+    head.time_ns += beacon_period_ns_;
+    head.sequence = sequence_++;
+    head_ = head_ + 1 == beacons_.size() ? 0 : head_ + 1;
+  }
   // The boundary has run: the next one is one interval later.
-  void NextBoundary();
+  void NextBoundary() {
+    boundary_.time_ns += interval_ns_;
+    boundary_.sequence = sequence_++;
+  }
   // A sequence number for an event the caller keeps itself.
   uint64_t TakeSequence() { return sequence_++; }
 
