@@ -15,3 +15,5 @@ peeploc_add_test(sim_overlay_test SOURCES overlay_test.cc LIBS peeploc::sim)
 peeploc_add_test(sim_geojson_building_test SOURCES geojson_building_test.cc LIBS peeploc::sim)
 # radio.exchange and ftm.bandwidth_mhz (docs/nlos-model.md "Bandwidth"): readings per exchange kind, the bandwidth scaling, the loader keys.
 peeploc_add_test(sim_exchange_test SOURCES exchange_test.cc LIBS peeploc::sim)
+# The per-event fast paths (docs/benchmarks.md "Round 4"): walk cursor, row appender.
+peeploc_add_test(sim_fast_paths_test SOURCES sim_fast_paths_test.cc LIBS peeploc::sim)
