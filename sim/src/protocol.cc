@@ -29,79 +29,6 @@ int64_t UsToNs(double us) { return std::llround(us * 1e3); }
 
 using internal::RssiToFirmware;
 
-// Appends rows to MeasurementRows without a push_back per column (each checks
-// its capacity and bumps its end, about 100 instructions a row for the nine
-// columns): the columns grow by a chunk of value-initialised rows at a time
-// (one resize each, a memset), rows are written by index through cached
-// pointers, and Finish() trims the columns to the rows written. Only where the
-// values are stored changes, never what.
-class RowAppender {
- public:
-  RowAppender(MeasurementRows* rows, bool multi_floor) : rows_(rows), multi_floor_(multi_floor) {
-    if (rows != nullptr) used_ = end_ = rows->size();
-  }
-  // The index of the next row, its slots in every column writable.
-  size_t Next() {
-    if (used_ == end_) [[unlikely]] Grow();
-    return used_++;
-  }
-  void Finish() {
-    if (rows_ != nullptr) Resize(used_);
-  }
-
-  int64_t* time_ns = nullptr;
-  int32_t* ap = nullptr;
-  int64_t* rtt_cycles = nullptr;
-  double* rtt_ns = nullptr;
-  double* rssi_dbm = nullptr;
-  double* true_x_m = nullptr;
-  double* true_y_m = nullptr;
-  int32_t* walls = nullptr;
-  uint8_t* los = nullptr;
-  double* true_z_m = nullptr;  // multi-floor only
-  int32_t* slabs = nullptr;
-
- private:
-  static constexpr size_t kChunkRows = 512;
-  void Grow() {
-    end_ = used_ + kChunkRows;
-    Resize(end_);
-    MeasurementRows& r = *rows_;
-    time_ns = r.time_ns.data();
-    ap = r.ap.data();
-    rtt_cycles = r.rtt_cycles.data();
-    rtt_ns = r.rtt_ns.data();
-    rssi_dbm = r.rssi_dbm.data();
-    true_x_m = r.true_x_m.data();
-    true_y_m = r.true_y_m.data();
-    walls = r.walls.data();
-    los = r.los.data();
-    true_z_m = r.true_z_m.data();
-    slabs = r.slabs.data();
-  }
-  void Resize(size_t n) {
-    MeasurementRows& r = *rows_;
-    r.time_ns.resize(n);
-    r.ap.resize(n);
-    r.rtt_cycles.resize(n);
-    r.rtt_ns.resize(n);
-    r.rssi_dbm.resize(n);
-    r.true_x_m.resize(n);
-    r.true_y_m.resize(n);
-    r.walls.resize(n);
-    r.los.resize(n);
-    if (multi_floor_) {
-      r.true_z_m.resize(n);
-      r.slabs.resize(n);
-    }
-  }
-
-  MeasurementRows* rows_;
-  bool multi_floor_;
-  size_t used_ = 0;
-  size_t end_ = 0;
-};
-
 }  // namespace
 
 ProtocolConfig ProtocolConfig::FromScenario(const Scenario& scenario) {
@@ -302,7 +229,6 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
     frames_.push_back({tx_ns, calendar.TakeSequence(), static_cast<uint32_t>(slot), plan_generation});
   };
 
-  RowAppender out(rows, multi_floor);
   for (;;) {
     // The earliest of: the next beacon, the boundary, the pending frames.
     enum { kIsBeacon, kIsInterval, kIsFrame } which = kIsInterval;
@@ -391,20 +317,19 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
                                                              client_offset_ns, ranging_rng, device);
           ++local.measurements;
           if (rows != nullptr) {
-            const size_t r = out.Next();
-            out.time_ns[r] = now + attempt * config_.ack_timeout_ns;
-            out.ap[r] = static_cast<int32_t>(j);
-            out.rtt_cycles[r] = reading.rtt_cycles;
-            out.rtt_ns[r] = reading.rtt_ns;
-            out.rssi_dbm[r] = rssi;
-            out.true_x_m[r] = position.x;
-            out.true_y_m[r] = position.y;
-            out.walls[r] = path.crossings.count;
+            rows->time_ns.push_back(now + attempt * config_.ack_timeout_ns);
+            rows->ap.push_back(static_cast<int32_t>(j));
+            rows->rtt_cycles.push_back(reading.rtt_cycles);
+            rows->rtt_ns.push_back(reading.rtt_ns);
+            rows->rssi_dbm.push_back(rssi);
+            rows->true_x_m.push_back(position.x);
+            rows->true_y_m.push_back(position.y);
+            rows->walls.push_back(path.crossings.count);
+            rows->los.push_back(path.crossings.count == 0 && path.slabs.count == 0 ? 1 : 0);
             if (multi_floor) {  // sim/floors.h: the row's height and slabs
-              out.true_z_m[r] = z_m;
-              out.slabs[r] = path.slabs.count;
+              rows->true_z_m.push_back(z_m);
+              rows->slabs.push_back(path.slabs.count);
             }
-            out.los[r] = path.crossings.count == 0 && path.slabs.count == 0 ? 1 : 0;
           }
           break;
         }
@@ -418,7 +343,6 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
     }
   }
 
-  out.Finish();
   if (counters != nullptr) {
     using C = ProtocolCounters;
     internal::AddMembers(local, counters, &C::measurements, &C::frames_sent, &C::frames_lost,

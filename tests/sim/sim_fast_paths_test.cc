@@ -1,12 +1,14 @@
 // The simulator's per-event fast paths (docs/benchmarks.md "Round 4") give the
 // bits of the code they stand in for: the walk cursor (sim/src/walk_cursor.h)
-// against WalkSamples::TrueAt / EstimateAt, and the protocol's row appender
-// (rows written by index in chunks) against a run into fresh columns.
+// against WalkSamples::TrueAt / EstimateAt; and ProtocolSimulator::Run's rows
+// appended to columns that already hold rows equal a run into fresh columns
+// (how the protocol stores rows is free to change, this contract is not).
 #include <gtest/gtest.h>
 
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -18,16 +20,10 @@
 #include "peeploc/sim/protocol.h"
 #include "peeploc/sim/radio.h"
 #include "peeploc/sim/scenario.h"
+#include "peeploc/sim/scenario_loader.h"
 
 namespace peeploc::sim {
 namespace {
-
-Scenario ScenarioA() {
-  Scenario s = DefaultScenario();
-  s.building.length_m = 94.17;
-  s.building.width_m = 37.4;
-  return s;
-}
 
 bool SameBits(Vec2 a, Vec2 b) {
   return std::bit_cast<uint64_t>(a.x) == std::bit_cast<uint64_t>(b.x) &&
@@ -77,7 +73,10 @@ WalkSamples SyntheticWalk(uint64_t seed) {
 }
 
 TEST(WalkCursor, AnswersAsTrueAtAndEstimateAtBitForBit) {
-  const Scenario s = ScenarioA();
+  const Result<Scenario> loaded =
+      LoadScenarioFile(std::string(PEEPLOC_SOURCE_DIR) + "/scenarios/paper/A.yaml");
+  ASSERT_TRUE(loaded.ok()) << loaded.error().ToString();
+  const Scenario& s = loaded.value();
   const Building b = BuildBuilding(s).value();
   size_t queries = 0;
   size_t slow = 0;
@@ -163,14 +162,15 @@ void RunStroll(const World& world, MeasurementRows* rows, ProtocolCounters* coun
   simulator.Run(phone, 0, 20'000'000'000, 3.0, beacon_rng, ranging_rng, rows, counters);
 }
 
-// Rows appended after existing ones, across several chunks, are the rows of a
-// run into empty columns, and the rows before them are left as they were.
+// Rows appended after existing ones (more than 2,000 of them: several chunks
+// of any chunked store) are the rows of a run into empty columns, and the rows
+// before them are left as they were.
 TEST(ProtocolRows, AppendedRowsEqualAFreshRunAcrossChunks) {
   const World world = MakeWorld();
   MeasurementRows fresh;
   ProtocolCounters fresh_counters;
   RunStroll(world, &fresh, &fresh_counters);
-  ASSERT_GT(fresh.size(), 2000u);  // several of the appender's 512-row chunks
+  ASSERT_GT(fresh.size(), 2000u);
   ASSERT_EQ(static_cast<int64_t>(fresh.size()), fresh_counters.measurements);
   size_t nlos = 0;
   for (uint8_t los : fresh.los) nlos += los == 0 ? 1 : 0;
