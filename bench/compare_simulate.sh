@@ -19,7 +19,10 @@ for ((i = 1; i <= rounds; ++i)); do
   for b in "$@"; do
     ms=$("$b/bench/simulate_benchmark" --benchmark_filter='BM_SimulateScenarioA/keep_rows:1$' \
       --benchmark_repetitions=5 --benchmark_report_aggregates_only=true 2>/dev/null |
-      awk '/_median/ {print $4}')
+      awk '/_median/ {print $4}') || true
+    # A benchmark that failed (no scenario found, an error) prints no median: say so and stop, rather than
+    # printing the load average in the time column.
+    [[ -n $ms ]] || { echo "$0: $b/bench/simulate_benchmark gave no median (run it by hand to see why)" >&2; exit 1; }
     echo "$i $b $ms $(cut -d' ' -f1 /proc/loadavg)" | tee -a "$out"
   done
 done
