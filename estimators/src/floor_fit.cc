@@ -138,15 +138,14 @@ std::vector<std::vector<size_t>> WalkRows(const TrajectoryTable& tr, size_t walk
 // to the floors below and above are 1.2 m and 2.3 m). Chosen on office3 seeds
 // 1-10 over the 90th and 100th percentiles and uncorrected RSSI
 // (docs/results.md "Multi-floor").
-int32_t RssiFloor(const Observations& obs, const std::vector<size_t>& rows,
-                  const std::vector<int32_t>& crowd_floor, size_t floors, int min_samples,
-                  double ap_x, double ap_y) {
-  if (obs.crowd.rssi_dbm.size() != obs.crowd.ap.size()) return -1;
+int32_t RssiFloor(const CrowdSamples& crowd, const std::vector<size_t>& rows, size_t floors,
+                  int min_samples, double ap_x, double ap_y) {
+  if (crowd.rssi_dbm.size() != crowd.size()) return -1;
   std::vector<std::vector<double>> rssi(floors);
   for (const size_t i : rows) {
-    const double d = std::hypot(obs.crowd.est_x_m[i] - ap_x, obs.crowd.est_y_m[i] - ap_y);
-    const double r = obs.crowd.rssi_dbm[i] + 20.0 * std::log10(std::max(d, 1.0));
-    if (std::isfinite(r)) rssi[crowd_floor[i]].push_back(r);
+    const double d = std::hypot(crowd.x_m[i] - ap_x, crowd.y_m[i] - ap_y);
+    const double r = crowd.rssi_dbm[i] + 20.0 * std::log10(std::max(d, 1.0));
+    if (std::isfinite(r)) rssi[crowd.floor[i]].push_back(r);
   }
   int32_t best = -1;
   double best_median = 0.0;
@@ -229,46 +228,65 @@ std::vector<int32_t> CrowdFloors(const Observations& obs) {
 
 Status RefineMapFloors(const Observations& obs, const std::vector<int32_t>& crowd_floor,
                        const FloorFitOptions& options, ApMap* map) {
-  const std::vector<double>& base = obs.floors.floor_base_z_m;
-  if (base.size() < 2) return Status::Ok();
+  if (obs.floors.floor_base_z_m.size() < 2) return Status::Ok();
   if (crowd_floor.size() != obs.crowd.ap.size()) {
     return MakeError("RefineMapFloors: " + std::to_string(crowd_floor.size()) +
                      " crowd floors for " + std::to_string(obs.crowd.ap.size()) + " crowd rows");
   }
-  const size_t m = std::min(map->aps.size(), obs.aps.size());
-  // Per AP: the corrected samples and their phone heights.
-  std::vector<std::vector<size_t>> rows(m);
-  for (size_t i = 0; i < obs.crowd.ap.size(); ++i) {
-    const int32_t j = obs.crowd.ap[i];
-    if (j < 0 || static_cast<size_t>(j) >= m) continue;
-    if (!std::isfinite(obs.crowd.est_x_m[i]) || !std::isfinite(obs.crowd.est_y_m[i]) ||
-        !std::isfinite(obs.crowd.rtt_ns[i])) {
-      continue;
-    }
-    rows[j].push_back(i);
+  // The builders' samples (crowd row order within an AP), with each row's floor
+  // scattered the same way; data without RSSI has none for the floor rule.
+  CrowdSamples crowd = GatherCrowdSamples(obs);
+  crowd.floor.resize(crowd_floor.size());
+  std::vector<size_t> next(crowd.start.begin(), crowd.start.end() - 1);
+  for (size_t i = 0; i < crowd_floor.size(); ++i) crowd.floor[next[obs.crowd.ap[i]]++] = crowd_floor[i];
+  crowd.floor_base_z_m = obs.floors.floor_base_z_m;
+  if (obs.crowd.rssi_dbm.size() != obs.crowd.ap.size()) crowd.rssi_dbm.clear();
+  return RefineMapFloors(crowd, options, map);
+}
+
+Status RefineMapFloors(const CrowdSamples& crowd, const FloorFitOptions& options, ApMap* map) {
+  const std::vector<double>& base = crowd.floor_base_z_m;
+  if (base.size() < 2) return Status::Ok();
+  if (crowd.floor.size() != crowd.size()) {
+    return MakeError("RefineMapFloors: " + std::to_string(crowd.floor.size()) +
+                     " sample floors for " + std::to_string(crowd.size()) + " samples");
   }
+  for (size_t i = 0; i < crowd.floor.size(); ++i) {
+    if (crowd.floor[i] < 0 || static_cast<size_t>(crowd.floor[i]) >= base.size()) {
+      return MakeError("RefineMapFloors: sample " + std::to_string(i) + " is on floor " +
+                       std::to_string(crowd.floor[i]) + " of a building of " +
+                       std::to_string(base.size()) + " floors");
+    }
+  }
+  const size_t m = std::min(map->aps.size(), crowd.bssid.size());
   const lm::Vec<3> lo(options.bounds.min.x, options.bounds.min.y, options.offset_min_ns);
   const lm::Vec<3> hi(options.bounds.max.x, options.bounds.max.y, options.offset_max_ns);
+  std::vector<size_t> rows;
   std::vector<SlantTerm> samples;
   for (size_t j = 0; j < m; ++j) {
     MappedAp& a = map->aps[j];
     if (a.status != FitStatus::kConverged) continue;
+    // The AP's usable samples and their phone heights.
+    rows.clear();
+    for (size_t i = crowd.start[j]; i < crowd.start[j + 1]; ++i) {
+      if (std::isfinite(crowd.x_m[i]) && std::isfinite(crowd.y_m[i]) && std::isfinite(crowd.rtt_ns[i])) {
+        rows.push_back(i);
+      }
+    }
     samples.clear();
-    for (const size_t i : rows[j]) {
-      const int32_t walk = obs.crowd.walk[i];
-      const int32_t device = obs.walks.device[walk];
+    for (const size_t i : rows) {
+      const int32_t device = crowd.device[i];
       const double delta = device >= 0 && static_cast<size_t>(device) < map->devices.size()
                                ? map->devices[device].offset_ns
                                : 0.0;
-      samples.push_back(SlantTerm{obs.crowd.est_x_m[i], obs.crowd.est_y_m[i],
-                                  base[crowd_floor[i]] + kPhoneHeightM, kTwoOverC_ns_per_m, 0.0,
-                                  obs.crowd.rtt_ns[i] - delta});
+      samples.push_back(SlantTerm{crowd.x_m[i], crowd.y_m[i], base[crowd.floor[i]] + kPhoneHeightM,
+                                  kTwoOverC_ns_per_m, 0.0, crowd.rtt_ns[i] - delta});
     }
     SlantProblem<3> problem{&samples, 0.0};
     bool found = false;
     lm::LmResult<3> best;
     int32_t best_floor = -1;
-    const int32_t rssi_floor = RssiFloor(obs, rows[j], crowd_floor, base.size(), options.min_samples, a.x_m, a.y_m);
+    const int32_t rssi_floor = RssiFloor(crowd, rows, base.size(), options.min_samples, a.x_m, a.y_m);
     for (size_t f = 0; f < base.size(); ++f) {
       // The RSSI decides the floor where it can; else the least slant-range cost.
       if (rssi_floor >= 0 && static_cast<int32_t>(f) != rssi_floor) continue;
@@ -279,7 +297,7 @@ Status RefineMapFloors(const Observations& obs, const std::vector<int32_t>& crow
       double cx = 0.0, cy = 0.0;
       int on_floor = 0;
       for (size_t k = 0; k < samples.size(); ++k) {
-        if (crowd_floor[rows[j][k]] != static_cast<int32_t>(f)) continue;
+        if (crowd.floor[rows[k]] != static_cast<int32_t>(f)) continue;
         cx += samples[k].x_m;
         cy += samples[k].y_m;
         ++on_floor;

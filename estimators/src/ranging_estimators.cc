@@ -73,12 +73,10 @@ class RangingMapBuilder final : public MapBuilder {
   }
   bool needs_ap_truth() const override { return IsOracle(config_.mode); }
   Result<ApMap> Build(const Observations& obs, const ApTruthView* truth) const override;
-  Result<ApMap> BuildFromCrowd(const CrowdSamples& crowd) const override {
-    if (IsOracle(config_.mode)) return MapBuilder::BuildFromCrowd(crowd);
-    return Fit(crowd, nullptr);
-  }
+  Result<ApMap> BuildFromCrowd(const CrowdSamples& crowd) const override;
 
  private:
+  FloorFitOptions FloorOptions(const Rect& outline) const;
   Result<ApMap> Fit(const CrowdSamples& crowd, const ApTruthView* oracle) const;
   void FitMap(const CrowdSamples& crowd, const std::vector<double>& t_corrected,
               const ApFitOptions& options, ApMap* map) const;
@@ -155,20 +153,46 @@ Result<ApMap> RangingMapBuilder::Build(const Observations& obs, const ApTruthVie
   }
   Result<ApMap> map = Fit(GatherCrowdSamples(obs), oracle);
   if (config_.floors && map.ok() && obs.floors.count() > 1) {  // floor_fit.h, step 2
-    FloorFitOptions o;
-    o.bounds = obs.world.bounds.Expanded(config_.margin_m);
-    o.offset_min_ns = config_.ap.offset_min_ns;
-    o.offset_max_ns = config_.ap.offset_max_ns;
-    o.slope_min_ns_per_m = config_.slope_min_ns_per_m;
-    o.slope_max_ns_per_m = config_.slope_max_ns_per_m;
-    o.max_iterations = config_.ap.max_iterations;
-    o.min_samples = config_.ap.min_samples;
-    if (Status s = RefineMapFloors(obs, CrowdFloors(obs), o, &map.value()); !s.ok()) {
+    if (Status s = RefineMapFloors(obs, CrowdFloors(obs), FloorOptions(obs.world.bounds), &map.value());
+        !s.ok()) {
       return s.error();
     }
     map->provenance.data += ", " + std::to_string(obs.floors.count()) + " floors";
   }
   return map;
+}
+
+// The map store's refit (CrowdSamples from its reservoirs): the same steps as
+// Build, the 3-D refinement on the samples' own floors (floor_fit.h step 2).
+// A builder without floor support refuses samples of several floors rather
+// than answer in 2-D.
+Result<ApMap> RangingMapBuilder::BuildFromCrowd(const CrowdSamples& crowd) const {
+  if (IsOracle(config_.mode)) return MapBuilder::BuildFromCrowd(crowd);
+  const size_t floors = crowd.floor_base_z_m.size();
+  if (floors > 1 && !config_.floors) {
+    return MakeError("map builder \"" + config_.label + "\" does not support several floors (the samples are on " +
+                     std::to_string(floors) + " floors)");
+  }
+  Result<ApMap> map = Fit(crowd, nullptr);
+  if (floors > 1 && map.ok()) {
+    if (Status s = RefineMapFloors(crowd, FloorOptions(crowd.bounds), &map.value()); !s.ok()) {
+      return s.error();
+    }
+    map->provenance.data += ", " + std::to_string(floors) + " floors";
+  }
+  return map;
+}
+
+FloorFitOptions RangingMapBuilder::FloorOptions(const Rect& outline) const {
+  FloorFitOptions o;
+  o.bounds = outline.Expanded(config_.margin_m);
+  o.offset_min_ns = config_.ap.offset_min_ns;
+  o.offset_max_ns = config_.ap.offset_max_ns;
+  o.slope_min_ns_per_m = config_.slope_min_ns_per_m;
+  o.slope_max_ns_per_m = config_.slope_max_ns_per_m;
+  o.max_iterations = config_.ap.max_iterations;
+  o.min_samples = config_.ap.min_samples;
+  return o;
 }
 
 Result<ApMap> RangingMapBuilder::Fit(const CrowdSamples& crowd, const ApTruthView* oracle) const {

@@ -19,6 +19,7 @@
 #include "peeploc/core/random.h"
 #include "peeploc/core/ranging_model.h"
 #include "peeploc/core/text.h"
+#include "peeploc/estimators/floor_fit.h"
 #include "peeploc/estimators/registry.h"
 #include "change_detection.h"
 #include "sql.h"
@@ -158,6 +159,15 @@ std::vector<std::vector<std::string>> Migrations() {
       // maps were all 2-D: floor -1, height 0.
       "ALTER TABLE aps ADD COLUMN floor BIGINT NOT NULL DEFAULT -1",
       "ALTER TABLE aps ADD COLUMN z_m DOUBLE PRECISION NOT NULL DEFAULT 0",
+  }, {
+      // Version 6 (issue 19, 3-D maps from `map update`): each reservoir
+      // sample's floor (one byte per sample, beside `data`; NULL for a 2-D
+      // building, so version 5 blobs read unchanged) and the building's floor
+      // heights (no rows: a 2-D building, what every version 5 building's
+      // reservoirs were).
+      "ALTER TABLE ap_reservoirs ADD COLUMN floors {BLOB}",
+      "CREATE TABLE building_floors (building_id TEXT NOT NULL, floor BIGINT NOT NULL,"
+      " base_z_m DOUBLE PRECISION NOT NULL, PRIMARY KEY (building_id, floor))",
   }};
 }
 
@@ -173,6 +183,7 @@ struct Sample {
   uint64_t key = 0;  // (batch hash >> 32) << 32 | row: orders samples independently of arrival
   double x_m = 0.0, y_m = 0.0, rtt_ns = 0.0, rssi_dbm = 0.0;
   int32_t device = 0;  // store ordinal
+  int32_t floor = -1;  // phone floor (multi-floor buildings; ap_reservoirs.floors, not in `data`)
 };
 constexpr size_t kSampleBytes = 8 + 4 * 8 + 4;
 
@@ -209,6 +220,50 @@ Result<std::vector<Sample>> Unpack(const std::vector<uint8_t>& bytes, const std:
     p += kSampleBytes;
   }
   return out;
+}
+
+// A multi-floor building's reservoir floors (schema 6): one byte per sample,
+// in the order of `data`. A 2-D building's are NULL (no floors).
+constexpr size_t kMaxFloors = 255;
+SqlValue PackFloors(const std::vector<Sample>& samples, bool floors) {
+  if (!floors) return SqlValue();
+  Blob b;
+  b.bytes.reserve(samples.size());
+  for (const Sample& s : samples) b.bytes.push_back(static_cast<uint8_t>(s.floor));
+  return b;
+}
+
+Status UnpackFloors(const std::vector<uint8_t>& bytes, size_t floors, const std::string& bssid,
+                    std::vector<Sample>* samples) {
+  if (floors < 2) {
+    if (!bytes.empty()) {
+      return MakeError("reservoir of " + bssid + " has sample floors but the building has one floor",
+                       "ap_reservoirs.floors");
+    }
+    return Status::Ok();
+  }
+  if (bytes.size() != samples->size()) {
+    return MakeError("reservoir of " + bssid + " has " + std::to_string(bytes.size()) +
+                         " sample floors for " + std::to_string(samples->size()) + " samples",
+                     "ap_reservoirs.floors");
+  }
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    if (bytes[i] >= floors) {
+      return MakeError("reservoir of " + bssid + " has a sample on floor " + std::to_string(bytes[i]) +
+                           " of a building of " + std::to_string(floors) + " floors",
+                       "ap_reservoirs.floors");
+    }
+    (*samples)[i].floor = bytes[i];
+  }
+  return Status::Ok();
+}
+
+// "a single floor" or "3 floors at 0, 3.5, 7 m" (error messages).
+std::string DescribeFloors(const std::vector<double>& base) {
+  if (base.size() < 2) return "a single floor";
+  std::string out = std::to_string(base.size()) + " floors at ";
+  for (size_t f = 0; f < base.size(); ++f) out += (f ? ", " : "") + FormatNumber(base[f]);
+  return out + " m";
 }
 
 uint64_t Fnv1a(uint64_t h, const void* data, size_t n) {
@@ -421,6 +476,19 @@ Result<BuildingMap> SqlMapStore::LoadInTransaction(const std::string& id) {
   map.building.updated_unix_s = AsInt(r[9]);
   map.building.map_builder = AsText(r[10]);
   map.building.map_params = AsText(r[11]);
+  auto floors = QueryP("SELECT floor, base_z_m FROM building_floors WHERE building_id = ?", {id});
+  if (!floors.ok()) return floors.error();
+  std::vector<std::pair<int64_t, double>> levels;
+  for (const auto& row : floors.value()) levels.emplace_back(AsInt(row[0]), AsDouble(row[1]));
+  std::sort(levels.begin(), levels.end());
+  for (size_t f = 0; f < levels.size(); ++f) {
+    if (levels[f].first != static_cast<int64_t>(f)) {
+      return MakeError("building \"" + id + "\" has floor " + std::to_string(levels[f].first) +
+                           " where floor " + std::to_string(f) + " was expected",
+                       "building_floors.floor");
+    }
+    map.building.floor_base_z_m.push_back(levels[f].second);
+  }
 
   auto aps = QueryP(std::string("SELECT ") + kApColumns + " FROM aps WHERE building_id = ?", {id});
   if (!aps.ok()) return aps.error();
@@ -497,6 +565,14 @@ Status SqlMapStore::InsertRows(const std::string& table, const std::string& colu
 }
 
 Status SqlMapStore::WriteBuilding(const BuildingInfo& b, bool exists) {
+  if (Status s = ExecP("DELETE FROM building_floors WHERE building_id = ?", {b.id}); !s.ok()) return s;
+  if (b.floor_base_z_m.size() > 1) {
+    std::vector<std::vector<SqlValue>> rows;
+    for (size_t f = 0; f < b.floor_base_z_m.size(); ++f) {
+      rows.push_back({b.id, static_cast<int64_t>(f), b.floor_base_z_m[f]});
+    }
+    if (Status s = InsertRows("building_floors", "building_id, floor, base_z_m", 3, rows); !s.ok()) return s;
+  }
   const SqlValue lat = b.origin ? SqlValue(b.origin->lat_deg) : SqlValue();
   const SqlValue lon = b.origin ? SqlValue(b.origin->lon_deg) : SqlValue();
   const SqlValue alt = b.origin ? SqlValue(b.origin->alt_m) : SqlValue();
@@ -601,7 +677,7 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
   std::map<std::string, ApState> aps;
   for (const StoredAp& a : old.aps) aps[a.bssid].ap = a;
   {
-    auto res = QueryP("SELECT bssid, data FROM ap_reservoirs WHERE building_id = ?", {id});
+    auto res = QueryP("SELECT bssid, data, floors FROM ap_reservoirs WHERE building_id = ?", {id});
     if (!res.ok()) return res.error();
     for (const auto& row : res.value()) {
       const std::string bssid = AsText(row[0]);
@@ -609,6 +685,9 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
       if (it == aps.end()) continue;
       auto samples = Unpack(AsBytes(row[1]), bssid);
       if (!samples.ok()) return samples.error();
+      if (Status s = UnpackFloors(AsBytes(row[2]), old.building.floor_base_z_m.size(), bssid, &samples.value());
+          !s.ok())
+        return s.error();
       it->second.reservoir = std::move(samples).value();
     }
   }
@@ -623,6 +702,39 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
   info.bounds = Rect{{std::min(info.bounds.min.x, nb.min.x), std::min(info.bounds.min.y, nb.min.y)},
                      {std::max(info.bounds.max.x, nb.max.x), std::max(info.bounds.max.y, nb.max.y)}};
   if (options.origin) info.origin = options.origin;
+
+  // Floors (docs/store.md "Floors"): the building's first batch (or the first
+  // after an import, with empty reservoirs) sets them; later batches must have
+  // the same, since every reservoir sample's floor indexes them. Each crowd
+  // row's floor is decided now, from its walk's barometer (floor_fit.h step 1),
+  // which the reservoir does not keep.
+  const std::vector<double> batch_floors =
+      obs.floors.count() > 1 ? obs.floors.floor_base_z_m : std::vector<double>{};
+  {
+    bool has_samples = false;
+    for (const auto& [bssid, st] : aps) has_samples = has_samples || !st.reservoir.empty();
+    if (info.floor_base_z_m.empty() && !has_samples) info.floor_base_z_m = batch_floors;
+    const auto same = [](const std::vector<double>& a, const std::vector<double>& b) {
+      if (a.size() != b.size()) return false;
+      for (size_t f = 0; f < a.size(); ++f) {
+        if (!(std::abs(a[f] - b[f]) <= 1e-6)) return false;
+      }
+      return true;
+    };
+    if (!same(info.floor_base_z_m, batch_floors)) {
+      return MakeError("the batch's building has " + DescribeFloors(batch_floors) + " but building \"" + id +
+                           "\" has " + DescribeFloors(info.floor_base_z_m) +
+                           "; a building's floors cannot change between batches",
+                       "floors");
+    }
+    if (batch_floors.size() > kMaxFloors) {
+      return MakeError("the batch's building has " + std::to_string(batch_floors.size()) +
+                           " floors; the store keeps at most " + std::to_string(kMaxFloors),
+                       "floors");
+    }
+  }
+  const bool multi_floor = batch_floors.size() > 1;
+  const std::vector<int32_t> crowd_floor = multi_floor ? est::CrowdFloors(obs) : std::vector<int32_t>{};
 
   // Device models by ordinal; new ones are appended in the batch's index order,
   // so the first crowd device a building sees is ordinal 0, the reference.
@@ -723,6 +835,7 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
     s.rtt_ns = crowd.rtt_ns[i];
     s.rssi_dbm = crowd.rssi_dbm.empty() ? 0.0 : crowd.rssi_dbm[i];
     s.device = walk_ordinal[crowd.walk[i]];
+    if (multi_floor) s.floor = crowd_floor[i];
     const int64_t seen = st.ap.seen_samples++;
     if (static_cast<int64_t>(st.reservoir.size()) < options.reservoir_capacity) {
       st.reservoir.push_back(s);
@@ -798,9 +911,11 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
       fit.y_m.push_back(s.y_m);
       fit.rtt_ns.push_back(s.rtt_ns);
       fit.rssi_dbm.push_back(s.rssi_dbm);
+      if (multi_floor) fit.floor.push_back(s.floor);
     }
     fit.start.push_back(fit.x_m.size());
   }
+  if (multi_floor) fit.floor_base_z_m = info.floor_base_z_m;  // the 3-D refinement, floor_fit.h step 2
   auto out = builder.BuildFromCrowd(fit);
   if (!out.ok()) return out.error();
   info.map_builder = out->provenance.builder;
@@ -875,10 +990,10 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
                          {id, st->ap.bssid});
         !s.ok())
       return s.error();
-    if (Status s = ExecP("INSERT INTO ap_reservoirs (building_id, bssid, samples, data)"
-                         " VALUES (?, ?, ?, ?)",
+    if (Status s = ExecP("INSERT INTO ap_reservoirs (building_id, bssid, samples, data, floors)"
+                         " VALUES (?, ?, ?, ?, ?)",
                          {id, st->ap.bssid, static_cast<int64_t>(st->reservoir.size()),
-                          Blob{Pack(st->reservoir)}});
+                          Blob{Pack(st->reservoir)}, PackFloors(st->reservoir, multi_floor)});
         !s.ok())
       return s.error();
   }

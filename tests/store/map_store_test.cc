@@ -15,11 +15,13 @@
 #include <ctime>
 #include <functional>
 #include <map>
+#include <set>
 #include <string>
 
 #include "common/every_field_map.h"
 #include "common/three_floor_data.h"
 #include "peeploc/core/ap_map_fields.h"
+#include "peeploc/estimators/floor_fit.h"
 #include "peeploc/estimators/registry.h"
 #include "peeploc/estimators/stages.h"
 #include "peeploc/sim/scenario_loader.h"
@@ -748,6 +750,129 @@ TEST_P(StoreTest, MultiFloorMapIsStoredAndLocatesWithTheFloorDecidingFix) {
                                          " has no floor (a 2-D map) but the data has 3 floors");
 }
 
+// A small three-floor building (docs/scenarios.md "Floors"): 40 x 20 m, three
+// APs per floor, one stair; short walks at a low ranging rate keep the batches
+// small (about 2,000 crowd rows), so the 3-D refit stays fast.
+Dataset SimulateFloors(const std::string& name, uint64_t seed, int walks) {
+  const std::string text = "name: " + name +
+                           "\nseed: 19\nbuilding:\n  length_m: 40\n  width_m: 20\n  floors:\n"
+                           "    count: 3\n    height_m: 3.5\n    links:\n"
+                           "      - {position: [20, 10], kind: stairs, length_m: 8}\n"
+                           "aps:\n  counts:\n    netgear_r6300v2: 2\n    asus_rt_ac86u: 1\n"
+                           "crowd:\n  walks: " + std::to_string(walks) +
+                           "\ntest_points:\n  count: 9\nradio:\n  ranging:\n    max_rate_hz: 4\n";
+  auto scenario = sim::LoadScenarioText(text, name + ".yaml");
+  PEEPLOC_CHECK(scenario.ok(), scenario.ok() ? "" : scenario.error().ToString());
+  sim::SimulateOptions options;
+  options.seed = seed;
+  auto d = sim::Simulate(scenario.value(), options);
+  PEEPLOC_CHECK(d.ok(), d.ok() ? "" : d.error().ToString());
+  return std::move(d).value();
+}
+
+// `map update` builds 3-D maps (schema 6, docs/store.md "Floors"): each
+// reservoir sample keeps its phone's floor (decided from the batch's
+// barometer when the batch arrives) and the building its floor heights, and
+// the refit runs the 3-D refinement (floor_fit.h step 2) on the reservoirs.
+// While the reservoirs hold every sample: one batch gives `peeploc run`'s map
+// bit for bit (the same samples in the same order), floors and heights
+// included; two batches (the second refit reading the first's samples and
+// floors back from the store) give the same AP floors and positions within
+// the LM's convergence tolerance (as IncrementalMatchesBatchFitOnAllData);
+// `locate` on the stored map fixes every point with its floor as the
+// estimator's locator does.
+TEST_P(StoreTest, MultiFloorBatchesBuildTheThreeDimensionalMapOfRun) {
+  const Dataset d = SimulateFloors("floors3", 4, 6);
+  ASSERT_EQ(d.obs.floors.count(), 3);
+  const est::EstimatorOutput fit = FitAll(d.obs);
+  auto store = Open(NewUri("floors3"));
+  ASSERT_NE(store, nullptr);
+
+  const std::string one = UniqueId("floors3-one");
+  ASSERT_TRUE(store->Update(d.obs, Options(one)).ok());
+  auto single = store->Load(one);
+  ASSERT_TRUE(single.ok()) << single.error().ToString();
+  EXPECT_EQ(single->building.floor_base_z_m, d.obs.floors.floor_base_z_m);
+  ASSERT_EQ(single->aps.size(), fit.aps.size());
+  std::set<int32_t> floors_seen;
+  for (size_t j = 0; j < fit.aps.size(); ++j) {
+    const StoredAp* a = FindAp(single.value(), d.obs.aps.bssid[j]);
+    ASSERT_NE(a, nullptr);
+    ASSERT_EQ(fit.aps[j].status, est::FitStatus::kConverged) << j;
+    EXPECT_EQ(a->floor, fit.aps[j].floor) << j;
+    EXPECT_EQ(a->x_m, fit.aps[j].x_m) << j;
+    EXPECT_EQ(a->y_m, fit.aps[j].y_m) << j;
+    EXPECT_EQ(a->offset_ns, fit.aps[j].offset_ns) << j;
+    EXPECT_EQ(a->slope_ns_per_m, fit.aps[j].slope_ns_per_m) << j;
+    EXPECT_EQ(a->covariance, fit.aps[j].covariance) << j;
+    EXPECT_EQ(a->z_m, d.obs.floors.floor_base_z_m[a->floor] + est::kApHeightM) << j;
+    EXPECT_EQ(a->floor, d.truth->floors.ap_floor[j]) << j;  // and right (noisy data, 9 APs)
+    floors_seen.insert(a->floor);
+  }
+  EXPECT_EQ(floors_seen.size(), 3u);  // every floor has an AP: the floors are decided, not defaulted
+
+  const std::string two = UniqueId("floors3-two");
+  ASSERT_TRUE(store->Update(Subset(d.obs, 0, 3), Options(two)).ok());
+  ASSERT_TRUE(store->Update(Subset(d.obs, 3, 6), Options(two)).ok());
+  auto incremental = store->Load(two);
+  ASSERT_TRUE(incremental.ok()) << incremental.error().ToString();
+  for (size_t j = 0; j < fit.aps.size(); ++j) {
+    const StoredAp* a = FindAp(incremental.value(), d.obs.aps.bssid[j]);
+    ASSERT_NE(a, nullptr);
+    EXPECT_EQ(a->floor, fit.aps[j].floor) << j;
+    EXPECT_NEAR(a->x_m, fit.aps[j].x_m, 1e-3) << j;
+    EXPECT_NEAR(a->y_m, fit.aps[j].y_m, 1e-3) << j;
+    EXPECT_NEAR(a->offset_ns, fit.aps[j].offset_ns, 0.1) << j;
+    EXPECT_EQ(a->fit_samples, fit.aps[j].samples) << j;
+  }
+
+  auto located = Locate(single.value(), d.obs, {});
+  ASSERT_TRUE(located.ok()) << located.error().ToString();
+  ASSERT_EQ(located->fixes.size(), fit.fixes.size());
+  int converged = 0;
+  for (size_t p = 0; p < fit.fixes.size(); ++p) {
+    const est::ClientFix& f = located->fixes[p];
+    EXPECT_EQ(f.status, fit.fixes[p].status) << p;
+    EXPECT_EQ(f.floor, fit.fixes[p].floor) << p;
+    EXPECT_EQ(f.x_m, fit.fixes[p].x_m) << p;
+    EXPECT_EQ(f.y_m, fit.fixes[p].y_m) << p;
+    if (f.status != est::FitStatus::kConverged) continue;
+    ++converged;
+    EXPECT_GE(f.floor, 0) << p;
+  }
+  EXPECT_GT(converged, 0);  // the comparison is not vacuous
+}
+
+// The building's floors are fixed by its first batch: a batch of another
+// building shape (here a single floor) is refused naming both, and changes
+// nothing; a builder without floor support (peeploc_nlos) refuses a
+// multi-floor batch instead of storing a 2-D map of it.
+TEST_P(StoreTest, MultiFloorBuildingRefusesOtherFloorsAndTwoDimensionalBuilders) {
+  const Dataset d = SimulateFloors("floors3r", 5, 2);
+  auto store = Open(NewUri("floors3r"));
+  ASSERT_NE(store, nullptr);
+  const std::string id = UniqueId("floors3r");
+  ASSERT_TRUE(store->Update(Subset(d.obs, 0, 1), Options(id)).ok());
+  Observations flat = Subset(d.obs, 1, 2);
+  flat.floors = FloorObservations{};
+  auto refused = store->Update(flat, Options(id));
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().key, "floors");
+  EXPECT_EQ(refused.error().message,
+            "the batch's building has a single floor but building \"" + id +
+                "\" has 3 floors at 0, 3.5, 7 m; a building's floors cannot change between batches");
+  auto after = store->Load(id);
+  ASSERT_TRUE(after.ok());
+  EXPECT_EQ(after->building.batches, 1);
+
+  UpdateOptions nlos = Options(UniqueId("floors3r-nlos"));
+  nlos.estimator = "peeploc_nlos";
+  auto no_floors = store->Update(d.obs, nlos);
+  ASSERT_FALSE(no_floors.ok());
+  EXPECT_EQ(no_floors.error().message,
+            "map builder \"peeploc_nlos\" does not support several floors (the samples are on 3 floors)");
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, StoreTest,
                          ::testing::Values(Backend::kSqlite, Backend::kPostgres),
                          [](const auto& param_info) {
@@ -811,8 +936,16 @@ TEST(StoreSchema, RefusesAStoreFromANewerBuild) {
 
 // What migration 3 (change detection) added, dropped again: a fresh store
 // taken back to version 2.
-// Back from version 5: the aps without their floor and height.
-std::string DropVersion5Sql() { return "ALTER TABLE aps DROP COLUMN floor;ALTER TABLE aps DROP COLUMN z_m;"; }
+// Back from version 6: the reservoirs without their sample floors, the
+// buildings without floor heights.
+std::string DropVersion6Sql() {
+  return "ALTER TABLE ap_reservoirs DROP COLUMN floors;DROP TABLE building_floors;";
+}
+
+// Back from version 5 (and 6): the aps without their floor and height.
+std::string DropVersion5Sql() {
+  return DropVersion6Sql() + "ALTER TABLE aps DROP COLUMN floor;ALTER TABLE aps DROP COLUMN z_m;";
+}
 
 // Back from version 4 (and 5): the aps columns' old names, without the model
 // parameters.
@@ -1037,6 +1170,82 @@ TEST(StoreSchema, MigratesAVersion4StoreToTwoDimensionalApsThatTakeAFloor) {
   ASSERT_TRUE(back.ok()) << back.error().ToString();
   EXPECT_EQ(back->aps[0].floor, 1);
   EXPECT_EQ(back->aps[0].z_m, 6.0);
+}
+
+// Version 6 (3-D maps from `map update`) keeps a 2-D building's reservoir
+// blobs as they were: the store at `uri` gets a first batch, is taken back to
+// version 5 by `run_sql` (its reservoirs then are what a version-5 build
+// wrote, with no floors column), reopened (migrated) and given a second batch,
+// whose refit reads the old blobs; the map equals that of a store never taken
+// back (a fresh SQLite file), field for field.
+void ExpectVersion5ReservoirsRead(const std::string& uri, const std::function<bool(const std::string&)>& run_sql) {
+  const Dataset d = Simulate("v5", 8);
+  const Observations a = Subset(d.obs, 0, 2), b = Subset(d.obs, 2, 4);
+  {
+    auto s = MapStore::Open(uri);
+    ASSERT_TRUE(s.ok()) << s.error().ToString();
+    ASSERT_TRUE(s.value()->Update(a, Options("hall5")).ok());
+  }
+  ASSERT_TRUE(run_sql(DropVersion6Sql() + "UPDATE store_meta SET value = '5' WHERE key = 'schema_version';"))
+      << "could not take the store back to version 5";
+  auto migrated = MapStore::Open(uri);
+  ASSERT_TRUE(migrated.ok()) << migrated.error().ToString();
+  auto v = migrated.value()->SchemaVersion();
+  ASSERT_TRUE(v.ok());
+  EXPECT_EQ(v.value(), kStoreSchemaVersion);
+  ASSERT_TRUE(migrated.value()->Update(b, Options("hall5")).ok());
+  auto got = migrated.value()->Load("hall5");
+  ASSERT_TRUE(got.ok()) << got.error().ToString();
+
+  const std::string fresh_path = ::testing::TempDir() + "peeploc_store_v5_fresh_" + std::to_string(getpid()) + ".db";
+  std::remove(fresh_path.c_str());
+  auto fresh = MapStore::Open(fresh_path);
+  ASSERT_TRUE(fresh.ok());
+  ASSERT_TRUE(fresh.value()->Update(a, Options("hall5")).ok());
+  ASSERT_TRUE(fresh.value()->Update(b, Options("hall5")).ok());
+  auto want = fresh.value()->Load("hall5");
+  ASSERT_TRUE(want.ok());
+  EXPECT_TRUE(got->building.floor_base_z_m.empty());
+  ASSERT_EQ(got->aps.size(), want->aps.size());
+  for (size_t j = 0; j < want->aps.size(); ++j) {
+    const MappedAp g = ToMappedAp(got->aps[j]), w = ToMappedAp(want->aps[j]);
+    for (const ApMapField& f : ApMapFields()) EXPECT_TRUE(f.get(g) == f.get(w)) << j << " " << f.name;
+    EXPECT_EQ(got->aps[j].seen_samples, want->aps[j].seen_samples) << j;
+    EXPECT_EQ(got->aps[j].fit_samples, want->aps[j].seen_samples) << j;  // every sample of both batches
+  }
+}
+
+TEST(StoreSchema, MigratesAVersion5StoreAndReadsItsReservoirs) {
+  const std::string path = ::testing::TempDir() + "peeploc_store_v5_" + std::to_string(getpid()) + ".db";
+  std::remove(path.c_str());
+  ExpectVersion5ReservoirsRead(path, [&](const std::string& sql) {
+    return std::system(("sqlite3 '" + path + "' \"" + sql + "\"").c_str()) == 0;
+  });
+}
+
+// The same on PostgreSQL, in a schema of its own (as
+// PostgresMigratesAVersion2StoreAndKeepsItsMap; skipped without a server).
+TEST(StoreSchema, PostgresMigratesAVersion5StoreAndReadsItsReservoirs) {
+  const char* base = std::getenv("PEEPLOC_TEST_POSTGRES_URI");
+  if (base == nullptr) {
+    GTEST_SKIP() << "PostgreSQL case skipped: PEEPLOC_TEST_POSTGRES_URI is not set "
+                    "(.ci/tiers/postgres.sh starts a server and sets it)";
+  }
+  const std::string schema = "peeploc_migration5_" + std::to_string(getpid());
+  const std::string uri = std::string(base) + (std::string(base).find('?') == std::string::npos ? "?" : "&") +
+                          "options=-csearch_path%3D" + schema;
+  auto psql = [](const std::string& conn, const std::string& sql) {
+    const std::string cmd =
+        "psql -q -v ON_ERROR_STOP=1 '" + conn + "' -c \"" + sql + "\" >/dev/null 2>&1";
+    return std::system(cmd.c_str()) == 0;
+  };
+  ASSERT_TRUE(psql(base, "DROP SCHEMA IF EXISTS " + schema + " CASCADE; CREATE SCHEMA " + schema))
+      << "psql failed (apt-get install postgresql-client)";
+  struct DropSchema {
+    std::function<void()> drop;
+    ~DropSchema() { drop(); }
+  } cleanup{[&] { psql(base, "DROP SCHEMA IF EXISTS " + schema + " CASCADE"); }};
+  ExpectVersion5ReservoirsRead(uri, [&](const std::string& sql) { return psql(uri, sql); });
 }
 
 BuildingMap SmallMap() {

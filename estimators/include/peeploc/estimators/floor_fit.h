@@ -38,6 +38,7 @@
 #include "peeploc/core/dataset.h"
 #include "peeploc/core/status.h"
 #include "peeploc/estimators/estimator.h"
+#include "peeploc/estimators/stages.h"
 
 namespace peeploc::est {
 
@@ -77,6 +78,13 @@ struct FloorFitOptions {
 // `crowd_floor` is CrowdFloors(obs).
 Status RefineMapFloors(const Observations& obs, const std::vector<int32_t>& crowd_floor,
                        const FloorFitOptions& options, ApMap* map);
+// The same on crowd samples alone (the map store's reservoirs: each sample's
+// floor in crowd.floor, the building's in crowd.floor_base_z_m; aligned with
+// crowd.bssid). The Observations form gathers its crowd (GatherCrowdSamples)
+// and calls this, so both give the same map on the same samples in the same
+// order. A sample floor outside the building is an error; fewer than two
+// floors leave the map as it is.
+Status RefineMapFloors(const CrowdSamples& crowd, const FloorFitOptions& options, ApMap* map);
 
 struct FloorLocateOptions {
   Rect bounds;

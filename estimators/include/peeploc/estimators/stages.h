@@ -60,6 +60,12 @@ struct CrowdSamples {
   std::vector<size_t> start;              // size bssid.size() + 1
   std::vector<double> x_m, y_m, rtt_ns, rssi_dbm;  // per sample, AP-major
   std::vector<int32_t> device;
+  // Multi-floor buildings (issue 19, estimators/floor_fit.h): each sample's
+  // phone floor (0 = ground, AP-major like x_m) and the floors' base heights
+  // (/floors). Both empty, or fewer than two floors: a 2-D building. A builder
+  // without floor support refuses samples of several floors.
+  std::vector<int32_t> floor;
+  std::vector<double> floor_base_z_m;
   size_t size() const { return x_m.size(); }
 };
 

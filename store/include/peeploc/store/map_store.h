@@ -49,8 +49,9 @@ namespace peeploc::store {
 // aps columns named as core/ap_map_fields.h names every ApMap field, and the
 // ranging-model parameters ref_rssi_dbm, path_loss_exponent, noise_sigma_ns and
 // excess_mean_ns; 5: each AP's floor and height, multi-floor maps,
-// docs/store.md "Floors").
-inline constexpr int kStoreSchemaVersion = 5;
+// docs/store.md "Floors"; 6: each reservoir sample's floor and the building's
+// floor heights, so that `map update` builds 3-D maps).
+inline constexpr int kStoreSchemaVersion = 6;
 
 enum class Backend : uint8_t { kSqlite, kPostgres };
 
@@ -77,6 +78,10 @@ struct BuildingInfo {
   // resolved parameters as "name=value;..." (core/ap_map.h FormatMapParams).
   std::string map_builder = "peeploc";
   std::string map_params;
+  // Multi-floor buildings (schema 6, docs/store.md "Floors"): the base height
+  // of each floor above the ground floor's (/floors), floor 0 first; empty for
+  // a single-floor (2-D) building. Set by the building's first batch.
+  std::vector<double> floor_base_z_m;
 };
 
 struct StoredAp {
