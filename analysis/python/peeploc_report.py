@@ -39,7 +39,10 @@ of the files' counts. Recorded data without /truth has no errors: truth overlays
 error figures are skipped and the summary says so. Files with /tracks (docs/tracking.md)
 also get the tracking figures (peeploc_tracking_plot.py): the CDF of tracked against
 static errors per map and one walk's true, tracked and static paths; files without are
-noted.
+noted. Multi-floor files (/floors with two or more rows) also get the per-floor
+figure (peeploc_floors_plot.py): floors_<scenario>_seed<seed>.<fmt>, one panel per
+floor with the true and mapped APs and the true points and fixes on it, wrong
+floors ringed.
 """
 
 import argparse
@@ -60,6 +63,7 @@ import numpy as np  # noqa: E402
 
 import peeploc_crlb_plot  # noqa: E402
 import peeploc_data  # noqa: E402
+import peeploc_floors_plot  # noqa: E402
 import peeploc_style  # noqa: E402
 import peeploc_tracking_plot  # noqa: E402
 
@@ -739,6 +743,11 @@ def main(argv=None):
         args.results, args.output, out["palette"], formats, args.dpi)
     figures += tracking_figures
     notes += tracking_notes
+    # The per-floor figure (issue 19) of the multi-floor files, in the same palette.
+    floor_figures, floor_notes = peeploc_floors_plot.write_floor_figures(
+        args.results, args.output, out["palette"], formats, args.dpi)
+    figures += floor_figures
+    notes += floor_notes
 
     write_csv(os.path.join(args.output, "summary.csv"), rows)
     write_latex(os.path.join(args.output, "summary.tex"), rows,

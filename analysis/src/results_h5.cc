@@ -201,6 +201,16 @@ Status WriteEstimator(io::H5Writer& w, const NamedOutput& named, const RowErrors
     ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(
         g, "crlb_m",
         D(RowBounds(out.fixes, [](const est::ClientFix& f) { return f.point; }, crlb.client_m)), "m"));
+    if (dataset.obs.floors.count() > 1) {  // schema 6: the fix's floor and height (multi-floor runs)
+      std::vector<int32_t> floor(n);
+      std::vector<double> z(n);
+      for (size_t i = 0; i < n; ++i) {
+        floor[i] = out.fixes[i].floor;
+        z[i] = out.fixes[i].z_m;
+      }
+      ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "floor", std::span<const int32_t>(floor), ""));
+      ANALYSIS_RETURN_IF_ERROR(w.WriteColumn(g, "z_m", D(z), "m"));
+    }
   }
   {  // device offsets
     const std::string g = base + "/device_offsets";

@@ -17,9 +17,11 @@ endforeach()
 #   peeploc_walks_plot.py, docs/results-schema.md, "Walks").
 # - analysis_python_paper_cdf_plot: the pooled CDFs of `paper --csv-dir`
 #   (analysis/python/peeploc_paper_cdf_plot.py, docs/results.md, "peeploc_joint").
+# - analysis_python_floors_plot: the per-floor figure of multi-floor results
+#   (analysis/python/peeploc_floors_plot.py, issue 19), and `peeploc report` writing it.
 find_program(PEEPLOC_SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(PEEPLOC_SYSTEM_PYTHON3)
-  foreach(py report sweep_plot crlb_plot walks_plot tracks tracking_plot paper_cdf_plot)
+  foreach(py report sweep_plot crlb_plot walks_plot tracks tracking_plot paper_cdf_plot floors_plot)
     add_test(NAME analysis_python_${py}
       COMMAND ${PEEPLOC_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/analysis/${py}_py_test.py
         ${PROJECT_SOURCE_DIR}/analysis/python ${CMAKE_CURRENT_BINARY_DIR}/${py}_py_test

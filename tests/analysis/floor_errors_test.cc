@@ -211,6 +211,13 @@ TEST(FloorErrors, ResultsH5CarriesTheFloorsBlocks) {
   for (const char* block : {"given_floor", "error_3d", "evaal"}) {
     EXPECT_TRUE(r->HasDataset(std::string("/estimators/peeploc/cdf/") + block + "/error_m")) << block;
   }
+  // Schema 6: each fix's floor and height, for the per-floor report figure.
+  auto floor = r->ReadColumn<int32_t>("/estimators/peeploc/fixes/floor");
+  ASSERT_TRUE(floor.ok()) << floor.error().ToString();
+  EXPECT_EQ(floor.value(), (std::vector<int32_t>{0, 0, 0}));
+  auto z = r->ReadColumn<double>("/estimators/peeploc/fixes/z_m");
+  ASSERT_TRUE(z.ok()) << z.error().ToString();
+  EXPECT_EQ(z.value(), (std::vector<double>{1.3, 1.3, 1.3}));
   std::filesystem::remove(path);
 }
 

@@ -50,7 +50,10 @@ TEST(WriteResults, WritesEstimatesErrorsStatsAndCdfsThatReadBack) {
 
   // Root of the estimators, with the run's provenance and order.
   EXPECT_EQ(r.ReadStringAttribute("/estimators", "schema").value(), "peeploc-results-h5");
-  EXPECT_EQ(r.ReadInt64Attribute("/estimators", "schema_version").value(), 5);
+  EXPECT_EQ(r.ReadInt64Attribute("/estimators", "schema_version").value(), 6);
+  // One floor: the fixes carry no floor columns (schema 6 adds them on multi-floor runs only).
+  EXPECT_FALSE(r.HasDataset("/estimators/peeploc/fixes/floor"));
+  EXPECT_FALSE(r.HasDataset("/estimators/peeploc/fixes/z_m"));
   EXPECT_EQ(r.ReadStringAttribute("/estimators", "order").value(), "peeploc,fingerprint_knn");
   EXPECT_EQ(r.ReadUint64Attribute("/estimators", "seed").value(), 42u);
   EXPECT_EQ(r.ReadInt64Attribute("/estimators", "test_points_discarded_lt3_aps").value(), 2);

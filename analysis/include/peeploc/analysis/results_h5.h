@@ -47,8 +47,9 @@ inline constexpr const char* kResultsH5SchemaName = "peeploc-results-h5";
 // 2: the ApMap fields; 3: crlb_m, /crlb; 4: aps/noise_sigma_ns and excess_mean_ns
 // (every field of core/ap_map_fields.h; a version 2-3 file reads them as 0);
 // 5: aps/floor and z_m, multi-floor maps (older files read as 2-D: -1, 0), and
-// on multi-floor runs stats/floors and the given_floor, error_3d, evaal blocks.
-inline constexpr int kResultsH5SchemaVersion = 5;
+// on multi-floor runs stats/floors and the given_floor, error_3d, evaal blocks;
+// 6: on multi-floor runs fixes/floor and z_m (the per-floor report figure).
+inline constexpr int kResultsH5SchemaVersion = 6;
 
 struct ResultsWriteOptions {
   // false (--no-measurements): leave out the raw /crowd and /test rows (and
