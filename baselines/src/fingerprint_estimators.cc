@@ -7,9 +7,10 @@
 // Floors (issue 19; docs/baselines.md "Floors"): when the labelled training
 // fingerprints carry two or more floor labels, every fix also gets the floor
 // the model classifies (kNN: the neighbours' vote; XGBoost/RF: a classifier)
-// and, on a building with /floors, the phone's height on it (b_f +
-// kPhoneHeightM, estimators/floor_fit.h). The test points' own floor labels
-// (Observations::test_point_floor) are never read: the floor is an output.
+// and, on a building with /floors, the phone's height on it (b_f plus the
+// building's phone height, /floors phone_height_m, as estimators/floor_fit.h).
+// The test points' own floor labels (Observations::test_point_floor) are never
+// read: the floor is an output.
 // One training floor (every single-floor dataset) decides none, so those
 // fixes are unchanged (floor -1).
 #include <cmath>
@@ -18,7 +19,6 @@
 
 #include "internal.h"
 #include "peeploc/core/units.h"
-#include "peeploc/estimators/floor_fit.h"
 
 namespace peeploc::baselines {
 namespace {
@@ -66,7 +66,7 @@ class FingerprintEstimator final : public est::Estimator {
         if (k < floor.size() && floor[k] >= 0) {
           f.floor = floor[k];
           f.z_m = static_cast<size_t>(f.floor) < base_z_m.size()
-                      ? base_z_m[f.floor] + est::kPhoneHeightM
+                      ? base_z_m[f.floor] + obs.floors.phone_height_m
                       : std::numeric_limits<double>::quiet_NaN();
         }
         f.status = est::FitStatus::kConverged;

@@ -240,6 +240,8 @@ Status RefineMapFloors(const Observations& obs, const std::vector<int32_t>& crow
   std::vector<size_t> next(crowd.start.begin(), crowd.start.end() - 1);
   for (size_t i = 0; i < crowd_floor.size(); ++i) crowd.floor[next[obs.crowd.ap[i]]++] = crowd_floor[i];
   crowd.floor_base_z_m = obs.floors.floor_base_z_m;
+  crowd.ap_height_m = obs.floors.ap_height_m;
+  crowd.phone_height_m = obs.floors.phone_height_m;
   if (obs.crowd.rssi_dbm.size() != obs.crowd.ap.size()) crowd.rssi_dbm.clear();
   return RefineMapFloors(crowd, options, map);
 }
@@ -279,7 +281,7 @@ Status RefineMapFloors(const CrowdSamples& crowd, const FloorFitOptions& options
       const double delta = device >= 0 && static_cast<size_t>(device) < map->devices.size()
                                ? map->devices[device].offset_ns
                                : 0.0;
-      samples.push_back(SlantTerm{crowd.x_m[i], crowd.y_m[i], base[crowd.floor[i]] + kPhoneHeightM,
+      samples.push_back(SlantTerm{crowd.x_m[i], crowd.y_m[i], base[crowd.floor[i]] + crowd.phone_height_m,
                                   kTwoOverC_ns_per_m, 0.0, crowd.rtt_ns[i] - delta});
     }
     SlantProblem<3> problem{&samples, 0.0};
@@ -290,7 +292,7 @@ Status RefineMapFloors(const CrowdSamples& crowd, const FloorFitOptions& options
     for (size_t f = 0; f < base.size(); ++f) {
       // The RSSI decides the floor where it can; else the least slant-range cost.
       if (rssi_floor >= 0 && static_cast<int32_t>(f) != rssi_floor) continue;
-      problem.z_m = base[f] + kApHeightM;
+      problem.z_m = base[f] + crowd.ap_height_m;
       // Starts: the 2-D fit, and the centroid of this floor's samples (an AP
       // heard mostly from its own floor sits near them).
       std::vector<lm::Vec<3>> starts = {lm::Vec<3>(a.x_m, a.y_m, a.offset_ns)};
@@ -326,7 +328,7 @@ Status RefineMapFloors(const CrowdSamples& crowd, const FloorFitOptions& options
     a.y_m = best.theta[1];
     a.offset_ns = best.theta[2];
     a.floor = best_floor;
-    a.z_m = base[best_floor] + kApHeightM;
+    a.z_m = base[best_floor] + crowd.ap_height_m;
     a.covariance = Covariance<3>(best, samples.size());
     // Eq. 7 on the slant ranges: alpha = sum d (t - c) / sum d^2, clamped.
     double num = 0.0, den = 0.0;
@@ -410,7 +412,7 @@ Result<std::vector<ClientFix>> LocateFloors(const ApMap& map, const Observations
     lm::LmResult<2> best;
     std::vector<lm::LmResult<2>> per_floor;
     for (size_t f = 0; f < base.size(); ++f) {
-      SlantProblem<2> problem{&heard, base[f] + kPhoneHeightM};
+      SlantProblem<2> problem{&heard, base[f] + obs.floors.phone_height_m};
       bool floor_found = false;
       lm::LmResult<2> floor_best;
       for (const lm::Vec<2>& s : starts) {
@@ -441,7 +443,7 @@ Result<std::vector<ClientFix>> LocateFloors(const ApMap& map, const Observations
     }
     fix.x_m = best.theta[0];
     fix.y_m = best.theta[1];
-    fix.z_m = base[fix.floor] + kPhoneHeightM;
+    fix.z_m = base[fix.floor] + obs.floors.phone_height_m;
     fix.status = FitStatus::kConverged;
     const std::vector<double> cov = Covariance<2>(best, heard.size());
     std::copy(cov.begin(), cov.end(), fix.covariance.begin());

@@ -5,12 +5,15 @@
 // writer, the reader and the length check, so the three cannot drift apart.
 #include "peeploc/io/dataset_io.h"
 
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <string>
 #include <type_traits>
 #include <utility>
 #include <vector>
+
+#include "peeploc/core/text.h"
 
 namespace peeploc::io {
 namespace {
@@ -706,6 +709,11 @@ Status WriteObservationsTo(H5Writer& writer, const Observations& observations,
                       [](const std::string&, size_t rows) { return rows > 0; });
   VisitFloorTables(observations, visitor, [](const std::string&, size_t rows) { return rows > 0; });
   PEEPLOC_RETURN_IF_ERROR(visitor.status());
+  if (!observations.floors.floor_base_z_m.empty()) {  // the mounting heights (docs/hdf5-schema.md "Floors")
+    PEEPLOC_RETURN_IF_ERROR(writer.SetDoubleAttribute("/floors", "ap_height_m", observations.floors.ap_height_m));
+    PEEPLOC_RETURN_IF_ERROR(
+        writer.SetDoubleAttribute("/floors", "phone_height_m", observations.floors.phone_height_m));
+  }
   return writer.SetInt64Attribute("/test_points", "discarded", observations.test_points.discarded);
 }
 
@@ -797,6 +805,18 @@ Result<Dataset> ReadDatasetFrom(const H5Reader& reader, const DatasetReadOptions
     return reader.HasGroup(group);
   });
   if (!visitor.status()) return visitor.status().error();
+  // The mounting heights: optional (files before them take the defaults).
+  for (auto [name, field] : {std::pair<const char*, double*>{"ap_height_m", &dataset.obs.floors.ap_height_m},
+                             {"phone_height_m", &dataset.obs.floors.phone_height_m}}) {
+    if (!reader.HasGroup("/floors") || !reader.HasAttribute("/floors", name)) continue;
+    Result<double> value = reader.ReadDoubleAttribute("/floors", name);
+    if (!value) return value.error();
+    if (!(std::isfinite(value.value()) && value.value() >= 0.0)) {
+      return reader.MakeError(std::string("/floors/") + name,
+                              "must be a finite height >= 0 m, got " + FormatNumber(value.value()));
+    }
+    *field = value.value();
+  }
   if (Status s = CheckWorldIndices(file, world); !s) return s.error();
   FromColumns(world, &dataset.obs.world);
 

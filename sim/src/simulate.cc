@@ -449,6 +449,8 @@ Result<Dataset> Simulate(const Scenario& scenario, const SimulateOptions& option
   const SlabModel& slabs = radio.slabs();
   if (slabs.multi_floor()) {  // sim/floors.h
     obs.floors.floor_base_z_m = FloorBaseHeights(slabs);
+    obs.floors.ap_height_m = scenario.aps.height_m;  // the mounting conventions the 3-D fits use
+    obs.floors.phone_height_m = scenario.client.height_m;
     for (const SimAp& ap : *final_state.aps) truth.floors.ap_floor.push_back(ap.floor);
   }
 

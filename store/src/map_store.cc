@@ -167,7 +167,8 @@ std::vector<std::vector<std::string>> Migrations() {
       // reservoirs were).
       "ALTER TABLE ap_reservoirs ADD COLUMN floors {BLOB}",
       "CREATE TABLE building_floors (building_id TEXT NOT NULL, floor BIGINT NOT NULL,"
-      " base_z_m DOUBLE PRECISION NOT NULL, PRIMARY KEY (building_id, floor))",
+      " base_z_m DOUBLE PRECISION NOT NULL, ap_height_m DOUBLE PRECISION NOT NULL,"
+      " phone_height_m DOUBLE PRECISION NOT NULL, PRIMARY KEY (building_id, floor))",
   }};
 }
 
@@ -476,18 +477,24 @@ Result<BuildingMap> SqlMapStore::LoadInTransaction(const std::string& id) {
   map.building.updated_unix_s = AsInt(r[9]);
   map.building.map_builder = AsText(r[10]);
   map.building.map_params = AsText(r[11]);
-  auto floors = QueryP("SELECT floor, base_z_m FROM building_floors WHERE building_id = ?", {id});
+  auto floors = QueryP("SELECT floor, base_z_m, ap_height_m, phone_height_m FROM building_floors"
+                       " WHERE building_id = ?",
+                       {id});
   if (!floors.ok()) return floors.error();
-  std::vector<std::pair<int64_t, double>> levels;
-  for (const auto& row : floors.value()) levels.emplace_back(AsInt(row[0]), AsDouble(row[1]));
+  std::vector<std::tuple<int64_t, double, double, double>> levels;
+  for (const auto& row : floors.value()) {
+    levels.emplace_back(AsInt(row[0]), AsDouble(row[1]), AsDouble(row[2]), AsDouble(row[3]));
+  }
   std::sort(levels.begin(), levels.end());
   for (size_t f = 0; f < levels.size(); ++f) {
-    if (levels[f].first != static_cast<int64_t>(f)) {
-      return MakeError("building \"" + id + "\" has floor " + std::to_string(levels[f].first) +
+    if (std::get<0>(levels[f]) != static_cast<int64_t>(f)) {
+      return MakeError("building \"" + id + "\" has floor " + std::to_string(std::get<0>(levels[f])) +
                            " where floor " + std::to_string(f) + " was expected",
                        "building_floors.floor");
     }
-    map.building.floor_base_z_m.push_back(levels[f].second);
+    map.building.floor_base_z_m.push_back(std::get<1>(levels[f]));
+    map.building.ap_height_m = std::get<2>(levels[f]);  // the same on every floor's row
+    map.building.phone_height_m = std::get<3>(levels[f]);
   }
 
   auto aps = QueryP(std::string("SELECT ") + kApColumns + " FROM aps WHERE building_id = ?", {id});
@@ -569,9 +576,12 @@ Status SqlMapStore::WriteBuilding(const BuildingInfo& b, bool exists) {
   if (b.floor_base_z_m.size() > 1) {
     std::vector<std::vector<SqlValue>> rows;
     for (size_t f = 0; f < b.floor_base_z_m.size(); ++f) {
-      rows.push_back({b.id, static_cast<int64_t>(f), b.floor_base_z_m[f]});
+      rows.push_back({b.id, static_cast<int64_t>(f), b.floor_base_z_m[f], b.ap_height_m, b.phone_height_m});
     }
-    if (Status s = InsertRows("building_floors", "building_id, floor, base_z_m", 3, rows); !s.ok()) return s;
+    if (Status s = InsertRows("building_floors", "building_id, floor, base_z_m, ap_height_m, phone_height_m",
+                              5, rows);
+        !s.ok())
+      return s;
   }
   const SqlValue lat = b.origin ? SqlValue(b.origin->lat_deg) : SqlValue();
   const SqlValue lon = b.origin ? SqlValue(b.origin->lon_deg) : SqlValue();
@@ -713,7 +723,11 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
   {
     bool has_samples = false;
     for (const auto& [bssid, st] : aps) has_samples = has_samples || !st.reservoir.empty();
-    if (info.floor_base_z_m.empty() && !has_samples) info.floor_base_z_m = batch_floors;
+    if (info.floor_base_z_m.empty() && !has_samples) {
+      info.floor_base_z_m = batch_floors;
+      info.ap_height_m = obs.floors.ap_height_m;
+      info.phone_height_m = obs.floors.phone_height_m;
+    }
     const auto same = [](const std::vector<double>& a, const std::vector<double>& b) {
       if (a.size() != b.size()) return false;
       for (size_t f = 0; f < a.size(); ++f) {
@@ -725,6 +739,14 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
       return MakeError("the batch's building has " + DescribeFloors(batch_floors) + " but building \"" + id +
                            "\" has " + DescribeFloors(info.floor_base_z_m) +
                            "; a building's floors cannot change between batches",
+                       "floors");
+    }
+    if (batch_floors.size() > 1 &&
+        !same({info.ap_height_m, info.phone_height_m}, {obs.floors.ap_height_m, obs.floors.phone_height_m})) {
+      return MakeError("the batch's mounting heights (AP " + FormatNumber(obs.floors.ap_height_m) + " m, phone " +
+                           FormatNumber(obs.floors.phone_height_m) + " m above the floor) differ from building \"" +
+                           id + "\"'s (AP " + FormatNumber(info.ap_height_m) + " m, phone " +
+                           FormatNumber(info.phone_height_m) + " m)",
                        "floors");
     }
     if (batch_floors.size() > kMaxFloors) {
@@ -915,7 +937,11 @@ Result<UpdateReport> SqlMapStore::UpdateLocked(const Observations& obs,
     }
     fit.start.push_back(fit.x_m.size());
   }
-  if (multi_floor) fit.floor_base_z_m = info.floor_base_z_m;  // the 3-D refinement, floor_fit.h step 2
+  if (multi_floor) {  // the 3-D refinement, floor_fit.h step 2
+    fit.floor_base_z_m = info.floor_base_z_m;
+    fit.ap_height_m = info.ap_height_m;
+    fit.phone_height_m = info.phone_height_m;
+  }
   auto out = builder.BuildFromCrowd(fit);
   if (!out.ok()) return out.error();
   info.map_builder = out->provenance.builder;

@@ -111,6 +111,55 @@ TEST(FloorFit, NoiseFreeRecoveryInThreeDimensions) {
   }
 }
 
+// The mounting heights are the data's (/floors ap_height_m, phone_height_m;
+// the simulator writes aps.height_m and client.height_m): a noise-free crowd
+// with APs 3.2 m and phones 1.75 m above their floor (the paper scenarios'
+// helmet height) is recovered exactly at those heights; the same readings
+// taken with the default 2.5 m / 1.3 m are fitted to a wrong geometry.
+TEST(FloorFit, MountingHeightsAreTheData) {
+  std::vector<int32_t> truth;
+  Observations obs = ThreeFloorCrowd(&truth, 3.2, 1.75);
+  const std::vector<std::array<double, 3>> points = {{10.0, 10.0, 0}, {20.0, 12.0, 1}, {14.0, 4.0, 2}};
+  AddTestPoints(&obs, points, 0.0);
+  Registry registry;
+  RegisterBuiltinEstimators(registry);
+  auto est = registry.Create("peeploc", {});
+  ASSERT_TRUE(est.ok()) << est.error().ToString();
+  auto out = est.value()->Run(obs, nullptr);
+  ASSERT_TRUE(out.ok()) << out.error().ToString();
+  auto builder = registry.CreateBuilder("peeploc", {});
+  ASSERT_TRUE(builder.ok());
+  auto map = builder.value()->Build(obs, nullptr);
+  ASSERT_TRUE(map.ok()) << map.error().ToString();
+  for (size_t j = 0; j < kAps.size(); ++j) {
+    SCOPED_TRACE("AP " + std::to_string(j));
+    EXPECT_EQ(map->aps[j].floor, kAps[j].floor);
+    EXPECT_NEAR(map->aps[j].z_m, kBase[kAps[j].floor] + 3.2, 1e-12);
+    EXPECT_NEAR(map->aps[j].x_m, kAps[j].x, 1e-4);
+    EXPECT_NEAR(map->aps[j].y_m, kAps[j].y, 1e-4);
+  }
+  for (size_t p = 0; p < points.size(); ++p) {
+    SCOPED_TRACE("point " + std::to_string(p));
+    const ClientFix& f = out->fixes[p];
+    ASSERT_EQ(f.status, FitStatus::kConverged);
+    EXPECT_EQ(f.floor, static_cast<int32_t>(points[p][2]));
+    EXPECT_NEAR(f.x_m, points[p][0], 1e-4);
+    EXPECT_NEAR(f.y_m, points[p][1], 1e-4);
+    EXPECT_NEAR(f.z_m, kBase[f.floor] + 1.75, 1e-12);
+  }
+  Observations defaults = obs;
+  defaults.floors.ap_height_m = kApHeightM;
+  defaults.floors.phone_height_m = kPhoneHeightM;
+  auto wrong = builder.value()->Build(defaults, nullptr);
+  ASSERT_TRUE(wrong.ok());
+  double worst_m = 0.0;
+  for (size_t j = 0; j < kAps.size(); ++j) {
+    EXPECT_NEAR(wrong->aps[j].z_m, kBase[wrong->aps[j].floor] + kApHeightM, 1e-12);
+    worst_m = std::max(worst_m, std::hypot(wrong->aps[j].x_m - kAps[j].x, wrong->aps[j].y_m - kAps[j].y));
+  }
+  EXPECT_GT(worst_m, 1e-2);  // the heights enter the fit (a wrong convention costs accuracy)
+}
+
 // The barometer prior alone (use_ranging = false) picks the nearest floor
 // level to h_baro = b_f + N(0, s^2). A middle floor is right when |n| < h/2,
 // the bottom and top floors when n > -h/2 and n < h/2 respectively:

@@ -234,12 +234,16 @@ TEST(Barometer, FloorChangeFalseAlarmRateMatchesClosedForm) {
 class MultiFloorDataset : public peeploc::testing::TempDirTest {};
 
 TEST_F(MultiFloorDataset, FloorsTruthAndBarometerRoundTrip) {
-  const Scenario s = ThreeFloors();
+  Scenario s = ThreeFloors();
+  s.aps.height_m = 2.75;  // not the defaults: the dataset records the scenario's heights
+  s.client.height_m = 1.5;
   auto d = Simulate(s);
   ASSERT_TRUE(d.ok()) << d.error().ToString();
   const Observations& obs = d->obs;
   const FloorTruth& ft = d->truth->floors;
   EXPECT_EQ(obs.floors.floor_base_z_m, (std::vector<double>{0.0, 3.5, 7.0}));
+  EXPECT_EQ(obs.floors.ap_height_m, 2.75);
+  EXPECT_EQ(obs.floors.phone_height_m, 1.5);
   EXPECT_EQ(ft.ap_floor, (std::vector<int32_t>{0, 0, 1, 1, 2, 2}));  // aps.counts per floor
   ASSERT_EQ(ft.crowd_z_m.size(), obs.crowd.size());
   ASSERT_EQ(ft.trajectory_z_m.size(), obs.trajectory.size());
@@ -266,12 +270,22 @@ TEST_F(MultiFloorDataset, FloorsTruthAndBarometerRoundTrip) {
   auto back = io::ReadDataset(path);
   ASSERT_TRUE(back.ok()) << back.error().ToString();
   EXPECT_EQ(back->obs.floors.floor_base_z_m, obs.floors.floor_base_z_m);
+  EXPECT_EQ(back->obs.floors.ap_height_m, 2.75);
+  EXPECT_EQ(back->obs.floors.phone_height_m, 1.5);
   EXPECT_EQ(back->obs.floors.trajectory_baro_height_m, obs.floors.trajectory_baro_height_m);
   EXPECT_EQ(back->obs.floors.test_baro_height_m, obs.floors.test_baro_height_m);
   EXPECT_EQ(back->truth->floors.ap_floor, ft.ap_floor);
   EXPECT_EQ(back->truth->floors.crowd_slabs, ft.crowd_slabs);
   EXPECT_EQ(back->truth->floors.trajectory_floor, ft.trajectory_floor);
   EXPECT_EQ(back->truth->floors.test_z_m, ft.test_z_m);
+  // A height that is no height is refused on reading, naming the attribute.
+  Dataset negative = d.value();
+  negative.obs.floors.phone_height_m = -1.0;
+  ASSERT_TRUE(io::WriteDataset(negative, Path("negative.h5")).ok());
+  auto refused = io::ReadDataset(Path("negative.h5"));
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().key, "/floors/phone_height_m");
+  EXPECT_EQ(refused.error().message, "must be a finite height >= 0 m, got -1");
   // A misaligned floor column is refused with its path.
   Dataset bad = d.value();
   bad.truth->floors.ap_floor.pop_back();

@@ -21,7 +21,6 @@
 #include "common/every_field_map.h"
 #include "common/three_floor_data.h"
 #include "peeploc/core/ap_map_fields.h"
-#include "peeploc/estimators/floor_fit.h"
 #include "peeploc/estimators/registry.h"
 #include "peeploc/estimators/stages.h"
 #include "peeploc/sim/scenario_loader.h"
@@ -751,15 +750,17 @@ TEST_P(StoreTest, MultiFloorMapIsStoredAndLocatesWithTheFloorDecidingFix) {
 }
 
 // A small three-floor building (docs/scenarios.md "Floors"): 40 x 20 m, three
-// APs per floor, one stair; short walks at a low ranging rate keep the batches
-// small (about 2,000 crowd rows), so the 3-D refit stays fast.
+// APs per floor 2.8 m and phones 1.4 m above their floor (not the defaults, so
+// that the store's own copy of the heights is what the refit uses), one stair;
+// short walks at a low ranging rate keep the batches small (about 2,000 crowd
+// rows), so the 3-D refit stays fast.
 Dataset SimulateFloors(const std::string& name, uint64_t seed, int walks) {
   const std::string text = "name: " + name +
                            "\nseed: 19\nbuilding:\n  length_m: 40\n  width_m: 20\n  floors:\n"
                            "    count: 3\n    height_m: 3.5\n    links:\n"
                            "      - {position: [20, 10], kind: stairs, length_m: 8}\n"
-                           "aps:\n  counts:\n    netgear_r6300v2: 2\n    asus_rt_ac86u: 1\n"
-                           "crowd:\n  walks: " + std::to_string(walks) +
+                           "aps:\n  height_m: 2.8\n  counts:\n    netgear_r6300v2: 2\n    asus_rt_ac86u: 1\n"
+                           "client:\n  height_m: 1.4\ncrowd:\n  walks: " + std::to_string(walks) +
                            "\ntest_points:\n  count: 9\nradio:\n  ranging:\n    max_rate_hz: 4\n";
   auto scenario = sim::LoadScenarioText(text, name + ".yaml");
   PEEPLOC_CHECK(scenario.ok(), scenario.ok() ? "" : scenario.error().ToString());
@@ -793,6 +794,8 @@ TEST_P(StoreTest, MultiFloorBatchesBuildTheThreeDimensionalMapOfRun) {
   auto single = store->Load(one);
   ASSERT_TRUE(single.ok()) << single.error().ToString();
   EXPECT_EQ(single->building.floor_base_z_m, d.obs.floors.floor_base_z_m);
+  EXPECT_EQ(single->building.ap_height_m, 2.8);
+  EXPECT_EQ(single->building.phone_height_m, 1.4);
   ASSERT_EQ(single->aps.size(), fit.aps.size());
   std::set<int32_t> floors_seen;
   for (size_t j = 0; j < fit.aps.size(); ++j) {
@@ -805,7 +808,7 @@ TEST_P(StoreTest, MultiFloorBatchesBuildTheThreeDimensionalMapOfRun) {
     EXPECT_EQ(a->offset_ns, fit.aps[j].offset_ns) << j;
     EXPECT_EQ(a->slope_ns_per_m, fit.aps[j].slope_ns_per_m) << j;
     EXPECT_EQ(a->covariance, fit.aps[j].covariance) << j;
-    EXPECT_EQ(a->z_m, d.obs.floors.floor_base_z_m[a->floor] + est::kApHeightM) << j;
+    EXPECT_EQ(a->z_m, d.obs.floors.floor_base_z_m[a->floor] + 2.8) << j;
     EXPECT_EQ(a->floor, d.truth->floors.ap_floor[j]) << j;  // and right (noisy data, 9 APs)
     floors_seen.insert(a->floor);
   }
@@ -844,8 +847,8 @@ TEST_P(StoreTest, MultiFloorBatchesBuildTheThreeDimensionalMapOfRun) {
 }
 
 // The building's floors are fixed by its first batch: a batch of another
-// building shape (here a single floor) is refused naming both, and changes
-// nothing; a builder without floor support (peeploc_nlos) refuses a
+// building shape (here a single floor) or other mounting heights is refused
+// naming both, and changes nothing; a builder without floor support (peeploc_nlos) refuses a
 // multi-floor batch instead of storing a 2-D map of it.
 TEST_P(StoreTest, MultiFloorBuildingRefusesOtherFloorsAndTwoDimensionalBuilders) {
   const Dataset d = SimulateFloors("floors3r", 5, 2);
@@ -861,6 +864,13 @@ TEST_P(StoreTest, MultiFloorBuildingRefusesOtherFloorsAndTwoDimensionalBuilders)
   EXPECT_EQ(refused.error().message,
             "the batch's building has a single floor but building \"" + id +
                 "\" has 3 floors at 0, 3.5, 7 m; a building's floors cannot change between batches");
+  Observations higher = Subset(d.obs, 1, 2);
+  higher.floors.ap_height_m = 3.0;
+  auto other_heights = store->Update(higher, Options(id));
+  ASSERT_FALSE(other_heights.ok());
+  EXPECT_EQ(other_heights.error().message,
+            "the batch's mounting heights (AP 3 m, phone 1.4 m above the floor) differ from building \"" + id +
+                "\"'s (AP 2.8 m, phone 1.4 m)");
   auto after = store->Load(id);
   ASSERT_TRUE(after.ok());
   EXPECT_EQ(after->building.batches, 1);

@@ -149,6 +149,11 @@ struct ApReportedTable {
 // Floors are numbered 0 = ground up; recorded data map their own labels to that
 // numbering on import (docs/hdf5-schema.md). Old files lack these groups and
 // read as one floor.
+// Mounting conventions above the own floor: an AP on the ceiling or a high
+// shelf, a phone held in front of the chest (docs/parameters.md aps.height_m,
+// client.height_m).
+inline constexpr double kDefaultApHeightM = 2.5;
+inline constexpr double kDefaultPhoneHeightM = 1.3;
 struct FloorObservations {
   std::vector<double> floor_base_z_m;  // /floors: one row per floor, its floor's height
   // The phones' barometer heights (m above the walk's first reading, which is
@@ -157,6 +162,13 @@ struct FloorObservations {
   // Each test point's barometer height above a ground-level reference reading
   // of its device, aligned with /test_points.
   std::vector<double> test_baro_height_m;
+  // The building's mounting conventions, heights above the own floor (/floors
+  // attributes ap_height_m, phone_height_m; the simulator writes its
+  // aps.height_m and client.height_m): where the 3-D fits put an AP and a phone
+  // on a floor (estimators/floor_fit.h). A file without them (older files,
+  // recorded data) takes these defaults, docs/parameters.md.
+  double ap_height_m = kDefaultApHeightM;
+  double phone_height_m = kDefaultPhoneHeightM;
   int32_t count() const { return floor_base_z_m.empty() ? 1 : static_cast<int32_t>(floor_base_z_m.size()); }
 };
 

@@ -4,8 +4,11 @@
 // results are those of the 2-D pipeline bit for bit.
 //
 // Geometry (the simulator's, sim/floors.h): floor f's floor lies at the height
-// b_f of /floors; a phone on floor f is at z = b_f + kPhoneHeightM, an AP at
-// z = b_f + kApHeightM. Ranges are slant ranges in 3-D:
+// b_f of /floors; a phone on floor f is at z = b_f + h_p, an AP at z = b_f + h_a,
+// h_a and h_p the building's mounting heights (/floors attributes ap_height_m,
+// phone_height_m: the scenario's aps.height_m and client.height_m; 2.5 m and
+// 1.3 m, kApHeightM and kPhoneHeightM, when a file has none). Ranges are slant
+// ranges in 3-D:
 //
 //   d_i = sqrt((x_i - x_a)^2 + (y_i - y_a)^2 + (z_i - z_a)^2)
 //
@@ -15,7 +18,7 @@
 //    snapped to the nearest floor level b_f (CrowdFloors).
 // 2. AP discovery in 3-D, the AP's floor a discrete variable (RefineMapFloors):
 //    Eq. 6 with slant ranges,
-//      min over f, (x, y, c) of  sum_i (t_i - (2/c_light d_i(x, y, b_f + kApHeightM) + c))^2,
+//      min over f, (x, y, c) of  sum_i (t_i - (2/c_light d_i(x, y, b_f + h_a) + c))^2,
 //    (x, y) in the box, c in [c_min, c_max]; per floor a bounded LM from the
 //    2-D fit's (x, y, c) and from the centroid of that floor's samples. The
 //    floor: the one whose samples hear the AP loudest for their distance (per
@@ -23,7 +26,7 @@
 //    RSSI) the floor with the least cost; then Eq. 7's slope on the slant
 //    ranges. The 2-D fit supplies the start and the device offsets.
 // 3. The floor-deciding client fix (LocateFloors), Eq. 8 extended: per floor f
-//    Eq. 8 with slant ranges at z = b_f + kPhoneHeightM (bounded LM from the
+//    Eq. 8 with slant ranges at z = b_f + h_p (bounded LM from the
 //    planar fix), and the floor maximising
 //      log L_f = -(n/2) log(RSS_f / n) - (h_baro - b_f)^2 / (2 sigma_b^2)
 //    (the ranging likelihood with its noise variance profiled out, n APs, plus
@@ -42,11 +45,11 @@
 
 namespace peeploc::est {
 
-// Mounting heights above the own floor: the simulator's defaults (aps z_m,
-// client.height_m; docs/parameters.md), the building convention the issue
-// names ("today's 2.5 m default applies per floor").
-inline constexpr double kApHeightM = 2.5;
-inline constexpr double kPhoneHeightM = 1.3;
+// Default mounting heights above the own floor (core/dataset.h; the
+// simulator's aps.height_m and client.height_m defaults, docs/parameters.md),
+// taken when the data carries none.
+inline constexpr double kApHeightM = kDefaultApHeightM;
+inline constexpr double kPhoneHeightM = kDefaultPhoneHeightM;
 // Barometer smoothing half-window, trajectory samples (about one per step).
 inline constexpr int kBaroHalfWindow = 2;
 // The locator's barometer prior sigma_b (m): about 3x the simulated test-point

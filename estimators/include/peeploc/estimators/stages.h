@@ -66,6 +66,9 @@ struct CrowdSamples {
   // without floor support refuses samples of several floors.
   std::vector<int32_t> floor;
   std::vector<double> floor_base_z_m;
+  // The mounting heights above the own floor (FloorObservations).
+  double ap_height_m = kDefaultApHeightM;
+  double phone_height_m = kDefaultPhoneHeightM;
   size_t size() const { return x_m.size(); }
 };
 

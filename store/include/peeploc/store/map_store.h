@@ -80,8 +80,11 @@ struct BuildingInfo {
   std::string map_params;
   // Multi-floor buildings (schema 6, docs/store.md "Floors"): the base height
   // of each floor above the ground floor's (/floors), floor 0 first; empty for
-  // a single-floor (2-D) building. Set by the building's first batch.
+  // a single-floor (2-D) building. Set by the building's first batch, with
+  // the building's mounting heights above the own floor (FloorObservations).
   std::vector<double> floor_base_z_m;
+  double ap_height_m = kDefaultApHeightM;
+  double phone_height_m = kDefaultPhoneHeightM;
 };
 
 struct StoredAp {
