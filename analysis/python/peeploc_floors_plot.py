@@ -20,7 +20,10 @@ right) with the building's walls and
     ringed when the point's true floor is another.
 
 Each panel's title counts them ("floor 1 (3.5 m): APs 4 true, 4 mapped (0 wrong);
-points 5 true, 5 fixed (1 wrong)"). The estimator is --estimator, else peeploc when
+points 5 true, 5 fixed (1 wrong)"), and the caption peeploc_report.py puts in
+summary.md carries the run's floor statistics (stats/floors, stats/evaal,
+docs/results-schema.md "Floors"): "floors right 11/12, AP floors right 12/12,
+EvAAL mean 4.15 m", when the file has them (runs with floor truth). The estimator is --estimator, else peeploc when
 its fixes carry floors, else the first such estimator of /estimators' order. One
 floor: no figure and no note (the 2-D floorplan of peeploc_report.py covers it). A
 multi-floor file without fix floors (written before schema 6, or no estimator that
@@ -96,9 +99,19 @@ def read_floors(path, wanted=None):
             "true_pt_floor": _col(f, "/truth/test_point_floors/floor"),
             "ap": (_col(f, g + "/aps/ap"), _col(f, g + "/aps/x_m"), _col(f, g + "/aps/y_m"),
                    _col(f, g + "/aps/floor"), _col(f, g + "/aps/status")),
+            "stats": None,
             "fix": (_col(f, g + "/fixes/point"), _col(f, g + "/fixes/x_m"), _col(f, g + "/fixes/y_m"),
                     _col(f, g + "/fixes/floor"), _col(f, g + "/fixes/status")),
         }
+        st = g + "/stats/floors"
+        if st in f:
+            a = f[st].attrs
+            d["stats"] = "floors right %d/%d, AP floors right %d/%d" % (
+                int(a.get("hits", 0)), int(a.get("decided", 0)), int(a.get("ap_hits", 0)),
+                int(a.get("ap_decided", 0)))
+            ev = g + "/stats/evaal"
+            if ev in f and "mean_m" in f[ev].attrs:
+                d["stats"] += ", EvAAL mean %.2f m" % float(f[ev].attrs["mean_m"])
         if d["true_pt_floor"] is None:  # recorded data: the recording's own labels
             d["true_pt_floor"] = _col(f, "/test_point_floors/floor")
         if all("/world/walls/" + c in f for c in ("x0_m", "y0_m", "x1_m", "y1_m")):
@@ -197,8 +210,11 @@ def write_floor_figures(paths, out_dir, palette=None, formats=("png",), dpi=120,
         if d is None:
             continue
         names = floors_figure(d, out_dir, palette, formats, dpi)
-        figures.append((names, "%s seed %d: per floor, true and mapped APs and true points and fixes "
-                        "of %s (wrong floors ringed)" % (d["scenario"], d["seed"], d["label"])))
+        caption = ("%s seed %d: per floor, true and mapped APs and true points and fixes of %s "
+                   "(wrong floors ringed)" % (d["scenario"], d["seed"], d["label"]))
+        if d["stats"]:
+            caption += "; " + d["stats"]
+        figures.append((names, caption))
     return figures, notes
 
 

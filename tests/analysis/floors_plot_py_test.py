@@ -76,6 +76,11 @@ def write_file(path, floors, fix_floors=True, scenario="office test"):
             f[g + "/fixes/status"] = FIX_STATUS
             if floors > 1 and fix_floors:
                 f[g + "/fixes/floor"] = FIX_FLOOR
+            if floors > 1:  # the run's floor statistics (results_h5.cc WriteFloorStats)
+                s = f.create_group(g + "/stats/floors")
+                for k, v in (("decided", 3), ("hits", 2), ("ap_decided", 4), ("ap_hits", 3)):
+                    s.attrs[k] = np.int64(v)
+                f.create_group(g + "/stats/evaal").attrs["mean_m"] = 6.125
 
 
 def main():
@@ -109,6 +114,9 @@ def main():
     figures, notes = fp.write_floor_figures([three, one, nofix], out, {"peeploc": "#123456"})
     names = [n for f in figures for n in f[0]]
     check(names == ["floors_office_test_seed7.png"], "figures written: %s" % names)
+    check(figures and figures[0][1].endswith(
+        "of peeploc (wrong floors ringed); floors right 2/3, AP floors right 3/4, EvAAL mean 6.12 m"),
+        "caption with the floor statistics: %s" % (figures[0][1] if figures else None,))
     for n in names:
         check(os.path.getsize(os.path.join(out, n)) > 0, n + " is empty")
     check(len(notes) == 1 and notes[0].startswith(nofix + ": 3 floors but no estimator has fix floors"),
