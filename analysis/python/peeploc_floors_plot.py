@@ -43,23 +43,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+# The file naming and saving of the other per-file figures (one place).
+from peeploc_tracking_plot import _safe, _save  # noqa: E402,F401
+
 
 def _col(f, path):
     return np.asarray(f[path][()]) if path in f else None
-
-
-def _safe(text):
-    return "".join(c if c.isalnum() or c in "-_" else "_" for c in text)
-
-
-def _save(fig, out_dir, stem, formats, dpi):
-    names = []
-    for fmt in formats:
-        name = "%s.%s" % (stem, fmt)
-        fig.savefig(os.path.join(out_dir, name), dpi=dpi)
-        names.append(name)
-    plt.close(fig)
-    return names
 
 
 def _choose(f, wanted):
@@ -228,16 +217,17 @@ def main(argv=None):
     args = parser.parse_args(argv)
     formats = [x for v in (args.format or ["png"]) for x in v.split(",") if x]
     os.makedirs(args.output, exist_ok=True)
+    figures = None
     try:
         figures, notes = write_floor_figures(args.results, args.output, None, formats, args.dpi,
                                              args.estimator)
     except (OSError, KeyError, ValueError) as exc:
-        print("peeploc_floors_plot: %s" % exc, file=sys.stderr)
-        return 2
+        notes = [str(exc)]  # a file that is not a results file, an unreadable one
     for n in notes:
         print("peeploc_floors_plot: " + n, file=sys.stderr)
-    print("peeploc_floors_plot: wrote %d figure(s) to %s" % (len(figures), args.output))
-    return 0
+    if figures is not None:
+        print("peeploc_floors_plot: wrote %d figure(s) to %s" % (len(figures), args.output))
+    return 2 if figures is None else 0
 
 
 if __name__ == "__main__":

@@ -179,11 +179,8 @@ def main():
         summary = open(os.path.join(rep, "summary.md")).read() if os.path.isfile(
             os.path.join(rep, "summary.md")) else ""
         check("floors_office3_seed2.png" in summary, "summary.md does not list the floors figure")
-    if FAILURES:
-        print("%d failed" % len(FAILURES))
-        return 1
-    print("floors_plot_py_test: all checks passed")
-    return 0
+    print("%d failed" % len(FAILURES) if FAILURES else "floors_plot_py_test: all checks passed")
+    return 1 if FAILURES else 0
 
 
 if __name__ == "__main__":

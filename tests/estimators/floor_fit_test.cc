@@ -123,24 +123,26 @@ TEST(FloorFit, MountingHeightsAreTheData) {
   AddTestPoints(&obs, points, 0.0);
   Registry registry;
   RegisterBuiltinEstimators(registry);
-  auto est = registry.Create("peeploc", {});
-  ASSERT_TRUE(est.ok()) << est.error().ToString();
-  auto out = est.value()->Run(obs, nullptr);
-  ASSERT_TRUE(out.ok()) << out.error().ToString();
-  auto builder = registry.CreateBuilder("peeploc", {});
-  ASSERT_TRUE(builder.ok());
-  auto map = builder.value()->Build(obs, nullptr);
-  ASSERT_TRUE(map.ok()) << map.error().ToString();
+  // The `peeploc` pair end to end; its output keeps the map it located with.
+  const auto run = [&](const Observations& o) {
+    auto e = registry.Create("peeploc", {});
+    PEEPLOC_CHECK(e.ok(), "create peeploc");
+    auto out = e.value()->Run(o, nullptr);
+    PEEPLOC_CHECK(out.ok() && out->map.has_value(), out.ok() ? "no map" : out.error().ToString());
+    return std::move(out).value();
+  };
+  const EstimatorOutput out = run(obs);
   for (size_t j = 0; j < kAps.size(); ++j) {
+    const MappedAp& a = out.map->aps[j];
     SCOPED_TRACE("AP " + std::to_string(j));
-    EXPECT_EQ(map->aps[j].floor, kAps[j].floor);
-    EXPECT_NEAR(map->aps[j].z_m, kBase[kAps[j].floor] + 3.2, 1e-12);
-    EXPECT_NEAR(map->aps[j].x_m, kAps[j].x, 1e-4);
-    EXPECT_NEAR(map->aps[j].y_m, kAps[j].y, 1e-4);
+    EXPECT_EQ(a.floor, kAps[j].floor);
+    EXPECT_NEAR(a.z_m, kBase[kAps[j].floor] + 3.2, 1e-12);
+    EXPECT_NEAR(a.x_m, kAps[j].x, 1e-4);
+    EXPECT_NEAR(a.y_m, kAps[j].y, 1e-4);
   }
   for (size_t p = 0; p < points.size(); ++p) {
+    const ClientFix& f = out.fixes[p];
     SCOPED_TRACE("point " + std::to_string(p));
-    const ClientFix& f = out->fixes[p];
     ASSERT_EQ(f.status, FitStatus::kConverged);
     EXPECT_EQ(f.floor, static_cast<int32_t>(points[p][2]));
     EXPECT_NEAR(f.x_m, points[p][0], 1e-4);
@@ -150,12 +152,12 @@ TEST(FloorFit, MountingHeightsAreTheData) {
   Observations defaults = obs;
   defaults.floors.ap_height_m = kApHeightM;
   defaults.floors.phone_height_m = kPhoneHeightM;
-  auto wrong = builder.value()->Build(defaults, nullptr);
-  ASSERT_TRUE(wrong.ok());
+  const EstimatorOutput wrong = run(defaults);
   double worst_m = 0.0;
   for (size_t j = 0; j < kAps.size(); ++j) {
-    EXPECT_NEAR(wrong->aps[j].z_m, kBase[wrong->aps[j].floor] + kApHeightM, 1e-12);
-    worst_m = std::max(worst_m, std::hypot(wrong->aps[j].x_m - kAps[j].x, wrong->aps[j].y_m - kAps[j].y));
+    const MappedAp& a = wrong.map->aps[j];
+    EXPECT_NEAR(a.z_m, kBase[a.floor] + kApHeightM, 1e-12);
+    worst_m = std::max(worst_m, std::hypot(a.x_m - kAps[j].x, a.y_m - kAps[j].y));
   }
   EXPECT_GT(worst_m, 1e-2);  // the heights enter the fit (a wrong convention costs accuracy)
 }

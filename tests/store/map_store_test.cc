@@ -45,16 +45,21 @@ std::string ScenarioText(const std::string& name, bool mixed, int walks) {
   return s;
 }
 
-// The seed also places the APs, so the batches of one building are walk subsets
-// of one simulated crowd (Subset), not different seeds.
-Dataset Simulate(const std::string& name, uint64_t seed, bool mixed = false, int walks = 4) {
-  auto scenario = sim::LoadScenarioText(ScenarioText(name, mixed, walks), name + ".yaml");
+// The dataset of a scenario given as YAML text (named `name`) at `seed`.
+Dataset SimulateText(const std::string& text, const std::string& name, uint64_t seed) {
+  auto scenario = sim::LoadScenarioText(text, name + ".yaml");
   PEEPLOC_CHECK(scenario.ok(), scenario.ok() ? "" : scenario.error().ToString());
   sim::SimulateOptions options;
   options.seed = seed;
   auto d = sim::Simulate(scenario.value(), options);
   PEEPLOC_CHECK(d.ok(), d.ok() ? "" : d.error().ToString());
   return std::move(d).value();
+}
+
+// The seed also places the APs, so the batches of one building are walk subsets
+// of one simulated crowd (Subset), not different seeds.
+Dataset Simulate(const std::string& name, uint64_t seed, bool mixed = false, int walks = 4) {
+  return SimulateText(ScenarioText(name, mixed, walks), name, seed);
 }
 
 est::EstimatorOutput FitAll(const Observations& obs) {
@@ -476,13 +481,7 @@ Dataset SimulateChanges(const std::string& name, const std::string& changes, uin
       "    - {x_m: 33, y_m: 5, model: asus_rt_ac86u}\n"
       "    - {x_m: 33, y_m: 15, model: netgear_r6300v2}\n" +
       changes + "crowd: {walks: 24}\ntest_points: {count: 8}\n";
-  auto scenario = sim::LoadScenarioText(text, name + ".yaml");
-  PEEPLOC_CHECK(scenario.ok(), scenario.ok() ? "" : scenario.error().ToString());
-  sim::SimulateOptions options;
-  options.seed = seed;
-  auto d = sim::Simulate(scenario.value(), options);
-  PEEPLOC_CHECK(d.ok(), d.ok() ? "" : d.error().ToString());
-  return std::move(d).value();
+  return SimulateText(text, name, seed);
 }
 
 constexpr int kChangeBatches = 8;
@@ -762,13 +761,7 @@ Dataset SimulateFloors(const std::string& name, uint64_t seed, int walks) {
                            "aps:\n  height_m: 2.8\n  counts:\n    netgear_r6300v2: 2\n    asus_rt_ac86u: 1\n"
                            "client:\n  height_m: 1.4\ncrowd:\n  walks: " + std::to_string(walks) +
                            "\ntest_points:\n  count: 9\nradio:\n  ranging:\n    max_rate_hz: 4\n";
-  auto scenario = sim::LoadScenarioText(text, name + ".yaml");
-  PEEPLOC_CHECK(scenario.ok(), scenario.ok() ? "" : scenario.error().ToString());
-  sim::SimulateOptions options;
-  options.seed = seed;
-  auto d = sim::Simulate(scenario.value(), options);
-  PEEPLOC_CHECK(d.ok(), d.ok() ? "" : d.error().ToString());
-  return std::move(d).value();
+  return SimulateText(text, name, seed);
 }
 
 // `map update` builds 3-D maps (schema 6, docs/store.md "Floors"): each
@@ -1093,35 +1086,48 @@ TEST(StoreSchema, MigratesAVersion2StoreAndKeepsItsMap) {
   ExpectMigratedVersion2(path);
 }
 
+// SQL through the psql shell (Debian's postgresql-client, which the postgres
+// tier's postgresql brings) on the libpq URI `conn`.
+bool Psql(const std::string& conn, const std::string& sql) {
+  const std::string cmd = "psql -q -v ON_ERROR_STOP=1 '" + conn + "' -c \"" + sql + "\" >/dev/null 2>&1";
+  return std::system(cmd.c_str()) == 0;
+}
+
+// A schema of its own on the server `base` (search_path through libpq's
+// `options`), so that the other PostgreSQL cases, which share the database,
+// never see the downgraded tables of a migration test; dropped at the end.
+class PostgresSchema {
+ public:
+  PostgresSchema(std::string base, const std::string& tag)
+      : base_(std::move(base)), schema_(tag + "_" + std::to_string(getpid())) {
+    uri_ = base_ + (base_.find('?') == std::string::npos ? "?" : "&") + "options=-csearch_path%3D" + schema_;
+    created_ = Psql(base_, "DROP SCHEMA IF EXISTS " + schema_ + " CASCADE; CREATE SCHEMA " + schema_);
+  }
+  ~PostgresSchema() { Psql(base_, "DROP SCHEMA IF EXISTS " + schema_ + " CASCADE"); }
+  PostgresSchema(const PostgresSchema&) = delete;
+  PostgresSchema& operator=(const PostgresSchema&) = delete;
+  bool created() const { return created_; }
+  const std::string& uri() const { return uri_; }
+
+ private:
+  std::string base_, schema_, uri_;
+  bool created_ = false;
+};
+
 // The same migration on PostgreSQL (the postgres tier, .ci/tiers/postgres.sh,
-// sets PEEPLOC_TEST_POSTGRES_URI; skipped without it). The old store lives in
-// a schema of its own (search_path through libpq's `options`), so the other
-// PostgreSQL cases, which share the database, never see its downgraded
-// tables; it is taken back to version 2 with the psql shell (Debian's
-// postgresql-client, which the tier's postgresql brings) and dropped at the end.
+// sets PEEPLOC_TEST_POSTGRES_URI; skipped without it), in a PostgresSchema,
+// taken back to version 2 with psql.
 TEST(StoreSchema, PostgresMigratesAVersion2StoreAndKeepsItsMap) {
   const char* base = std::getenv("PEEPLOC_TEST_POSTGRES_URI");
   if (base == nullptr) {
     GTEST_SKIP() << "PostgreSQL case skipped: PEEPLOC_TEST_POSTGRES_URI is not set "
                     "(.ci/tiers/postgres.sh starts a server and sets it)";
   }
-  const std::string schema = "peeploc_migration_" + std::to_string(getpid());
-  const std::string uri = std::string(base) + (std::string(base).find('?') == std::string::npos ? "?" : "&") +
-                          "options=-csearch_path%3D" + schema;
-  auto psql = [](const std::string& conn, const std::string& sql) {
-    const std::string cmd =
-        "psql -q -v ON_ERROR_STOP=1 '" + conn + "' -c \"" + sql + "\" >/dev/null 2>&1";
-    return std::system(cmd.c_str()) == 0;
-  };
-  ASSERT_TRUE(psql(base, "DROP SCHEMA IF EXISTS " + schema + " CASCADE; CREATE SCHEMA " + schema))
-      << "psql failed (apt-get install postgresql-client)";
-  struct DropSchema {
-    std::function<void()> drop;
-    ~DropSchema() { drop(); }
-  } cleanup{[&] { psql(base, "DROP SCHEMA IF EXISTS " + schema + " CASCADE"); }};
-  ASSERT_TRUE(MapStore::Open(uri).ok());  // a fresh store at the current version
-  ASSERT_TRUE(psql(uri, Version2Sql())) << "psql could not take the store back to version 2";
-  ExpectMigratedVersion2(uri);
+  const PostgresSchema pg(base, "peeploc_migration");
+  ASSERT_TRUE(pg.created()) << "psql failed (apt-get install postgresql-client)";
+  ASSERT_TRUE(MapStore::Open(pg.uri()).ok());  // a fresh store at the current version
+  ASSERT_TRUE(Psql(pg.uri(), Version2Sql())) << "psql could not take the store back to version 2";
+  ExpectMigratedVersion2(pg.uri());
 }
 
 // A store as a version-3 build left it (before the one serialization): its
@@ -1233,29 +1239,13 @@ TEST(StoreSchema, MigratesAVersion5StoreAndReadsItsReservoirs) {
   });
 }
 
-// The same on PostgreSQL, in a schema of its own (as
-// PostgresMigratesAVersion2StoreAndKeepsItsMap; skipped without a server).
+// The same on PostgreSQL, in a PostgresSchema (skipped without a server).
 TEST(StoreSchema, PostgresMigratesAVersion5StoreAndReadsItsReservoirs) {
-  const char* base = std::getenv("PEEPLOC_TEST_POSTGRES_URI");
-  if (base == nullptr) {
-    GTEST_SKIP() << "PostgreSQL case skipped: PEEPLOC_TEST_POSTGRES_URI is not set "
-                    "(.ci/tiers/postgres.sh starts a server and sets it)";
-  }
-  const std::string schema = "peeploc_migration5_" + std::to_string(getpid());
-  const std::string uri = std::string(base) + (std::string(base).find('?') == std::string::npos ? "?" : "&") +
-                          "options=-csearch_path%3D" + schema;
-  auto psql = [](const std::string& conn, const std::string& sql) {
-    const std::string cmd =
-        "psql -q -v ON_ERROR_STOP=1 '" + conn + "' -c \"" + sql + "\" >/dev/null 2>&1";
-    return std::system(cmd.c_str()) == 0;
-  };
-  ASSERT_TRUE(psql(base, "DROP SCHEMA IF EXISTS " + schema + " CASCADE; CREATE SCHEMA " + schema))
-      << "psql failed (apt-get install postgresql-client)";
-  struct DropSchema {
-    std::function<void()> drop;
-    ~DropSchema() { drop(); }
-  } cleanup{[&] { psql(base, "DROP SCHEMA IF EXISTS " + schema + " CASCADE"); }};
-  ExpectVersion5ReservoirsRead(uri, [&](const std::string& sql) { return psql(uri, sql); });
+  const char* server = std::getenv("PEEPLOC_TEST_POSTGRES_URI");
+  if (server == nullptr) GTEST_SKIP() << "PostgreSQL case skipped: PEEPLOC_TEST_POSTGRES_URI is not set";
+  const PostgresSchema pg(server, "peeploc_migration5");
+  ASSERT_TRUE(pg.created()) << "psql failed (apt-get install postgresql-client)";
+  ExpectVersion5ReservoirsRead(pg.uri(), [&](const std::string& sql) { return Psql(pg.uri(), sql); });
 }
 
 BuildingMap SmallMap() {
