@@ -621,7 +621,9 @@ CommandSpec ReportSpec() {
       "(numpy, scipy, pandas, h5py, matplotlib): several files are pooled, with\n"
       "95% intervals over the files. CDFs of AP and client errors, the per-AP\n"
       "slope ablation, per-file intervals, floorplans with walls, true and\n"
-      "estimated APs, clients and walks; summary.md, summary.csv and summary.tex\n"
+      "estimated APs, clients and walks, and for multi-floor files one panel per\n"
+      "floor with its true and mapped APs and fixes (wrong floors ringed);\n"
+      "summary.md, summary.csv and summary.tex\n"
       "(booktabs). One colour per estimator label in every figure. The paper's\n"
       "numbers and figure numbers are overlaid only when every file is one of\n"
       "scenarios/paper/ (or with --paper-overlay).",
