@@ -366,7 +366,8 @@ Result<std::vector<ClientFix>> LocateFloors(const ApMap& map, const Observations
       readings[obs.test.point[i]].emplace_back(obs.test.ap[i], obs.test.rtt_ns[i]);
     }
   }
-  const bool has_baro = obs.floors.test_baro_height_m.size() == points;
+  const bool has_baro =
+      options.use_baro_prior && obs.floors.test_baro_height_m.size() == points;
   const lm::Vec<2> lo(options.bounds.min.x, options.bounds.min.y);
   const lm::Vec<2> hi(options.bounds.max.x, options.bounds.max.y);
   std::vector<ClientFix> fixes(points);

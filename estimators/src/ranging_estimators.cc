@@ -379,6 +379,9 @@ struct RangingLocatorConfig {
   bool nlos = false;
   // peeploc: on multi-floor data the floor-deciding fix (floor_fit.h).
   bool floors = false;
+  // floor_prior=none: the floor from the ranging likelihood alone (issue 19's
+  // barometer-free ablation); the default keeps the barometer prior.
+  bool floor_baro_prior = true;
 };
 
 // Eq. 8 per test point: a point's readings of one AP are aggregated, corrected
@@ -455,6 +458,7 @@ Result<std::vector<ClientFix>> RangingLocator::Locate(const ApMap& map,
     o.bounds = map.bounds.Expanded(config_.margin_m);
     o.max_iterations = config_.client.max_iterations;
     o.aggregate_median = config_.aggregate_median;
+    o.use_baro_prior = config_.floor_baro_prior;
     return LocateFloors(map, obs, o);
   }
   const std::vector<const MappedAp*> aligned = AlignMap(map, obs.aps);
@@ -698,6 +702,7 @@ Result<std::unique_ptr<Locator>> MakeRangingLocator(bool use_slope, const std::s
   c.client.starts = v.Int("client_starts");
   c.client.max_iterations = v.Int("max_iterations");
   c.floors = use_slope && !nlos && name == "peeploc";
+  if (c.floors) c.floor_baro_prior = v.Choice("floor_prior") == "barometer";
   return std::unique_ptr<Locator>(std::make_unique<RangingLocator>(std::move(c)));
 }
 
@@ -721,8 +726,15 @@ void RegisterBuilder(Registry& registry, const std::string& name, std::string he
 
 void RegisterLocator(Registry& registry, const std::string& name, std::string help,
                      bool use_slope) {
+  std::vector<ParamSpec> specs = ClientSpecs();
+  // Only peeploc's locator decides floors (floor_fit.h, step 3).
+  if (name == "peeploc") {
+    specs.push_back(Choice("floor_prior", {"barometer", "none"}, "barometer",
+                           "multi-floor data: the floor from ranging plus the barometer prior, "
+                           "or from ranging alone (none)"));
+  }
   CheckOk(registry.RegisterLocator(
-      name, std::move(help), ClientSpecs(), kNeedTestRtt,
+      name, std::move(help), std::move(specs), kNeedTestRtt,
       use_slope ? RangingModelKind::kRttPerApSlope : RangingModelKind::kRttFixedSlope,
       [use_slope, name](const ParamValues& v) { return MakeRangingLocator(use_slope, name, v); }));
 }

@@ -236,5 +236,44 @@ TEST(FloorFit, SingleFloorStaysTwoDimensional) {
             "the map of AP 02:00:00:00:00:00 has no floor (a 2-D map) but the data has 3 floors");
 }
 
+// floor_prior=none (issue 19's barometer-free ablation): the ranging
+// likelihood alone decides the floor. With every test barometer 20 floors
+// (70 m) too high, the shipped prior (sigma 0.5 m) puts every point on the top
+// floor, the nearest to the barometer; without it each noise-free point is on
+// its own floor and position. An unknown value is rejected with the choices.
+TEST(FloorFit, FloorPriorNoneDecidesFromRangingAlone) {
+  std::vector<int32_t> truth;
+  Observations obs = ThreeFloorCrowd(&truth);
+  const std::vector<std::array<double, 3>> points = {
+      {10.0, 10.0, 0}, {20.0, 12.0, 1}, {14.0, 4.0, 2}, {26.0, 17.0, 1}, {3.0, 18.0, 0}};
+  AddTestPoints(&obs, points, 20.0 * kFloorH);
+  Registry registry;
+  RegisterBuiltinEstimators(registry);
+  auto builder = registry.CreateBuilder("peeploc", {});
+  ASSERT_TRUE(builder.ok()) << builder.error().ToString();
+  auto map = builder.value()->Build(obs, nullptr);
+  ASSERT_TRUE(map.ok()) << map.error().ToString();
+  auto shipped = registry.CreateLocator("peeploc", {});
+  auto ranging = registry.CreateLocator("peeploc", {{"floor_prior", "none"}});
+  ASSERT_TRUE(shipped.ok() && ranging.ok());
+  auto with_baro = shipped.value()->Locate(map.value(), obs);
+  auto without = ranging.value()->Locate(map.value(), obs);
+  ASSERT_TRUE(with_baro.ok() && without.ok());
+  ASSERT_EQ(without->size(), points.size());
+  for (size_t p = 0; p < points.size(); ++p) {
+    SCOPED_TRACE("point " + std::to_string(p));
+    EXPECT_EQ(with_baro.value()[p].floor, 2);
+    ASSERT_EQ(without.value()[p].status, FitStatus::kConverged);
+    EXPECT_EQ(without.value()[p].floor, static_cast<int32_t>(points[p][2]));
+    EXPECT_NEAR(without.value()[p].x_m, points[p][0], 1e-4);
+    EXPECT_NEAR(without.value()[p].y_m, points[p][1], 1e-4);
+  }
+  auto bad = registry.CreateLocator("peeploc", {{"floor_prior", "off"}});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message,
+            "parameter \"floor_prior\" of estimator \"peeploc\": \"off\" is not one of "
+            "barometer, none");
+}
+
 }  // namespace
 }  // namespace peeploc::est

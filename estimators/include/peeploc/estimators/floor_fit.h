@@ -96,6 +96,9 @@ struct FloorLocateOptions {
   double baro_sigma_m = kBaroPriorSigmaM;
   // false: the barometer prior alone decides the floor (tests, ablation).
   bool use_ranging = true;
+  // false: the ranging likelihood alone decides the floor (the locator's
+  // floor_prior=none; issue 19's barometer-free measurement).
+  bool use_baro_prior = true;
 };
 
 // Step 3: one ClientFix per test point, with its floor and height. An error
