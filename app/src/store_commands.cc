@@ -418,7 +418,7 @@ CommandSpec LocateSpec() {
            {"no-device-offsets", 0, "", "apply no device offsets (all devices as the reference)"},
            {"param", 0, "NAME=VALUE,...",
             "client-fit parameters of the `peeploc` estimator (margin_m, aggregate, "
-            "client_grid_cells, client_starts, max_iterations)"},
+            "client_grid_cells, client_starts, max_iterations, floor_prior)"},
            {"json", 0, "", "print the results as JSON ('peeploc-results/1') instead of a table"}}};
 }
 
