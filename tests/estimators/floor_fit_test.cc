@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -249,24 +250,25 @@ TEST(FloorFit, FloorPriorNoneDecidesFromRangingAlone) {
   AddTestPoints(&obs, points, 20.0 * kFloorH);
   Registry registry;
   RegisterBuiltinEstimators(registry);
-  auto builder = registry.CreateBuilder("peeploc", {});
-  ASSERT_TRUE(builder.ok()) << builder.error().ToString();
-  auto map = builder.value()->Build(obs, nullptr);
-  ASSERT_TRUE(map.ok()) << map.error().ToString();
-  auto shipped = registry.CreateLocator("peeploc", {});
-  auto ranging = registry.CreateLocator("peeploc", {{"floor_prior", "none"}});
-  ASSERT_TRUE(shipped.ok() && ranging.ok());
-  auto with_baro = shipped.value()->Locate(map.value(), obs);
-  auto without = ranging.value()->Locate(map.value(), obs);
-  ASSERT_TRUE(with_baro.ok() && without.ok());
-  ASSERT_EQ(without->size(), points.size());
+  // The `peeploc` pair end to end (the parameter reaches its locator).
+  const auto fixes_with = [&](const std::map<std::string, std::string>& params) {
+    auto e = registry.Create("peeploc", params);
+    PEEPLOC_CHECK(e.ok(), "create peeploc");
+    auto out = e.value()->Run(obs, nullptr);
+    PEEPLOC_CHECK(out.ok(), "run peeploc");
+    return out->fixes;
+  };
+  const std::vector<ClientFix> with_baro = fixes_with({});
+  const std::vector<ClientFix> without = fixes_with({{"floor_prior", "none"}});
+  ASSERT_EQ(with_baro.size(), points.size());
+  ASSERT_EQ(without.size(), points.size());
   for (size_t p = 0; p < points.size(); ++p) {
     SCOPED_TRACE("point " + std::to_string(p));
-    EXPECT_EQ(with_baro.value()[p].floor, 2);
-    ASSERT_EQ(without.value()[p].status, FitStatus::kConverged);
-    EXPECT_EQ(without.value()[p].floor, static_cast<int32_t>(points[p][2]));
-    EXPECT_NEAR(without.value()[p].x_m, points[p][0], 1e-4);
-    EXPECT_NEAR(without.value()[p].y_m, points[p][1], 1e-4);
+    EXPECT_EQ(with_baro[p].floor, 2);
+    ASSERT_EQ(without[p].status, FitStatus::kConverged);
+    EXPECT_EQ(without[p].floor, static_cast<int32_t>(points[p][2]));
+    EXPECT_NEAR(without[p].x_m, points[p][0], 1e-4);
+    EXPECT_NEAR(without[p].y_m, points[p][1], 1e-4);
   }
   auto bad = registry.CreateLocator("peeploc", {{"floor_prior", "off"}});
   ASSERT_FALSE(bad.ok());
