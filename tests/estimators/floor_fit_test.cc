@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -234,6 +235,46 @@ TEST(FloorFit, SingleFloorStaysTwoDimensional) {
   ASSERT_FALSE(fixes.ok());
   EXPECT_EQ(fixes.error().message,
             "the map of AP 02:00:00:00:00:00 has no floor (a 2-D map) but the data has 3 floors");
+}
+
+// floor_prior=none (issue 19's barometer-free ablation): the ranging
+// likelihood alone decides the floor. With every test barometer 20 floors
+// (70 m) too high, the shipped prior (sigma 0.5 m) puts every point on the top
+// floor, the nearest to the barometer; without it each noise-free point is on
+// its own floor and position. An unknown value is rejected with the choices.
+TEST(FloorFit, FloorPriorNoneDecidesFromRangingAlone) {
+  std::vector<int32_t> truth;
+  Observations obs = ThreeFloorCrowd(&truth);
+  const std::vector<std::array<double, 3>> points = {
+      {10.0, 10.0, 0}, {20.0, 12.0, 1}, {14.0, 4.0, 2}, {26.0, 17.0, 1}, {3.0, 18.0, 0}};
+  AddTestPoints(&obs, points, 20.0 * kFloorH);
+  Registry registry;
+  RegisterBuiltinEstimators(registry);
+  // The `peeploc` pair end to end (the parameter reaches its locator).
+  const auto fixes_with = [&](const std::map<std::string, std::string>& params) {
+    auto e = registry.Create("peeploc", params);
+    PEEPLOC_CHECK(e.ok(), "create peeploc");
+    auto out = e.value()->Run(obs, nullptr);
+    PEEPLOC_CHECK(out.ok(), "run peeploc");
+    return out->fixes;
+  };
+  const std::vector<ClientFix> with_baro = fixes_with({});
+  const std::vector<ClientFix> without = fixes_with({{"floor_prior", "none"}});
+  ASSERT_EQ(with_baro.size(), points.size());
+  ASSERT_EQ(without.size(), points.size());
+  for (size_t p = 0; p < points.size(); ++p) {
+    SCOPED_TRACE("point " + std::to_string(p));
+    EXPECT_EQ(with_baro[p].floor, 2);
+    ASSERT_EQ(without[p].status, FitStatus::kConverged);
+    EXPECT_EQ(without[p].floor, static_cast<int32_t>(points[p][2]));
+    EXPECT_NEAR(without[p].x_m, points[p][0], 1e-4);
+    EXPECT_NEAR(without[p].y_m, points[p][1], 1e-4);
+  }
+  auto bad = registry.CreateLocator("peeploc", {{"floor_prior", "off"}});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message,
+            "parameter \"floor_prior\" of estimator \"peeploc\": \"off\" is not one of "
+            "barometer, none");
 }
 
 }  // namespace
