@@ -581,25 +581,27 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
     return fit;
   }
 
-  // Spatial spread: sqrt of the smaller eigenvalue of the sample covariance.
+  // Spatial spread: sqrt of the smaller eigenvalue of the sample covariance,
+  // in one pass (issue 20: the two-pass mean-then-deviations form was a tenth
+  // of the per-start fit's fixed cost). Shifted by the first sample so that
+  // the moments do not cancel (coordinates within a building, tens of metres:
+  // the shifted sums lose nothing that matters to the min_spread_m test).
   {
-    double mx = 0, my = 0;
+    const double x0 = ws.x[0], y0 = ws.y[0];
+    double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
     for (size_t i = 0; i < n; ++i) {
-      mx += ws.x[i];
-      my += ws.y[i];
-    }
-    mx /= static_cast<double>(n);
-    my /= static_cast<double>(n);
-    double sxx = 0, syy = 0, sxy = 0;
-    for (size_t i = 0; i < n; ++i) {
-      const double dx = ws.x[i] - mx, dy = ws.y[i] - my;
+      const double dx = ws.x[i] - x0, dy = ws.y[i] - y0;
+      sx += dx;
+      sy += dy;
       sxx += dx * dx;
       syy += dy * dy;
       sxy += dx * dy;
     }
-    sxx /= static_cast<double>(n);
-    syy /= static_cast<double>(n);
-    sxy /= static_cast<double>(n);
+    const double inv_n = 1.0 / static_cast<double>(n);
+    const double mx = sx * inv_n, my = sy * inv_n;
+    sxx = sxx * inv_n - mx * mx;
+    syy = syy * inv_n - my * my;
+    sxy = sxy * inv_n - mx * my;
     const double half_trace = 0.5 * (sxx + syy);
     const double root = std::sqrt(0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy);
     const double spread = std::sqrt(std::max(half_trace - root, 0.0));
@@ -634,10 +636,19 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
   };
 
   const Grid grid = MakeGrid(box, options.grid_cell_m, std::max(options.max_grid_cells, 1));
-  GatherSubset(ws, n, stride, ref);
   int best_cells[kMaxStarts];
-  const int n_grid = CoarseToFineStarts(ws, options, k, options.offset_min_ns - ref,
-                                        options.offset_max_ns - ref, grid, best_cells);
+  int n_grid = 1;
+  best_cells[0] = 0;
+  // A one-cell grid (max_grid_cells = 1: the box centre as the only grid
+  // start, peer_compare.py's per-start setup) has nothing to rank: its one
+  // cell is the start whatever the costs, so neither the subset nor the costs
+  // are computed (they were 17 % of that fit's instructions, a 4-lane padded
+  // block over all samples).
+  if (grid.nx * grid.ny > 1) {
+    GatherSubset(ws, n, stride, ref);
+    n_grid = CoarseToFineStarts(ws, options, k, options.offset_min_ns - ref,
+                                options.offset_max_ns - ref, grid, best_cells);
+  }
 
   std::array<Vec<3>, kMaxStarts + 1> starts;
   int n_starts = 0;
@@ -686,11 +697,16 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
   // error of a 512-sample fit from the full optimum, centimetres at 4 ns
   // noise: well inside its basin) is then polished on all samples in a few
   // Newton iterations; the starts' 5-9 iterations from tens of metres away
-  // run on the subset. Starts whose subset optima coincide (to 1e-6 m and 1e-6 ns: the
-  // same basin, e.g. a grid minimum next to the centroid) are polished once.
+  // run on the subset. Starts whose subset optima coincide (to kSameOptimum, 1e-3 m
+  // and 1e-3 ns: the same basin, e.g. a grid minimum next to the centroid) are
+  // polished once. The subset LM stops on its step or decrement test, so two
+  // starts that reach the same subset optimum differ by up to ~2e-6 there (A,
+  // seed 1: 3 of 9 APs above the former 1e-6, which polished them twice);
+  // distinct minima of Eq. 6 lie metres apart (a grid cell at least).
   // The polish runs to the same tolerances, so the fit is the same optimum of
   // Eq. 6 on all samples; iterations counts both stages of the winning start.
   constexpr size_t kLmSubset = 512;
+  constexpr double kSameOptimum = 1e-3;
   const bool subset_first = n >= 4 * kLmSubset;
   std::array<Vec<3>, kMaxStarts + 1> seeds;
   std::array<int, kMaxStarts + 1> seed_iterations{};
@@ -704,7 +720,7 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
       const LmResult<3> r = BoundedLm<3>(subset, starts[s], lo, hi, options.max_iterations);
       bool same = false;
       for (int q = 0; q < n_seeds && !same; ++q) {
-        same = (seeds[q] - r.theta).cwiseAbs().maxCoeff() <= 1e-6;
+        same = (seeds[q] - r.theta).cwiseAbs().maxCoeff() <= kSameOptimum;
       }
       if (same) continue;
       seeds[n_seeds] = r.theta;
