@@ -582,8 +582,8 @@ ApFit FitApLocation(std::span<const double> x_m, std::span<const double> y_m,
   }
 
   // Spatial spread: sqrt of the smaller eigenvalue of the sample covariance,
-  // in one pass (issue 20: the two-pass mean-then-deviations form was a tenth
-  // of the per-start fit's fixed cost). Shifted by the first sample so that
+  // in one pass over the samples (issue 20: the fixed cost of a per-start fit;
+  // the mean-then-deviations form took two). Shifted by the first sample so that
   // the moments do not cancel (coordinates within a building, tens of metres:
   // the shifted sums lose nothing that matters to the min_spread_m test).
   {
