@@ -75,6 +75,7 @@ Result<ApTimeline> ApTimeline::Build(const Scenario& scenario, const World& worl
       if (removed[j] != 0) owned->radio_aps[j].tx_power_dbm = -std::numeric_limits<double>::infinity();
     }
     owned->radio.emplace(scenario, world.building.walls, owned->radio_aps, seed);
+    owned->radio->SetFloorWalls(FloorWallsOf(world.building));  // building.floors.layouts
     timeline.states_.push_back(ApState{after_walk, &owned->radio_aps, &*owned->radio, &owned->aps});
     timeline.owned_.push_back(std::move(owned));
   }

@@ -85,7 +85,7 @@ bool Admissible(const Building& building, const std::vector<SimAp>& placed, Vec2
   for (const SimAp& other : placed) {
     if (other.floor == floor && Distance(other.position, p) < min_spacing_m) return false;
   }
-  return WallClearance(building, p) >= clearance_m;
+  return WallClearance(building.WallsOfFloor(floor), p) >= clearance_m;
 }
 
 bool DrawIn(const Rect& r, double clearance_m, RandomStream& rng, Vec2* p) {
@@ -147,36 +147,47 @@ Result<std::vector<SimAp>> PlaceAps(const Scenario& scenario, const Building& bu
     for (size_t i = 0; i < per_floor; ++i) models.push_back(models[i]);
   }
   auto floor_of = [&](size_t j) { return per_floor == 0 ? 0 : static_cast<int32_t>(j / per_floor); };
-  std::vector<size_t> rooms, all;
-  for (size_t r = 0; r < building.regions.size(); ++r) {
-    all.push_back(r);
-    if (!building.regions[r].is_corridor) rooms.push_back(r);
-  }
-  if (rooms.empty()) rooms = all;
-  if (all.empty() && !models.empty()) {
-    return KeyError("aps.placement", "the building has no free-space regions to place APs in");
+  // Rooms (non-corridor regions) and all regions, per floor: one set, shared
+  // by every floor, unless floors have their own layouts
+  // (building.floors.layouts: each floor its own regions and its own passes,
+  // all from the one order stream).
+  const bool own_layouts = building.has_floor_layouts();
+  const size_t sets = own_layouts ? static_cast<size_t>(building.floor_count) : 1;
+  std::vector<std::vector<size_t>> rooms(sets), all(sets), order(sets);
+  for (size_t f = 0; f < sets; ++f) {
+    const std::vector<Region>& regions = building.RegionsOfFloor(static_cast<int32_t>(f));
+    for (size_t r = 0; r < regions.size(); ++r) {
+      all[f].push_back(r);
+      if (!regions[r].is_corridor) rooms[f].push_back(r);
+    }
+    if (rooms[f].empty()) rooms[f] = all[f];
+    if (all[f].empty() && !models.empty()) {
+      return KeyError("aps.placement", "the building has no free-space regions to place APs in");
+    }
   }
   RandomStream order_rng(seed, EntityKind::kWorld, 0, Purpose::kApPlacement);
-  std::vector<size_t> order;
   for (size_t j = 0; j < models.size(); ++j) {
-    if (order.empty()) {  // a new pass over the rooms, in a fresh random order
-      order = rooms;
-      for (size_t i = order.size(); i > 1; --i) {
-        std::swap(order[i - 1], order[order_rng.UniformInt(i)]);
+    const size_t set = own_layouts ? static_cast<size_t>(floor_of(j)) : 0;
+    const std::vector<Region>& regions = building.RegionsOfFloor(floor_of(j));
+    std::vector<size_t>& queue = order[set];
+    if (queue.empty()) {  // a new pass over the rooms, in a fresh random order
+      queue = rooms[set];
+      for (size_t i = queue.size(); i > 1; --i) {
+        std::swap(queue[i - 1], queue[order_rng.UniformInt(i)]);
       }
     }
-    const size_t room = order.back();
-    order.pop_back();
+    const size_t room = queue.back();
+    queue.pop_back();
     RandomStream rng(seed, EntityKind::kAp, j, Purpose::kApPlacement);
     Vec2 p;
     bool ok = false;
     for (int t = 0; t < kTriesPerRoom && !ok; ++t) {
-      ok = DrawIn(building.regions[room].rect, cfg.wall_clearance_m, rng, &p) &&
+      ok = DrawIn(regions[room].rect, cfg.wall_clearance_m, rng, &p) &&
            Admissible(building, aps, p, cfg.min_spacing_m, cfg.wall_clearance_m, floor_of(j));
     }
     for (int t = 0; t < kTriesAnywhere && !ok; ++t) {
-      const size_t r = all[rng.UniformInt(all.size())];
-      ok = DrawIn(building.regions[r].rect, cfg.wall_clearance_m, rng, &p) &&
+      const size_t r = all[set][rng.UniformInt(all[set].size())];
+      ok = DrawIn(regions[r].rect, cfg.wall_clearance_m, rng, &p) &&
            Admissible(building, aps, p, cfg.min_spacing_m, cfg.wall_clearance_m, floor_of(j));
     }
     if (!ok) {

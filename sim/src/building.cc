@@ -111,7 +111,10 @@ MaterialTable MakeMaterials(const Scenario& scenario) {
 // Graph under construction: edges are added only when they cross no wall.
 class NavBuilder {
  public:
-  explicit NavBuilder(Building* b) : b_(b) {}
+  // `walls`: the walls edges must not cross (a floor's, Building::WallsOfFloor);
+  // null: the building's.
+  explicit NavBuilder(Building* b, const WallIndex* walls = nullptr)
+      : b_(b), walls_(walls != nullptr ? walls : &b->walls) {}
   int32_t AddNode(Vec2 p, NavKind kind) {
     b_->nav_nodes.push_back(p);
     b_->nav_kind.push_back(kind);
@@ -123,7 +126,7 @@ class NavBuilder {
     if (i == j) return false;
     const Vec2 p = b_->nav_nodes[static_cast<size_t>(i)];
     const Vec2 q = b_->nav_nodes[static_cast<size_t>(j)];
-    if (b_->walls.CountCrossings(p, q) != 0) return false;
+    if (walls_->CountCrossings(p, q) != 0) return false;
     auto& ai = b_->nav_adjacency[static_cast<size_t>(i)];
     if (std::find(ai.begin(), ai.end(), j) != ai.end()) return true;
     ai.push_back(j);
@@ -133,6 +136,7 @@ class NavBuilder {
 
  private:
   Building* b_;
+  const WallIndex* walls_;
 };
 
 // Nodes reachable from `start`.
@@ -537,39 +541,74 @@ Result<Building> BuildExplicit(const Scenario& scenario, const MaterialTable& ta
   }
   return out;
 }
-// building.floors: repeat the one-floor graph on every floor and join the
-// floors by their links (building.h). A link node connects to every node of its
-// floor within kLinkReachM in plain sight, so it is reached along the corridor
-// it stands in; none in sight is an error naming the link.
-Status AddFloors(const Scenario& scenario, Building* b) {
+// building.floors.layouts[index]: that floor's own layout, built by the same
+// generators from a copy of the scenario whose building takes the layout's
+// keys; entrances as the ground floor's (the corridor's ends; the explicit
+// layout: the first one's position), then the outline closed (an upper floor has no doors to the street) and the entrances
+// dropped. Errors name the layout's keys.
+Result<Building> BuildFloorLayout(const Scenario& scenario, const MaterialTable& table,
+                                  const Building& ground, size_t index);
+
+// building.floors: repeat the one-floor graph on every floor (or take a
+// floor's own, BuildFloorLayout) and join the floors by their links
+// (building.h). A link node connects to every node of its floor within
+// kLinkReachM in plain sight of that floor's walls, so it is reached along the
+// corridor it stands in; none in sight is an error naming the link.
+Status AddFloors(const Scenario& scenario, const MaterialTable& table, Building* b) {
   constexpr double kLinkReachM = 12.0;
   const FloorsConfig& cfg = scenario.building.floors;
   const size_t n = b->nav_nodes.size();
   b->floor_count = std::max(1, cfg.count);
   b->nav_floor.assign(n, 0);
   if (cfg.count <= 1) return Status::Ok();
+  std::vector<Building> own(static_cast<size_t>(cfg.count));
+  if (!cfg.layouts.empty()) b->floor_layouts.resize(static_cast<size_t>(cfg.count));
+  for (size_t l = 0; l < cfg.layouts.size(); ++l) {
+    const auto f = static_cast<size_t>(cfg.layouts[l].floor);
+    Result<Building> built = BuildFloorLayout(scenario, table, *b, l);
+    if (!built.ok()) return built.error();
+    own[f] = std::move(built).value();
+    b->floor_layouts[f].own = true;
+  }
+  // Floor f's nodes are [first[f], first[f + 1]): with every floor repeated,
+  // first[f] = f n as before.
+  std::vector<size_t> first{0};
   for (int32_t f = 1; f < cfg.count; ++f) {
-    const auto offset = static_cast<int32_t>(static_cast<size_t>(f) * n);
-    for (size_t i = 0; i < n; ++i) {
-      b->nav_nodes.push_back(b->nav_nodes[i]);
-      b->nav_kind.push_back(b->nav_kind[i]);
+    first.push_back(b->nav_nodes.size());
+    const auto offset = static_cast<int32_t>(b->nav_nodes.size());
+    Building* from = b->has_floor_layouts() && b->floor_layouts[static_cast<size_t>(f)].own
+                         ? &own[static_cast<size_t>(f)]
+                         : nullptr;
+    const size_t count = from != nullptr ? from->nav_nodes.size() : n;
+    for (size_t i = 0; i < count; ++i) {
+      b->nav_nodes.push_back(from != nullptr ? from->nav_nodes[i] : b->nav_nodes[i]);
+      b->nav_kind.push_back(from != nullptr ? from->nav_kind[i] : b->nav_kind[i]);
       b->nav_floor.push_back(f);
-      std::vector<int32_t> adjacency = b->nav_adjacency[i];
+      std::vector<int32_t> adjacency = from != nullptr ? from->nav_adjacency[i] : b->nav_adjacency[i];
       for (int32_t& j : adjacency) j += offset;
       b->nav_adjacency.push_back(std::move(adjacency));
     }
+    if (from != nullptr) {
+      Building::FloorLayout& layout = b->floor_layouts[static_cast<size_t>(f)];
+      layout.walls = std::move(from->walls);
+      layout.regions = std::move(from->regions);
+      for (Region& r : layout.regions) {
+        if (r.nav_node >= 0) r.nav_node += offset;
+      }
+    }
   }
-  NavBuilder nav(b);
+  first.push_back(b->nav_nodes.size());
   for (size_t l = 0; l < cfg.links.size(); ++l) {
     const FloorLinkConfig& link = cfg.links[l];
     const NavKind kind = link.kind == FloorLinkKind::kElevator ? NavKind::kElevator : NavKind::kStairs;
     int32_t below = -1;
     for (int32_t f = 0; f < cfg.count; ++f) {
+      NavBuilder nav(b, &b->WallsOfFloor(f));
       const int32_t node = nav.AddNode(link.position, kind);
       b->nav_floor.push_back(f);
       bool linked = false;
-      for (size_t i = 0; i < n; ++i) {
-        const auto j = static_cast<int32_t>(static_cast<size_t>(f) * n + i);
+      for (size_t i = first[static_cast<size_t>(f)]; i < first[static_cast<size_t>(f) + 1]; ++i) {
+        const auto j = static_cast<int32_t>(i);
         if (Distance(b->nav_nodes[static_cast<size_t>(j)], link.position) <= kLinkReachM) {
           linked = nav.AddEdge(node, j) || linked;
         }
@@ -589,11 +628,61 @@ Status AddFloors(const Scenario& scenario, Building* b) {
   return Status::Ok();
 }
 
+Result<Building> BuildFloorLayout(const Scenario& scenario, const MaterialTable& table,
+                                  const Building& ground, size_t index) {
+  const FloorLayoutConfig& layout = scenario.building.floors.layouts[index];
+  Scenario floor = scenario;
+  BuildingConfig& cfg = floor.building;
+  cfg.layout = layout.layout;
+  cfg.corridor_width_m = layout.corridor_width_m;
+  cfg.room_width_m = layout.room_width_m;
+  cfg.door_width_m = layout.door_width_m;
+  cfg.interior_material = layout.interior_material;
+  cfg.walls = layout.walls;
+  // The gaps are closed below: any width the corridor admits will do.
+  cfg.entrance_width_m = std::min(cfg.entrance_width_m, 0.5 * layout.corridor_width_m);
+  // One entrance, the ground floor's first: the explicit grid keeps the part
+  // of the floor connected to it (the links must stand in that part).
+  cfg.entrance_points = {ground.entrances.front().gap};
+  const std::string prefix = "building.floors.layouts[" + std::to_string(index) + "].";
+  if (table.Find(cfg.interior_material) < 0) {
+    return KeyError(prefix + "interior_material", "unknown material '" + cfg.interior_material +
+                                                      "' (known: " + KnownMaterials(scenario) + ")");
+  }
+  Building b;
+  b.outline = ground.outline;
+  b.apron = ground.apron;
+  b.material_names = table.names;
+  Result<Building> built = cfg.layout == LayoutKind::kCorridorRooms
+                               ? BuildCorridorRooms(floor, table, std::move(b))
+                               : BuildExplicit(floor, table, std::move(b));
+  if (!built.ok()) {
+    Error error = built.error();
+    // "building.walls[3]" -> "building.floors.layouts[i].walls[3]".
+    if (error.key.rfind("building.", 0) == 0) error.key = prefix + error.key.substr(9);
+    return error;
+  }
+  Building& out = built.value();
+  std::vector<Wall> walls;
+  for (const Wall& w : out.walls.walls()) {
+    if (!w.exterior) walls.push_back(w);
+  }
+  const int32_t exterior = table.Find(scenario.building.exterior_material);
+  const Vec2 c[4] = {out.outline.min, {out.outline.max.x, out.outline.min.y}, out.outline.max,
+                     {out.outline.min.x, out.outline.max.y}};
+  for (int k = 0; k < 4; ++k) walls.push_back(Wall{{c[k], c[(k + 1) % 4]}, exterior, true});
+  out.walls = WallIndex(std::move(walls), table.materials, out.apron);
+  out.entrances.clear();
+  return built;
+}
+
 }  // namespace
 
-double WallClearance(const Building& building, Vec2 p) {
+double WallClearance(const Building& building, Vec2 p) { return WallClearance(building.walls, p); }
+
+double WallClearance(const WallIndex& walls, Vec2 p) {
   double best = std::numeric_limits<double>::infinity();
-  for (const Wall& w : building.walls.walls()) {
+  for (const Wall& w : walls.walls()) {
     best = std::min(best, PointSegmentDistance(p, w.segment));
   }
   return best;
@@ -624,7 +713,7 @@ Result<Building> BuildBuilding(const Scenario& scenario) {
                                ? BuildCorridorRooms(scenario, table, std::move(b))
                                : BuildExplicit(scenario, table, std::move(b));
   if (!built.ok()) return built;
-  if (Status floors = AddFloors(scenario, &built.value()); !floors.ok()) return floors.error();
+  if (Status floors = AddFloors(scenario, table, &built.value()); !floors.ok()) return floors.error();
   const Building& out = built.value();
   // Invariant of the generators: one connected graph containing every entrance.
   const std::vector<char> seen = Reachable(out, out.entrances.front().nav_node);

@@ -163,7 +163,11 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
   // its `to` becomes the next walls_position; SameWalls takes from's angle and
   // leaves to's (or NaN), the early refusals leave NaN: the chain stays exact.
   std::vector<double> walls_angle(n_aps, std::numeric_limits<double>::quiet_NaN());
+  // Per-floor layouts (RadioModel::per_floor_walls): the walls depend on the
+  // phone's height too, the reuse certificate does not hold; always afresh.
+  const bool per_floor_walls = radio.per_floor_walls();
   const auto walls_unchanged = [&](size_t ap, Vec2 from, Vec2 to) {
+    if (per_floor_walls) return false;
     double& angle = walls_angle[ap];
     if (!(from.x == from.x)) return false;  // none computed yet (angle still NaN)
     const double dx = to.x - from.x;
@@ -208,7 +212,7 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
       if (walls_unchanged(ap, m.walls_position, position)) {
         RadioModel::SetWalls(m.walls, &m.path);  // == AddWalls(ap, position, &m.path)
       } else {
-        radio.AddWalls(static_cast<int32_t>(ap), position, &m.path);
+        radio.AddWalls(static_cast<int32_t>(ap), position, z_m, &m.path);
         m.walls = m.path.crossings;
       }
       m.walls_position = position;  // walls_angle[ap] is its angle now

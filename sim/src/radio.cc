@@ -341,8 +341,37 @@ void RadioModel::PathWithoutWalls(int32_t ap, Vec2 phone, PathGeometry* path) co
 PathGeometry RadioModel::Path(int32_t ap, Vec2 phone, double z_m) const {
   PathGeometry path;
   PathWithoutWalls(ap, phone, z_m, &path);
-  AddWalls(ap, phone, &path);
+  AddWalls(ap, phone, z_m, &path);
   return path;
+}
+
+Crossings RadioModel::FloorWalls(int32_t ap, Vec2 phone, double z_m) const {
+  const ApConstants& k = ap_constants_[static_cast<size_t>(ap)];
+  const auto walls_of = [&](int floor) -> const WallIndex& {
+    const auto f = static_cast<size_t>(floor);
+    return f < floor_walls_.size() && floor_walls_[f] != nullptr ? *floor_walls_[f] : *walls_;
+  };
+  const int fa = slabs_.FloorOfZ(k.z_m);
+  const int fp = slabs_.FloorOfZ(z_m);
+  if (fa == fp) return walls_of(fa).Cross(k.position, phone);
+  // z(t) = za + t (zp - za), t in [0, 1]: floor f holds t between the band's
+  // planes z = f h and (f + 1) h (the end floors clamp at the endpoints).
+  const Vec2 d = phone - k.position;
+  const double dz = z_m - k.z_m;
+  Crossings sum;
+  for (int f = std::min(fa, fp); f <= std::max(fa, fp); ++f) {
+    const double t_lo = (slabs_.FloorBaseZ(f) - k.z_m) / dz;
+    const double t_hi = (slabs_.FloorBaseZ(f + 1) - k.z_m) / dz;
+    const double t0 = std::clamp(std::min(t_lo, t_hi), 0.0, 1.0);
+    const double t1 = std::clamp(std::max(t_lo, t_hi), 0.0, 1.0);
+    if (!(t1 > t0)) continue;
+    const Crossings c = walls_of(f).Cross(k.position + t0 * d, k.position + t1 * d);
+    sum.count += c.count;
+    sum.attenuation_db += c.attenuation_db;
+    sum.excess_delay_ns += c.excess_delay_ns;
+    sum.multipath_excess += c.multipath_excess;
+  }
+  return sum;
 }
 
 void RadioModel::PathWithoutWalls(int32_t ap, Vec2 phone, double z_m, PathGeometry* path) const {

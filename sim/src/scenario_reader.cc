@@ -323,6 +323,8 @@ class Parser {
         std::vector<bool> length_given;
         ReadItems(value, mark, full, "a list of stairs and elevators", internal::FloorLinkFields(),
                   "length_m", scenario.building.floors.links, length_given);
+      } else if (rel == "building.floors.layouts") {
+        ReadFloorLayouts(value, mark, full, scenario.building.floors.layouts);
       } else if (rel == "building.entrance_points") {
         ForEachItem(value, mark, full, "a list of [x, y]",
                     [&](const YAML::Node& item, const std::string& path) {
@@ -358,6 +360,29 @@ class Parser {
         scenario.building.walls[i].material = scenario.building.interior_material;
       }
     }
+  }
+
+  // building.floors.layouts: each item a floor's layout, its walls' material
+  // defaulting to the item's interior_material (as building.walls' does).
+  void ReadFloorLayouts(const YAML::Node& value, const YAML::Mark& mark, const std::string& full,
+                        std::vector<FloorLayoutConfig>& out) {
+    ReadList(value, mark, full, "a list of per-floor layouts", [&](const YAML::Node& item,
+                                                                   const std::string& path) {
+      FloorLayoutConfig layout;
+      std::vector<bool> material_given;
+      ReadMapping(item, path, internal::FloorLayoutFields(), "", layout,
+                  [&](const std::string& rel, const YAML::Node& key, const YAML::Node& walls,
+                      const std::string& walls_full) {
+                    if (rel == "walls") {
+                      ReadItems(walls, MarkOf(key, walls), walls_full, "a list of walls",
+                                internal::WallFields(), "material", layout.walls, material_given);
+                    }
+                  });
+      for (size_t i = 0; i < layout.walls.size(); ++i) {
+        if (i < material_given.size() && !material_given[i]) layout.walls[i].material = layout.interior_material;
+      }
+      out.push_back(std::move(layout));
+    });
   }
 
   // aps.changes: each item names its kind by giving exactly one of move_m,

@@ -59,6 +59,7 @@ const std::vector<Field<Scenario>>& ScenarioFields() {
       PEEPLOC_F(S, kNumber, building.floors.slab_loss_db, Closed(0, 100)),
       PEEPLOC_F(S, kNumber, building.floors.slab_loss_extra_db, Closed(0, 100)),
       PEEPLOC_CUSTOM(S, "building.floors.links", "list of stairs and elevators"),
+      PEEPLOC_CUSTOM(S, "building.floors.layouts", "list of per-floor layouts"),
       // device tables (merged over the defaults)
       PEEPLOC_CUSTOM(S, "materials", "mapping"),
       PEEPLOC_CUSTOM(S, "ap_models", "mapping"),
@@ -226,6 +227,20 @@ const std::vector<Field<FloorLinkConfig>>& FloorLinkFields() {
   return fields;
 }
 
+// building.floors.layouts[]: one floor's own layout (scenario.h FloorLayoutConfig).
+const std::vector<Field<FloorLayoutConfig>>& FloorLayoutFields() {
+  static const std::vector<Field<FloorLayoutConfig>> fields = {
+      PEEPLOC_F(FloorLayoutConfig, kInt, floor, Any(), {}, true),
+      PEEPLOC_ENUM(FloorLayoutConfig, layout, {"corridor_rooms", "explicit"}),
+      PEEPLOC_F(FloorLayoutConfig, kNumber, corridor_width_m, OpenClosed(0, 100)),
+      PEEPLOC_F(FloorLayoutConfig, kNumber, room_width_m, OpenClosed(0, 1000)),
+      PEEPLOC_F(FloorLayoutConfig, kNumber, door_width_m, OpenClosed(0, 20)),
+      PEEPLOC_F(FloorLayoutConfig, kString, interior_material),
+      PEEPLOC_CUSTOM(FloorLayoutConfig, "walls", "list of walls"),
+  };
+  return fields;
+}
+
 const std::vector<Field<WallConfig>>& WallFields() {
   static const std::vector<Field<WallConfig>> fields = {
       PEEPLOC_F(WallConfig, kVec2, from, Any(), {}, true),
@@ -360,6 +375,8 @@ std::vector<ScenarioKeyInfo> AllScenarioKeys() {
   AppendKeys(ApChangeFields(), "aps.changes[]", keys);
   AppendKeys(WallFields(), "building.walls[]", keys);
   AppendKeys(FloorLinkFields(), "building.floors.links[]", keys);
+  AppendKeys(FloorLayoutFields(), "building.floors.layouts[]", keys);
+  AppendKeys(WallFields(), "building.floors.layouts[].walls[]", keys);
   keys.push_back({"building.entrance_points[]", "[x, y]", "on the outline", false});
   keys.push_back({"estimators[].name", "string", "a registered estimator", true});
   keys.push_back({"estimators[].label", "string", "[A-Za-z0-9_:-]+, unique", false});

@@ -76,6 +76,7 @@ const std::vector<Field<ApModelConfig>>& ApModelFields();
 const std::vector<Field<ClientModelConfig>>& ClientModelFields();
 const std::vector<Field<ExplicitAp>>& ExplicitApFields();
 const std::vector<Field<FloorLinkConfig>>& FloorLinkFields();
+const std::vector<Field<FloorLayoutConfig>>& FloorLayoutFields();
 const std::vector<Field<WallConfig>>& WallFields();
 using ApChange = ApPlacementConfig::Change;
 const std::vector<Field<ApChange>>& ApChangeFields();

@@ -45,6 +45,61 @@ std::string PointText(Vec2 p) {
   return text;
 }
 
+// An explicit wall list (building.walls, building.floors.layouts[].walls):
+// both ends within the outline, a length, a known material.
+void CheckWalls(const Scenario& s, const std::vector<WallConfig>& walls, const std::string& prefix,
+                ErrorSink& errors) {
+  const Rect outline = Rect{{0.0, 0.0}, {s.building.length_m, s.building.width_m}}.Expanded(1e-9);
+  const std::string outline_text = "[0, " + FormatNumber(s.building.length_m) + "] x [0, " +
+                                   FormatNumber(s.building.width_m) + "]";
+  for (size_t i = 0; i < walls.size(); ++i) {
+    const WallConfig& wall = walls[i];
+    const std::string key = prefix + "[" + std::to_string(i) + "]";
+    for (const auto& [end, name] : {std::pair{wall.from, ".from"}, std::pair{wall.to, ".to"}}) {
+      if (!outline.Contains(end)) errors.Key(key + name, PointText(end) + " is outside the outline " + outline_text);
+    }
+    if (wall.from == wall.to) errors.Key(key, "wall has zero length");
+    if (!s.materials.contains(wall.material)) {
+      errors.Key(key + ".material", "unknown material \"" + wall.material +
+                                        "\"; defined materials: " + JoinKeys(s.materials));
+    }
+  }
+}
+
+// building.floors.layouts: floors 1 .. count - 1, each at most once (floor 0
+// is the building's own layout), a known interior material, walls only with
+// the explicit layout and a room wider than its door (the generator checks the
+// rest of the corridor_rooms geometry, sim/src/building.cc).
+void ValidateFloorLayouts(const Scenario& s, ErrorSink& errors) {
+  const FloorsConfig& f = s.building.floors;
+  std::vector<char> seen(static_cast<size_t>(std::max(f.count, 1)), 0);
+  for (size_t i = 0; i < f.layouts.size(); ++i) {
+    const FloorLayoutConfig& layout = f.layouts[i];
+    const std::string key = "building.floors.layouts[" + std::to_string(i) + "]";
+    CheckRanges(layout, FloorLayoutFields(), key, errors);
+    if (layout.floor < 1 || layout.floor >= f.count) {
+      errors.Key(key + ".floor", "must be in [1, building.floors.count - 1] = [1, " +
+                                     std::to_string(f.count - 1) + "] (floor 0 is the building's own layout), got " +
+                                     std::to_string(layout.floor));
+    } else if (seen[static_cast<size_t>(layout.floor)]++ != 0) {
+      errors.Key(key + ".floor", "floor " + std::to_string(layout.floor) + " has a layout already");
+    }
+    if (!s.materials.contains(layout.interior_material)) {
+      errors.Key(key + ".interior_material", "unknown material \"" + layout.interior_material +
+                                                 "\"; defined materials: " + JoinKeys(s.materials));
+    }
+    if (layout.layout == LayoutKind::kCorridorRooms) {
+      if (!layout.walls.empty()) errors.Key(key + ".walls", "only used by layout: explicit");
+      if (layout.door_width_m >= layout.room_width_m) {
+        errors.Key(key + ".door_width_m", "must be < room_width_m (" + FormatNumber(layout.room_width_m) +
+                                              "), got " + FormatNumber(layout.door_width_m));
+      }
+    } else {
+      CheckWalls(s, layout.walls, key + ".walls", errors);
+    }
+  }
+}
+
 // building.floors: a slab material that exists, links inside the outline
 // (their free space is the building generator's check), at least one link when
 // there is more than one floor (walks enter on the ground floor and reach the
@@ -55,6 +110,7 @@ void ValidateFloors(const Scenario& s, ErrorSink& errors) {
     CheckRanges(f.links[i], FloorLinkFields(), "building.floors.links[" + std::to_string(i) + "]",
                 errors);
   }
+  ValidateFloorLayouts(s, errors);
   if (f.count <= 1) {
     if (!f.links.empty()) errors.Key("building.floors.links", "only used when building.floors.count > 1");
   } else {
@@ -200,18 +256,7 @@ void Validate(const Scenario& s, ErrorSink& errors) {
       errors.Key("building.entrance_points", "only used by layout: explicit");
     }
   } else {
-    for (size_t i = 0; i < b.walls.size(); ++i) {
-      const WallConfig& wall = b.walls[i];
-      const std::string key = "building.walls[" + std::to_string(i) + "]";
-      if (!outline.Expanded(1e-9).Contains(wall.from)) {
-        errors.Key(key + ".from", PointText(wall.from) + " is outside the outline " + outline_text);
-      }
-      if (!outline.Expanded(1e-9).Contains(wall.to)) {
-        errors.Key(key + ".to", PointText(wall.to) + " is outside the outline " + outline_text);
-      }
-      if (wall.from == wall.to) errors.Key(key, "wall has zero length");
-      check_material(key + ".material", wall.material);
-    }
+    CheckWalls(s, b.walls, "building.walls", errors);
     if (b.entrance_points.empty()) {
       errors.Key("building.entrance_points", "the explicit layout needs at least one entrance point");
     }

@@ -510,9 +510,11 @@ Result<Dataset> Simulate(const Scenario& scenario, const SimulateOptions& option
         CandidateResult& result = results[static_cast<size_t>(b)];
         result.candidate = c;
         RandomStream point_rng(seed, EntityKind::kTestPoint, c, Purpose::kTestPoint);
-        result.position = DrawTestPoint(building, point_rng);
-        result.device = PickDevice(devices->test, seed, EntityKind::kTestPoint, c);
+        // The floor first (its own stream), so the position is drawn in that
+        // floor's regions (building.floors.layouts; the same draws otherwise).
         result.floor = DrawTestFloor(slabs, seed, c);
+        result.position = DrawTestPoint(building, point_rng, result.floor);
+        result.device = PickDevice(devices->test, seed, EntityKind::kTestPoint, c);
         FixedPosition phone(result.position, slabs.multi_floor()
                                                  ? slabs.FloorBaseZ(result.floor) + scenario.client.height_m
                                                  : std::numeric_limits<double>::quiet_NaN());

@@ -35,18 +35,19 @@ int32_t PickDevice(const std::vector<int32_t>& devices, uint64_t seed, EntityKin
   return devices[rng.UniformInt(devices.size())];
 }
 
-Vec2 DrawTestPoint(const Building& building, RandomStream& rng) {
+Vec2 DrawTestPoint(const Building& building, RandomStream& rng, int32_t floor) {
+  const std::vector<Region>& regions = building.RegionsOfFloor(floor);
   double total = 0.0;
-  for (const Region& r : building.regions) {
+  for (const Region& r : regions) {
     total += std::max(0.0, r.rect.width_m()) * std::max(0.0, r.rect.height_m());
   }
-  if (building.regions.empty() || total <= 0.0) {
+  if (regions.empty() || total <= 0.0) {
     const Rect& o = building.outline;
     return {rng.Uniform(o.min.x, o.max.x), rng.Uniform(o.min.y, o.max.y)};
   }
   double pick = rng.Uniform() * total;
-  const Region* chosen = &building.regions.back();
-  for (const Region& r : building.regions) {
+  const Region* chosen = &regions.back();
+  for (const Region& r : regions) {
     const double area = std::max(0.0, r.rect.width_m()) * std::max(0.0, r.rect.height_m());
     if (pick < area) {
       chosen = &r;
@@ -87,6 +88,7 @@ Status BuildWorld(const Scenario& scenario, uint64_t seed, World* world) {
   if (!aps.ok()) return aps.error();
   world->aps = std::move(aps).value();
   world->radio.emplace(scenario, world->building.walls, world->aps, seed);
+  world->radio->SetFloorWalls(FloorWallsOf(world->building));  // building.floors.layouts
   world->protocol = ProtocolConfig::FromScenario(scenario);
   return Status::Ok();
 }

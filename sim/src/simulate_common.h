@@ -47,7 +47,9 @@ int32_t PickDevice(const std::vector<int32_t>& devices, uint64_t seed, EntityKin
 // kTestPointInset_m away from the region's bounding walls so that a point never
 // sits on a wall; uniform over the outline when there are no regions.
 inline constexpr double kTestPointInset_m = 0.25;
-Vec2 DrawTestPoint(const Building& building, RandomStream& rng);
+// `floor`: the point's floor; its own layout's regions (Building::RegionsOfFloor),
+// floor 0's when it repeats them.
+Vec2 DrawTestPoint(const Building& building, RandomStream& rng, int32_t floor = 0);
 
 // RSSI as the firmware reports it: integer dBm (ESP-IDF's rx_ctrl.rssi is an
 // int8), rounded half away from zero and clamped to [-128, 127]. Inline: it

@@ -59,9 +59,30 @@ struct Building {
   // building.floors (sim/floors.h): the 2-D graph is repeated on every floor
   // (floor f's copy of node i is f * nodes_per_floor + i; entrances are floor
   // 0's), and each link joins its node on floor f to its node on f + 1 (the
-  // only edges between floors). One floor: nav_floor all 0.
+  // only edges between floors). One floor: nav_floor all 0. A floor with its
+  // own layout (building.floors.layouts) has its own graph instead of the
+  // copy, numbered after the floors below it.
   int32_t floor_count = 1;
   std::vector<int32_t> nav_floor;  // aligned with nav_nodes
+  // building.floors.layouts: per floor, its own walls and regions (`own`
+  // false: the floor repeats floor 0's, `walls` and `regions` above). Empty
+  // when every floor repeats floor 0 (then nothing below differs from one
+  // layout). An own layout's outline wall is closed (entrances are floor 0's).
+  struct FloorLayout {
+    bool own = false;
+    WallIndex walls;
+    std::vector<Region> regions;  // nav_node in the whole graph's numbering
+  };
+  std::vector<FloorLayout> floor_layouts;
+  bool has_floor_layouts() const { return !floor_layouts.empty(); }
+  const WallIndex& WallsOfFloor(int32_t floor) const {
+    const size_t f = static_cast<size_t>(floor);
+    return f < floor_layouts.size() && floor_layouts[f].own ? floor_layouts[f].walls : walls;
+  }
+  const std::vector<Region>& RegionsOfFloor(int32_t floor) const {
+    const size_t f = static_cast<size_t>(floor);
+    return f < floor_layouts.size() && floor_layouts[f].own ? floor_layouts[f].regions : regions;
+  }
 };
 
 // Deterministic: the same config gives the same building.
@@ -70,5 +91,16 @@ Result<Building> BuildBuilding(const Scenario& scenario);
 // Distance from p to the nearest wall (exterior walls included), metres; a
 // brute-force scan, for placement (not for per-frame use).
 double WallClearance(const Building& building, Vec2 p);
+// The same against one wall set (a floor's, Building::WallsOfFloor).
+double WallClearance(const WallIndex& walls, Vec2 p);
+
+// RadioModel::SetFloorWalls' argument: floor f's walls per floor, empty when
+// every floor repeats floor 0's (the radio then takes its one-layout path).
+inline std::vector<const WallIndex*> FloorWallsOf(const Building& building) {
+  std::vector<const WallIndex*> out;
+  if (!building.has_floor_layouts()) return out;
+  for (int32_t f = 0; f < building.floor_count; ++f) out.push_back(&building.WallsOfFloor(f));
+  return out;
+}
 
 }  // namespace peeploc::sim

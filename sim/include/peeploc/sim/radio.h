@@ -99,6 +99,28 @@ class RadioModel {
   double PhoneZ(double z_m) const { return z_m == z_m ? z_m : phone_height_m_; }
   const SlabModel& slabs() const { return slabs_; }
   void AddWalls(int32_t ap, Vec2 phone, PathGeometry* path) const;
+  // building.floors.layouts (sim/building.h): floor f's walls are
+  // *floor_walls[f]; set once after construction, before any path. Then the
+  // walls of a path are counted per floor segment of the straight 3-D path
+  // (FloorWalls) and SameWalls' reuse does not apply (per_floor_walls()).
+  // Never set (every floor repeats floor 0): nothing changes.
+  void SetFloorWalls(std::vector<const WallIndex*> floor_walls) { floor_walls_ = std::move(floor_walls); }
+  bool per_floor_walls() const { return !floor_walls_.empty(); }
+  // AddWalls for a phone at height z_m (PhoneZ): with per-floor walls,
+  // SetWalls(FloorWalls(ap, phone, z_m)); otherwise AddWalls(ap, phone, path).
+  void AddWalls(int32_t ap, Vec2 phone, double z_m, PathGeometry* path) const {
+    if (floor_walls_.empty()) [[likely]] {
+      AddWalls(ap, phone, path);
+    } else {
+      SetWalls(FloorWalls(ap, phone, z_m), path);
+    }
+  }
+  // The walls on the straight 3-D path from AP `ap` to (phone, z_m): the part
+  // of the path within floor f's height band [f h, (f + 1) h) crosses floor
+  // f's walls (walls run a floor's full height); the sums over the floors. A
+  // wall exactly at a slab's crossing point is counted on both floors that
+  // have it (a set of measure zero). One floor segment: WallIndex::Cross.
+  Crossings FloorWalls(int32_t ap, Vec2 phone, double z_m) const;
   // AddWalls() with crossings known to be this path's (e.g. reused under
   // SameWalls): path->crossings = crossings, mean_rssi_dbm = free_rssi_dbm -
   // attenuation, the same arithmetic, so the same bits.
@@ -247,6 +269,7 @@ class RadioModel {
   std::vector<ApConstants> ap_constants_;
   // Per AP: the walls as seen from the AP (exactly WallIndex::Cross from it).
   std::vector<WallFan> fans_;
+  std::vector<const WallIndex*> floor_walls_;  // SetFloorWalls; empty: floor 0's everywhere
   bool walls_only_attenuate_ = true;
   double path_loss_db_per_log2_d2_ = 0.0;  // 5 n log10(2): 10 n log10(d) = that * log2(d^2)
   double shadowing_sigma_db_ = 0.0;

@@ -34,9 +34,10 @@ struct WallConfig {  // explicit wall list entry
 enum class LayoutKind { kCorridorRooms, kExplicit };  // YAML: corridor_rooms | explicit
 
 // building.floors (docs/scenarios.md "Floors"): floors numbered 0 = ground up,
-// each `height_m` floor-to-floor, the layout repeated on every floor (walls run
-// the full height, so the walls a straight path crosses are those its 2-D
-// projection crosses), one slab at z = k * height_m between floors k - 1 and k.
+// each `height_m` floor-to-floor, the layout repeated on every floor unless
+// `layouts` gives a floor its own (walls run a floor's full height, so a
+// straight path crosses, within each floor's height band, that floor's walls
+// its 2-D projection crosses there), one slab at z = k * height_m between floors k - 1 and k.
 // A slab crossed adds attenuation like a wall (ITU-R P.1238 floor penetration
 // loss: slab_loss_db for the first slab, slab_loss_extra_db for each further
 // one) and the NLOS excess of `slab_material` (docs/nlos-model.md). Links
@@ -52,6 +53,21 @@ struct FloorLinkConfig {
   double length_m = 8.0;
 };
 
+// building.floors.layouts[]: floor `floor`'s own layout (docs/scenarios.md
+// "Floors"); a floor not listed repeats the ground floor's (the building's own
+// keys). The outline, the exterior material and the links are the building's;
+// an own layout's exterior wall is closed (entrances are on the ground floor).
+// Its walls' material defaults to its interior_material.
+struct FloorLayoutConfig {
+  int floor = 1;
+  LayoutKind layout = LayoutKind::kCorridorRooms;
+  double corridor_width_m = 3.0;
+  double room_width_m = 6.0;
+  double door_width_m = 1.0;
+  std::string interior_material = "drywall";
+  std::vector<WallConfig> walls;  // explicit layout
+};
+
 struct FloorsConfig {
   int count = 1;
   double height_m = 3.5;
@@ -59,6 +75,7 @@ struct FloorsConfig {
   double slab_loss_db = 15.0;
   double slab_loss_extra_db = 4.0;
   std::vector<FloorLinkConfig> links;
+  std::vector<FloorLayoutConfig> layouts;  // empty: every floor repeats the ground floor
 };
 
 struct BuildingConfig {
