@@ -8,6 +8,8 @@ peeploc_add_test(sim_ap_changes_test SOURCES ap_changes_test.cc LIBS peeploc::si
 # Multi-floor buildings (sim/floors.h): slabs, walks, barometer, dataset groups,
 # the single-floor dataset pinned.
 peeploc_add_test(sim_floors_test SOURCES floors_test.cc LIBS peeploc::sim peeploc::io HDF5::HDF5)
+# A layout per floor (building.floors.layouts): walls per floor segment, walks, placement, loader.
+peeploc_add_test(sim_floor_layouts_test SOURCES floor_layouts_test.cc LIBS peeploc::sim)
 # Walking clients to be tracked (scenario tracking:, issue 17, docs/tracking.md).
 peeploc_add_test(sim_tracking_sim_test SOURCES tracking_sim_test.cc LIBS peeploc::sim peeploc::io)
 peeploc_add_test(sim_overlay_test SOURCES overlay_test.cc LIBS peeploc::sim)
