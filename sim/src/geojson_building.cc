@@ -157,6 +157,7 @@ const std::vector<std::string>& KindNames() {
 struct Line {
   std::vector<Position> points;
   std::string material;
+  int32_t floor = -1;  // properties.floor; -1: every floor
 };
 
 struct Ring {
@@ -168,8 +169,9 @@ struct Ring {
 
 class PlanReader {
  public:
-  PlanReader(const std::string& file, const std::map<std::string, MaterialConfig>& materials)
-      : errors_(file, nullptr), materials_(materials) {}
+  PlanReader(const std::string& file, const std::map<std::string, MaterialConfig>& materials,
+             int floor_count)
+      : errors_(file, nullptr), materials_(materials), floor_count_(floor_count) {}
 
   ErrorSink& errors() { return errors_; }
 
@@ -323,6 +325,7 @@ class PlanReader {
 
     // Properties (unknown ones are ignored: GIS tools add their own).
     FeatureKind kind = *implied;
+    int32_t wall_floor = -1;
     std::string material;
     bool has_material = false;
     const std::string ppath = path + ".properties";
@@ -353,20 +356,30 @@ class PlanReader {
         }
       }
       if (auto f = properties.find("floor"); f != properties.end()) {
-        // The layout repeats on every floor (building.floors): a feature on
-        // one floor only has no place in today's model.
+        // A wall on floor k only (building.floors.layouts, ApplyBuildingFile);
+        // entrances are the ground floor's, the outline every floor's.
         const std::optional<double> floor = JsonNumber(f->second);
         if (!floor || *floor != std::floor(*floor)) {
           errors_.At(f->second.Mark(), ppath + ".floor", "expected an integer, got " + JsonText(f->second));
           return;
         }
-        if (*floor != 0.0) {
+        if (*floor < 0.0 || *floor >= static_cast<double>(floor_count_)) {
           errors_.At(f->second.Mark(), ppath + ".floor",
-                     "a different layout per floor is not supported: the layout repeats on every "
-                     "floor of building.floors; leave floor out or give 0, got " +
-                         JsonText(f->second));
+                     "must be in [0, building.floors.count - 1] = [0, " + std::to_string(floor_count_ - 1) +
+                         "], got " + JsonText(f->second));
           return;
         }
+        if (kind == FeatureKind::kEntrance && *floor != 0.0) {
+          errors_.At(f->second.Mark(), ppath + ".floor",
+                     "entrances are on the ground floor (0), got " + JsonText(f->second));
+          return;
+        }
+        if (kind == FeatureKind::kOutline) {
+          errors_.At(f->second.Mark(), ppath + ".floor",
+                     "the outline is every floor's: leave floor out, got " + JsonText(f->second));
+          return;
+        }
+        wall_floor = static_cast<int32_t>(*floor);
       }
       if (auto m = properties.find("material"); m != properties.end()) {
         has_material = true;
@@ -387,14 +400,14 @@ class PlanReader {
         }
         if (*gtype == "LineString") {
           auto points = ReadPositions(coords, cpath, 2, "a LineString of at least 2 positions");
-          if (points) walls_.push_back({std::move(*points), material});
+          if (points) walls_.push_back({std::move(*points), material, wall_floor});
         } else if (!coords.IsSequence()) {
           errors_.At(coords.Mark(), cpath, "expected an array of LineStrings, got " + JsonText(coords));
         } else {
           for (size_t i = 0; i < coords.size(); ++i) {
             auto points = ReadPositions(coords[i], cpath + "[" + std::to_string(i) + "]", 2,
                                         "a LineString of at least 2 positions");
-            if (points) walls_.push_back({std::move(*points), material});
+            if (points) walls_.push_back({std::move(*points), material, wall_floor});
           }
         }
         break;
@@ -573,6 +586,7 @@ class PlanReader {
       const Vec2 a = outline[i], b = outline[(i + 1) % outline.size()];
       if (!OnRectSide(a, b, len, wid) && Distance(a, b) > 0.0) {
         plan.walls.push_back({clamp(a), clamp(b), edge_material});
+        plan.wall_floors.push_back(-1);
       }
     }
     const std::string outline_name = " (" + outline_->path + ")";
@@ -585,6 +599,7 @@ class PlanReader {
           errors_.At(p.mark, p.path, "repeats the previous position (a wall of zero length)");
         } else if (k > 0) {
           plan.walls.push_back({clamp(line.points[k - 1].m), clamp(p.m), line.material});
+          plan.wall_floors.push_back(line.floor);
         }
       }
     }
@@ -623,6 +638,7 @@ class PlanReader {
  private:
   ErrorSink errors_;
   const std::map<std::string, MaterialConfig>& materials_;
+  int floor_count_ = 1;  // building.floors.count: properties.floor's range
   GeoJsonFrame frame_ = GeoJsonFrame::kWgs84;
   double x_axis_deg_ = 0.0;
   std::optional<Position> origin_;
@@ -648,7 +664,7 @@ internal::Location LocationOf(const std::string& text, size_t offset) {
 
 Result<GeoJsonPlan> ParseImpl(const std::string& text, const std::string& file_name,
                               const std::map<std::string, MaterialConfig>& materials,
-                              const std::string& exterior_material) {
+                              const std::string& exterior_material, int floor_count) {
   // JSON, not any YAML: the text is one object (YAML's flow style), its keys
   // and strings quoted (checked per value by the reader).
   size_t start = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;  // a UTF-8 byte order mark
@@ -666,7 +682,7 @@ Result<GeoJsonPlan> ParseImpl(const std::string& text, const std::string& file_n
     const internal::Location where = internal::ToLocation(e.mark);
     return Error{file_name, where.line, where.column, "", "not JSON: " + e.msg};
   }
-  PlanReader reader(file_name, materials);
+  PlanReader reader(file_name, materials, floor_count);
   if (!reader.ReadRoot(root)) return reader.errors().First();
   std::optional<GeoJsonPlan> plan = reader.Finish(exterior_material);
   if (!plan) return reader.errors().First();
@@ -677,9 +693,9 @@ Result<GeoJsonPlan> ParseImpl(const std::string& text, const std::string& file_n
 
 Result<GeoJsonPlan> ParseGeoJsonPlan(const std::string& text, const std::string& file_name,
                                      const std::map<std::string, MaterialConfig>& materials,
-                                     const std::string& exterior_material) {
+                                     const std::string& exterior_material, int floor_count) {
   try {
-    return ParseImpl(text, file_name, materials, exterior_material);
+    return ParseImpl(text, file_name, materials, exterior_material, floor_count);
   } catch (const YAML::Exception& e) {  // not expected: every access is type-checked first
     const internal::Location where = internal::ToLocation(e.mark);
     return Error{file_name, where.line, where.column, "", e.msg};
@@ -688,13 +704,13 @@ Result<GeoJsonPlan> ParseGeoJsonPlan(const std::string& text, const std::string&
 
 Result<GeoJsonPlan> LoadGeoJsonPlanFile(const std::string& path,
                                         const std::map<std::string, MaterialConfig>& materials,
-                                        const std::string& exterior_material) {
+                                        const std::string& exterior_material, int floor_count) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error{path, 0, 0, "", std::string("cannot open file: ") + std::strerror(errno)};
   std::ostringstream buffer;
   buffer << in.rdbuf();
   if (in.bad()) return Error{path, 0, 0, "", "cannot read file"};
-  return ParseGeoJsonPlan(buffer.str(), path, materials, exterior_material);
+  return ParseGeoJsonPlan(buffer.str(), path, materials, exterior_material, floor_count);
 }
 
 Vec2 Wgs84ToLocalM(double lon_deg, double lat_deg, double origin_lon_deg, double origin_lat_deg) {
@@ -764,19 +780,37 @@ Status StandAloneText(Scenario& scenario, const std::string& plan_path) {
   building["length_m"] = number(b.length_m);
   building["width_m"] = number(b.width_m);
   building["exterior_material"] = b.exterior_material;
-  YAML::Node walls(YAML::NodeType::Sequence);
-  for (const WallConfig& w : b.walls) {
-    YAML::Node wall;
-    wall["from"] = point(w.from);
-    wall["to"] = point(w.to);
-    wall["material"] = w.material;
-    wall.SetStyle(YAML::EmitterStyle::Flow);
-    walls.push_back(wall);
-  }
-  building["walls"] = walls;
+  const auto wall_list = [&](const std::vector<WallConfig>& list) {
+    YAML::Node out_walls(YAML::NodeType::Sequence);
+    for (const WallConfig& w : list) {
+      YAML::Node wall;
+      wall["from"] = point(w.from);
+      wall["to"] = point(w.to);
+      wall["material"] = w.material;
+      wall.SetStyle(YAML::EmitterStyle::Flow);
+      out_walls.push_back(wall);
+    }
+    return out_walls;
+  };
+  building["walls"] = wall_list(b.walls);
   YAML::Node entrances(YAML::NodeType::Sequence);
   for (Vec2 p : b.entrance_points) entrances.push_back(point(p));
   building["entrance_points"] = entrances;
+  if (!b.floors.layouts.empty()) {  // the floorplan's per-floor walls, or the scenario's own layouts
+    YAML::Node layouts(YAML::NodeType::Sequence);
+    for (const FloorLayoutConfig& l : b.floors.layouts) {
+      YAML::Node layout;
+      layout["floor"] = l.floor;
+      layout["layout"] = l.layout == LayoutKind::kExplicit ? "explicit" : "corridor_rooms";
+      layout["corridor_width_m"] = number(l.corridor_width_m);
+      layout["room_width_m"] = number(l.room_width_m);
+      layout["door_width_m"] = number(l.door_width_m);
+      layout["interior_material"] = l.interior_material;
+      if (!l.walls.empty()) layout["walls"] = wall_list(l.walls);
+      layouts.push_back(layout);
+    }
+    building["floors"]["layouts"] = layouts;
+  }
   YAML::Emitter out;
   out << YAML::Comment("building.file " + plan_path + " written in as the explicit layout")
       << YAML::Newline << root;
@@ -813,8 +847,18 @@ Status internal::ApplyBuildingFile(Scenario& scenario, const Locations& location
     errors.Key("building.file", "cannot open floorplan " + path + ": " + why);
     return errors.First();
   }
-  auto plan = LoadGeoJsonPlanFile(path, scenario.materials, scenario.building.exterior_material);
+  auto plan = LoadGeoJsonPlanFile(path, scenario.materials, scenario.building.exterior_material,
+                                  std::max(1, scenario.building.floors.count));
   if (!plan.ok()) return plan.error();
+  const bool tagged = std::any_of(plan->wall_floors.begin(), plan->wall_floors.end(),
+                                  [](int32_t f) { return f >= 0; });
+  if (tagged && locations.key.contains("building.floors.layouts")) {
+    errors.Key("building.floors.layouts",
+               "the floorplan's walls carry floor properties, which give the per-floor layouts: "
+               "give them in one place",
+               /*at_key=*/true);
+    return errors.First();
+  }
   if (!plan->outline_material.empty() && locations.key.contains("building.exterior_material")) {
     errors.Key("building.exterior_material",
                "the floorplan's outline names its material (" +
@@ -826,8 +870,32 @@ Status internal::ApplyBuildingFile(Scenario& scenario, const Locations& location
   b.layout = LayoutKind::kExplicit;
   b.length_m = plan->length_m;
   b.width_m = plan->width_m;
-  b.walls = plan->walls;
+  // properties.floor (docs/scenarios.md "GeoJSON floorplan"): a wall without
+  // it stands on every floor, one with floor k on floor k only. Floor 0 is the
+  // building's own layout; a floor whose walls differ from floor 0's (walls
+  // tagged with it, or with 0) gets its own explicit layout.
+  const auto walls_of = [&](int32_t floor) {
+    std::vector<WallConfig> walls;
+    for (size_t i = 0; i < plan->walls.size(); ++i) {
+      if (plan->wall_floors[i] < 0 || plan->wall_floors[i] == floor) walls.push_back(plan->walls[i]);
+    }
+    return walls;
+  };
+  b.walls = walls_of(0);
   b.entrance_points = plan->entrance_points;
+  if (tagged) {
+    const auto has = [&](int32_t floor) {
+      return std::find(plan->wall_floors.begin(), plan->wall_floors.end(), floor) != plan->wall_floors.end();
+    };
+    for (int32_t f = 1; f < b.floors.count; ++f) {
+      if (!has(f) && !has(0)) continue;  // the same walls as floor 0: repeated
+      FloorLayoutConfig layout;
+      layout.floor = f;
+      layout.layout = LayoutKind::kExplicit;
+      layout.walls = walls_of(f);
+      b.floors.layouts.push_back(std::move(layout));
+    }
+  }
   if (!plan->outline_material.empty()) b.exterior_material = plan->outline_material;
   return StandAloneText(scenario, path);
 }

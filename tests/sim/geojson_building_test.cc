@@ -358,5 +358,66 @@ TEST_F(GeoJsonTest, ScenarioKeysOfTheFloorplanAreChecked) {
                              "material (\"glass\"): give it in one place");
 }
 
+// properties.floor (issue 19): a wall without it stands on every floor, one
+// with floor k on floor k only; floors whose walls differ from floor 0's get
+// their own layout, the others repeat it. A floor outside the building's count
+// is an error at the property. The loaded text reloads without the file.
+TEST_F(GeoJsonTest, FloorPropertyGivesEachFloorItsWalls) {
+  const std::string floors =
+      "  file: plan.geojson\n  floors:\n    count: 3\n    links:\n      - {position: [4, 5]}\n";
+  Write("s.yaml", ScenarioText(floors));
+  auto wall = [](const std::string& floor, const std::string& coordinates) {
+    return "{\"type\": \"Feature\", \"properties\": {\"material\": \"drywall\"" + floor +
+           "}, \"geometry\": {\"type\": \"LineString\", \"coordinates\": " + coordinates + "}}";
+  };
+  const std::string every = wall("", "[[10, 0], [10, 4]]");
+  const std::string on2 = wall(", \"floor\": 2", "[[15, 2], [15, 8]]");
+  Write("plan.geojson", Plan(every + ",\n" + on2));
+  auto s = LoadScenarioFile(Path("s.yaml"));
+  ASSERT_TRUE(s.ok()) << s.error().ToString();
+  ASSERT_EQ(s->building.walls.size(), 1u);  // floor 0: the untagged wall
+  ASSERT_EQ(s->building.floors.layouts.size(), 1u);  // floor 1 repeats floor 0
+  EXPECT_EQ(s->building.floors.layouts[0].floor, 2);
+  EXPECT_EQ(s->building.floors.layouts[0].walls.size(), 2u);
+  auto b = BuildBuilding(s.value());
+  ASSERT_TRUE(b.ok()) << b.error().ToString();
+  EXPECT_EQ(b->WallsOfFloor(2).CountCrossings({13, 5}, {17, 5}), 1);
+  EXPECT_EQ(b->WallsOfFloor(1).CountCrossings({13, 5}, {17, 5}), 0);
+  EXPECT_EQ(b->WallsOfFloor(0).CountCrossings({8, 2}, {12, 2}), 1);
+  EXPECT_EQ(b->WallsOfFloor(2).CountCrossings({8, 2}, {12, 2}), 1);
+  // The recorded text has the per-floor walls written in: it reloads alone.
+  auto again = LoadScenarioText(s->text, Path("again.yaml"));
+  ASSERT_TRUE(again.ok()) << again.error().ToString();
+  ASSERT_EQ(again->building.floors.layouts.size(), 1u);
+  EXPECT_EQ(again->building.floors.layouts[0].walls.size(), 2u);
+
+  // A wall tagged 0 is the ground floor's only: floors 1 and 2 differ from it.
+  Write("plan.geojson", Plan(wall(", \"floor\": 0", "[[10, 0], [10, 4]]")));
+  s = LoadScenarioFile(Path("s.yaml"));
+  ASSERT_TRUE(s.ok()) << s.error().ToString();
+  EXPECT_EQ(s->building.walls.size(), 1u);
+  ASSERT_EQ(s->building.floors.layouts.size(), 2u);
+  EXPECT_TRUE(s->building.floors.layouts[0].walls.empty());
+
+  const std::string on3 = wall(", \"floor\": 3", "[[15, 2], [15, 8]]");
+  Write("plan.geojson", Plan(on3));
+  EXPECT_EQ(ErrorText(LoadScenarioFile(Path("s.yaml"))),
+            Path("plan.geojson") + ":4:" + Col(on3, "3}") +
+                ": features[2].properties.floor: must be in [0, building.floors.count - 1] = [0, 2], got 3");
+  const std::string door =
+      "{\"type\": \"Feature\", \"properties\": {\"floor\": 1}, \"geometry\": {\"type\": \"Point\", "
+      "\"coordinates\": [20, 5]}}";
+  Write("plan.geojson", Plan(door));
+  EXPECT_EQ(ErrorText(LoadScenarioFile(Path("s.yaml"))),
+            Path("plan.geojson") + ":4:" + Col(door, "1}") +
+                ": features[2].properties.floor: entrances are on the ground floor (0), got 1");
+  // Tagged walls and the scenario's own layouts: one place only.
+  Write("s.yaml", ScenarioText(floors + "    layouts:\n      - {floor: 1}\n"));
+  Write("plan.geojson", Plan(on2));
+  EXPECT_EQ(ErrorText(LoadScenarioFile(Path("s.yaml"))),
+            Path("s.yaml") + ":9:5: building.floors.layouts: the floorplan's walls carry floor properties, "
+                             "which give the per-floor layouts: give them in one place");
+}
+
 }  // namespace
 }  // namespace peeploc::sim

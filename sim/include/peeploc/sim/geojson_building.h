@@ -53,6 +53,10 @@ struct GeoJsonPlan {
   double length_m = 0.0;  // the bounding rectangle's extent along x (east)
   double width_m = 0.0;   // ... and along y (north)
   std::vector<WallConfig> walls;        // interior walls, one per segment
+  // Aligned with walls: the wall's properties.floor, -1 without one (every
+  // floor; outline edges always); ApplyBuildingFile makes floor k's layout of
+  // the walls with -1 or k.
+  std::vector<int32_t> wall_floors;
   std::vector<Vec2> entrance_points;    // on the bounding rectangle
   std::string outline_material;         // the outline's `material`; empty: not given
   std::vector<std::vector<Vec2>> rooms; // their rings (closing vertex dropped)
@@ -62,13 +66,14 @@ struct GeoJsonPlan {
 // material must be in it); `exterior_material` is what outline edges off the
 // bounding rectangle are made of when the outline names no material. Errors
 // name `file_name`, the line and column, and the key path in the file (e.g.
-// features[2].geometry.coordinates[1][0]).
+// features[2].geometry.coordinates[1][0]). `floor_count` (building.floors.count)
+// bounds the features' `floor` property.
 Result<GeoJsonPlan> ParseGeoJsonPlan(const std::string& text, const std::string& file_name,
                                      const std::map<std::string, MaterialConfig>& materials,
-                                     const std::string& exterior_material);
+                                     const std::string& exterior_material, int floor_count = 1);
 Result<GeoJsonPlan> LoadGeoJsonPlanFile(const std::string& path,
                                         const std::map<std::string, MaterialConfig>& materials,
-                                        const std::string& exterior_material);
+                                        const std::string& exterior_material, int floor_count = 1);
 
 // WGS84 longitude/latitude (degrees) to east-north metres on the plane tangent
 // at the origin (GeographicLib::LocalCartesian, height 0).
