@@ -26,7 +26,8 @@ building:
     count: 4
     height_m: 3.2
     links:
-      - {position: [6, 11], kind: stairs, length_m: 7.5}
+      # The stairwell has a 3 m square opening through the slabs.
+      - {position: [6, 11], kind: stairs, length_m: 7.5, opening_m: 3}
       - {position: [42, 11], kind: elevator, length_m: 15}
     layouts:
       - {floor: 1, layout: corridor_rooms}

@@ -26,9 +26,16 @@ int SlabModel::SlabsCrossed(Vec2 a, double za_m, Vec2 b, double zb_m) const {
     if (!(z > lo)) continue;
     const double t = (z - za_m) / (zb_m - za_m);
     const Vec2 p = a + t * (b - a);
-    if (outline.Contains(p)) ++n;
+    if (outline.Contains(p) && !InOpening(p)) ++n;
   }
   return n;
+}
+
+bool SlabModel::InOpening(Vec2 p) const {
+  for (const Rect& r : openings) {
+    if (r.Contains(p)) return true;
+  }
+  return false;
 }
 
 Crossings SlabModel::Slabs(int n) const {
@@ -49,6 +56,12 @@ SlabModel MakeSlabModel(const Scenario& scenario) {
   m.outline = {{0.0, 0.0}, {scenario.building.length_m, scenario.building.width_m}};
   m.loss_db = f.slab_loss_db;
   m.loss_extra_db = f.slab_loss_extra_db;
+  for (const FloorLinkConfig& link : f.links) {
+    if (link.opening_m > 0.0) {
+      const Vec2 half{0.5 * link.opening_m, 0.5 * link.opening_m};
+      m.openings.push_back({link.position - half, link.position + half});
+    }
+  }
   const auto material = scenario.materials.find(f.slab_material);
   if (material != scenario.materials.end()) {
     m.excess_delay_ns = material->second.excess_delay_ns;

@@ -223,6 +223,7 @@ const std::vector<Field<FloorLinkConfig>>& FloorLinkFields() {
       PEEPLOC_F(FloorLinkConfig, kVec2, position, Any(), {}, true),
       PEEPLOC_ENUM(FloorLinkConfig, kind, {"stairs", "elevator"}),
       PEEPLOC_F(FloorLinkConfig, kNumber, length_m, OpenClosed(0, 1000)),
+      PEEPLOC_F(FloorLinkConfig, kNumber, opening_m, Closed(0, 100)),
   };
   return fields;
 }

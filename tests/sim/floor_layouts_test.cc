@@ -2,7 +2,8 @@
 // counted on each floor's segment of the straight 3-D path, exactly; walks
 // that stay in their floor's free space and change floor only at the links;
 // APs placed clear of their floor's own walls; the loader's errors
-// naming the key; the shipped scenario. Every test here runs in < 0.2 s.
+// naming the key; the shipped scenario; slab openings at stairwells counted
+// exactly. Every test here runs in < 0.2 s.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -249,6 +250,42 @@ TEST(FloorLayouts, LoaderErrorsNameTheLayoutsKeys) {
   auto b = BuildBuilding(loaded.value());  // an explicit floor over corridor_rooms ones
   ASSERT_TRUE(b.ok()) << b.error().ToString();
   EXPECT_EQ(b->WallsOfFloor(2).walls().size(), 5u);  // the wall and the closed outline
+}
+
+// Slab openings (building.floors.links[].opening_m): 4 floors 3.5 m apart over
+// 40 x 20 m, a stairwell at (10, 10) with a 4 m square opening ([8, 12]^2).
+// From (5, 10) at z = 1.3 to (15, 10) at z = 13 the planes z = 3.5, 7 and 10.5
+// are met at t = (z - 1.3) / 11.7, x = 5 + 10 t = 6.88, 9.87, 12.86: the middle
+// one inside the opening, so 2 slabs instead of 3; straight up the well, none.
+TEST(SlabOpenings, APathThroughTheStairwellCrossesNoSlabThere) {
+  Scenario s = DefaultScenario();
+  s.building.length_m = 40.0;
+  s.building.width_m = 20.0;
+  s.building.floors.count = 4;
+  s.building.floors.height_m = 3.5;
+  s.building.floors.links = {{.position = {10.0, 10.0}, .kind = FloorLinkKind::kStairs, .length_m = 8.0}};
+  const SlabModel closed = MakeSlabModel(s);
+  s.building.floors.links[0].opening_m = 4.0;
+  const SlabModel open = MakeSlabModel(s);
+  ASSERT_EQ(open.openings.size(), 1u);
+  EXPECT_TRUE(closed.openings.empty());
+  EXPECT_EQ(closed.SlabsCrossed({5, 10}, 1.3, {15, 10}, 13.0), 3);
+  EXPECT_EQ(open.SlabsCrossed({5, 10}, 1.3, {15, 10}, 13.0), 2);
+  EXPECT_EQ(closed.SlabsCrossed({10, 10}, 1.3, {10.5, 10}, 13.0), 3);
+  EXPECT_EQ(open.SlabsCrossed({10, 10}, 1.3, {10.5, 10}, 13.0), 0);
+  // Just outside the opening's edge (x = 12.05 at every plane): all three.
+  EXPECT_EQ(open.SlabsCrossed({12.05, 10}, 1.3, {12.05, 10}, 13.0), 3);
+  // The radio's loss follows: L_f(2) = 15 + 4 dB instead of L_f(3) = 15 + 8 dB.
+  EXPECT_DOUBLE_EQ(open.Slabs(2).attenuation_db, 19.0);
+  EXPECT_DOUBLE_EQ(closed.Slabs(3).attenuation_db, 23.0);
+  // The loader's key.
+  auto loaded = LoadScenarioText(
+      "name: x\nbuilding:\n  length_m: 40\n  width_m: 16\n  floors:\n    count: 2\n"
+      "    links:\n      - {position: [12, 8], opening_m: -1}\naps:\n  counts: {netgear_r6300v2: 2}\n",
+      "x.yaml");
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_EQ(loaded.error().key, "building.floors.links[0].opening_m");
+  EXPECT_EQ(loaded.error().line, 8);
 }
 
 // scenarios/multifloor/lobby4.yaml: an open lobby under three office floors.

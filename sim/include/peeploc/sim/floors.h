@@ -50,6 +50,9 @@ struct SlabModel {
   int count = 1;            // floors
   double height_m = 3.5;
   Rect outline;             // slabs cover the outline
+  // ... except these openings (building.floors.links[].opening_m, the
+  // stairwells): squares through every slab.
+  std::vector<Rect> openings;
   double loss_db = 15.0;
   double loss_extra_db = 4.0;
   double excess_delay_ns = 0.0;
@@ -66,8 +69,10 @@ struct SlabModel {
   }
   // Slabs the straight segment (a, za) - (b, zb) crosses: planes z = k h,
   // 1 <= k < count, strictly between za and zb, whose intersection point lies
-  // inside the outline (outdoors there is no slab).
+  // inside the outline (outdoors there is no slab) and in no opening (a
+  // stairwell's, where there is none either).
   int SlabsCrossed(Vec2 a, double za_m, Vec2 b, double zb_m) const;
+  bool InOpening(Vec2 p) const;  // p in one of `openings`
   // Attenuation (P.1238 L_f(n)) and NLOS sums of n slabs, as a Crossings
   // (count = n).
   Crossings Slabs(int n) const;

@@ -51,6 +51,10 @@ struct FloorLinkConfig {
   // Walking-equivalent length of one floor's leg (the walk's clock advances by
   // length_m / speed): a stair flight's 3-D length, an elevator's ride plus wait.
   double length_m = 8.0;
+  // The side of a square opening in every slab, centred on `position` (a
+  // stairwell): a straight radio path through it crosses no slab there
+  // (SlabModel::SlabsCrossed). 0 (the default): no opening.
+  double opening_m = 0.0;
 };
 
 // building.floors.layouts[]: floor `floor`'s own layout (docs/scenarios.md
