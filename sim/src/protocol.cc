@@ -164,15 +164,15 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
   // leaves to's (or NaN), the early refusals leave NaN: the chain stays exact.
   std::vector<double> walls_angle(n_aps, std::numeric_limits<double>::quiet_NaN());
   // Per-floor layouts (RadioModel::per_floor_walls): the walls depend on the
-  // phone's height too, the reuse certificate does not hold; always afresh.
-  const bool per_floor_walls = radio.per_floor_walls();
+  // phone's height too, the reuse certificate does not hold; always afresh
+  // (no step is short enough: the test below then refuses every reuse).
+  const double max_step2_m2 = radio.per_floor_walls() ? -1.0 : kMaxClearanceM * kMaxClearanceM;
   const auto walls_unchanged = [&](size_t ap, Vec2 from, Vec2 to) {
-    if (per_floor_walls) return false;
     double& angle = walls_angle[ap];
     if (!(from.x == from.x)) return false;  // none computed yet (angle still NaN)
     const double dx = to.x - from.x;
     const double dy = to.y - from.y;
-    if (!(dx * dx + dy * dy <= kMaxClearanceM * kMaxClearanceM)) {
+    if (!(dx * dx + dy * dy <= max_step2_m2)) {
       angle = std::numeric_limits<double>::quiet_NaN();
       return false;
     }

@@ -405,6 +405,14 @@ void RadioModel::AddWalls(int32_t ap, Vec2 phone, PathGeometry* path) const {
   SetWalls(fans_[static_cast<size_t>(ap)].Cross(phone), path);
 }
 
+void RadioModel::AddWalls(int32_t ap, Vec2 phone, double z_m, PathGeometry* path) const {
+  if (floor_walls_.empty()) [[likely]] {
+    SetWalls(fans_[static_cast<size_t>(ap)].Cross(phone), path);  // AddWalls(ap, phone, path)
+  } else {
+    SetWalls(FloorWalls(ap, phone, z_m), path);
+  }
+}
+
 PathGeometry RadioModel::Path(int32_t ap, Vec2 phone) const {
   PathGeometry path = PathWithoutWalls(ap, phone);
   AddWalls(ap, phone, &path);

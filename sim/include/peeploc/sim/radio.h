@@ -108,13 +108,7 @@ class RadioModel {
   bool per_floor_walls() const { return !floor_walls_.empty(); }
   // AddWalls for a phone at height z_m (PhoneZ): with per-floor walls,
   // SetWalls(FloorWalls(ap, phone, z_m)); otherwise AddWalls(ap, phone, path).
-  void AddWalls(int32_t ap, Vec2 phone, double z_m, PathGeometry* path) const {
-    if (floor_walls_.empty()) [[likely]] {
-      AddWalls(ap, phone, path);
-    } else {
-      SetWalls(FloorWalls(ap, phone, z_m), path);
-    }
-  }
+  void AddWalls(int32_t ap, Vec2 phone, double z_m, PathGeometry* path) const;
   // The walls on the straight 3-D path from AP `ap` to (phone, z_m): the part
   // of the path within floor f's height band [f h, (f + 1) h) crosses floor
   // f's walls (walls run a floor's full height); the sums over the floors. A
