@@ -739,12 +739,19 @@ std::string BuildingToGeoJson(const Scenario& scenario, const Building& building
   for (const Entrance& e : building.entrances) {
     features.push_back(feature("\"kind\": \"entrance\"", "Point", position(e.gap)));
   }
-  for (const Wall& w : building.walls.walls()) {
-    if (w.exterior) continue;  // the outline with its entrance gaps
-    const std::string& material = building.material_names[static_cast<size_t>(w.material)];
-    features.push_back(feature("\"kind\": \"wall\", \"material\": " + QuoteValue(material),
-                               "LineString",
-                               "[" + position(w.segment.a) + ", " + position(w.segment.b) + "]"));
+  // building.floors.layouts: every floor's walls tagged with their floor
+  // (properties.floor; a floor repeating floor 0's written again under its own
+  // number), so that loading the file gives each floor the same walls.
+  const bool per_floor = building.has_floor_layouts();
+  for (int32_t f = 0; f < (per_floor ? building.floor_count : 1); ++f) {
+    const std::string tag = per_floor ? ", \"floor\": " + std::to_string(f) : std::string();
+    for (const Wall& w : building.WallsOfFloor(f).walls()) {
+      if (w.exterior) continue;  // the outline with its entrance gaps
+      const std::string& material = building.material_names[static_cast<size_t>(w.material)];
+      features.push_back(feature("\"kind\": \"wall\", \"material\": " + QuoteValue(material) + tag,
+                                 "LineString",
+                                 "[" + position(w.segment.a) + ", " + position(w.segment.b) + "]"));
+    }
   }
   std::string out = "{\n  \"type\": \"FeatureCollection\",\n  \"name\": " + QuoteValue(scenario.name) +
                     ",\n  \"frame\": \"local\",\n  \"features\": [\n";

@@ -419,5 +419,39 @@ TEST_F(GeoJsonTest, FloorPropertyGivesEachFloorItsWalls) {
                              "which give the per-floor layouts: give them in one place");
 }
 
+// validate --write-geojson of a building with its own layouts per floor
+// (scenarios/multifloor/lobby4.yaml): each floor's walls tagged with their
+// floor; loaded back, every floor has the same walls.
+TEST_F(GeoJsonTest, PerFloorLayoutsWriteAndLoadBackFloorByFloor) {
+  auto lobby = LoadScenarioFile(std::string(PEEPLOC_SOURCE_DIR) + "/scenarios/multifloor/lobby4.yaml");
+  ASSERT_TRUE(lobby.ok()) << lobby.error().ToString();
+  auto built = BuildBuilding(lobby.value());
+  ASSERT_TRUE(built.ok()) << built.error().ToString();
+  Write("plan.geojson", BuildingToGeoJson(lobby.value(), built.value()));
+  Write("s.yaml", "name: l\nbuilding:\n  file: plan.geojson\n  floors:\n    count: 4\n    height_m: 3.2\n"
+                  "    links:\n      - {position: [6, 11], length_m: 7.5}\n"
+                  "      - {position: [42, 11], kind: elevator, length_m: 15}\n"
+                  "aps:\n  counts: {netgear_r6300v2: 3}\n");
+  auto again = LoadScenarioFile(Path("s.yaml"));
+  ASSERT_TRUE(again.ok()) << again.error().ToString();
+  auto rebuilt = BuildBuilding(again.value());
+  ASSERT_TRUE(rebuilt.ok()) << rebuilt.error().ToString();
+  auto interior = [](const Building& b, int32_t f) {
+    std::vector<WallKey> out;
+    for (const Wall& w : b.WallsOfFloor(f).walls()) {
+      if (!w.exterior) {
+        out.emplace_back(w.segment.a.x, w.segment.a.y, w.segment.b.x, w.segment.b.y,
+                         b.material_names[static_cast<size_t>(w.material)], false);
+      }
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  for (int32_t f = 0; f < 4; ++f) {
+    EXPECT_FALSE(interior(built.value(), f).empty()) << f;
+    EXPECT_EQ(interior(rebuilt.value(), f), interior(built.value(), f)) << "floor " << f;
+  }
+}
+
 }  // namespace
 }  // namespace peeploc::sim
