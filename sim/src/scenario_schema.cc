@@ -228,16 +228,17 @@ const std::vector<Field<FloorLinkConfig>>& FloorLinkFields() {
   return fields;
 }
 
-// building.floors.layouts[]: one floor's own layout (scenario.h FloorLayoutConfig).
+// building.floors.layouts[]: one floor's own layout (scenario.h
+// FloorLayoutConfig); the layout keys and ranges are the building's own
+// (ScenarioFields above), the floor's range is checked by the validation
+// (1 .. count - 1).
 const std::vector<Field<FloorLayoutConfig>>& FloorLayoutFields() {
-  static const std::vector<Field<FloorLayoutConfig>> fields = {
-      PEEPLOC_F(FloorLayoutConfig, kInt, floor, Any(), {}, true),
-      PEEPLOC_ENUM(FloorLayoutConfig, layout, {"corridor_rooms", "explicit"}),
-      PEEPLOC_F(FloorLayoutConfig, kNumber, corridor_width_m, OpenClosed(0, 100)),
-      PEEPLOC_F(FloorLayoutConfig, kNumber, room_width_m, OpenClosed(0, 1000)),
-      PEEPLOC_F(FloorLayoutConfig, kNumber, door_width_m, OpenClosed(0, 20)),
-      PEEPLOC_F(FloorLayoutConfig, kString, interior_material),
-      PEEPLOC_CUSTOM(FloorLayoutConfig, "walls", "list of walls"),
+  using L = FloorLayoutConfig;
+  static const std::vector<Field<L>> fields = {
+      PEEPLOC_F(L, kInt, floor, Any(), {}, true), PEEPLOC_ENUM(L, layout, {"corridor_rooms", "explicit"}),
+      PEEPLOC_F(L, kNumber, corridor_width_m, OpenClosed(0, 100)),
+      PEEPLOC_F(L, kNumber, room_width_m, OpenClosed(0, 1000)), PEEPLOC_F(L, kNumber, door_width_m, OpenClosed(0, 20)),
+      PEEPLOC_F(L, kString, interior_material), PEEPLOC_CUSTOM(L, "walls", "list of walls"),
   };
   return fields;
 }

@@ -32,27 +32,28 @@ namespace {
 // explicit layout with one drywall partition x = 20, y in [2, 14] (walkable
 // round both ends). One stair at (6, 8).
 Scenario OpenHallUnderPartition() {
-  Scenario s = DefaultScenario();
-  s.name = "hall_partition";
-  s.text = "name: hall_partition";
-  s.building.length_m = 40.0;
-  s.building.width_m = 16.0;
-  s.building.layout = LayoutKind::kExplicit;
-  s.building.entrance_points = {{0.0, 8.0}};
-  s.building.floors.count = 2;
-  s.building.floors.height_m = 3.5;
-  s.building.floors.links = {{.position = {6.0, 8.0}, .kind = FloorLinkKind::kStairs, .length_m = 8.0}};
-  FloorLayoutConfig upper;
-  upper.floor = 1;
-  upper.layout = LayoutKind::kExplicit;
-  upper.walls = {{.from = {20.0, 2.0}, .to = {20.0, 14.0}, .material = "drywall"}};
-  s.building.floors.layouts = {upper};
-  s.aps.counts = {{"netgear_r6300v2", 1}};
-  s.crowd.walks = 2;
-  s.test_points.count = 4;
-  s.test_points.duration_s = 1.0;
-  s.test_points.min_aps = 1;
-  return s;
+  auto loaded = LoadScenarioText(R"(name: hall_partition
+building:
+  length_m: 40
+  width_m: 16
+  layout: explicit
+  entrance_points: [[0, 8]]
+  floors:
+    count: 2
+    height_m: 3.5
+    links: [{position: [6, 8], kind: stairs, length_m: 8}]
+    layouts:
+      - floor: 1
+        layout: explicit
+        walls: [{from: [20, 2], to: [20, 14], material: drywall}]
+aps:
+  counts: {netgear_r6300v2: 1}
+crowd: {walks: 2}
+test_points: {count: 4, duration_s: 1, min_aps: 1}
+)",
+                                 "hall_partition.yaml");
+  EXPECT_TRUE(loaded.ok()) << loaded.error().ToString();
+  return loaded.ok() ? loaded.value() : DefaultScenario();
 }
 
 SimAp ApAt(Vec2 p, int floor) {
@@ -240,6 +241,13 @@ TEST(FloorLayouts, LoaderErrorsNameTheLayoutsKeys) {
   ASSERT_FALSE(loaded.ok());
   EXPECT_EQ(loaded.error().key, "building.floors.layouts[0].walls");
   EXPECT_EQ(loaded.error().message, "only used by layout: explicit");
+  // links[].opening_m (slab openings): a side >= 0.
+  std::string opened = head;
+  opened.replace(opened.find("{position: [12, 8]}"), 19, "{position: [12, 8], opening_m: -1}");
+  loaded = LoadScenarioText(opened + "      - {floor: 1}\n" + aps, "x.yaml");
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_EQ(loaded.error().key, "building.floors.links[0].opening_m");
+  EXPECT_EQ(loaded.error().line, 8);
   // A well-formed one loads, and its walls take the layout's interior material.
   loaded = LoadScenarioText(head + "      - floor: 2\n        layout: explicit\n        interior_material: concrete\n"
                                    "        walls:\n          - {from: [5, 1], to: [5, 9]}\n" + aps,
@@ -278,14 +286,6 @@ TEST(SlabOpenings, APathThroughTheStairwellCrossesNoSlabThere) {
   // The radio's loss follows: L_f(2) = 15 + 4 dB instead of L_f(3) = 15 + 8 dB.
   EXPECT_DOUBLE_EQ(open.Slabs(2).attenuation_db, 19.0);
   EXPECT_DOUBLE_EQ(closed.Slabs(3).attenuation_db, 23.0);
-  // The loader's key.
-  auto loaded = LoadScenarioText(
-      "name: x\nbuilding:\n  length_m: 40\n  width_m: 16\n  floors:\n    count: 2\n"
-      "    links:\n      - {position: [12, 8], opening_m: -1}\naps:\n  counts: {netgear_r6300v2: 2}\n",
-      "x.yaml");
-  ASSERT_FALSE(loaded.ok());
-  EXPECT_EQ(loaded.error().key, "building.floors.links[0].opening_m");
-  EXPECT_EQ(loaded.error().line, 8);
 }
 
 // scenarios/multifloor/lobby4.yaml: an open lobby under three office floors.
