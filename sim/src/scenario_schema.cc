@@ -59,6 +59,7 @@ const std::vector<Field<Scenario>>& ScenarioFields() {
       PEEPLOC_F(S, kNumber, building.floors.slab_loss_db, Closed(0, 100)),
       PEEPLOC_F(S, kNumber, building.floors.slab_loss_extra_db, Closed(0, 100)),
       PEEPLOC_CUSTOM(S, "building.floors.links", "list of stairs and elevators"),
+      PEEPLOC_CUSTOM(S, "building.floors.layouts", "list of per-floor layouts"),
       // device tables (merged over the defaults)
       PEEPLOC_CUSTOM(S, "materials", "mapping"),
       PEEPLOC_CUSTOM(S, "ap_models", "mapping"),
@@ -222,6 +223,22 @@ const std::vector<Field<FloorLinkConfig>>& FloorLinkFields() {
       PEEPLOC_F(FloorLinkConfig, kVec2, position, Any(), {}, true),
       PEEPLOC_ENUM(FloorLinkConfig, kind, {"stairs", "elevator"}),
       PEEPLOC_F(FloorLinkConfig, kNumber, length_m, OpenClosed(0, 1000)),
+      PEEPLOC_F(FloorLinkConfig, kNumber, opening_m, Closed(0, 100)),
+  };
+  return fields;
+}
+
+// building.floors.layouts[]: one floor's own layout (scenario.h
+// FloorLayoutConfig); the layout keys and ranges are the building's own
+// (ScenarioFields above), the floor's range is checked by the validation
+// (1 .. count - 1).
+const std::vector<Field<FloorLayoutConfig>>& FloorLayoutFields() {
+  using L = FloorLayoutConfig;
+  static const std::vector<Field<L>> fields = {
+      PEEPLOC_F(L, kInt, floor, Any(), {}, true), PEEPLOC_ENUM(L, layout, {"corridor_rooms", "explicit"}),
+      PEEPLOC_F(L, kNumber, corridor_width_m, OpenClosed(0, 100)),
+      PEEPLOC_F(L, kNumber, room_width_m, OpenClosed(0, 1000)), PEEPLOC_F(L, kNumber, door_width_m, OpenClosed(0, 20)),
+      PEEPLOC_F(L, kString, interior_material), PEEPLOC_CUSTOM(L, "walls", "list of walls"),
   };
   return fields;
 }
@@ -360,6 +377,8 @@ std::vector<ScenarioKeyInfo> AllScenarioKeys() {
   AppendKeys(ApChangeFields(), "aps.changes[]", keys);
   AppendKeys(WallFields(), "building.walls[]", keys);
   AppendKeys(FloorLinkFields(), "building.floors.links[]", keys);
+  AppendKeys(FloorLayoutFields(), "building.floors.layouts[]", keys);
+  AppendKeys(WallFields(), "building.floors.layouts[].walls[]", keys);
   keys.push_back({"building.entrance_points[]", "[x, y]", "on the outline", false});
   keys.push_back({"estimators[].name", "string", "a registered estimator", true});
   keys.push_back({"estimators[].label", "string", "[A-Za-z0-9_:-]+, unique", false});
