@@ -26,7 +26,7 @@ int CountAps(const sim::Scenario& s) {
   if (s.aps.placement == sim::ApPlacementKind::kExplicit) return static_cast<int>(s.aps.list.size());
   int n = 0;
   for (const auto& [model, count] : s.aps.counts) n += count;
-  return n;
+  return n * std::max(1, s.building.floors.count);  // aps.counts is per floor
 }
 
 // Whether the file is a sweep spec (docs/sweeps.md) rather than a scenario: it

@@ -292,6 +292,10 @@ void Validate(const Scenario& s, ErrorSink& errors) {
       ap_total += std::max(count, 0);
     }
     if (ap_total == 0) errors.Key("aps.counts", "generated placement needs at least one AP");
+    // On several floors aps.counts is per floor (sim/src/aps.cc), and a test
+    // point hears the other floors' APs through the slabs: the bounds below
+    // (min_aps, aps.changes[].ap) are over the building's APs.
+    ap_total *= std::max(1, s.building.floors.count);
     if (!s.aps.list.empty()) errors.Key("aps.list", "only used by placement: explicit");
   } else if (s.aps.placement == ApPlacementKind::kExplicit) {
     ap_total = static_cast<int>(s.aps.list.size());

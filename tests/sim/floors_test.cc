@@ -315,6 +315,18 @@ TEST(MultiFloorScenario, ErrorsNameTheKey) {
   EXPECT_EQ(loaded.error().line, 8);
 }
 
+// aps.counts is per floor: the building has count x floors APs, which bound
+// test_points.min_aps (a test point hears the other floors through the slabs)
+// and aps.changes[].ap, and which `validate` reports.
+TEST(MultiFloorScenario, ApBoundsCountEveryFloorsAps) {
+  Scenario s = ThreeFloors();  // 2 APs per floor, 6 in all
+  s.test_points.min_aps = 6;
+  EXPECT_TRUE(ValidateScenario(s).ok()) << ValidateScenario(s).error().ToString();
+  s.test_points.min_aps = 7;
+  EXPECT_EQ(ValidateScenario(s).error().ToString(),
+            "test_points.min_aps: must be <= the number of APs (6), got 7");
+}
+
 // The shipped multi-floor scenarios load, and their buildings join every floor.
 TEST(MultiFloorScenario, ShippedScenariosLoadAndConnectEveryFloor) {
   for (const auto& [file, floors, links] :
