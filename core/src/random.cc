@@ -101,11 +101,24 @@ double RandomStream::NormalTail() {
 // comparison, where a last-bit difference between libms could flip a decision
 // only when y lies within an ulp of the curve. No expression on the value's
 // path is a multiply-add, so -ffp-contract cannot change it.
-double RandomStream::Normal() {
-  const ZigDraw d = DecodeZig(NextU64());
-  if (d.j < ziggurat::kZigK[d.layer]) [[likely]] return WithSign(d.x, d.sign);
-  return NormalSlow(d.layer, d.x, d.sign);
+//
+// The fast path is RandomStream::Normal() in random.h (inline): the same
+// decoding as DecodeZig, the same product, the same test, from kNormalTables,
+// a copy of the generated tables.
+namespace internal {
+namespace {
+constexpr NormalTables MakeNormalTables() {
+  NormalTables t{};
+  for (int i = 0; i < ziggurat::kZigLayers; ++i) {
+    t.k[i] = ziggurat::kZigK[i];
+    t.w[i] = ziggurat::kZigW[i];
+  }
+  return t;
 }
+}  // namespace
+constinit const NormalTables kNormalTables = MakeNormalTables();
+}  // namespace internal
+static_assert(ziggurat::kZigLayers == 256);
 
 // Out of line, so that Normal() stays a short leaf function.
 [[gnu::noinline]] double RandomStream::NormalSlow(unsigned layer, double x, uint64_t sign) {

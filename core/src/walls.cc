@@ -365,10 +365,9 @@ namespace {
 
 constexpr double kFanMargin = 1e-7;
 
-inline double PseudoAngle(double x, double y) {
-  if (y >= 0.0) return x >= 0.0 ? y / (x + y) : 1.0 - x / (y - x);
-  return x < 0.0 ? 2.0 - y / (-x - y) : 3.0 + x / (x - y);
-}
+// The one expression (walls.h), so the chain's inline fast path and the
+// searches here compute the same bits.
+inline double PseudoAngle(double x, double y) { return WallFan::PseudoAngleOf(x, y); }
 
 // Distinct wall ids, summed in ascending order (the SumCrossings order).
 class HitBuffer {
@@ -760,6 +759,32 @@ bool WallFan::SameCrossings(Vec2 q0, Vec2 q1, double* angle) const {
     endpoint_inside = any_in(a, b);
   }
   return !endpoint_inside;
+}
+
+// The chain's slow path (walls.h, WallFan::Chain): the plain answer, then the
+// free gap around q1's angle p1 when one was handed out. With consecutive
+// endpoint angles e_prev < p1 <= e_next (not wrapping past 0 or 4), the gap is
+// [max(e_prev + 2 m, p1 - 0.49), min(e_next - 2 m, p1 + 0.49)], m = kFanMargin.
+// Two angles p0, p1 in it make SameCrossings' wedge [lo - m, lo + width + m]
+// (lo = min, width = |p1 - p0| <= 1 up to an ulp of 4) lie strictly between
+// e_prev and e_next, so no endpoint is in it and the answer is true: the fast
+// path answers exactly as the search would. A p1 within 2 m of an endpoint
+// leaves an empty or p1-free gap, so the next call searches again.
+bool WallFan::SameCrossingsAndGap(Vec2 q0, Vec2 q1, Chain* chain) const {
+  const bool same = SameCrossings(q0, q1, &chain->angle);
+  chain->gap_lo = 1.0;
+  chain->gap_hi = 0.0;
+  const double p1 = chain->angle;
+  if (!(p1 == p1)) return same;  // no angle handed out: no gap either
+  const double per_unit = bins_ / 4.0;
+  const auto n = endpoint_angles_.size();
+  const auto bin = static_cast<size_t>(std::clamp(static_cast<int32_t>(p1 * per_unit), 0, bins_ - 1));
+  auto i = static_cast<size_t>(endpoint_start_[bin]);
+  while (i < n && endpoint_angles_[i] < p1) ++i;
+  if (i == 0 || i == n) return same;  // the gap wraps past 0 / 4: always search
+  chain->gap_lo = std::max(endpoint_angles_[i - 1] + 2.0 * kFanMargin, p1 - 0.49);
+  chain->gap_hi = std::min(endpoint_angles_[i] - 2.0 * kFanMargin, p1 + 0.49);
+  return same;
 }
 
 }  // namespace peeploc

@@ -162,14 +162,16 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
   // unknown). walls_unchanged is called with from = walls_position only, and
   // its `to` becomes the next walls_position; SameWalls takes from's angle and
   // leaves to's (or NaN), the early refusals leave NaN: the chain stays exact.
-  std::vector<double> walls_angle(n_aps, std::numeric_limits<double>::quiet_NaN());
+  // The chain also keeps the free gap around that angle (WallFan::Chain), so
+  // most look-ups are one pseudo-angle and two compares, with the same answers.
+  std::vector<WallFan::Chain> walls_chain(n_aps);
   const auto walls_unchanged = [&](size_t ap, Vec2 from, Vec2 to) {
-    double& angle = walls_angle[ap];
+    WallFan::Chain& chain = walls_chain[ap];
     if (!(from.x == from.x)) return false;  // none computed yet (angle still NaN)
     const double dx = to.x - from.x;
     const double dy = to.y - from.y;
     if (!(dx * dx + dy * dy <= kMaxClearanceM * kMaxClearanceM)) {
-      angle = std::numeric_limits<double>::quiet_NaN();
+      chain.angle = std::numeric_limits<double>::quiet_NaN();
       return false;
     }
     if (!in_clear_disk(to)) {
@@ -178,10 +180,10 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
       clear_r2 = r * r;
     }
     if (!in_clear_disk(from)) {
-      angle = std::numeric_limits<double>::quiet_NaN();
+      chain.angle = std::numeric_limits<double>::quiet_NaN();
       return false;
     }
-    return radio.SameWalls(static_cast<int32_t>(ap), from, to, &angle);
+    return radio.SameWalls(static_cast<int32_t>(ap), from, to, &chain);
   };
   // A flat trajectory's TrueZAt is NaN at every time: its height is
   // PhoneZ(NaN) = client.height_m, without the per-event call.
@@ -211,7 +213,7 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
         radio.AddWalls(static_cast<int32_t>(ap), position, &m.path);
         m.walls = m.path.crossings;
       }
-      m.walls_position = position;  // walls_angle[ap] is its angle now
+      m.walls_position = position;  // walls_chain[ap].angle is its angle now
       m.has_walls = true;
     }
     return m.path;

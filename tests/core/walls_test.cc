@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -314,6 +315,51 @@ TEST(WallFan, SameCrossingsCertifiesOnlyUnchangedCrossings) {
   EXPECT_FALSE(on_wall.SameCrossings({30.0, 20.0}, {30.001, 20.0}));
   EXPECT_TRUE(on_wall.SameCrossings({30.0, 20.0}, {30.0, 20.0}));
   EXPECT_TRUE(WallFan().SameCrossings({1, 1}, {2, 2}));  // empty: always no walls
+}
+
+// WallFan::Chain's free gap (walls.h) is a shortcut, never a different
+// answer: along random walks from several origins, every chained answer and
+// every handed-on angle must be the plain SameCrossings' (a fresh, NaN angle),
+// bit for bit. Every fifth step lands exactly on a wall endpoint, so q1's angle
+// equals an endpoint angle: a gap that reached an endpoint (no margin) would
+// answer true there where the search finds the endpoint in the wedge. The gap
+// must also carry most steps (the point of it).
+TEST(WallFan, ChainGapAnswersAsTheSearch) {
+  RandomStream build(45, EntityKind::kWorld, 0, Purpose::kBuilding);
+  const std::vector<Wall> walls = RandomBuilding(build, 40);
+  const WallIndex index(walls, TestMaterials(), {{0, 0}, {60, 40}}, 4.0);
+  RandomStream rng(46, EntityKind::kWorld, 0, Purpose::kTestPoint);
+  int64_t in_gap = 0;       // steps that started with q0's angle in the gap
+  int64_t on_endpoint = 0;  // endpoint steps that started in a gap
+  int64_t steps = 0;
+  for (int o = 0; o < 6; ++o) {
+    const WallFan fan(index, {rng.Uniform(1, 59), rng.Uniform(1, 39)});
+    WallFan::Chain chain;
+    Vec2 q0{rng.Uniform(0, 60), rng.Uniform(0, 40)};
+    for (int k = 0; k < 3000; ++k) {
+      const double len = std::exp(rng.Uniform(std::log(1e-3), std::log(0.6)));
+      const double dir = rng.Uniform(0, 2 * kPi);
+      Vec2 q1{q0.x + len * std::cos(dir), q0.y + len * std::sin(dir)};
+      const bool endpoint = k % 5 == 4;
+      if (endpoint) {
+        const Wall& w = walls[rng.UniformInt(walls.size())];
+        q1 = k % 10 == 4 ? w.segment.a : w.segment.b;
+      }
+      const bool started_in_gap = chain.angle >= chain.gap_lo && chain.angle <= chain.gap_hi;
+      in_gap += started_in_gap;
+      on_endpoint += started_in_gap && endpoint;
+      double fresh = std::numeric_limits<double>::quiet_NaN();
+      const bool plain = fan.SameCrossings(q0, q1, &fresh);
+      ASSERT_EQ(fan.SameCrossings(q0, q1, &chain), plain) << o << " " << k;
+      ASSERT_EQ(std::bit_cast<uint64_t>(chain.angle), std::bit_cast<uint64_t>(fresh)) << o << " " << k;
+      ++steps;
+      // A long jump now and then, so walks visit the whole building.
+      q0 = k % 200 == 199 ? Vec2{rng.Uniform(0, 60), rng.Uniform(0, 40)} : q1;
+      if (k % 200 == 199) chain.angle = std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+  EXPECT_GT(in_gap, steps / 2);
+  EXPECT_GT(on_endpoint, 100);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 // seed gives the same numbers on every platform and compiler.
 #pragma once
 
+#include <bit>
 #include <cstdint>
 
 namespace peeploc {
@@ -56,6 +57,17 @@ enum class EntityKind : uint32_t {
   kTrackWalk = 7,  // client walks to be tracked (sim/src/tracking.cc)
 };
 
+namespace internal {
+// The ziggurat's per-layer acceptance bounds k and widths w (RandomStream::
+// Normal), copied from core/src/ziggurat_tables.h into one external object so
+// the inline fast path can read them.
+struct NormalTables {
+  uint64_t k[256];
+  double w[256];
+};
+extern const NormalTables kNormalTables;
+}  // namespace internal
+
 class RandomStream {
  public:
   RandomStream(uint64_t seed, EntityKind kind, uint64_t entity_id, Purpose purpose);
@@ -84,7 +96,19 @@ class RandomStream {
   // layer and the value from disjoint bits, Doornik 2005), exact tail and
   // wedge; one NextU64 per draw in 98.5 % of draws, no state besides the
   // generator's.
-  double Normal();
+  // Inline (docs/benchmarks.md "Round 5"): the simulator draws one or two per
+  // frame and beacon, and the fast path is a few instructions.
+  double Normal() {
+    const uint64_t bits = NextU64();
+    const auto layer = static_cast<unsigned>(bits & 0xFFu);  // bits 0-7
+    const uint64_t j = bits >> 11;                            // bits 11-63
+    const uint64_t sign = (bits & 0x100u) << 55;              // bit 8, to the sign bit
+    const double x = static_cast<double>(j) * internal::kNormalTables.w[layer];
+    if (j < internal::kNormalTables.k[layer]) [[likely]] {
+      return std::bit_cast<double>(std::bit_cast<uint64_t>(x) ^ sign);
+    }
+    return NormalSlow(layer, x, sign);
+  }
   double Normal(double mean, double sigma) { return mean + sigma * Normal(); }
   // Exponential with the given mean.
   double Exponential(double mean);

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -117,11 +118,52 @@ class WallFan {
   // would compute (the same expression of the same point), so passing it back
   // with q1 as the next q0 saves one of the two pseudo-angles exactly.
   bool SameCrossings(Vec2 q0, Vec2 q1, double* angle) const;
+  // The state of such a chain with its free gap (docs/benchmarks.md "Round 5"):
+  // `angle` as above (NaN: unknown) and an interval [gap_lo, gap_hi] of
+  // pseudo-angles, under 1 wide, that lies between two consecutive endpoint
+  // angles with twice the margin to spare on each side. While q0's and q1's
+  // angles are both in it, no endpoint lies in the wedge between them, so the
+  // answer is true without the search: one pseudo-angle and two compares.
+  // The gap is meaningful only while `angle` is in it (a fresh Chain: NaN).
+  struct Chain {
+    double angle = std::numeric_limits<double>::quiet_NaN();
+    double gap_lo = 1.0;  // empty until a search sets it
+    double gap_hi = 0.0;
+  };
+  // SameCrossings(q0, q1, &chain->angle) exactly (the same answer, the same
+  // angle handed on), with the gap kept in *chain. Inline: the fast path runs
+  // for most frames and beacons of a walk (sim/src/protocol.cc).
+  bool SameCrossings(Vec2 q0, Vec2 q1, Chain* chain) const {
+    const double p0 = chain->angle;
+    if (p0 >= chain->gap_lo && p0 <= chain->gap_hi) [[likely]] {  // false for NaN
+      // A gap is set only when index_ is non-null and always_ empty, and
+      // p0 passed the near test: SameCrossings' early answers do not apply.
+      const double x1 = q1.x - origin_.x;
+      const double y1 = q1.y - origin_.y;
+      if (x1 * x1 + y1 * y1 >= near_m_ * near_m_) {
+        const double p1 = PseudoAngleOf(x1, y1);
+        if (p1 >= chain->gap_lo && p1 <= chain->gap_hi) {
+          chain->angle = p1;
+          return true;
+        }
+      }
+    }
+    return SameCrossingsAndGap(q0, q1, chain);
+  }
   Vec2 origin() const { return origin_; }
+  // The fan's pseudo-angle of a direction (x, y) != 0, in [0, 4): y / (x + y)
+  // in the first quadrant, one unit per quadrant, monotone in the angle (a
+  // division-only stand-in for atan2, walls.cc).
+  static double PseudoAngleOf(double x, double y) {
+    if (y >= 0.0) return x >= 0.0 ? y / (x + y) : 1.0 - x / (y - x);
+    return x < 0.0 ? 2.0 - y / (-x - y) : 3.0 + x / (x - y);
+  }
   // Index entries over all bins (for benchmarks and memory accounting).
   size_t entries() const { return span_.size() + part_.size(); }
 
  private:
+  // SameCrossings(q0, q1, &chain->angle), then chain's gap around q1's angle.
+  bool SameCrossingsAndGap(Vec2 q0, Vec2 q1, Chain* chain) const;
   struct WallLine {  // per-wall constants, seen from the origin
     Vec2 a;          // wall.segment.a
     double wx = 0.0, wy = 0.0;  // wall.segment.b - a

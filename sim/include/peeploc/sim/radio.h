@@ -118,6 +118,11 @@ class RadioModel {
   bool SameWalls(int32_t ap, Vec2 q0, Vec2 q1, double* angle) const {
     return fans_[static_cast<size_t>(ap)].SameCrossings(q0, q1, angle);
   }
+  // The same answer, with the chain's free gap (WallFan::Chain): most steps of
+  // a walk are decided by one pseudo-angle and two compares.
+  bool SameWalls(int32_t ap, Vec2 q0, Vec2 q1, WallFan::Chain* chain) const {
+    return fans_[static_cast<size_t>(ap)].SameCrossings(q0, q1, chain);
+  }
   const WallIndex& wall_index() const { return *walls_; }
   // Whether every material attenuates (>= 0 dB), i.e. free_rssi_dbm bounds the
   // mean RSSI from above.
