@@ -29,77 +29,6 @@ int64_t UsToNs(double us) { return std::llround(us * 1e3); }
 
 using internal::RssiToFirmware;
 
-// Rows staged in fixed arrays on Run's stack and appended to the caller's
-// columns in blocks (docs/benchmarks.md "Round 5"): nine to eleven
-// push_backs per row (a capacity check, a store and an end-pointer update
-// each, about 140 instructions a row) become nine stores, and a block's
-// columns are appended by one insert each (a memcpy). The staging arrays
-// stay in the L1 cache, so a row is not written twice to cold memory (the
-// chunked appender of round 4, reverted, value-initialised the columns
-// first). Rows reach `rows` in the same order, with the same values, by the
-// end of Run (Flush after the loop).
-class RowStage {
- public:
-  static constexpr size_t kRows = 64;
-  explicit RowStage(MeasurementRows* rows, bool multi_floor) : rows_(rows), multi_floor_(multi_floor) {}
-  RowStage(const RowStage&) = delete;
-  RowStage& operator=(const RowStage&) = delete;
-
-  void Add(int64_t time_ns, int32_t ap, const RangingReading& reading, double rssi_dbm, Vec2 position,
-           const PathGeometry& path, double z_m) {
-    const size_t i = n_;
-    time_ns_[i] = time_ns;
-    ap_[i] = ap;
-    rtt_cycles_[i] = reading.rtt_cycles;
-    rtt_ns_[i] = reading.rtt_ns;
-    rssi_dbm_[i] = rssi_dbm;
-    true_x_m_[i] = position.x;
-    true_y_m_[i] = position.y;
-    walls_[i] = path.crossings.count;
-    los_[i] = path.crossings.count == 0 && path.slabs.count == 0 ? 1 : 0;
-    true_z_m_[i] = z_m;  // appended on multi-floor buildings only
-    slabs_[i] = path.slabs.count;
-    if (++n_ == kRows) Flush();
-  }
-
-  void Flush() {
-    if (n_ == 0) return;
-    const auto append = [&](auto& column, const auto* staged) {
-      column.insert(column.end(), staged, staged + n_);
-    };
-    append(rows_->time_ns, time_ns_);
-    append(rows_->ap, ap_);
-    append(rows_->rtt_cycles, rtt_cycles_);
-    append(rows_->rtt_ns, rtt_ns_);
-    append(rows_->rssi_dbm, rssi_dbm_);
-    append(rows_->true_x_m, true_x_m_);
-    append(rows_->true_y_m, true_y_m_);
-    append(rows_->walls, walls_);
-    append(rows_->los, los_);
-    if (multi_floor_) {  // sim/floors.h: the row's height and slabs
-      append(rows_->true_z_m, true_z_m_);
-      append(rows_->slabs, slabs_);
-    }
-    n_ = 0;
-  }
-
- private:
-  MeasurementRows* rows_;
-  bool multi_floor_;
-  size_t n_ = 0;
-  int64_t time_ns_[kRows];
-  int64_t rtt_cycles_[kRows];
-  double rtt_ns_[kRows];
-  double rssi_dbm_[kRows];
-  double true_x_m_[kRows];
-  double true_y_m_[kRows];
-  double true_z_m_[kRows];
-  int32_t ap_[kRows];
-  int32_t walls_[kRows];
-  int32_t slabs_[kRows];
-  uint8_t los_[kRows];
-};
-
 }  // namespace
 
 ProtocolConfig ProtocolConfig::FromScenario(const Scenario& scenario) {
@@ -302,7 +231,6 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
     frames_.push_back({tx_ns, calendar.TakeSequence(), static_cast<uint32_t>(slot), plan_generation});
   };
 
-  RowStage stage(rows, multi_floor);  // flushed into *rows when full and after the loop
   for (;;) {
     // The earliest of: the next beacon, the boundary, the pending frames.
     enum { kIsBeacon, kIsInterval, kIsFrame } which = kIsInterval;
@@ -391,8 +319,19 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
                                                              client_offset_ns, ranging_rng, device);
           ++local.measurements;
           if (rows != nullptr) {
-            stage.Add(now + attempt * config_.ack_timeout_ns, static_cast<int32_t>(j), reading, rssi,
-                      position, path, z_m);
+            rows->time_ns.push_back(now + attempt * config_.ack_timeout_ns);
+            rows->ap.push_back(static_cast<int32_t>(j));
+            rows->rtt_cycles.push_back(reading.rtt_cycles);
+            rows->rtt_ns.push_back(reading.rtt_ns);
+            rows->rssi_dbm.push_back(rssi);
+            rows->true_x_m.push_back(position.x);
+            rows->true_y_m.push_back(position.y);
+            rows->walls.push_back(path.crossings.count);
+            rows->los.push_back(path.crossings.count == 0 && path.slabs.count == 0 ? 1 : 0);
+            if (multi_floor) {  // sim/floors.h: the row's height and slabs
+              rows->true_z_m.push_back(z_m);
+              rows->slabs.push_back(path.slabs.count);
+            }
           }
           break;
         }
@@ -406,7 +345,6 @@ void ProtocolSimulator::Run(PhoneTrajectory& phone, int64_t start_ns, int64_t en
     }
   }
 
-  stage.Flush();
   if (counters != nullptr) {
     using C = ProtocolCounters;
     internal::AddMembers(local, counters, &C::measurements, &C::frames_sent, &C::frames_lost,
