@@ -6,6 +6,7 @@ find_library(PEEPLOC_XGBOOST_LIB xgboost REQUIRED)
 find_path(PEEPLOC_XGBOOST_INCLUDE xgboost/c_api.h REQUIRED)
 peeploc_add_library(baselines SOURCES
   src/fingerprints.cc
+  src/tree_learner.cc
   src/fingerprint_estimators.cc
   src/ranging_baselines.cc
   src/register.cc

@@ -48,7 +48,9 @@ class FingerprintEstimator final : public est::Estimator {
     if (config_.model == FingerprintConfig::Model::kKnn) {
       KnnPredict(train, test, config_.knn, &x, &y, floors ? &floor : nullptr);
     } else {
-      if (Status s = XgbFitPredict(train, test, config_.xgb, &x, &y, floors ? &floor : nullptr);
+      XgbParams xgb = config_.xgb;
+      xgb.run_seed = obs.meta.seed;  // the own forest's stream (baselines.h)
+      if (Status s = XgbFitPredict(train, test, xgb, &x, &y, floors ? &floor : nullptr);
           !s.ok()) {
         return s.error();
       }

@@ -11,14 +11,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <utility>
 
 #include "peeploc/baselines/baselines.h"
 #include "peeploc/core/text.h"
+#include "tree_learner.h"
 
 namespace peeploc::baselines {
 namespace {
@@ -378,6 +381,87 @@ Status TrainAndPredict(XgbHandles& h, int slot, const XgbParams& params,
   return Status::Ok();
 }
 
+// The models of one XgbFitPredict call, trained by either engine on the same
+// features: libxgboost's handles, or our learner's sorted columns.
+class FitEngine {
+ public:
+  FitEngine(const XgbParams& params, const std::vector<float>& ftrain, size_t train_rows,
+            const std::vector<float>& ftest, size_t test_rows, size_t dims)
+      : params_(params), ftrain_(ftrain), ftest_(ftest), train_rows_(train_rows),
+        test_rows_(test_rows), dims_(dims) {}
+
+  Status Init() {
+    if (params_.engine == TreeEngine::kOwn) {
+      own_.emplace(ftrain_.data(), train_rows_, dims_);
+      return Status::Ok();
+    }
+    const auto dims = static_cast<bst_ulong>(dims_);
+    if (XGDMatrixCreateFromMat(ftrain_.data(), train_rows_, dims, kMissing, &h_.train) != 0) {
+      return XgbError("creating the training matrix");
+    }
+    if (XGDMatrixCreateFromMat(ftest_.data(), test_rows_, dims, kMissing, &h_.test) != 0) {
+      return XgbError("creating the test matrix");
+    }
+    return Status::Ok();
+  }
+
+  // One model: `objective` with base_score `base` (a regressor's mean, the
+  // logistic model's 0.5) or `classes` (softmax). `out`: libxgboost's
+  // prediction, i.e. the value, the probability or the class index.
+  Status Fit(int slot, const std::vector<float>& label, TreeObjective objective,
+             const std::string& base, int classes, std::vector<double>* out) {
+    if (params_.engine == TreeEngine::kXgboost) {
+      const char* name = objective == TreeObjective::kSquaredError ? "reg:squarederror"
+                         : objective == TreeObjective::kLogistic   ? "binary:logistic"
+                                                                   : "multi:softmax";
+      return TrainAndPredict(h_, slot, params_, label, name,
+                             objective == TreeObjective::kSoftmax
+                                 ? std::pair<std::string, std::string>{"num_class",
+                                                                       std::to_string(classes)}
+                                 : std::pair<std::string, std::string>{"base_score", base},
+                             test_rows_, out);
+    }
+    TreeLearnerParams p;
+    p.objective = objective;
+    p.num_class = classes;
+    p.rounds = params_.rounds;
+    p.parallel_trees = params_.parallel_trees;
+    p.max_depth = params_.max_depth;
+    // XGBoost reads its parameters as float from the same text.
+    p.eta = std::strtof(Num(params_.eta).c_str(), nullptr);
+    p.subsample = std::strtof(Num(params_.subsample).c_str(), nullptr);
+    p.colsample_bynode = std::strtof(Num(params_.colsample_bynode).c_str(), nullptr);
+    p.min_child_weight = std::strtof(Num(params_.min_child_weight).c_str(), nullptr);
+    p.lambda = std::strtof(Num(params_.lambda).c_str(), nullptr);
+    p.base_score = objective == TreeObjective::kSoftmax ? 0.5f : std::strtof(base.c_str(), nullptr);
+    p.seed = params_.run_seed;
+    p.stream_id = params_.seed;
+    const TreeEnsemble model = TrainTrees(*own_, label, p);
+    const std::vector<float> margin = model.PredictMargin(ftest_.data(), test_rows_, dims_);
+    out->assign(test_rows_, 0.0);
+    const auto groups = static_cast<size_t>(model.groups());
+    for (size_t i = 0; i < test_rows_; ++i) {
+      if (objective == TreeObjective::kSquaredError) {
+        (*out)[i] = margin[i];
+      } else if (objective == TreeObjective::kLogistic) {
+        (*out)[i] = 1.0f / (1.0f + std::exp(-margin[i]));
+      } else {  // the first largest margin, as XGBoost's argmax
+        const float* m = margin.data() + i * groups;
+        (*out)[i] = static_cast<double>(std::max_element(m, m + groups) - m);
+      }
+    }
+    return Status::Ok();
+  }
+
+ private:
+  const XgbParams& params_;
+  const std::vector<float>& ftrain_;
+  const std::vector<float>& ftest_;
+  size_t train_rows_, test_rows_, dims_;
+  XgbHandles h_;
+  std::optional<TreeFeatures> own_;
+};
+
 }  // namespace
 
 Status XgbFitPredict(const FingerprintMatrix& train, const FingerprintMatrix& test,
@@ -400,21 +484,15 @@ Status XgbFitPredict(const FingerprintMatrix& train, const FingerprintMatrix& te
   if (labelled.rows == 0 || test.rows == 0 || train.dims == 0) return Status::Ok();
   const std::vector<float> ftrain = StrongestApFeatures(labelled, params.strongest);
   const std::vector<float> ftest = StrongestApFeatures(test, params.strongest);
-  XgbHandles h;
-  const auto dims = static_cast<bst_ulong>(train.dims);
-  if (XGDMatrixCreateFromMat(ftrain.data(), labelled.rows, dims, kMissing, &h.train) != 0) {
-    return XgbError("creating the training matrix");
-  }
-  if (XGDMatrixCreateFromMat(ftest.data(), test.rows, dims, kMissing, &h.test) != 0) {
-    return XgbError("creating the test matrix");
-  }
+  FitEngine engine(params, ftrain, labelled.rows, ftest, test.rows, train.dims);
+  if (Status s = engine.Init(); !s.ok()) return s;
   for (int axis = 0; axis < 2; ++axis) {
     const std::vector<double>& target = axis == 0 ? labelled.x_m : labelled.y_m;
     const std::vector<float> label(target.begin(), target.end());
     const double mean = std::accumulate(target.begin(), target.end(), 0.0) /
                         static_cast<double>(target.size());
-    if (Status s = TrainAndPredict(h, axis, params, label, "reg:squarederror",
-                                   {"base_score", Num(mean)}, test.rows, axis == 0 ? x_m : y_m);
+    if (Status s = engine.Fit(axis, label, TreeObjective::kSquaredError, Num(mean), 1,
+                              axis == 0 ? x_m : y_m);
         !s.ok()) {
       return s;
     }
@@ -431,11 +509,8 @@ Status XgbFitPredict(const FingerprintMatrix& train, const FingerprintMatrix& te
   // class 1 when its probability exceeds 0.5; more: multi:softmax's class.
   const bool binary = floors.size() == 2;
   std::vector<double> cls;
-  if (Status s = TrainAndPredict(h, 2, params, label, binary ? "binary:logistic" : "multi:softmax",
-                                 binary ? std::pair<std::string, std::string>{"base_score", "0.5"}
-                                        : std::pair<std::string, std::string>{
-                                              "num_class", std::to_string(floors.size())},
-                                 test.rows, &cls);
+  if (Status s = engine.Fit(2, label, binary ? TreeObjective::kLogistic : TreeObjective::kSoftmax,
+                            "0.5", static_cast<int>(floors.size()), &cls);
       !s.ok()) {
     return s;
   }

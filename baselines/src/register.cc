@@ -51,7 +51,11 @@ std::vector<est::ParamSpec> XgbSpecs(bool forest) {
   v.push_back(Num("max_depth", "", forest ? 8 : 6, 1, 32, "tree depth", true));
   v.push_back(Num("min_child_weight", "", 1, 0, 1e6, "minimum hessian sum in a leaf"));
   v.push_back(Num("lambda", "", 1, 0, 1e6, "L2 regularisation of leaf weights"));
-  v.push_back(Num("seed", "", 0, 0, 2147483647, "XGBoost's random seed (subsampling)", true));
+  v.push_back(Num("seed", "", 0, 0, 2147483647,
+                  "random seed of the subsampling (own engine: with the run's seed)", true));
+  v.push_back(Choice("engine", {"own", "xgboost"}, "own",
+                     "tree learner: our exact greedy one (baselines/src/tree_learner.h) or "
+                     "libxgboost's tree_method=exact"));
   if (forest) {
     v.push_back(Num("trees", "", 100, 1, 10000, "trees of the forest (num_parallel_tree)", true));
     v.push_back(Num("subsample", "", 0.8, 0.01, 1, "row fraction per tree"));
@@ -77,6 +81,7 @@ Result<std::unique_ptr<est::Estimator>> MakeXgb(const std::string& name, bool fo
   c.xgb.min_child_weight = v.Number("min_child_weight");
   c.xgb.lambda = v.Number("lambda");
   c.xgb.seed = static_cast<uint64_t>(v.Int("seed"));
+  c.xgb.engine = v.Choice("engine") == "xgboost" ? TreeEngine::kXgboost : TreeEngine::kOwn;
   c.xgb.subsample = v.Number("subsample");
   c.xgb.colsample_bynode = v.Number("colsample_bynode");
   if (forest) {

@@ -97,7 +97,13 @@ float RepresentRss(float rssi_dbm, const KnnOptions& options);
 // other entry NaN (missing for XGBoost), so an AP keeps its column.
 std::vector<float> StrongestApFeatures(const FingerprintMatrix& m, int strongest);
 
+// Who trains the trees: our own exact greedy learner (baselines/src/
+// tree_learner.h; the same trees as libxgboost for the deterministic boosted
+// regressors) or libxgboost itself (the reference, kept linked and testable).
+enum class TreeEngine { kOwn, kXgboost };
+
 struct XgbParams {
+  TreeEngine engine = TreeEngine::kOwn;
   bool random_forest = false;
   int rounds = 100;            // boosting rounds (1 for the forest)
   int parallel_trees = 1;      // num_parallel_tree (100 for the forest)
@@ -109,6 +115,10 @@ struct XgbParams {
   double lambda = 1.0;
   int strongest = 5;
   uint64_t seed = 0;
+  // The run's seed (Meta::seed): with the own engine, subsample and
+  // colsample_bynode draw from a stream keyed by (run_seed, seed), so every
+  // run has its own forest and the same run the same one. libxgboost ignores it.
+  uint64_t run_seed = 0;
 };
 
 // Trains one regressor for x and one for y on `train` and predicts `test`.
