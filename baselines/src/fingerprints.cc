@@ -11,7 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -381,6 +381,44 @@ Status TrainAndPredict(XgbHandles& h, int slot, const XgbParams& params,
   return Status::Ok();
 }
 
+// A number as libxgboost 1.7 reads a float parameter (dmlc-core's fast
+// strtof): the integer digits accumulated in float, plus the first 19
+// fraction digits divided in double and rounded to float, the sum rounded to
+// float, then scaled by the exponent in float. This is not always the float
+// nearest the text (20.725890141415015 reads as 20.72589111, one ulp up), and
+// base_score = the mean of x is such a text, so our learner reads it the same
+// way to start from the same margin.
+float XgbParamFloat(const std::string& text) {
+  const char* c = text.c_str();
+  const bool negative = *c == '-';
+  if (*c == '-' || *c == '+') ++c;
+  float value = 0.0f;
+  for (; *c >= '0' && *c <= '9'; ++c) value = value * 10.0f + static_cast<float>(*c - '0');
+  if (*c == '.') {
+    uint64_t digits = 0, scale = 1;
+    int read = 0;
+    for (++c; *c >= '0' && *c <= '9'; ++c, ++read) {
+      if (read >= 19) continue;
+      digits = digits * 10 + static_cast<uint64_t>(*c - '0');
+      scale *= 10;
+    }
+    value += static_cast<float>(static_cast<double>(digits) / static_cast<double>(scale));
+  }
+  if (*c == 'e' || *c == 'E') {
+    ++c;
+    const bool down = *c == '-';
+    if (*c == '-' || *c == '+') ++c;
+    unsigned exponent = 0;
+    for (; *c >= '0' && *c <= '9'; ++c) exponent = exponent * 10 + static_cast<unsigned>(*c - '0');
+    exponent = std::min(exponent, 38u);
+    float factor = 1.0f;
+    for (; exponent >= 8; exponent -= 8) factor = static_cast<float>(factor * 1e8);
+    for (; exponent > 0; --exponent) factor = static_cast<float>(factor * 10.0);
+    value = down ? value / factor : value * factor;
+  }
+  return negative ? -value : value;
+}
+
 // The models of one XgbFitPredict call, trained by either engine on the same
 // features: libxgboost's handles, or our learner's sorted columns.
 class FitEngine {
@@ -427,13 +465,13 @@ class FitEngine {
     p.rounds = params_.rounds;
     p.parallel_trees = params_.parallel_trees;
     p.max_depth = params_.max_depth;
-    // XGBoost reads its parameters as float from the same text.
-    p.eta = std::strtof(Num(params_.eta).c_str(), nullptr);
-    p.subsample = std::strtof(Num(params_.subsample).c_str(), nullptr);
-    p.colsample_bynode = std::strtof(Num(params_.colsample_bynode).c_str(), nullptr);
-    p.min_child_weight = std::strtof(Num(params_.min_child_weight).c_str(), nullptr);
-    p.lambda = std::strtof(Num(params_.lambda).c_str(), nullptr);
-    p.base_score = objective == TreeObjective::kSoftmax ? 0.5f : std::strtof(base.c_str(), nullptr);
+    // The parameters as libxgboost reads the text TrainAndPredict passes it.
+    p.eta = XgbParamFloat(Num(params_.eta));
+    p.subsample = XgbParamFloat(Num(params_.subsample));
+    p.colsample_bynode = XgbParamFloat(Num(params_.colsample_bynode));
+    p.min_child_weight = XgbParamFloat(Num(params_.min_child_weight));
+    p.lambda = XgbParamFloat(Num(params_.lambda));
+    p.base_score = objective == TreeObjective::kSoftmax ? 0.5f : XgbParamFloat(base);
     p.seed = params_.run_seed;
     p.stream_id = params_.seed;
     const TreeEnsemble model = TrainTrees(*own_, label, p);
