@@ -81,6 +81,11 @@ float Gain(const Stats& s, float lambda) {
   return static_cast<float>(s.g * s.g) / static_cast<float>(s.h + static_cast<double>(lambda));
 }
 
+// The same for H > 0 (both children of a candidate when min_child_weight > 0).
+float GainPositive(const Stats& s, float lambda) {
+  return static_cast<float>(s.g * s.g) / static_cast<float>(s.h + static_cast<double>(lambda));
+}
+
 // -G / (H + lambda) in double, rounded to float; 0 below min_child_weight.
 float Weight(const Stats& s, const TreeLearnerParams& p) {
   if (s.h < p.min_child_weight || s.h <= 0.0) return 0.0f;
@@ -201,44 +206,49 @@ class TreeTrainer {
   template <bool kForward>
   void ScanColumn(uint32_t feature, const std::vector<int32_t>& expand, const float* g,
                   const float* h) {
-    const float mcw = p_.min_child_weight;
-    for (int32_t nid : expand) scan_[nid].s = Stats{};
+    const float mcw = p_.min_child_weight, lambda = p_.lambda;
+    const bool positive = mcw > 0.0f;  // then both sides of a candidate have H > 0
+    // Raw pointers: the loop runs some 10^7 times per run (docs/benchmarks.md).
+    const int32_t* pos = pos_.data();
+    const Stats* node = stats_.data();
+    const float* root_gain = root_gain_.data();
+    Scan* scan = scan_.data();
+    Candidate* best = best_.data();
+    for (int32_t nid : expand) scan[nid].s = Stats{};
     const TreeFeatures::Entry* col = f_.entries_.data() + f_.column_begin_[feature];
     const auto len = static_cast<ptrdiff_t>(f_.column_begin_[feature + 1] -
                                             f_.column_begin_[feature]);
     for (ptrdiff_t i = 0; i < len; ++i) {
       const TreeFeatures::Entry& e = col[kForward ? i : len - 1 - i];
-      const int32_t nid = pos_[e.row];
+      const int32_t nid = pos[e.row];
       if (nid < 0) continue;
-      Scan& t = scan_[nid];
-      if (t.s.h == 0.0) {  // first row of this node in the column
-        t.s.g += static_cast<double>(g[e.row]);
-        t.s.h += static_cast<double>(h[e.row]);
-        t.last = e.value;
-        continue;
-      }
-      if (e.value != t.last && t.s.h >= mcw) {
-        const Stats c{stats_[nid].g - t.s.g, stats_[nid].h - t.s.h};
+      Scan& t = scan[nid];
+      const auto gr = static_cast<double>(g[e.row]), hr = static_cast<double>(h[e.row]);
+      // A candidate between the previous value and this one, unless this is
+      // the node's first row in the column (nothing accumulated yet).
+      if (t.s.h != 0.0 && e.value != t.last && t.s.h >= mcw) {
+        const Stats c{node[nid].g - t.s.g, node[nid].h - t.s.h};
         if (c.h >= mcw) {
-          const float gain = Gain(t.s, p_.lambda) + Gain(c, p_.lambda);
-          const float loss = gain - root_gain_[nid];
+          const float gain = positive ? GainPositive(t.s, lambda) + GainPositive(c, lambda)
+                                      : Gain(t.s, lambda) + Gain(c, lambda);
+          const float loss = gain - root_gain[nid];
           const float mid = (e.value + t.last) * 0.5f;
-          best_[nid].Offer(loss, feature, mid == e.value ? t.last : mid, !kForward);
+          best[nid].Offer(loss, feature, mid == e.value ? t.last : mid, !kForward);
         }
       }
-      t.s.g += static_cast<double>(g[e.row]);
-      t.s.h += static_cast<double>(h[e.row]);
+      t.s.g += gr;
+      t.s.h += hr;
       t.last = e.value;
     }
     // Every present value on one side, the missing ones on the other.
     for (int32_t nid : expand) {
-      const Scan& t = scan_[nid];
-      const Stats c{stats_[nid].g - t.s.g, stats_[nid].h - t.s.h};
+      const Scan& t = scan[nid];
+      const Stats c{node[nid].g - t.s.g, node[nid].h - t.s.h};
       if (t.s.h >= mcw && c.h >= mcw) {
-        const float gain = Gain(t.s, p_.lambda) + Gain(c, p_.lambda);
-        const float loss = gain - root_gain_[nid];
+        const float gain = Gain(t.s, lambda) + Gain(c, lambda);
+        const float loss = gain - root_gain[nid];
         const float gap = std::abs(t.last) + kRtEps;
-        best_[nid].Offer(loss, feature, kForward ? t.last + gap : t.last - gap, !kForward);
+        best[nid].Offer(loss, feature, kForward ? t.last + gap : t.last - gap, !kForward);
       }
     }
   }
