@@ -28,14 +28,17 @@ FingerprintMatrix Survey(size_t rows, uint64_t seed, int floors = 1) {
   RandomStream r(seed, EntityKind::kRun, 0, Purpose::kEstimator);
   FingerprintMatrix m;
   m.dims = kAps;
+  // The mean of 3 scans of one AP at distance d (m).
+  const auto scans = [&r](double d) {
+    double s = 0.0;
+    for (int k = 0; k < 3; ++k) s += -35.0 - 30.0 * std::log10(std::max(0.5, d)) + r.Normal(0.0, 4.0);
+    return s / 3.0;
+  };
   for (size_t i = 0; i < rows; ++i) {
     const double x = r.Uniform(0.0, 40.0), y = r.Uniform(0.0, 20.0);
     int32_t heard = 0;
     for (size_t j = 0; j < kAps; ++j) {
-      const double d = std::max(0.5, std::hypot(x - ap_x[j], y - ap_y[j]));
-      double s = 0.0;
-      for (int k = 0; k < 3; ++k) s += -35.0 - 30.0 * std::log10(d) + r.Normal(0.0, 4.0);
-      const double v = s / 3.0;
+      const double v = scans(std::hypot(x - ap_x[j], y - ap_y[j]));
       m.rssi_dbm.push_back(v < -90.0 ? kNaN : static_cast<float>(v));
       heard += v < -90.0 ? 0 : 1;
     }
@@ -119,16 +122,10 @@ TEST(TreeLearner, FloorClassifiersAreLibxgboosts) {
   }
 }
 
+// fingerprint_rf's defaults (register.cc).
 XgbParams Forest() {
-  XgbParams p;  // fingerprint_rf's defaults (register.cc)
-  p.random_forest = true;
-  p.rounds = 1;
-  p.parallel_trees = 100;
-  p.eta = 1.0;
-  p.max_depth = 8;
-  p.subsample = 0.8;
-  p.colsample_bynode = 0.8;
-  return p;
+  return XgbParams{.random_forest = true, .rounds = 1, .parallel_trees = 100, .max_depth = 8,
+                   .eta = 1.0, .subsample = 0.8, .colsample_bynode = 0.8};
 }
 
 // Our forest draws from its own stream: the same run seed gives the same
@@ -155,15 +152,10 @@ TEST(TreeLearner, ForestIsSeededByTheRunAndAsAccurateAsLibxgboosts) {
 
 // ---- Split rules on data small enough to know the answer -------------------
 
+// One split at most, leaves = side means (lambda 0), margins from 0.
 TreeLearnerParams Stump() {
-  TreeLearnerParams p;
-  p.rounds = 1;
-  p.max_depth = 1;
-  p.eta = 1.0f;
-  p.lambda = 0.0f;
-  p.min_child_weight = 1.0f;
-  p.base_score = 0.0f;
-  return p;
+  return TreeLearnerParams{.rounds = 1, .max_depth = 1, .eta = 1.0f, .lambda = 0.0f,
+                           .base_score = 0.0f};
 }
 
 // The missing row's label decides its side: with the high values (10) the
