@@ -59,12 +59,14 @@ std::vector<est::ParamSpec> XgbSpecs(bool forest) {
   if (forest) {
     v.push_back(Num("trees", "", 100, 1, 10000, "trees of the forest (num_parallel_tree)", true));
     v.push_back(Num("subsample", "", 0.8, 0.01, 1, "row fraction per tree"));
-    v.push_back(Num("colsample_bynode", "", 0.8, 0.01, 1, "feature fraction per split"));
+    v.push_back(Num("colsample_bynode", "", 0.8, 0.01, 1,
+                    "feature fraction per split (exact method: drawn once per tree level)"));
   } else {
     v.push_back(Num("rounds", "", 100, 1, 100000, "boosting rounds", true));
     v.push_back(Num("eta", "", 0.3, 0.0001, 1, "learning rate"));
     v.push_back(Num("subsample", "", 1.0, 0.01, 1, "row fraction per round"));
-    v.push_back(Num("colsample_bynode", "", 1.0, 0.01, 1, "feature fraction per split"));
+    v.push_back(Num("colsample_bynode", "", 1.0, 0.01, 1,
+                    "feature fraction per split (exact method: drawn once per tree level)"));
   }
   return v;
 }
