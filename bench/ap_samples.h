@@ -36,4 +36,14 @@ inline ApSamples DrawApSamples(int n) {
   return s;
 }
 
+// DrawApSamples(n) with a one-sided NLOS excess (Exp, mean 8 ns) added to
+// every RTT: what peeploc_nlos's builder sees on the paper's scenarios
+// (BM_ApNlosExcessData, and the ap_nlos_* workloads of perf_workloads).
+inline ApSamples DrawApExcessSamples(int n) {
+  ApSamples s = DrawApSamples(n);
+  RandomStream r(43, EntityKind::kAp, 0, Purpose::kRanging);
+  for (double& t : s.t) t -= 8.0 * std::log(1.0 - r.Uniform(0.0, 1.0));
+  return s;
+}
+
 }  // namespace peeploc::bench

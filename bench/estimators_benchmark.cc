@@ -65,9 +65,7 @@ BENCHMARK(BM_ApNlos)->ArgsProduct({{1000, 10000, 100000}, {0, 1}})->Unit(benchma
 // data above is peeploc_nlos's worst case: mu goes to its bound and the solver
 // needs many iterations). <fit>: 0 = Eq. 6 (FitApLocation), 1 = FitApNlos.
 void BM_ApNlosExcessData(benchmark::State& state) {
-  Samples s = Draw(static_cast<int>(state.range(0)));
-  RandomStream r(43, EntityKind::kAp, 0, Purpose::kRanging);
-  for (double& t : s.t) t -= 8.0 * std::log(1.0 - r.Uniform(0.0, 1.0));
+  const Samples s = bench::DrawApExcessSamples(static_cast<int>(state.range(0)));
   NlosFitOptions o;
   o.ap.bounds = kBox;
   FitWorkspace ws;

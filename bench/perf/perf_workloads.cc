@@ -14,6 +14,14 @@
 //   ap_discovery_10k  FitApLocation (paper Eq. 6, default 3 starts) on 10,000 samples
 //   client_fix        FitClientPosition (Eq. 8) with 9 APs, 200 test points
 //   tracker_step      RangingEkf: 500 steps of one PDR prediction and 10 ranging updates
+// and, not gated by the tier (docs/benchmarks.md "peeploc_nlos's AP fit, session 10"):
+//   ap_discovery_1k   FitApLocation on 1,000 samples
+//   ap_nlos_1k        FitApNlos on 1,000 / 10,000 samples with an Exp(8 ns) excess
+//   ap_nlos_10k       (bench::DrawApExcessSamples), and FitApLocation on the same
+//   ap_eq6_excess_1k  samples (ap_eq6_excess_*): the ratio issue 20 bounds
+//   ap_eq6_excess_10k
+//   ap_huber_10k      FitApLocation with loss=huber / cauchy on 10,000 samples
+//   ap_cauchy_10k
 //
 // --slowdown F (F >= 0) repeats a fraction F of the workload inside the
 // measured function: the deliberate slowdown with which the tier's self-check
@@ -29,6 +37,7 @@
 #include "ap_samples.h"
 #include "peeploc/core/random.h"
 #include "peeploc/core/ranging_model.h"
+#include "peeploc/estimators/nlos_fit.h"
 #include "peeploc/estimators/ranging_fit.h"
 #include "peeploc/estimators/track_ekf.h"
 #include "peeploc/sim/scenario_loader.h"
@@ -96,6 +105,26 @@ void RunUnits(const Workload& w, int units) {
                                                 w.samples.rssi, o, &ws);
       g_checksum += fit.x_m + fit.y_m;
     }
+  } else if (w.name.starts_with("ap_nlos_")) {
+    est::NlosFitOptions o;
+    o.ap.bounds = kBox;
+    est::FitWorkspace ws;
+    for (int u = 0; u < units; ++u) {
+      const est::NlosApFit fit = est::FitApNlos(w.samples.x, w.samples.y, w.samples.t,
+                                                w.samples.rssi, o, &ws);
+      g_checksum += fit.x_m + fit.y_m;
+    }
+  } else if (w.name.starts_with("ap_")) {  // the other FitApLocation workloads
+    est::ApFitOptions o;
+    o.bounds = kBox;
+    if (w.name == "ap_huber_10k") o.loss = est::Loss::kHuber;
+    if (w.name == "ap_cauchy_10k") o.loss = est::Loss::kCauchy;
+    est::FitWorkspace ws;
+    for (int u = 0; u < units; ++u) {
+      const est::ApFit fit = est::FitApLocation(w.samples.x, w.samples.y, w.samples.t,
+                                                w.samples.rssi, o, &ws);
+      g_checksum += fit.x_m + fit.y_m;
+    }
   } else if (w.name == "client_fix") {
     est::ClientFitOptions o;
     o.bounds = kBox;
@@ -138,7 +167,8 @@ int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr,
                  "usage: perf_workloads simulate_a|ap_discovery_10k|client_fix|tracker_step "
-                 "[--slowdown F]\n");
+                 "[--slowdown F]\n       (ungated: ap_discovery_1k, ap_nlos_1k|10k, "
+                 "ap_eq6_excess_1k|10k, ap_huber_10k, ap_cauchy_10k)\n");
     return 2;
   }
   Workload w;
@@ -167,6 +197,14 @@ int main(int argc, char** argv) {
     w.scenario = std::move(scenario).value();
   } else if (w.name == "ap_discovery_10k") {
     w.samples = bench::DrawApSamples(10000);
+  } else if (w.name == "ap_discovery_1k") {
+    w.samples = bench::DrawApSamples(1000);
+  } else if (w.name == "ap_huber_10k" || w.name == "ap_cauchy_10k") {
+    w.samples = bench::DrawApSamples(10000);
+  } else if (w.name == "ap_nlos_1k" || w.name == "ap_eq6_excess_1k") {
+    w.samples = bench::DrawApExcessSamples(1000);
+  } else if (w.name == "ap_nlos_10k" || w.name == "ap_eq6_excess_10k") {
+    w.samples = bench::DrawApExcessSamples(10000);
   } else if (w.name == "client_fix") {
     w.clients = DrawClientProblems(200);
     w.units = 200;

@@ -208,14 +208,6 @@ struct EmgConstants {
         s_over_m(s * im), log_mu(std::log(m)), half_s2_m2(0.5 * s_over_m * s_over_m) {}
 };
 
-// Every term of a reading's log density times w (a weighted log-likelihood).
-inline void ScaleTerms(double w, EmgTerms* e) {
-  for (double* p : {&e->log_f, &e->d_r, &e->d_s, &e->d_m, &e->d_rr, &e->d_rs, &e->d_rm, &e->d_ss,
-                    &e->d_sm, &e->d_mm}) {
-    *p *= w;
-  }
-}
-
 // log f alone (the solver's trial costs): for z < 0 only log(erfcx / 2)
 // (one rational function and one log, no exp), above the standard form.
 inline double EmgLogFOnly(double r, const EmgConstants& k) {
@@ -230,26 +222,162 @@ inline double EmgLogFOnly(double r, const EmgConstants& k) {
   return -k.log_mu + k.half_s2_m2 - r * k.im + lp.log_phi;
 }
 
-// EmgLogDensity's terms with the constants of `k` (the same formulas, see there).
-inline EmgTerms EmgTermsAt(double r, const EmgConstants& k) {
-  const double z = r * k.is - k.s_over_m;
-  const LogPhi lp = LogNormalCdf(z);
-  const double h = lp.h, hp = -lp.h * lp.z_plus_h;
-  const double zs = -r * k.is2 - k.im, zm = k.sigma * k.im2;
-  EmgTerms e;
-  e.log_f = z < 0.0 ? -k.log_mu - 0.5 * (r * k.is) * (r * k.is) + lp.log_scaled
-                     : -k.log_mu + k.half_s2_m2 - r * k.im + lp.log_phi;
-  e.d_r = -k.im + h * k.is;
-  e.d_s = zm + h * zs;
-  e.d_m = -k.im - k.sigma * zm * k.im + r * k.im2 + h * zm;
-  e.d_rr = hp * k.is2;
-  e.d_rs = hp * k.is * zs - h * k.is2;
-  e.d_rm = k.im2 + hp * k.is * zm;
-  e.d_ss = k.im2 + hp * zs * zs + h * 2.0 * r * k.is2 * k.is;
-  e.d_sm = -2.0 * k.sigma * k.im3 + hp * zs * zm + h * k.im2;
-  e.d_mm = k.im2 + 3.0 * zm * zm - 2.0 * r * k.im3 + hp * zm * zm - h * 2.0 * k.sigma * k.im3;
-  return e;
+// The sums of one ApNlosProblem::Normal pass. With G = (u_x, u_y, 1, d) the
+// residual's gradient is g = -D G, D = diag(alpha, alpha, 1, 1), so every
+// (x, y, c, alpha) sum is a sum over G scaled by D once per pass (as the
+// squared loss's 12 moments of ranging_fit.cc factor out the slope), and
+// d^2 r / d(x, y)^2 = -alpha (I - u u^T) / d contributes alpha sum l_r (1 - u u^T) / d.
+enum NlosSum {
+  kLogF,                                  // sum l
+  kGr0, kGr1, kGr2, kGr3, kGs, kGm,       // sum l_r G, l_s, l_m
+  kF00, kF10, kF20, kF30, kF11, kF21, kF31, kF22, kF32, kF33,  // sum -l_rr G G^T (lower)
+  kFss, kFsm, kFmm,                       // sum l_s^2, l_m l_s, l_m^2 (BHHH)
+  kQ00, kQ10, kQ11,                       // sum l_r (1 - u_x^2, u_x u_y, 1 - u_y^2) / d, d > 1e-9
+  kRs0, kRs1, kRs2, kRs3, kRm0, kRm1, kRm2, kRm3,  // sum l_rs G, l_rm G
+  kHss, kHsm, kHmm,                       // sum l_ss, l_sm, l_mm
+  kNlosSums
+};
+
+// Cody's polynomials of LogNormalCdf (ErfSmall, ErfcxMid, ErfcxTailTerm) on
+// arrays, the same coefficients in the same Horner order.
+template <typename A>
+A ErfSmallLanes(const A& w) {
+  const A y = w * w;
+  const A num =
+      (((1.857777061846031527e-1 * y + 3.161123743870565597) * y + 1.138641541510501556e2) * y +
+       3.774852376853020208e2) * y + 3.209377589138469473e3;
+  const A den =
+      (((y + 2.360129095234412093e1) * y + 2.440246379344441733e2) * y + 1.282616526077372276e3) * y +
+      2.844236833439170622e3;
+  return w * num / den;
 }
+template <typename A>
+A ErfcxMidLanes(const A& w) {
+  const A num =
+      ((((((-1.368648573827167067e-7 * w + 5.641955174789739711e-1) * w + 7.211758250883093659) * w +
+          4.316222722205673530e1) * w + 1.529892850469404039e2) * w + 3.393208167343436870e2) * w +
+       4.519189537118729422e2) * w + 3.004592610201616005e2;
+  const A den =
+      ((((((w + 1.278272731962942351e1) * w + 7.700015293522947295e1) * w + 2.775854447439876434e2) * w +
+         6.389802644656311665e2) * w + 9.313540948506096211e2) * w + 7.909509253278980272e2) * w +
+      3.004592609569832933e2;
+  return num / den;
+}
+template <typename A>
+A ErfcxTailTermLanes(const A& y) {
+  const A num = ((((-2.23192459734184686e-2 * y - 2.78661308609647788e-1) * y -
+                   2.26956593539686930e-1) * y - 4.94730910623250734e-2) * y -
+                 2.99610707703542174e-3);
+  const A den = (((y + 1.98733201817135256) * y + 1.05167510706793207) * y +
+                 1.91308926107829841e-1) * y + 1.06209230528467918e-2;
+  return y * num / den;
+}
+
+// One block of L readings of ApNlosProblem::Normal, side by side in Eigen
+// arrays (SSE2 packets for L = 2), one lane-wise accumulator per NlosSum.
+// LogNormalCdf's five branches (z < 0: w = -z / sqrt 2 above 4, in [0.5, 4],
+// below 0.5; z >= 0: u = z / sqrt 2 below or above 0.5) become selects over
+// the lanes: every lane evaluates the three rational functions (at arguments
+// clamped into their intervals, so that no lane divides by zero), one exp and
+// one log (Eigen's vectorized ones), and keeps its own branch. The formulas
+// are EmgLogDensity's and LogNormalCdf's (with the per-iterate constants of
+// EmgConstants), rearranged only where a branch shares
+// a form: for z < 0 and w < 0.5 erfcx = (1 - erf(w)) / exp(-z^2 / 2), and the
+// tail's h = sqrt 2 w / q as sqrt(2 / pi) / erfcx. So each reading's terms
+// agree with EmgLogDensity's to rounding (NlosFit tests: 1e-12 relative) and
+// the sums, accumulated per lane, differ from the scalar loop's in the last
+// bits: the LM reaches the same optimum within its tolerances, not bit for bit.
+template <int L>
+struct NlosLanes {
+  using A = Eigen::Array<double, L, 1>;
+  Eigen::Array<double, L, kNlosSums> s = Eigen::Array<double, L, kNlosSums>::Zero();
+
+  void Add(const double* x, const double* y, const double* t, const double* w, const Vec<kP>& th,
+           const EmgConstants& k) {
+    const A dx = th[0] - Eigen::Map<const A>(x);
+    const A dy = th[1] - Eigen::Map<const A>(y);
+    const A d = (dx * dx + dy * dy).sqrt();
+    const A r = Eigen::Map<const A>(t) - th[2] - th[3] * d;
+    const auto far = d > 1e-9;  // ReadingGeometry: u = 0 at d <= 1e-9
+    const A inv_d = far.select(d.inverse(), A::Zero());
+    const A ux = dx * inv_d, uy = dy * inv_d;
+    // LogNormalCdf(z) over the lanes.
+    const A z = r * k.is - k.s_over_m;
+    const auto neg = z < 0.0;
+    const A a = z.abs() * kInvSqrt2;  // w (z < 0) or u (z >= 0)
+    const auto small = a < 0.5;
+    const A es = ErfSmallLanes<A>(a.min(0.5));
+    const A a_tail = a.max(4.0);
+    const A tail = ErfcxTailTermLanes<A>((a_tail * a_tail).inverse());
+    const auto in_tail = a > 4.0;
+    const A big = in_tail.select((kInvSqrtPi + tail) / a_tail, ErfcxMidLanes<A>(a.max(0.5).min(4.0)));
+    const A half_z2 = 0.5 * z * z;
+    const A e = (-half_z2).exp();
+    // z < 0: erfcx(w); z >= 0: Phi(z).
+    const A ex_neg = small.select((1.0 - es) / e, big);
+    const A phi_pos = small.select(0.5 * (1.0 + es), 1.0 - 0.5 * e * big);
+    const A logged = neg.select(0.5 * ex_neg, phi_pos).log();  // log_scaled (z < 0), log Phi (z >= 0)
+    const A h = neg.select(A::Constant(kSqrtTwoOverPi), 0.5 * kSqrtTwoOverPi * e) /
+                neg.select(ex_neg, phi_pos);
+    const A zph = (neg && in_tail).select(-h * (tail / kInvSqrtPi), z + h);  // z + h, no cancellation
+    // EmgLogDensity's terms.
+    const A ris = r * k.is;
+    A log_f = neg.select(-0.5 * ris * ris + logged, k.half_s2_m2 - r * k.im + logged) - k.log_mu;
+    const A hp = -h * zph;
+    const double zm = k.sigma * k.im2;
+    const A zs = -r * k.is2 - k.im;
+    A d_r = -k.im + h * k.is;
+    A d_s = zm + h * zs;
+    A d_m = -k.im - k.sigma * zm * k.im + r * k.im2 + h * zm;
+    A d_rr = hp * k.is2;
+    A d_rs = hp * k.is * zs - h * k.is2;
+    A d_rm = k.im2 + hp * k.is * zm;
+    A d_ss = k.im2 + hp * zs * zs + h * 2.0 * r * k.is2 * k.is;
+    A d_sm = -2.0 * k.sigma * k.im3 + hp * zs * zm + h * k.im2;
+    A d_mm = k.im2 + 3.0 * zm * zm - 2.0 * r * k.im3 + hp * zm * zm - h * 2.0 * k.sigma * k.im3;
+    if (w != nullptr) {  // a weighted reading: every term times w_i
+      const A wi = Eigen::Map<const A>(w);
+      for (A* p : {&log_f, &d_r, &d_s, &d_m, &d_rr, &d_rs, &d_rm, &d_ss, &d_sm, &d_mm}) *p *= wi;
+    }
+    const A w_rr = -d_rr;
+    const A q = d_r * inv_d;  // 0 at d <= 1e-9
+    s.col(kLogF) += log_f;
+    s.col(kGr0) += d_r * ux;
+    s.col(kGr1) += d_r * uy;
+    s.col(kGr2) += d_r;
+    s.col(kGr3) += d_r * d;
+    s.col(kGs) += d_s;
+    s.col(kGm) += d_m;
+    const A f_ux = w_rr * ux, f_uy = w_rr * uy, f_d = w_rr * d;
+    s.col(kF00) += f_ux * ux;
+    s.col(kF10) += f_uy * ux;
+    s.col(kF20) += f_ux;
+    s.col(kF30) += f_d * ux;
+    s.col(kF11) += f_uy * uy;
+    s.col(kF21) += f_uy;
+    s.col(kF31) += f_d * uy;
+    s.col(kF22) += w_rr;
+    s.col(kF32) += f_d;
+    s.col(kF33) += f_d * d;
+    s.col(kFss) += d_s * d_s;
+    s.col(kFsm) += d_m * d_s;
+    s.col(kFmm) += d_m * d_m;
+    s.col(kQ00) += far.select(q * (1.0 - ux * ux), A::Zero());
+    s.col(kQ10) += q * ux * uy;
+    s.col(kQ11) += far.select(q * (1.0 - uy * uy), A::Zero());
+    s.col(kRs0) += d_rs * ux;
+    s.col(kRs1) += d_rs * uy;
+    s.col(kRs2) += d_rs;
+    s.col(kRs3) += d_rs * d;
+    s.col(kRm0) += d_rm * ux;
+    s.col(kRm1) += d_rm * uy;
+    s.col(kRm2) += d_rm;
+    s.col(kRm3) += d_rm * d;
+    s.col(kHss) += d_ss;
+    s.col(kHsm) += d_sm;
+    s.col(kHmm) += d_mm;
+  }
+};
 
 // The AP likelihood over theta = (x, y, c, alpha, sigma, mu), in the solver's
 // convention (lm_solver.h): cost = 2 NLL, jtr = -grad(NLL), hessian = Hess(NLL),
@@ -262,8 +390,7 @@ inline EmgTerms EmgTermsAt(double r, const EmgConstants& k) {
 // that the positive-definiteness test that picks the model judges the free
 // parameters (noise-free data put sigma and mu on their bounds, where the
 // likelihood's curvature in them is not positive).
-// `stride` > 1 evaluates the likelihood of the strided subset i = 0, stride,
-// 2 stride, ... only (FitApNlos's multi-start). `fused_trial`: the solver
+// `fused_trial`: the solver
 // evaluates trial points with Normal (lm_solver.h), which pays off where
 // nearly every step is accepted (the polish on all samples).
 // `flat_likelihood` (lm_solver.h): in the Gaussian limit (mu << sigma, e.g. a
@@ -279,7 +406,6 @@ struct ApNlosProblem {
   size_t n;
   const Vec<kP>* lo = nullptr;
   const Vec<kP>* hi = nullptr;
-  size_t stride = 1;
   bool fused_trial = false;
   bool flat_likelihood = true;
   // Per-reading weights of the log-likelihood (FitApNlos's `weights`), or nullptr: 1.
@@ -288,7 +414,7 @@ struct ApNlosProblem {
   double Cost(const Vec<kP>& th) const {
     const EmgConstants k(th[4], th[5]);
     double nll = 0.0;
-    for (size_t i = 0; i < n; i += stride) {
+    for (size_t i = 0; i < n; ++i) {
       const double d = PlanarDistanceM(x[i], y[i], th[0], th[1]);
       const double lf = EmgLogFOnly(t[i] - th[2] - th[3] * d, k);
       nll -= w != nullptr ? w[i] * lf : lf;
@@ -298,48 +424,36 @@ struct ApNlosProblem {
 
   double Normal(const Vec<kP>& th, Mat<kP>* jtj, Vec<kP>* jtr, Mat<kP>* hessian) const {
     const EmgConstants k(th[4], th[5]);
-    // Lower triangles, accumulated in scalars: (x, y, c, alpha) of the
-    // Hessian h and of the Gauss-Newton part f, the (sigma, mu) rows.
-    double h00 = 0, h10 = 0, h11 = 0, h30 = 0, h31 = 0;  // -l_r d^2 r (zero in c, and in alpha^2)
-    double gg[4][4] = {};  // lower triangle
-    double hs[4] = {0, 0, 0, 0}, hm[4] = {0, 0, 0, 0};
-    double hss = 0, hsm = 0, hmm = 0, fss = 0, fsm = 0, fmm = 0;
-    double grad[kP] = {0, 0, 0, 0, 0, 0};
-    double nll = 0.0;
-    for (size_t i = 0; i < n; i += stride) {
-      const Geometry q = ReadingGeometry(x[i], y[i], t[i], th[0], th[1], th[2], th[3]);
-      const double* g = q.g;
-      EmgTerms e = EmgTermsAt(q.r, k);
-      if (w != nullptr) ScaleTerms(w[i], &e);  // a weighted reading: every term times w_i
-      nll -= e.log_f;
-      for (int a = 0; a < 4; ++a) grad[a] -= e.d_r * g[a];
-      grad[4] -= e.d_s;
-      grad[5] -= e.d_m;
-      // -l_rr g g^T on (x, y, c, alpha): in both h and f.
-      const double w_rr = -e.d_rr;
-      for (int a = 0; a < 4; ++a) {
-        const double wa = w_rr * g[a];
-        for (int b = 0; b <= a; ++b) gg[a][b] += wa * g[b];
-      }
-      fss += e.d_s * e.d_s;
-      fsm += e.d_m * e.d_s;
-      fmm += e.d_m * e.d_m;
-      if (q.d > 1e-9) {  // -l_r d^2 r
-        const double kk = th[3] / q.d;  // d^2 r / d(x, y)^2 = -kk (I - u u^T)
-        h00 += e.d_r * kk * (1.0 - q.ux * q.ux);
-        h10 -= e.d_r * kk * q.ux * q.uy;
-        h11 += e.d_r * kk * (1.0 - q.uy * q.uy);
-        h30 += e.d_r * q.ux;  // d^2 r / dx d alpha = -u_x
-        h31 += e.d_r * q.uy;
-      }
-      for (int a = 0; a < 4; ++a) {
-        hs[a] -= e.d_rs * g[a];
-        hm[a] -= e.d_rm * g[a];
-      }
-      hss -= e.d_ss;
-      hsm -= e.d_sm;
-      hmm -= e.d_mm;
+    // The sums, vectorized over readings (NlosLanes), then scaled by D.
+    constexpr int kLanes = 2;
+    NlosLanes<kLanes> lanes;
+    size_t i = 0;
+    for (; i + kLanes <= n; i += kLanes) {
+      lanes.Add(x + i, y + i, t + i, w != nullptr ? w + i : nullptr, th, k);
     }
+    NlosLanes<1> rest;
+    for (; i < n; ++i) rest.Add(x + i, y + i, t + i, w != nullptr ? w + i : nullptr, th, k);
+    const Eigen::Array<double, 1, kNlosSums> sum = lanes.s.colwise().sum() + rest.s;
+    const double dg[4] = {th[3], th[3], 1.0, 1.0};  // g = -D G
+    const double nll = -sum[kLogF];
+    double grad[kP], gg[4][4] = {}, hs[4], hm[4];
+    for (int a = 0; a < 4; ++a) {
+      grad[a] = dg[a] * sum[kGr0 + a];
+      hs[a] = dg[a] * sum[kRs0 + a];
+      hm[a] = dg[a] * sum[kRm0 + a];
+    }
+    grad[4] = -sum[kGs];
+    grad[5] = -sum[kGm];
+    const int f_index[4][4] = {{kF00, 0, 0, 0}, {kF10, kF11, 0, 0}, {kF20, kF21, kF22, 0},
+                               {kF30, kF31, kF32, kF33}};
+    for (int a = 0; a < 4; ++a) {
+      for (int b = 0; b <= a; ++b) gg[a][b] = dg[a] * dg[b] * sum[f_index[a][b]];
+    }
+    const double fss = sum[kFss], fsm = sum[kFsm], fmm = sum[kFmm];
+    // -l_r d^2 r: alpha sum l_r (1 - u u^T) / d on (x, y), sum l_r u on (alpha, x / y).
+    const double h00 = th[3] * sum[kQ00], h10 = -th[3] * sum[kQ10], h11 = th[3] * sum[kQ11];
+    const double h30 = sum[kGr0], h31 = sum[kGr1];
+    const double hss = -sum[kHss], hsm = -sum[kHsm], hmm = -sum[kHmm];
     Mat<kP> h, f = Mat<kP>::Zero();
     for (int a = 0; a < 4; ++a) {
       for (int b = 0; b <= a; ++b) f(a, b) = gg[a][b];
@@ -725,8 +839,28 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
   const size_t stride = n >= 2 * m ? (n + m - 1) / m : 1;
   // fused_trial on the subset too: its steps are nearly all accepted (BM_ApNlosExcessData/10000/1
   // 5.2 ms fused against 5.5 ms with separate trial costs, interleaved runs).
-  ApNlosProblem problem{ws.x.data(), ws.y.data(), ws.t.data(), n, &lo, &hi, stride, true};
-  if (!wts.empty()) problem.w = wts.data();
+  ApNlosProblem full{ws.x.data(), ws.y.data(), ws.t.data(), n, &lo, &hi, true};
+  if (!wts.empty()) full.w = wts.data();
+  // The subset (rows 0, stride, 2 stride, ...) gathered contiguously for the
+  // vectorized pass (NlosLanes); ws.gx, gy, gt are free once Eq6Start is done.
+  ApNlosProblem problem = full;
+  std::vector<double> sub_w;
+  if (stride > 1) {
+    ws.gx.clear();
+    ws.gy.clear();
+    ws.gt.clear();
+    for (size_t i = 0; i < n; i += stride) {
+      ws.gx.push_back(ws.x[i]);
+      ws.gy.push_back(ws.y[i]);
+      ws.gt.push_back(ws.t[i]);
+      if (!wts.empty()) sub_w.push_back(wts[i]);
+    }
+    problem.x = ws.gx.data();
+    problem.y = ws.gy.data();
+    problem.t = ws.gt.data();
+    problem.n = ws.gx.size();
+    problem.w = wts.empty() ? nullptr : sub_w.data();
+  }
   // Start by the method of moments of the EMG on the Eq. 6 residuals: mu from
   // the third central moment 2 mu^3 (at most 0.9 of the spread), sigma from
   // var = sigma^2 + mu^2, and c moved down by the excess mean so that the
@@ -757,9 +891,6 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
     // Both starts usually reach one subset optimum (to the solver's
     // tolerance): polish it once.
     if (StepBelow<kP>(subset[1].theta - subset[0].theta, subset[0].theta, kSameOptimum)) n_subset = 1;
-    ApNlosProblem full = problem;
-    full.stride = 1;
-    full.fused_trial = true;
     for (int s = 0; s < n_subset; ++s) {
       if (!std::isfinite(subset[s].cost)) continue;
       LmResult<kP> r = BoundedLm<kP>(full, subset[s].theta, lo, hi, options.ap.max_iterations);

@@ -182,6 +182,58 @@ TEST(FitApNlos, GradientAndHessianMatchCentralDifferences) {
   }
 }
 
+// The solver's pass runs two readings side by side (nlos_fit.cc, NlosLanes),
+// with LogNormalCdf's branches as selects over the lanes. Its NLL and gradient
+// must equal the per-reading sum of EmgLogDensity by the chain rule (the
+// scalar reference, independent of the lanes) to rounding, on readings whose
+// z = r / sigma - sigma / mu covers every branch: w = -z / sqrt 2 above 4, in
+// [0.5, 4] and below 0.5, and z >= 0 below and above u = 0.5; an odd count
+// (the one-lane tail) and one reading at the AP (d = 0: the distance gradient
+// is 0 there), with and without weights.
+TEST(FitApNlos, LanePassEqualsThePerReadingSumOnEveryBranch) {
+  const std::array<double, kNlosApParams> theta = {12.0, 7.0, 10000.0, 7.0, 2.0, 5.0};
+  const double sigma = theta[4], mu = theta[5];
+  std::vector<double> x, y, t, w;
+  std::vector<double> zs;
+  for (double z = -14.0; z <= 7.0; z += 0.37) zs.push_back(z);  // 57 readings: odd
+  for (size_t i = 0; i < zs.size(); ++i) {
+    const double ang = 0.7 * static_cast<double>(i);
+    const double d = i == 5 ? 0.0 : 1.0 + 0.4 * static_cast<double>(i);
+    x.push_back(theta[0] + d * std::cos(ang));
+    y.push_back(theta[1] + d * std::sin(ang));
+    // r = sigma (z + sigma / mu)
+    t.push_back(theta[2] + theta[3] * d + sigma * (zs[i] + sigma / mu));
+    w.push_back(0.5 + 0.03 * static_cast<double>(i));
+  }
+  ASSERT_EQ(zs.size() % 2, 1u);
+  for (const bool weighted : {false, true}) {
+    double nll = 0.0;
+    std::array<double, kNlosApParams> grad{};
+    for (size_t i = 0; i < x.size(); ++i) {
+      const double dx = theta[0] - x[i], dy = theta[1] - y[i];
+      const double d = std::sqrt(dx * dx + dy * dy);
+      const double r = t[i] - theta[2] - theta[3] * d;
+      const EmgTerms e = EmgLogDensity(r, sigma, mu);
+      const double wi = weighted ? w[i] : 1.0;
+      const double ux = d > 1e-9 ? dx / d : 0.0, uy = d > 1e-9 ? dy / d : 0.0;
+      const double g[4] = {-theta[3] * ux, -theta[3] * uy, -1.0, -d};  // dr / d(x, y, c, alpha)
+      nll -= wi * e.log_f;
+      for (int a = 0; a < 4; ++a) grad[a] -= wi * e.d_r * g[a];
+      grad[4] -= wi * e.d_s;
+      grad[5] -= wi * e.d_m;
+    }
+    const NlosApModel m =
+        NlosApNegLogLikelihood(x, y, t, theta, weighted ? std::span<const double>(w)
+                                                        : std::span<const double>());
+    EXPECT_NEAR(m.neg_log_likelihood, nll, 1e-12 * std::abs(nll)) << "weighted " << weighted;
+    double scale = 0.0;
+    for (const double g : grad) scale = std::max(scale, std::abs(g));
+    for (int a = 0; a < kNlosApParams; ++a) {
+      EXPECT_NEAR(m.gradient[a], grad[a], 1e-11 * scale) << "component " << a << ", weighted " << weighted;
+    }
+  }
+}
+
 // Data drawn from the model itself: every parameter within 4.5 standard
 // errors of the fit's own covariance (the inverse observed information), over
 // several seeds and a slope above 2/c; 54 comparisons at 4.5 sd fail by

@@ -78,7 +78,7 @@ struct NlosFitOptions {
   // AP has at least twice as many), then their optima are polished on all
   // samples; <= 0: the starts run on all samples. Only the cost changes: the
   // polish converges to the full likelihood's optimum (benchmarks.md).
-  int start_samples = 1000;
+  int start_samples = 250;
 };
 
 inline constexpr int kNlosApParams = 6;  // (x, y, c, alpha, sigma, mu)
