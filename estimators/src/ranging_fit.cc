@@ -31,8 +31,9 @@ using lm::kMaxStarts;
 using lm::MakeGrid;
 using lm::BestLocalMinima;
 
-// rho(r) and its IRLS weight w(r) = rho'(r) / (2 r), so that squared gives
-// rho = r^2, w = 1 (the paper's maximum-likelihood loss, Eq. 6).
+// rho(r) (the robust losses' trial costs, ApProblem::CostFor); its IRLS weight
+// is w(r) = rho'(r) / (2 r), so that squared gives rho = r^2, w = 1 (the
+// paper's maximum-likelihood loss, Eq. 6).
 inline double LossRho(Loss loss, double r, double s) {
   switch (loss) {
     case Loss::kSquared:
@@ -47,20 +48,6 @@ inline double LossRho(Loss loss, double r, double s) {
   return r * r;
 }
 
-inline double LossWeight(Loss loss, double r, double s) {
-  switch (loss) {
-    case Loss::kSquared:
-      return 1.0;
-    case Loss::kHuber: {
-      const double a = std::abs(r);
-      return a <= s ? 1.0 : s / a;
-    }
-    case Loss::kCauchy:
-      return 1.0 / (1.0 + (r / s) * (r / s));
-  }
-  return 1.0;
-}
-
 // rho''(r) / 2: the curvature of the loss in r, which the Hessian of
 // sum_i rho(r_i) / 2 needs (d^2 rho(r(theta)) / 2 = rho''/2 J J^T - rho'/2 d^2 f).
 // IRLS holds w fixed and uses w J J^T instead; for the squared loss both are 1,
@@ -69,20 +56,10 @@ inline double LossWeight(Loss loss, double r, double s) {
 // (observed on the paper's scenarios: > 100 iterations, the 50-iteration limit
 // ended every AP no_convergence). The exact Hessian restores Newton's quadratic
 // convergence; where it is indefinite (residuals beyond the scale pull towards
-// concavity) ModelMatrix falls back to the IRLS matrix J^T W J.
-inline double LossCurvature(Loss loss, double r, double s) {
-  switch (loss) {
-    case Loss::kSquared:
-      return 1.0;
-    case Loss::kHuber:
-      return std::abs(r) <= s ? 1.0 : 0.0;
-    case Loss::kCauchy: {
-      const double u2 = (r / s) * (r / s);
-      return (1.0 - u2) / ((1.0 + u2) * (1.0 + u2));
-    }
-  }
-  return 1.0;
-}
+// concavity) ModelMatrix falls back to the IRLS matrix J^T W J. The weight
+// and the curvature are computed lane-wise in RobustLanes below:
+//   Huber:  w = 1 (|r| <= s), s / |r| beyond;  rho''/2 = 1 (|r| <= s), 0 beyond
+//   Cauchy: w = 1 / (1 + u^2);  rho''/2 = (1 - u^2) / (1 + u^2)^2,  u = r / s
 
 // One sample's term of Eq. 6 at theta = (a_x, a_y, c): the residual
 // r = t - (slope d + c), the prediction's Jacobian (g dx, g dy, 1) with
@@ -194,11 +171,95 @@ double SquaredCost(const double* x, const double* y, const double* t, size_t n, 
   return cost;
 }
 
+// The robust losses' pass (Huber, Cauchy: ApProblem::NormalFor), vectorized
+// over samples as SquaredPass is: kSimdLanes samples side by side in Eigen
+// arrays, one lane-wise accumulator per sum, reduced across lanes at the end.
+// Lane for lane the arithmetic is that of the scalar loop it replaced (ApTerm,
+// LossRho, and w and rho''/2 above, as selects: Huber's |r| <= s, Cauchy's
+// log1p), so only the order of the sums differs (per lane): the LM converges to the
+// same optimum within its tolerances, not bit for bit. The scalar loop took
+// 2.3x (Huber) and 2.7x (Cauchy) the squared fit's instructions at 10k
+// samples (docs/benchmarks.md, "The robust losses vectorized").
+enum RobustSum {
+  kRa00, kRa01, kRa02, kRa11, kRa12, kRa22,  // J^T W J
+  kRb0, kRb1, kRb2,                          // J^T W r
+  kRCost, kRWeighted,                        // sum rho, sum w r^2
+  kRh00, kRh01, kRh11,                       // -sum w r d^2 f on (x, y)
+  kRv00, kRv01, kRv02, kRv11, kRv12, kRv22,  // J^T V J, V = diag(rho'' / 2)
+  kRobustSums
+};
+
+template <Loss kLoss, int L>
+struct RobustLanes {
+  using A = Eigen::Array<double, L, 1>;
+  Eigen::Array<double, L, kRobustSums> s = Eigen::Array<double, L, kRobustSums>::Zero();
+
+  void Add(const double* x, const double* y, const double* t, double ax, double ay, double c,
+           double slope, double scale) {
+    static_assert(kLoss == Loss::kHuber || kLoss == Loss::kCauchy);
+    const A dx = ax - Eigen::Map<const A>(x);
+    const A dy = ay - Eigen::Map<const A>(y);
+    const A d = (dx * dx + dy * dy).sqrt();
+    const A r = Eigen::Map<const A>(t) - (slope * d + c);
+    const A g = (d > 0.0).select(slope / d, A::Zero());  // ApTerm: 0 at d = 0
+    const A j0 = g * dx, j1 = g * dy;
+    A rho, w, v;
+    if constexpr (kLoss == Loss::kHuber) {
+      const A a = r.abs();
+      const auto inside = a <= scale;
+      rho = inside.select(r * r, 2.0 * scale * a - scale * scale);
+      w = inside.select(A::Ones(), scale / a);
+      v = inside.select(A::Ones(), A::Zero());
+    } else {
+      const A u = r / scale;
+      const A u2 = u * u;
+      rho = scale * scale * u2.log1p();
+      w = (1.0 + u2).inverse();
+      v = (1.0 - u2) / ((1.0 + u2) * (1.0 + u2));
+    }
+    // slope (I - u u^T) / d = slope (d^2 I - delta delta^T) / d^3, beyond 1e-9 m.
+    const A q = (d > 1e-9).select(w * r * slope / (d * d * d), A::Zero());
+    const A wj0 = w * j0, wj1 = w * j1, vj0 = v * j0, vj1 = v * j1;
+    s.col(kRa00) += wj0 * j0;
+    s.col(kRa01) += wj0 * j1;
+    s.col(kRa02) += wj0;
+    s.col(kRa11) += wj1 * j1;
+    s.col(kRa12) += wj1;
+    s.col(kRa22) += w;
+    s.col(kRb0) += wj0 * r;
+    s.col(kRb1) += wj1 * r;
+    s.col(kRb2) += w * r;
+    s.col(kRCost) += rho;
+    s.col(kRWeighted) += w * r * r;
+    s.col(kRh00) -= q * dy * dy;
+    s.col(kRh01) += q * dx * dy;
+    s.col(kRh11) -= q * dx * dx;
+    s.col(kRv00) += vj0 * j0;
+    s.col(kRv01) += vj0 * j1;
+    s.col(kRv02) += vj0;
+    s.col(kRv11) += vj1 * j1;
+    s.col(kRv12) += vj1;
+    s.col(kRv22) += v;
+  }
+};
+
+template <Loss kLoss>
+Eigen::Array<double, 1, kRobustSums> RobustPass(const double* x, const double* y, const double* t,
+                                                size_t n, double ax, double ay, double c,
+                                                double slope, double scale) {
+  RobustLanes<kLoss, kSimdLanes> lanes;
+  size_t i = 0;
+  for (; i + kSimdLanes <= n; i += kSimdLanes) lanes.Add(x + i, y + i, t + i, ax, ay, c, slope, scale);
+  RobustLanes<kLoss, 1> rest;
+  for (; i < n; ++i) rest.Add(x + i, y + i, t + i, ax, ay, c, slope, scale);
+  return lanes.s.colwise().sum() + rest.s;
+}
+
 // Eq. 6 over one AP's samples. The squared loss (the paper's default) runs
-// the vectorized SquaredPass / SquaredCost; the robust losses run the scalar
-// per-sample loops, with the loss a template argument (CostFor, NormalFor) so
-// that the per-sample switch is resolved at compile time (bit-identical to the
-// loop with the switch inside it).
+// the vectorized SquaredPass / SquaredCost, the robust losses the vectorized
+// RobustPass (NormalFor) and a scalar CostFor (only a problem without
+// fused_trial would call it), with the loss a template argument so that the
+// per-sample switch is resolved at compile time.
 struct ApProblem {
   const double* x;
   const double* y;
@@ -270,65 +331,28 @@ struct ApProblem {
   }
 
   // hessian (optional) = J^T V J - sum_i w_i r_i d^2 f_i, the exact Hessian of
-  // sum rho / 2 (V = diag(rho_i'' / 2), LossCurvature; V = W = I when squared), with
+  // sum rho / 2 (V = diag(rho_i'' / 2), LossCurvature), with
   // d^2 f_i / d(x, y)^2 = slope (I - u_i u_i^T) / d_i (u_i the unit vector
-  // from the sample to the AP) and no second derivative in c.
+  // from the sample to the AP) and no second derivative in c. The robust
+  // losses only (the squared loss runs NormalSquared), by RobustPass.
   template <Loss kLoss>
   double NormalFor(const Vec<3>& th, Mat<3>* jtj, Vec<3>* jtr, Mat<3>* hessian,
                    double* wrss) const {
-    // Accumulate the distinct entries in scalars (no allocation, vectorisable).
-    double a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0, b0 = 0, b1 = 0, b2 = 0;
-    double h00 = 0, h01 = 0, h11 = 0;
-    // J^T diag(rho''/2) J of the exact Hessian (robust losses only; for the
-    // squared loss it is J^T J and the sums above are used as they are).
-    constexpr bool robust = kLoss != Loss::kSquared;
-    const bool curvature = robust && hessian != nullptr;
-    std::array<double, 6> curv{};  // (00, 01, 02, 11, 12, 22) of J^T V J
-    double cost = 0.0, weighted = 0.0;
-    for (size_t i = 0; i < n; ++i) {
-      const ApSampleTerm e = ApTerm(x[i], y[i], t[i], th[0], th[1], th[2], slope);
-      const double r = e.r, dx = e.dx, dy = e.dy, d = e.d;
-      const double j0 = e.j0, j1 = e.j1;
-      const double w = LossWeight(kLoss, r, scale);
-      if (d > 1e-9) {
-        // slope (I - u u^T) / d = slope (d^2 I - delta delta^T) / d^3.
-        const double q = w * r * slope / (d * d * d);
-        h00 -= q * dy * dy;
-        h01 += q * dx * dy;
-        h11 -= q * dx * dx;
-      }
-      if (curvature) {
-        const double v = LossCurvature(kLoss, r, scale);
-        const double terms[6] = {j0 * j0, j0 * j1, j0, j1 * j1, j1, 1.0};
-        for (int k = 0; k < 6; ++k) curv[k] += v * terms[k];
-      }
-      a00 += w * j0 * j0;
-      a01 += w * j0 * j1;
-      a02 += w * j0;
-      a11 += w * j1 * j1;
-      a12 += w * j1;
-      a22 += w;
-      b0 += w * j0 * r;
-      b1 += w * j1 * r;
-      b2 += w * r;
-      cost += LossRho(kLoss, r, scale);
-      weighted += w * r * r;
-    }
-    *jtj << a00, a01, a02, a01, a11, a12, a02, a12, a22;
-    *jtr << b0, b1, b2;
+    const Eigen::Array<double, 1, kRobustSums> m =
+        RobustPass<kLoss>(x, y, t, n, th[0], th[1], th[2], slope, scale);
+    *jtj << m[kRa00], m[kRa01], m[kRa02], m[kRa01], m[kRa11], m[kRa12], m[kRa02], m[kRa12],
+        m[kRa22];
+    *jtr << m[kRb0], m[kRb1], m[kRb2];
     if (hessian != nullptr) {
-      if (robust) {
-        *hessian << curv[0], curv[1], curv[2], curv[1], curv[3], curv[4], curv[2], curv[4], curv[5];
-      } else {
-        *hessian = *jtj;
-      }
-      (*hessian)(0, 0) += h00;
-      (*hessian)(0, 1) += h01;
-      (*hessian)(1, 0) += h01;
-      (*hessian)(1, 1) += h11;
+      *hessian << m[kRv00], m[kRv01], m[kRv02], m[kRv01], m[kRv11], m[kRv12], m[kRv02], m[kRv12],
+          m[kRv22];
+      (*hessian)(0, 0) += m[kRh00];
+      (*hessian)(0, 1) += m[kRh01];
+      (*hessian)(1, 0) += m[kRh01];
+      (*hessian)(1, 1) += m[kRh11];
     }
-    if (wrss != nullptr) *wrss = weighted;
-    return cost;
+    if (wrss != nullptr) *wrss = m[kRWeighted];
+    return m[kRCost];
   }
 };
 

@@ -128,8 +128,9 @@ TEST(ApFitNormalEquations, GradientAndHessianMatchCentralDifferences) {
 }
 
 // The squared loss's vectorized pass (SquaredPass: samples side by side, the
-// slope factored out of 12 moments) against the scalar per-sample loop that
-// the robust losses run: Huber with a scale far above every residual is the
+// slope factored out of 12 moments) against the robust losses' pass
+// (RobustPass, checked against a per-sample reference by the next test):
+// Huber with a scale far above every residual is the
 // squared loss term by term (rho = r^2, w = 1, rho''/2 = 1), so the two must
 // agree to rounding. An odd count exercises the tail after the last full
 // block of lanes; a sample at the AP (d = 0: no distance gradient) and one
@@ -161,6 +162,80 @@ TEST(ApFitNormalEquations, VectorizedSquaredPassMatchesTheScalarLoop) {
     for (int k = 0; k < 9; ++k) {
       EXPECT_NEAR(fast.jtj[k], scalar.jtj[k], tol * (1.0 + std::abs(scalar.jtj[k])));
       EXPECT_NEAR(fast.hessian[k], scalar.hessian[k], tol * (1.0 + std::abs(scalar.hessian[k])) * 1e3);
+    }
+  }
+}
+
+// The robust losses' pass (RobustPass: two samples side by side, the loss's
+// branches as selects) against a per-sample reference written here from the
+// definitions: rho, w = rho' / (2 r) and rho'' / 2 of Huber and Cauchy, the
+// prediction's Jacobian from ApResidualAndJacobian and the curvature term
+// w r slope (I - u u^T) / d beyond d = 1e-9 m. Scale 5 ns against 10 ns noise
+// puts samples on both sides of Huber's kink; odd counts exercise the
+// one-lane tail, a sample at the AP and one 1e-10 m from it the guards.
+TEST(ApFitNormalEquations, RobustPassMatchesThePerSampleReference) {
+  RandomStream r(31, EntityKind::kRun, 0, Purpose::kEstimator);
+  const double scale = 5.0, k = kTwoOverC_ns_per_m;
+  for (const Loss loss : {Loss::kHuber, Loss::kCauchy}) {
+    for (const int n : {1, 2, 3, 31, 64, 257}) {
+      SCOPED_TRACE(n);
+      const double ax = r.Uniform(5, 35), ay = r.Uniform(5, 20), c = r.Uniform(9000, 11000);
+      Samples s = Draw(700 + n, kBox, n, ax, ay, c, 10.0);
+      const double th[3] = {ax + r.Uniform(-3, 3), ay + r.Uniform(-3, 3), c + r.Uniform(-20, 20)};
+      if (n >= 3) {
+        s.x[n / 2] = th[0];
+        s.y[n / 2] = th[1];
+        s.x[n - 1] = th[0] + 1e-10;
+        s.y[n - 1] = th[1];
+      }
+      double cost = 0.0, jtr[3] = {}, jtj[9] = {}, hess[9] = {};
+      int beyond = 0;
+      for (int i = 0; i < n; ++i) {
+        double res, j[3];
+        ApResidualAndJacobian(s.x[i], s.y[i], s.t[i], th[0], th[1], th[2], k, &res, j);
+        const double u2 = (res / scale) * (res / scale);
+        double rho, w, v;
+        if (loss == Loss::kHuber) {
+          const bool inside = std::abs(res) <= scale;
+          beyond += inside ? 0 : 1;
+          rho = inside ? res * res : 2.0 * scale * std::abs(res) - scale * scale;
+          w = inside ? 1.0 : scale / std::abs(res);
+          v = inside ? 1.0 : 0.0;
+        } else {
+          rho = scale * scale * std::log1p(u2);
+          w = 1.0 / (1.0 + u2);
+          v = (1.0 - u2) / ((1.0 + u2) * (1.0 + u2));
+        }
+        cost += rho;
+        for (int a = 0; a < 3; ++a) {
+          jtr[a] += w * j[a] * res;
+          for (int b = 0; b < 3; ++b) {
+            jtj[a * 3 + b] += w * j[a] * j[b];
+            hess[a * 3 + b] += v * j[a] * j[b];
+          }
+        }
+        const double dx = th[0] - s.x[i], dy = th[1] - s.y[i], d = std::hypot(dx, dy);
+        if (d > 1e-9) {  // - w r d^2 f, d^2 f = slope (I - u u^T) / d
+          const double q = w * res * k / d;
+          const double ux = dx / d, uy = dy / d;
+          hess[0] -= q * (1.0 - ux * ux);
+          hess[1] += q * ux * uy;
+          hess[3] += q * ux * uy;
+          hess[4] -= q * (1.0 - uy * uy);
+        }
+      }
+      if (loss == Loss::kHuber && n >= 31) {
+        EXPECT_GT(beyond, 0) << "no sample beyond the kink";
+      }
+      const NormalEquations<3> fast =
+          ApFitNormalEquations(s.x, s.y, s.t, th[0], th[1], th[2], k, loss, scale);
+      const double tol = 1e-13 * n;
+      EXPECT_NEAR(fast.cost, cost, tol * (1.0 + cost));
+      for (int a = 0; a < 3; ++a) EXPECT_NEAR(fast.jtr[a], jtr[a], tol * (1.0 + std::abs(jtr[a]) + cost));
+      for (int a = 0; a < 9; ++a) {
+        EXPECT_NEAR(fast.jtj[a], jtj[a], tol * (1.0 + std::abs(jtj[a])));
+        EXPECT_NEAR(fast.hessian[a], hess[a], tol * (1.0 + std::abs(hess[a])) * 1e3);
+      }
     }
   }
 }
