@@ -43,6 +43,9 @@ constexpr double kHalfLog2Pi = 0.91893853320467274178;  // log(2 pi) / 2
 // The relative distance below which FitApNlos's two subset optima count as one.
 constexpr double kSameOptimum = 1e-6;
 
+// The Newton decrement (2 NLL units) below which the polish on all samples stops.
+constexpr double kPolishDecrementFloor = 1e-4;
+
 // log Phi(z) and the Mills ratio h(z) = phi(z) / Phi(z), z + h(z) (which
 // h'(z) = -h (z + h) needs; it cancels for z -> -inf), and, for z < 0,
 // log_scaled = log Phi(z) + z^2 / 2, from which log f is formed without the
@@ -408,6 +411,7 @@ struct ApNlosProblem {
   const Vec<kP>* hi = nullptr;
   bool fused_trial = false;
   bool flat_likelihood = true;
+  double decrement_floor = 0.0;  // lm_solver.h, DecrementFloor
   // Per-reading weights of the log-likelihood (FitApNlos's `weights`), or nullptr: 1.
   const double* w = nullptr;
 
@@ -891,6 +895,13 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
     // Both starts usually reach one subset optimum (to the solver's
     // tolerance): polish it once.
     if (StepBelow<kP>(subset[1].theta - subset[0].theta, subset[0].theta, kSameOptimum)) n_subset = 1;
+    // The polish takes its last Newton step unverified once that step is
+    // below 1e-2 of the fit's standard errors (decrement 1e-4 in 2 NLL:
+    // lm_solver.h, DecrementFloor) instead of evaluating it and stopping at the
+    // relative 1e-14 (A-like data: 10k samples, decrements 243, 11, 0.075,
+    // 4.3e-6, then 9.5e-14; 1k: 9.2, 0.058, 1.4e-5, 4.6e-12): one pass over
+    // every reading less, and the fit moves by ~1e-6 standard errors.
+    full.decrement_floor = kPolishDecrementFloor;
     for (int s = 0; s < n_subset; ++s) {
       if (!std::isfinite(subset[s].cost)) continue;
       LmResult<kP> r = BoundedLm<kP>(full, subset[s].theta, lo, hi, options.ap.max_iterations);

@@ -368,6 +368,12 @@ TEST(FitApNlos, ExcessNoneIsFourParameterLeastSquares) {
 // polish on all samples ends at the optimum the starts on all samples reach,
 // to the solver's tolerance (step 1e-10 (1 + |theta|): the 1e-6 m and 1e-4 ns
 // below are its usable tolerance), with the same likelihood and covariance.
+// The polish takes its last Newton step (< 1e-2 standard errors) without a
+// pass to verify it (lm_solver.h, DecrementFloor), so its covariance is the
+// observed information one such step before the optimum: over 1e-2 sd the
+// information of 4,000 readings changes by about 1e-2 / sqrt(4000) ~ 1.6e-4
+// relative (observed: 3e-5 of the diagonal), hence the 2e-4 below; the
+// point and the likelihood stay at the solver's tolerance.
 TEST(FitApNlos, StartsOnASubsetReachTheFullDataOptimum) {
   const Samples s = Draw(31, 4000, 26.0, 8.0, 10300.0, 1.2 * kTwoOverC_ns_per_m, 3.0, 7.0);
   NlosFitOptions all = Options();
@@ -386,7 +392,7 @@ TEST(FitApNlos, StartsOnASubsetReachTheFullDataOptimum) {
   EXPECT_NEAR(a.excess_mean_ns, b.excess_mean_ns, 1e-6);
   EXPECT_NEAR(a.neg_log_likelihood, b.neg_log_likelihood, 1e-8 * std::abs(a.neg_log_likelihood));
   for (int k = 0; k < 36; ++k) {
-    EXPECT_NEAR(a.covariance[k], b.covariance[k], 1e-5 * std::abs(a.covariance[(k / 6) * 7])) << k;
+    EXPECT_NEAR(a.covariance[k], b.covariance[k], 2e-4 * std::abs(a.covariance[(k / 6) * 7])) << k;
   }
 }
 
