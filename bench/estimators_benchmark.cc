@@ -4,6 +4,7 @@
 //       --benchmark_report_aggregates_only=true     (one command line)
 //
 // BM_ApDiscovery/<samples>/<starts>: Eq. 6 for one AP (grid + starts + 1 LM refinements).
+// BM_ApDiscoveryLoss/<samples>/<loss>: the same with loss=huber (0) or cauchy (1).
 // BM_ApNlos/<samples>/<excess>: peeploc_nlos's AP fit (FitApNlos: its Eq. 6 start
 //   fit plus the 6-parameter likelihood; excess 0 = exponential, 1 = none) on the
 //   same samples as BM_ApDiscovery/<samples>/3, so the two compare directly.
@@ -45,6 +46,22 @@ BENCHMARK(BM_ApDiscovery)
     ->ArgsProduct({{1000, 10000, 100000}, {3}})
     ->ArgsProduct({{1000}, {1, 2, 4, 8, 16}})
     ->Unit(benchmark::kMicrosecond);
+
+// BM_ApDiscoveryLoss/<samples>/<loss>: BM_ApDiscovery/<samples>/3 with the
+// robust losses (0 = Huber, 1 = Cauchy, at the default 10 ns scale).
+void BM_ApDiscoveryLoss(benchmark::State& state) {
+  const Samples s = Draw(static_cast<int>(state.range(0)));
+  ApFitOptions o;
+  o.bounds = kBox;
+  o.loss = state.range(1) == 0 ? Loss::kHuber : Loss::kCauchy;
+  FitWorkspace ws;
+  for (auto _ : state) {
+    ApFit fit = FitApLocation(s.x, s.y, s.t, s.rssi, o, &ws);
+    benchmark::DoNotOptimize(fit);
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+BENCHMARK(BM_ApDiscoveryLoss)->ArgsProduct({{1000, 10000}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
 void BM_ApNlos(benchmark::State& state) {
   const Samples s = Draw(static_cast<int>(state.range(0)));

@@ -205,11 +205,16 @@ struct RobustLanes {
     const A j0 = g * dx, j1 = g * dy;
     A rho, w, v;
     if constexpr (kLoss == Loss::kHuber) {
+      // Without selects (Eigen 3.4 evaluates a select lane by lane, and the
+      // scalar loop's well-predicted branch was faster than three of them):
+      // with m = min(|r|, s), rho = m (2 |r| - m) is r^2 inside and
+      // 2 s |r| - s^2 beyond; w = s / max(|r|, s) is exactly 1 inside
+      // (s / s) and s / |r| beyond, so floor(w) is rho''/2 (1 inside, 0 beyond).
       const A a = r.abs();
-      const auto inside = a <= scale;
-      rho = inside.select(r * r, 2.0 * scale * a - scale * scale);
-      w = inside.select(A::Ones(), scale / a);
-      v = inside.select(A::Ones(), A::Zero());
+      const A m = a.min(scale);
+      rho = m * (2.0 * a - m);
+      w = scale / a.max(scale);
+      v = w.floor();
     } else {
       const A u = r / scale;
       const A u2 = u * u;
