@@ -836,9 +836,10 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
   // only their optima are polished on all samples: the likelihood is the
   // expensive part (an erfc, a log and an exp per reading); the subset optimum
   // lies within a few of its standard errors of the full one, from where the
-  // Newton steps need about 5 full passes (10k samples from a 1k subset: the
-  // Newton decrement 79, 2.9, 5e-3, 2e-8, 4e-16). Distinct subset optima are
-  // all polished, so the best of the starts is still judged on all samples.
+  // Newton steps need about 4 full passes (10k samples from a 250 subset: the
+  // Newton decrement 243, 11, 0.075, 4.3e-6, then the unverified last step,
+  // below). Distinct subset optima are all polished, so the best of the
+  // starts is still judged on all samples.
   const size_t m = options.start_samples > 0 ? static_cast<size_t>(options.start_samples) : n;
   const size_t stride = n >= 2 * m ? (n + m - 1) / m : 1;
   // fused_trial on the subset too: its steps are nearly all accepted (BM_ApNlosExcessData/10000/1

@@ -77,7 +77,8 @@ struct NlosFitOptions {
   // The starts run on a strided subset of about this many readings (when the
   // AP has at least twice as many), then their optima are polished on all
   // samples; <= 0: the starts run on all samples. Only the cost changes: the
-  // polish converges to the full likelihood's optimum (benchmarks.md).
+  // polish converges to the full likelihood's optimum (benchmarks.md; 1000
+  // until session 10: 250 also puts a 1k-sample AP's starts on a subset).
   int start_samples = 250;
 };
 
