@@ -30,17 +30,22 @@ const Rect kBox = bench::kApBox;
 using Samples = bench::ApSamples;
 Samples Draw(int n) { return bench::DrawApSamples(n); }
 
-void BM_ApDiscovery(benchmark::State& state) {
+// FitApLocation with `o` (the box set here) on range(0) samples.
+void RunApDiscovery(benchmark::State& state, ApFitOptions o) {
   const Samples s = Draw(static_cast<int>(state.range(0)));
-  ApFitOptions o;
   o.bounds = kBox;
-  o.starts = static_cast<int>(state.range(1));
   FitWorkspace ws;
   for (auto _ : state) {
     ApFit fit = FitApLocation(s.x, s.y, s.t, s.rssi, o, &ws);
     benchmark::DoNotOptimize(fit);
   }
   state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+
+void BM_ApDiscovery(benchmark::State& state) {
+  ApFitOptions o;
+  o.starts = static_cast<int>(state.range(1));
+  RunApDiscovery(state, o);
 }
 BENCHMARK(BM_ApDiscovery)
     ->ArgsProduct({{1000, 10000, 100000}, {3}})
@@ -50,16 +55,9 @@ BENCHMARK(BM_ApDiscovery)
 // BM_ApDiscoveryLoss/<samples>/<loss>: BM_ApDiscovery/<samples>/3 with the
 // robust losses (0 = Huber, 1 = Cauchy, at the default 10 ns scale).
 void BM_ApDiscoveryLoss(benchmark::State& state) {
-  const Samples s = Draw(static_cast<int>(state.range(0)));
   ApFitOptions o;
-  o.bounds = kBox;
   o.loss = state.range(1) == 0 ? Loss::kHuber : Loss::kCauchy;
-  FitWorkspace ws;
-  for (auto _ : state) {
-    ApFit fit = FitApLocation(s.x, s.y, s.t, s.rssi, o, &ws);
-    benchmark::DoNotOptimize(fit);
-  }
-  state.SetItemsProcessed(state.iterations() * state.range(0));
+  RunApDiscovery(state, o);
 }
 BENCHMARK(BM_ApDiscoveryLoss)->ArgsProduct({{1000, 10000}, {0, 1}})->Unit(benchmark::kMicrosecond);
 

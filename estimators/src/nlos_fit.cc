@@ -71,25 +71,28 @@ constexpr double kSqrtTwoOverPi = 0.79788456080286535588;  // sqrt(2 / pi)
 constexpr double kInvSqrt2 = 0.70710678118654752440;
 constexpr double kSqrt2 = 1.41421356237309504880;
 
-// erf(w) for |w| <= 0.5 (Cody's first interval).
-inline double ErfSmall(double w) {
-  const double y = w * w;
-  const double num =
+// erf(w) for |w| <= 0.5 (Cody's first interval). Templates: a double, or an
+// Eigen array of lanes (NlosLanes), in the same Horner order.
+template <typename T>
+T ErfSmall(const T& w) {
+  const T y = w * w;
+  const T num =
       (((1.857777061846031527e-1 * y + 3.161123743870565597) * y + 1.138641541510501556e2) * y +
        3.774852376853020208e2) * y + 3.209377589138469473e3;
-  const double den =
+  const T den =
       (((y + 2.360129095234412093e1) * y + 2.440246379344441733e2) * y + 1.282616526077372276e3) * y +
       2.844236833439170622e3;
   return w * num / den;
 }
 
 // erfcx(w) for 0.5 <= w <= 4 (Cody's second interval).
-inline double ErfcxMid(double w) {
-  const double num =
+template <typename T>
+T ErfcxMid(const T& w) {
+  const T num =
       ((((((-1.368648573827167067e-7 * w + 5.641955174789739711e-1) * w + 7.211758250883093659) * w +
           4.316222722205673530e1) * w + 1.529892850469404039e2) * w + 3.393208167343436870e2) * w +
        4.519189537118729422e2) * w + 3.004592610201616005e2;
-  const double den =
+  const T den =
       ((((((w + 1.278272731962942351e1) * w + 7.700015293522947295e1) * w + 2.775854447439876434e2) * w +
          6.389802644656311665e2) * w + 9.313540948506096211e2) * w + 7.909509253278980272e2) * w +
       3.004592609569832933e2;
@@ -97,11 +100,12 @@ inline double ErfcxMid(double w) {
 }
 
 // y R(y), y = 1 / w^2, w > 4 (Cody's third interval): erfcx(w) = (1 / sqrt(pi) + y R(y)) / w.
-inline double ErfcxTailTerm(double y) {
-  const double num = ((((-2.23192459734184686e-2 * y - 2.78661308609647788e-1) * y -
+template <typename T>
+T ErfcxTailTerm(const T& y) {
+  const T num = ((((-2.23192459734184686e-2 * y - 2.78661308609647788e-1) * y -
                         2.26956593539686930e-1) * y - 4.94730910623250734e-2) * y -
                       2.99610707703542174e-3);
-  const double den = (((y + 1.98733201817135256) * y + 1.05167510706793207) * y +
+  const T den = (((y + 1.98733201817135256) * y + 1.05167510706793207) * y +
                       1.91308926107829841e-1) * y + 1.06209230528467918e-2;
   return y * num / den;
 }
@@ -241,41 +245,6 @@ enum NlosSum {
   kNlosSums
 };
 
-// Cody's polynomials of LogNormalCdf (ErfSmall, ErfcxMid, ErfcxTailTerm) on
-// arrays, the same coefficients in the same Horner order.
-template <typename A>
-A ErfSmallLanes(const A& w) {
-  const A y = w * w;
-  const A num =
-      (((1.857777061846031527e-1 * y + 3.161123743870565597) * y + 1.138641541510501556e2) * y +
-       3.774852376853020208e2) * y + 3.209377589138469473e3;
-  const A den =
-      (((y + 2.360129095234412093e1) * y + 2.440246379344441733e2) * y + 1.282616526077372276e3) * y +
-      2.844236833439170622e3;
-  return w * num / den;
-}
-template <typename A>
-A ErfcxMidLanes(const A& w) {
-  const A num =
-      ((((((-1.368648573827167067e-7 * w + 5.641955174789739711e-1) * w + 7.211758250883093659) * w +
-          4.316222722205673530e1) * w + 1.529892850469404039e2) * w + 3.393208167343436870e2) * w +
-       4.519189537118729422e2) * w + 3.004592610201616005e2;
-  const A den =
-      ((((((w + 1.278272731962942351e1) * w + 7.700015293522947295e1) * w + 2.775854447439876434e2) * w +
-         6.389802644656311665e2) * w + 9.313540948506096211e2) * w + 7.909509253278980272e2) * w +
-      3.004592609569832933e2;
-  return num / den;
-}
-template <typename A>
-A ErfcxTailTermLanes(const A& y) {
-  const A num = ((((-2.23192459734184686e-2 * y - 2.78661308609647788e-1) * y -
-                   2.26956593539686930e-1) * y - 4.94730910623250734e-2) * y -
-                 2.99610707703542174e-3);
-  const A den = (((y + 1.98733201817135256) * y + 1.05167510706793207) * y +
-                 1.91308926107829841e-1) * y + 1.06209230528467918e-2;
-  return y * num / den;
-}
-
 // One block of L readings of ApNlosProblem::Normal, side by side in Eigen
 // arrays (SSE2 packets for L = 2), one lane-wise accumulator per NlosSum.
 // LogNormalCdf's five branches (z < 0: w = -z / sqrt 2 above 4, in [0.5, 4],
@@ -309,11 +278,11 @@ struct NlosLanes {
     const auto neg = z < 0.0;
     const A a = z.abs() * kInvSqrt2;  // w (z < 0) or u (z >= 0)
     const auto small = a < 0.5;
-    const A es = ErfSmallLanes<A>(a.min(0.5));
+    const A es = ErfSmall<A>(a.min(0.5));
     const A a_tail = a.max(4.0);
-    const A tail = ErfcxTailTermLanes<A>((a_tail * a_tail).inverse());
+    const A tail = ErfcxTailTerm<A>((a_tail * a_tail).inverse());
     const auto in_tail = a > 4.0;
-    const A big = in_tail.select((kInvSqrtPi + tail) / a_tail, ErfcxMidLanes<A>(a.max(0.5).min(4.0)));
+    const A big = in_tail.select((kInvSqrtPi + tail) / a_tail, ErfcxMid<A>(a.max(0.5).min(4.0)));
     const A half_z2 = 0.5 * z * z;
     const A e = (-half_z2).exp();
     // z < 0: erfcx(w); z >= 0: Phi(z).

@@ -127,6 +127,18 @@ TEST(ApFitNormalEquations, GradientAndHessianMatchCentralDifferences) {
   }
 }
 
+// With at least 3 samples: one at the AP th (d = 0: no distance gradient) and
+// the last 1e-10 m from it (a gradient, no curvature term: d > 1e-9), the
+// guards of the vectorized passes.
+void PlaceGuardSamples(const double th[3], Samples* s) {
+  const size_t n = s->x.size();
+  if (n < 3) return;
+  s->x[n / 2] = th[0];
+  s->y[n / 2] = th[1];
+  s->x[n - 1] = th[0] + 1e-10;
+  s->y[n - 1] = th[1];
+}
+
 // The squared loss's vectorized pass (SquaredPass: samples side by side, the
 // slope factored out of 12 moments) against the robust losses' pass
 // (RobustPass, checked against a per-sample reference by the next test):
@@ -143,12 +155,7 @@ TEST(ApFitNormalEquations, VectorizedSquaredPassMatchesTheScalarLoop) {
     const double ax = r.Uniform(5, 35), ay = r.Uniform(5, 20), c = r.Uniform(9000, 11000);
     Samples s = Draw(500 + n, kBox, n, ax, ay, c, 5.0);
     const double th[3] = {ax + r.Uniform(-3, 3), ay + r.Uniform(-3, 3), c + r.Uniform(-20, 20)};
-    if (n >= 3) {
-      s.x[n / 2] = th[0];
-      s.y[n / 2] = th[1];
-      s.x[n - 1] = th[0] + 1e-10;
-      s.y[n - 1] = th[1];
-    }
+    PlaceGuardSamples(th, &s);
     const NormalEquations<3> fast =
         ApFitNormalEquations(s.x, s.y, s.t, th[0], th[1], th[2], kTwoOverC_ns_per_m);
     const NormalEquations<3> scalar = ApFitNormalEquations(
@@ -182,12 +189,7 @@ TEST(ApFitNormalEquations, RobustPassMatchesThePerSampleReference) {
       const double ax = r.Uniform(5, 35), ay = r.Uniform(5, 20), c = r.Uniform(9000, 11000);
       Samples s = Draw(700 + n, kBox, n, ax, ay, c, 10.0);
       const double th[3] = {ax + r.Uniform(-3, 3), ay + r.Uniform(-3, 3), c + r.Uniform(-20, 20)};
-      if (n >= 3) {
-        s.x[n / 2] = th[0];
-        s.y[n / 2] = th[1];
-        s.x[n - 1] = th[0] + 1e-10;
-        s.y[n - 1] = th[1];
-      }
+      PlaceGuardSamples(th, &s);
       double cost = 0.0, jtr[3] = {}, jtj[9] = {}, hess[9] = {};
       int beyond = 0;
       for (int i = 0; i < n; ++i) {
