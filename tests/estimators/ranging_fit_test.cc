@@ -2,6 +2,7 @@
 #include "peeploc/estimators/ranging_fit.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -127,16 +128,25 @@ TEST(ApFitNormalEquations, GradientAndHessianMatchCentralDifferences) {
   }
 }
 
-// With at least 3 samples: one at the AP th (d = 0: no distance gradient) and
-// the last 1e-10 m from it (a gradient, no curvature term: d > 1e-9), the
-// guards of the vectorized passes.
-void PlaceGuardSamples(const double th[3], Samples* s) {
-  const size_t n = s->x.size();
-  if (n < 3) return;
-  s->x[n / 2] = th[0];
-  s->y[n / 2] = th[1];
-  s->x[n - 1] = th[0] + 1e-10;
-  s->y[n - 1] = th[1];
+// A pass check's case: n samples of a random AP with `noise_ns`, an iterate
+// th off it, and with at least 3 samples one sample at th (d = 0: no distance
+// gradient) and the last 1e-10 m from it (a gradient, no curvature term:
+// d > 1e-9), the guards of the vectorized passes.
+struct PassCase {
+  Samples s;
+  std::array<double, 3> th;
+};
+PassCase DrawPassCase(RandomStream& r, uint64_t seed, int n, double noise_ns) {
+  const double ax = r.Uniform(5, 35), ay = r.Uniform(5, 20), c = r.Uniform(9000, 11000);
+  PassCase out{Draw(seed, kBox, n, ax, ay, c, noise_ns),
+               {ax + r.Uniform(-3, 3), ay + r.Uniform(-3, 3), c + r.Uniform(-20, 20)}};
+  if (n >= 3) {
+    out.s.x[n / 2] = out.th[0];
+    out.s.y[n / 2] = out.th[1];
+    out.s.x[n - 1] = out.th[0] + 1e-10;
+    out.s.y[n - 1] = out.th[1];
+  }
+  return out;
 }
 
 // The squared loss's vectorized pass (SquaredPass: samples side by side, the
@@ -152,10 +162,9 @@ TEST(ApFitNormalEquations, VectorizedSquaredPassMatchesTheScalarLoop) {
   RandomStream r(29, EntityKind::kRun, 0, Purpose::kEstimator);
   for (const int n : {1, 2, 3, 31, 64, 257}) {
     SCOPED_TRACE(n);
-    const double ax = r.Uniform(5, 35), ay = r.Uniform(5, 20), c = r.Uniform(9000, 11000);
-    Samples s = Draw(500 + n, kBox, n, ax, ay, c, 5.0);
-    const double th[3] = {ax + r.Uniform(-3, 3), ay + r.Uniform(-3, 3), c + r.Uniform(-20, 20)};
-    PlaceGuardSamples(th, &s);
+    const PassCase pc = DrawPassCase(r, 500 + n, n, 5.0);
+    const Samples& s = pc.s;
+    const std::array<double, 3>& th = pc.th;
     const NormalEquations<3> fast =
         ApFitNormalEquations(s.x, s.y, s.t, th[0], th[1], th[2], kTwoOverC_ns_per_m);
     const NormalEquations<3> scalar = ApFitNormalEquations(
@@ -186,10 +195,9 @@ TEST(ApFitNormalEquations, RobustPassMatchesThePerSampleReference) {
   for (const Loss loss : {Loss::kHuber, Loss::kCauchy}) {
     for (const int n : {1, 2, 3, 31, 64, 257}) {
       SCOPED_TRACE(n);
-      const double ax = r.Uniform(5, 35), ay = r.Uniform(5, 20), c = r.Uniform(9000, 11000);
-      Samples s = Draw(700 + n, kBox, n, ax, ay, c, 10.0);
-      const double th[3] = {ax + r.Uniform(-3, 3), ay + r.Uniform(-3, 3), c + r.Uniform(-20, 20)};
-      PlaceGuardSamples(th, &s);
+      const PassCase pc = DrawPassCase(r, 700 + n, n, 10.0);
+      const Samples& s = pc.s;
+      const std::array<double, 3>& th = pc.th;
       double cost = 0.0, jtr[3] = {}, jtj[9] = {}, hess[9] = {};
       int beyond = 0;
       for (int i = 0; i < n; ++i) {
