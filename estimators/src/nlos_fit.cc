@@ -23,6 +23,7 @@
 #include <Eigen/Dense>
 
 #include "peeploc/core/ranging_model.h"
+#include "lane_sums.h"
 #include "lm_solver.h"
 
 namespace peeploc::est {
@@ -313,38 +314,20 @@ struct NlosLanes {
     }
     const A w_rr = -d_rr;
     const A q = d_r * inv_d;  // 0 at d <= 1e-9
+    const std::array<A, 4> g = {ux, uy, A::Ones(), d};  // G
     s.col(kLogF) += log_f;
-    s.col(kGr0) += d_r * ux;
-    s.col(kGr1) += d_r * uy;
-    s.col(kGr2) += d_r;
-    s.col(kGr3) += d_r * d;
+    lanes::AddScaled<4>(s, kGr0, d_r, g);
     s.col(kGs) += d_s;
     s.col(kGm) += d_m;
-    const A f_ux = w_rr * ux, f_uy = w_rr * uy, f_d = w_rr * d;
-    s.col(kF00) += f_ux * ux;
-    s.col(kF10) += f_uy * ux;
-    s.col(kF20) += f_ux;
-    s.col(kF30) += f_d * ux;
-    s.col(kF11) += f_uy * uy;
-    s.col(kF21) += f_uy;
-    s.col(kF31) += f_d * uy;
-    s.col(kF22) += w_rr;
-    s.col(kF32) += f_d;
-    s.col(kF33) += f_d * d;
+    lanes::AddLowerTriangle<4>(s, kF00, w_rr, g);
     s.col(kFss) += d_s * d_s;
     s.col(kFsm) += d_m * d_s;
     s.col(kFmm) += d_m * d_m;
     s.col(kQ00) += far.select(q * (1.0 - ux * ux), A::Zero());
     s.col(kQ10) += q * ux * uy;
     s.col(kQ11) += far.select(q * (1.0 - uy * uy), A::Zero());
-    s.col(kRs0) += d_rs * ux;
-    s.col(kRs1) += d_rs * uy;
-    s.col(kRs2) += d_rs;
-    s.col(kRs3) += d_rs * d;
-    s.col(kRm0) += d_rm * ux;
-    s.col(kRm1) += d_rm * uy;
-    s.col(kRm2) += d_rm;
-    s.col(kRm3) += d_rm * d;
+    lanes::AddScaled<4>(s, kRs0, d_rs, g);
+    lanes::AddScaled<4>(s, kRm0, d_rm, g);
     s.col(kHss) += d_ss;
     s.col(kHsm) += d_sm;
     s.col(kHmm) += d_mm;
@@ -820,15 +803,18 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
   ApNlosProblem problem = full;
   std::vector<double> sub_w;
   if (stride > 1) {
-    ws.gx.clear();
-    ws.gy.clear();
-    ws.gt.clear();
-    for (size_t i = 0; i < n; i += stride) {
-      ws.gx.push_back(ws.x[i]);
-      ws.gy.push_back(ws.y[i]);
-      ws.gt.push_back(ws.t[i]);
-      if (!wts.empty()) sub_w.push_back(wts[i]);
-    }
+    // Rows i = 0, stride, ..., (m_sub - 1) stride <= n - 1, by a strided map.
+    const auto m_sub = static_cast<Eigen::Index>((n + stride - 1) / stride);
+    const Eigen::InnerStride<> step(static_cast<Eigen::Index>(stride));
+    auto gather = [&](const std::vector<double>& from, std::vector<double>* to) {
+      to->resize(static_cast<size_t>(m_sub));
+      Eigen::Map<Eigen::ArrayXd>(to->data(), m_sub) =
+          Eigen::Map<const Eigen::ArrayXd, 0, Eigen::InnerStride<>>(from.data(), m_sub, step);
+    };
+    gather(ws.x, &ws.gx);
+    gather(ws.y, &ws.gy);
+    gather(ws.t, &ws.gt);
+    if (!wts.empty()) gather(wts, &sub_w);
     problem.x = ws.gx.data();
     problem.y = ws.gy.data();
     problem.t = ws.gt.data();

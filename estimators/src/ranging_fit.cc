@@ -17,6 +17,7 @@
 #include <Eigen/Dense>
 
 #include "peeploc/core/ranging_model.h"
+#include "lane_sums.h"
 #include "lm_solver.h"
 
 namespace peeploc::est {
@@ -224,27 +225,18 @@ struct RobustLanes {
     }
     // slope (I - u u^T) / d = slope (d^2 I - delta delta^T) / d^3, beyond 1e-9 m.
     const A q = (d > 1e-9).select(w * r * slope / (d * d * d), A::Zero());
-    const A wj0 = w * j0, wj1 = w * j1, vj0 = v * j0, vj1 = v * j1;
-    s.col(kRa00) += wj0 * j0;
-    s.col(kRa01) += wj0 * j1;
-    s.col(kRa02) += wj0;
-    s.col(kRa11) += wj1 * j1;
-    s.col(kRa12) += wj1;
-    s.col(kRa22) += w;
-    s.col(kRb0) += wj0 * r;
-    s.col(kRb1) += wj1 * r;
+    // J^T W J and J^T V J: the lower triangle of (j0, j1, 1)(j0, j1, 1)^T.
+    const std::array<A, 3> jac = {j0, j1, A::Ones()};
+    lanes::AddLowerTriangle<3>(s, kRa00, w, jac);
+    lanes::AddLowerTriangle<3>(s, kRv00, v, jac);
+    s.col(kRb0) += w * j0 * r;
+    s.col(kRb1) += w * j1 * r;
     s.col(kRb2) += w * r;
     s.col(kRCost) += rho;
     s.col(kRWeighted) += w * r * r;
     s.col(kRh00) -= q * dy * dy;
     s.col(kRh01) += q * dx * dy;
     s.col(kRh11) -= q * dx * dx;
-    s.col(kRv00) += vj0 * j0;
-    s.col(kRv01) += vj0 * j1;
-    s.col(kRv02) += vj0;
-    s.col(kRv11) += vj1 * j1;
-    s.col(kRv12) += vj1;
-    s.col(kRv22) += v;
   }
 };
 
