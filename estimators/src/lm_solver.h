@@ -161,21 +161,14 @@ bool FusedTrial(const Problem& problem) {
   }
 }
 
-// A problem with a `decrement_floor` member (>= 0, in cost units) also ends,
+// DecrementFloor: a problem with a `decrement_floor` member (>= 0, in cost
+// units) also ends,
 // on the exact Hessian, with a Newton decrement below that floor, by taking
 // that last Newton step without evaluating it. For a likelihood (cost = 2 NLL)
 // the decrement is the squared Newton step in the metric of the observed
 // information: a floor of 1e-4 is a step of 1e-2 standard errors, after which
 // Newton's error is ~1e-6 of them (FitApNlos's polish on all samples, where
 // the relative kDecrementTolerance cost one more pass over every reading).
-template <typename Problem>
-double DecrementFloor(const Problem& problem) {
-  if constexpr (requires { problem.decrement_floor; }) {
-    return problem.decrement_floor;
-  } else {
-    return 0.0;
-  }
-}
 
 // Bounded Levenberg-Marquardt. `problem` provides
 //   double Cost(const Vec<N>&) const
@@ -253,15 +246,19 @@ LmResult<N> BoundedLm(const Problem& problem, Vec<N> theta, const Vec<N>& lo,
       if (decrement >= 0.0 && decrement <= kDecrementTolerance * std::abs(cost)) {
         return finish(true, LmTermination::kCost);
       }
-      if (decrement >= 0.0 && decrement <= DecrementFloor(problem) && a == hessian) {
-        // The last Newton step, taken without a pass to verify it: from here
-        // Newton's quadratic convergence leaves a decrement of ~1e-11 (FitApNlos
-        // at 1k and 10k samples: 1.4e-5 -> 4.6e-12, 4.3e-6 -> 9.5e-14), so theta
-        // is the converged optimum to ~1e-6 standard errors; the cost is the
-        // quadratic model's (cost - decrement), the matrices those before the step.
-        theta = Clamp<N>(theta + newton, lo, hi);
-        cost -= decrement;
-        return finish(true, LmTermination::kCost);
+      // DecrementFloor (above), compiled only for a problem that has one, so the
+      // other problems' iterations run no extra test.
+      if constexpr (requires { problem.decrement_floor; }) {
+        if (decrement >= 0.0 && decrement <= problem.decrement_floor && a == hessian) {
+          // The last Newton step, taken without a pass to verify it: from here
+          // Newton's quadratic convergence leaves a decrement of ~1e-11 (FitApNlos
+          // at 1k and 10k samples: 1.4e-5 -> 4.6e-12, 4.3e-6 -> 9.5e-14), so theta
+          // is the converged optimum to ~1e-6 standard errors; the cost is the
+          // quadratic model's (cost - decrement), the matrices those before the step.
+          theta = Clamp<N>(theta + newton, lo, hi);
+          cost -= decrement;
+          return finish(true, LmTermination::kCost);
+        }
       }
     }
     bool accepted = false;
