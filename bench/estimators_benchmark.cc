@@ -4,6 +4,7 @@
 //       --benchmark_report_aggregates_only=true     (one command line)
 //
 // BM_ApDiscovery/<samples>/<starts>: Eq. 6 for one AP (grid + starts + 1 LM refinements).
+// BM_ApDiscoveryLoss/<samples>/<loss>: the same with loss=huber (0) or cauchy (1).
 // BM_ApNlos/<samples>/<excess>: peeploc_nlos's AP fit (FitApNlos: its Eq. 6 start
 //   fit plus the 6-parameter likelihood; excess 0 = exponential, 1 = none) on the
 //   same samples as BM_ApDiscovery/<samples>/3, so the two compare directly.
@@ -29,11 +30,10 @@ const Rect kBox = bench::kApBox;
 using Samples = bench::ApSamples;
 Samples Draw(int n) { return bench::DrawApSamples(n); }
 
-void BM_ApDiscovery(benchmark::State& state) {
+// FitApLocation with `o` (the box set here) on range(0) samples.
+void RunApDiscovery(benchmark::State& state, ApFitOptions o) {
   const Samples s = Draw(static_cast<int>(state.range(0)));
-  ApFitOptions o;
   o.bounds = kBox;
-  o.starts = static_cast<int>(state.range(1));
   FitWorkspace ws;
   for (auto _ : state) {
     ApFit fit = FitApLocation(s.x, s.y, s.t, s.rssi, o, &ws);
@@ -41,10 +41,25 @@ void BM_ApDiscovery(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
+
+void BM_ApDiscovery(benchmark::State& state) {
+  ApFitOptions o;
+  o.starts = static_cast<int>(state.range(1));
+  RunApDiscovery(state, o);
+}
 BENCHMARK(BM_ApDiscovery)
     ->ArgsProduct({{1000, 10000, 100000}, {3}})
     ->ArgsProduct({{1000}, {1, 2, 4, 8, 16}})
     ->Unit(benchmark::kMicrosecond);
+
+// BM_ApDiscoveryLoss/<samples>/<loss>: BM_ApDiscovery/<samples>/3 with the
+// robust losses (0 = Huber, 1 = Cauchy, at the default 10 ns scale).
+void BM_ApDiscoveryLoss(benchmark::State& state) {
+  ApFitOptions o;
+  o.loss = state.range(1) == 0 ? Loss::kHuber : Loss::kCauchy;
+  RunApDiscovery(state, o);
+}
+BENCHMARK(BM_ApDiscoveryLoss)->ArgsProduct({{1000, 10000}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
 void BM_ApNlos(benchmark::State& state) {
   const Samples s = Draw(static_cast<int>(state.range(0)));
@@ -65,9 +80,7 @@ BENCHMARK(BM_ApNlos)->ArgsProduct({{1000, 10000, 100000}, {0, 1}})->Unit(benchma
 // data above is peeploc_nlos's worst case: mu goes to its bound and the solver
 // needs many iterations). <fit>: 0 = Eq. 6 (FitApLocation), 1 = FitApNlos.
 void BM_ApNlosExcessData(benchmark::State& state) {
-  Samples s = Draw(static_cast<int>(state.range(0)));
-  RandomStream r(43, EntityKind::kAp, 0, Purpose::kRanging);
-  for (double& t : s.t) t -= 8.0 * std::log(1.0 - r.Uniform(0.0, 1.0));
+  const Samples s = bench::DrawApExcessSamples(static_cast<int>(state.range(0)));
   NlosFitOptions o;
   o.ap.bounds = kBox;
   FitWorkspace ws;
