@@ -471,23 +471,10 @@ class FitEngine {
     p.colsample_bynode = XgbParamFloat(Num(params_.colsample_bynode));
     p.min_child_weight = XgbParamFloat(Num(params_.min_child_weight));
     p.lambda = XgbParamFloat(Num(params_.lambda));
-    p.base_score = objective == TreeObjective::kSoftmax ? 0.5f : XgbParamFloat(base);
+    p.base_score = XgbParamFloat(base);  // "0.5" for both classifiers
     p.seed = params_.run_seed;
     p.stream_id = params_.seed;
-    const TreeEnsemble model = TrainTrees(*own_, label, p);
-    const std::vector<float> margin = model.PredictMargin(ftest_.data(), test_rows_, dims_);
-    out->assign(test_rows_, 0.0);
-    const auto groups = static_cast<size_t>(model.groups());
-    for (size_t i = 0; i < test_rows_; ++i) {
-      if (objective == TreeObjective::kSquaredError) {
-        (*out)[i] = margin[i];
-      } else if (objective == TreeObjective::kLogistic) {
-        (*out)[i] = 1.0f / (1.0f + std::exp(-margin[i]));
-      } else {  // the first largest margin, as XGBoost's argmax
-        const float* m = margin.data() + i * groups;
-        (*out)[i] = static_cast<double>(std::max_element(m, m + groups) - m);
-      }
-    }
+    *out = TrainTrees(*own_, label, p).Predict(ftest_.data(), test_rows_, dims_);
     return Status::Ok();
   }
 

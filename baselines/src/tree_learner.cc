@@ -75,16 +75,14 @@ struct Stats {
   double g = 0.0, h = 0.0;
 };
 
-// G^2 / (H + lambda): both operands rounded to float, a float division.
-float Gain(const Stats& s, float lambda) {
-  if (s.h <= 0.0) return 0.0f;
-  return static_cast<float>(s.g * s.g) / static_cast<float>(s.h + static_cast<double>(lambda));
-}
-
-// The same for H > 0 (both children of a candidate when min_child_weight > 0).
+// G^2 / (H + lambda) for H > 0 (both children of a candidate when
+// min_child_weight > 0): both operands rounded to float, a float division.
 float GainPositive(const Stats& s, float lambda) {
   return static_cast<float>(s.g * s.g) / static_cast<float>(s.h + static_cast<double>(lambda));
 }
+
+// The same, 0 for H <= 0.
+float Gain(const Stats& s, float lambda) { return s.h <= 0.0 ? 0.0f : GainPositive(s, lambda); }
 
 // -G / (H + lambda) in double, rounded to float; 0 below min_child_weight.
 float Weight(const Stats& s, const TreeLearnerParams& p) {
@@ -97,12 +95,11 @@ struct Candidate {
   uint32_t feature = 0;
   float split = 0.0f;
   bool default_left = false;
-  // A lower feature index wins ties; otherwise only a strictly larger loss
-  // change replaces the best (features are scanned in ascending order).
+  // Only a strictly larger loss change replaces the best, so the first in
+  // scan order wins ties (features are scanned in ascending order, so this is
+  // XGBoost's "lower feature index wins").
   void Offer(float new_loss, uint32_t f, float value, bool left_default) {
-    if (std::isinf(new_loss)) return;
-    const bool replace = feature <= f ? new_loss > loss : !(loss > new_loss);
-    if (!replace) return;
+    if (std::isinf(new_loss) || !(new_loss > loss)) return;
     loss = new_loss;
     feature = f;
     split = value;
@@ -123,10 +120,11 @@ class TreeTrainer {
             TreeEnsemble* ens, float* margin, size_t stride) {
     const size_t n = f_.rows();
     nodes_.assign(1, TreeNode{});
-    for (size_t r = 0; r < n; ++r) pos_[r] = h[r] < 0.0f ? ~0 : 0;
+    // Every objective here gives h > 0, so no row starts deleted (XGBoost's
+    // h < 0 marker); subsampling deletes rows (~0).
+    pos_.assign(n, 0);
     if (p_.subsample < 1.0f) {
       for (size_t r = 0; r < n; ++r) {
-        if (h[r] < 0.0f) continue;
         if (!rng->Bernoulli(p_.subsample)) pos_[r] = ~pos_[r];
       }
     }
@@ -307,6 +305,9 @@ class TreeTrainer {
 
 namespace {
 
+// The logistic function in float, as binary:logistic computes it.
+float Sigmoid(float margin) { return 1.0f / (1.0f + std::exp(-margin)); }
+
 // The first and second derivatives of the objective at `margin`, in float as
 // XGBoost's objectives compute them (weights 1).
 void Gradients(const TreeLearnerParams& p, const std::vector<float>& label,
@@ -323,7 +324,7 @@ void Gradients(const TreeLearnerParams& p, const std::vector<float>& label,
       break;
     case TreeObjective::kLogistic:
       for (size_t r = 0; r < n; ++r) {
-        const float s = 1.0f / (1.0f + std::exp(-margin[r]));
+        const float s = Sigmoid(margin[r]);
         (*g)[r] = s - label[r];
         (*h)[r] = std::fmax(s * (1.0f - s), kEps);
       }
@@ -359,6 +360,7 @@ TreeEnsemble TrainTrees(const TreeFeatures& features, const std::vector<float>& 
   const auto groups =
       static_cast<size_t>(params.objective == TreeObjective::kSoftmax ? std::max(1, params.num_class)
                                                                       : 1);
+  ens.objective_ = params.objective;
   ens.groups_ = static_cast<int>(groups);
   ens.base_margin_ = params.objective == TreeObjective::kLogistic
                          ? -std::log(1.0f / params.base_score - 1.0f)
@@ -380,6 +382,23 @@ TreeEnsemble TrainTrees(const TreeFeatures& features, const std::vector<float>& 
     }
   }
   return ens;
+}
+
+std::vector<double> TreeEnsemble::Predict(const float* rows, size_t n, size_t d) const {
+  const std::vector<float> margin = PredictMargin(rows, n, d);
+  std::vector<double> out(n, 0.0);
+  const auto groups = static_cast<size_t>(groups_);
+  for (size_t i = 0; i < n; ++i) {
+    if (objective_ == TreeObjective::kSquaredError) {
+      out[i] = margin[i];
+    } else if (objective_ == TreeObjective::kLogistic) {
+      out[i] = Sigmoid(margin[i]);
+    } else {  // the first largest margin, as XGBoost's argmax
+      const float* m = margin.data() + i * groups;
+      out[i] = static_cast<double>(std::max_element(m, m + groups) - m);
+    }
+  }
+  return out;
 }
 
 }  // namespace peeploc::baselines

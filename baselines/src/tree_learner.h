@@ -94,14 +94,16 @@ class TreeEnsemble {
   // Margins, n x groups (groups = num_class for kSoftmax, else 1), in float as
   // XGBoost accumulates them: base, then every tree in training order.
   std::vector<float> PredictMargin(const float* rows, size_t n, size_t d) const;
-  int groups() const { return groups_; }
-  size_t trees() const { return roots_.size(); }
+  // libxgboost's prediction per row: kSquaredError the margin, kLogistic the
+  // probability, kSoftmax the class index (the first largest margin).
+  std::vector<double> Predict(const float* rows, size_t n, size_t d) const;
   const std::vector<TreeNode>& nodes() const { return nodes_; }
 
  private:
   friend class TreeTrainer;
   friend TreeEnsemble TrainTrees(const TreeFeatures&, const std::vector<float>&,
                                  const TreeLearnerParams&);
+  TreeObjective objective_ = TreeObjective::kSquaredError;
   int groups_ = 1;
   float base_margin_ = 0.0f;
   std::vector<TreeNode> nodes_;   // all trees, back to back
