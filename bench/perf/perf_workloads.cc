@@ -96,15 +96,6 @@ void RunUnits(const Workload& w, int units) {
       }
       g_checksum += static_cast<double>(dataset.value().obs.crowd.rtt_cycles.size());
     }
-  } else if (w.name == "ap_discovery_10k") {
-    est::ApFitOptions o;
-    o.bounds = kBox;
-    est::FitWorkspace ws;
-    for (int u = 0; u < units; ++u) {
-      const est::ApFit fit = est::FitApLocation(w.samples.x, w.samples.y, w.samples.t,
-                                                w.samples.rssi, o, &ws);
-      g_checksum += fit.x_m + fit.y_m;
-    }
   } else if (w.name.starts_with("ap_nlos_")) {
     est::NlosFitOptions o;
     o.ap.bounds = kBox;
@@ -114,7 +105,7 @@ void RunUnits(const Workload& w, int units) {
                                                 w.samples.rssi, o, &ws);
       g_checksum += fit.x_m + fit.y_m;
     }
-  } else if (w.name.starts_with("ap_")) {  // the other FitApLocation workloads
+  } else if (w.name.starts_with("ap_")) {  // FitApLocation (ap_discovery_*, ap_eq6_*, robust)
     est::ApFitOptions o;
     o.bounds = kBox;
     if (w.name == "ap_huber_10k") o.loss = est::Loss::kHuber;
@@ -195,12 +186,11 @@ int main(int argc, char** argv) {
       return 1;
     }
     w.scenario = std::move(scenario).value();
-  } else if (w.name == "ap_discovery_10k") {
+  } else if (w.name == "ap_discovery_10k" || w.name == "ap_huber_10k" ||
+             w.name == "ap_cauchy_10k") {
     w.samples = bench::DrawApSamples(10000);
   } else if (w.name == "ap_discovery_1k") {
     w.samples = bench::DrawApSamples(1000);
-  } else if (w.name == "ap_huber_10k" || w.name == "ap_cauchy_10k") {
-    w.samples = bench::DrawApSamples(10000);
   } else if (w.name == "ap_nlos_1k" || w.name == "ap_eq6_excess_1k") {
     w.samples = bench::DrawApExcessSamples(1000);
   } else if (w.name == "ap_nlos_10k" || w.name == "ap_eq6_excess_10k") {

@@ -717,7 +717,6 @@ NlosApFit FitApNlos(std::span<const double> x_m, std::span<const double> y_m,
       if (!std::isfinite(x_m[i]) || !std::isfinite(y_m[i]) || !std::isfinite(rtt_ns[i])) continue;
       wts.push_back(std::isfinite(weights[i]) && weights[i] > 0.0 ? weights[i] : 0.0);
     }
-    if (wts.size() != n) wts.clear();  // cannot happen: the same filter
   }
   const double k0 = kTwoOverC_ns_per_m;
   const double a_lo = options.slope_min_ns_per_m, a_hi = options.slope_max_ns_per_m;

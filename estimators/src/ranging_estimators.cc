@@ -82,7 +82,8 @@ class RangingMapBuilder final : public MapBuilder {
   // `walks`: the walk of every crowd sample (CrowdWalks), or empty (the store).
   Result<ApMap> Fit(const CrowdSamples& crowd, const ApTruthView* oracle,
                     const std::vector<int32_t>& walks = {}) const;
-  void FitMap(const CrowdSamples& crowd, const std::vector<int32_t>& walks,
+  // `walk_w`: CrowdWalkWeights (peeploc_nlos), or empty.
+  void FitMap(const CrowdSamples& crowd, const std::vector<double>& walk_w,
               const std::vector<double>& t_corrected, const ApFitOptions& options,
               ApMap* map) const;
   std::vector<double> CrowdWalkWeights(const CrowdSamples& crowd,
@@ -130,12 +131,10 @@ std::vector<int32_t> CrowdWalks(const Observations& obs) {
   return walks;
 }
 
-void RangingMapBuilder::FitMap(const CrowdSamples& crowd, const std::vector<int32_t>& walks,
+void RangingMapBuilder::FitMap(const CrowdSamples& crowd, const std::vector<double>& walk_w,
                                const std::vector<double>& t_corrected,
                                const ApFitOptions& options, ApMap* map) const {
   const int64_t m = static_cast<int64_t>(map->aps.size());
-  const std::vector<double> walk_w =
-      config_.nlos ? CrowdWalkWeights(crowd, walks) : std::vector<double>{};
   // APs are independent, so the result is the same for any thread count. Small
   // maps run serially: waking a thread team costs more than it saves.
   const bool parallel = m > 1 && crowd.size() >= kParallelMinSamples;
@@ -317,7 +316,10 @@ Result<ApMap> RangingMapBuilder::Fit(const CrowdSamples& crowd, const ApTruthVie
       if (!finite) a.x_m = a.y_m = a.offset_ns = 0.0;
     }
   } else {
-    FitMap(crowd, walks, t_corrected, ap_options, &map);
+    // The walk weights depend on the crowd alone: once for every refit below.
+    const std::vector<double> walk_w =
+        config_.nlos ? CrowdWalkWeights(crowd, walks) : std::vector<double>{};
+    FitMap(crowd, walk_w, t_corrected, ap_options, &map);
     if (crowd_devices > 1) {
       // Alternate map fit and device-offset update (see the file comment).
       std::vector<std::vector<double>> residuals(devices);
@@ -344,7 +346,7 @@ Result<ApMap> RangingMapBuilder::Fit(const CrowdSamples& crowd, const ApTruthVie
         }
         if (change < 1e-6) break;
         correct();
-        FitMap(crowd, walks, t_corrected, ap_options, &map);
+        FitMap(crowd, walk_w, t_corrected, ap_options, &map);
       }
     }
   }

@@ -32,22 +32,10 @@ using lm::kMaxStarts;
 using lm::MakeGrid;
 using lm::BestLocalMinima;
 
-// rho(r) (the robust losses' trial costs, ApProblem::CostFor); its IRLS weight
-// is w(r) = rho'(r) / (2 r), so that squared gives rho = r^2, w = 1 (the
-// paper's maximum-likelihood loss, Eq. 6).
-inline double LossRho(Loss loss, double r, double s) {
-  switch (loss) {
-    case Loss::kSquared:
-      return r * r;
-    case Loss::kHuber: {
-      const double a = std::abs(r);
-      return a <= s ? r * r : 2.0 * s * a - s * s;
-    }
-    case Loss::kCauchy:
-      return s * s * std::log1p((r / s) * (r / s));
-  }
-  return r * r;
-}
+// rho(r), the loss of a residual: squared r^2 (the paper's maximum-likelihood
+// loss, Eq. 6); Huber r^2 for |r| <= s, 2 s |r| - s^2 beyond; Cauchy
+// s^2 log1p((r / s)^2). Its IRLS weight is w(r) = rho'(r) / (2 r), so that
+// squared gives w = 1.
 
 // rho''(r) / 2: the curvature of the loss in r, which the Hessian of
 // sum_i rho(r_i) / 2 needs (d^2 rho(r(theta)) / 2 = rho''/2 J J^T - rho'/2 d^2 f).
@@ -61,29 +49,6 @@ inline double LossRho(Loss loss, double r, double s) {
 // and the curvature are computed lane-wise in RobustLanes below:
 //   Huber:  w = 1 (|r| <= s), s / |r| beyond;  rho''/2 = 1 (|r| <= s), 0 beyond
 //   Cauchy: w = 1 / (1 + u^2);  rho''/2 = (1 - u^2) / (1 + u^2)^2,  u = r / s
-
-// One sample's term of Eq. 6 at theta = (a_x, a_y, c): the residual
-// r = t - (slope d + c), the prediction's Jacobian (g dx, g dy, 1) with
-// g = slope / d (0 at d = 0), and the offsets dx, dy and distance d. Inline,
-// so that ApProblem's passes over the samples (Normal below, once per LM
-// iteration: most of a fit) compute each distance once and make no call per
-// sample; ApResidualAndJacobian, which the tests check against central
-// differences, is this function, so the solver still runs the tested arithmetic.
-struct ApSampleTerm {
-  double r, j0, j1, dx, dy, d;
-};
-inline ApSampleTerm ApTerm(double sx, double sy, double t, double ax, double ay, double c,
-                           double slope) {
-  ApSampleTerm e;
-  e.dx = ax - sx;
-  e.dy = ay - sy;
-  e.d = std::sqrt(e.dx * e.dx + e.dy * e.dy);  // PlanarDistanceM(ax, ay, sx, sy)
-  e.r = t - PredictRttNs(e.d, c, slope);
-  const double g = e.d > 0.0 ? slope / e.d : 0.0;
-  e.j0 = g * e.dx;
-  e.j1 = g * e.dy;
-  return e;
-}
 
 // The squared loss's pass over the samples (the paper's Eq. 6 as shipped:
 // Loss::kSquared), vectorized over samples: kSimdLanes samples side by side in
@@ -119,7 +84,8 @@ struct MomentLanes {
     const A dy = ay - Eigen::Map<const A>(y);
     const A d = (dx * dx + dy * dy).sqrt();
     const A r = Eigen::Map<const A>(t) - (k * d + c);
-    // g = 0 at d = 0 (ApTerm); the curvature term only beyond 1e-9 m (NormalFor).
+    // g = 0 at d = 0 (as ApResidualAndJacobian); the curvature term only beyond
+    // 1e-9 m (NormalFor).
     const A inv = (d > 0.0).select(d.inverse(), A::Zero());
     const A u = dx * inv, v = dy * inv;
     const A q = (d > 1e-9).select(r * inv, A::Zero());
@@ -152,32 +118,12 @@ SquaredMoments SquaredPass(const double* x, const double* y, const double* t, si
   return m;
 }
 
-// sum r^2 alone (the LM's trial points), vectorized the same way.
-double SquaredCost(const double* x, const double* y, const double* t, size_t n, double ax,
-                   double ay, double c, double k) {
-  using A = Eigen::Array<double, kSimdLanes, 1>;
-  A acc = A::Zero();
-  size_t i = 0;
-  for (; i + kSimdLanes <= n; i += kSimdLanes) {
-    const A dx = ax - Eigen::Map<const A>(x + i);
-    const A dy = ay - Eigen::Map<const A>(y + i);
-    const A r = Eigen::Map<const A>(t + i) - (k * (dx * dx + dy * dy).sqrt() + c);
-    acc += r * r;
-  }
-  double cost = acc.sum();
-  for (; i < n; ++i) {
-    const double r = t[i] - PredictRttNs(PlanarDistanceM(x[i], y[i], ax, ay), c, k);
-    cost += r * r;
-  }
-  return cost;
-}
-
 // The robust losses' pass (Huber, Cauchy: ApProblem::NormalFor), vectorized
 // over samples as SquaredPass is: kSimdLanes samples side by side in Eigen
 // arrays, one lane-wise accumulator per sum, reduced across lanes at the end.
-// Lane for lane the arithmetic is that of the scalar loop it replaced (ApTerm,
-// LossRho, and w and rho''/2 above, as selects: Huber's |r| <= s, Cauchy's
-// log1p), so only the order of the sums differs (per lane): the LM converges to the
+// Lane for lane the arithmetic is that of the scalar loop it replaced
+// (ApResidualAndJacobian's term; rho, w and rho''/2 above, as selects: Huber's
+// |r| <= s, Cauchy's log1p), so only the order of the sums differs (per lane): the LM converges to the
 // same optimum within its tolerances, not bit for bit. The scalar loop took
 // 2.3x (Huber) and 2.7x (Cauchy) the squared fit's instructions at 10k
 // samples (docs/benchmarks.md, "The robust losses vectorized").
@@ -202,7 +148,7 @@ struct RobustLanes {
     const A dy = ay - Eigen::Map<const A>(y);
     const A d = (dx * dx + dy * dy).sqrt();
     const A r = Eigen::Map<const A>(t) - (slope * d + c);
-    const A g = (d > 0.0).select(slope / d, A::Zero());  // ApTerm: 0 at d = 0
+    const A g = (d > 0.0).select(slope / d, A::Zero());  // 0 at d = 0, as ApResidualAndJacobian
     const A j0 = g * dx, j1 = g * dy;
     A rho, w, v;
     if constexpr (kLoss == Loss::kHuber) {
@@ -253,10 +199,9 @@ Eigen::Array<double, 1, kRobustSums> RobustPass(const double* x, const double* y
 }
 
 // Eq. 6 over one AP's samples. The squared loss (the paper's default) runs
-// the vectorized SquaredPass / SquaredCost, the robust losses the vectorized
-// RobustPass (NormalFor) and a scalar CostFor (only a problem without
-// fused_trial would call it), with the loss a template argument so that the
-// per-sample switch is resolved at compile time.
+// the vectorized SquaredPass, the robust losses the vectorized RobustPass
+// (NormalFor), with the loss a template argument so that the per-sample
+// switch is resolved at compile time.
 struct ApProblem {
   const double* x;
   const double* y;
@@ -272,27 +217,13 @@ struct ApProblem {
   // iterates are the same as with a separate trial pass, bit for bit.
   static constexpr bool fused_trial = true;
 
-  template <Loss kLoss>
-  double CostFor(const Vec<3>& th) const {
-    double cost = 0.0;
-    for (size_t i = 0; i < n; ++i) {
-      const double d = PlanarDistanceM(x[i], y[i], th[0], th[1]);
-      const double r = t[i] - PredictRttNs(d, th[2], slope);
-      cost += LossRho(kLoss, r, scale);
-    }
-    return cost;
-  }
-
+  // BoundedLm's trial cost for a problem without fused_trial: never called
+  // here (fused_trial is true), kept so that ApProblem meets the solver's
+  // interface; the same sum as Normal's.
   double Cost(const Vec<3>& th) const {
-    switch (loss) {
-      case Loss::kHuber:
-        return CostFor<Loss::kHuber>(th);
-      case Loss::kCauchy:
-        return CostFor<Loss::kCauchy>(th);
-      case Loss::kSquared:
-        break;
-    }
-    return SquaredCost(x, y, t, n, th[0], th[1], th[2], slope);
+    Mat<3> jtj;
+    Vec<3> jtr;
+    return Normal(th, &jtj, &jtr, nullptr);
   }
 
   double Normal(const Vec<3>& th, Mat<3>* jtj, Vec<3>* jtr, Mat<3>* hessian,
@@ -441,11 +372,15 @@ NormalEquations<2> ClientFitNormalEquations(std::span<const ClientAp> aps, doubl
 void ApResidualAndJacobian(double sample_x_m, double sample_y_m, double rtt_ns,
                            double ap_x_m, double ap_y_m, double offset_ns,
                            double slope_ns_per_m, double* residual, double jacobian[3]) {
-  const ApSampleTerm e =
-      ApTerm(sample_x_m, sample_y_m, rtt_ns, ap_x_m, ap_y_m, offset_ns, slope_ns_per_m);
-  *residual = e.r;
-  jacobian[0] = e.j0;
-  jacobian[1] = e.j1;
+  // One sample's term of Eq. 6 at theta = (a_x, a_y, c): r = t - (slope d + c)
+  // and the prediction's Jacobian (g dx, g dy, 1), g = slope / d (0 at d = 0).
+  const double dx = ap_x_m - sample_x_m;
+  const double dy = ap_y_m - sample_y_m;
+  const double d = std::sqrt(dx * dx + dy * dy);  // PlanarDistanceM(ax, ay, sx, sy)
+  *residual = rtt_ns - PredictRttNs(d, offset_ns, slope_ns_per_m);
+  const double g = d > 0.0 ? slope_ns_per_m / d : 0.0;
+  jacobian[0] = g * dx;
+  jacobian[1] = g * dy;
   jacobian[2] = 1.0;
 }
 
@@ -487,8 +422,7 @@ void GatherSubset(FitWorkspace& ws, size_t n, size_t stride, double ref) {
 void GridCosts(const FitWorkspace& ws, size_t sub, double k, double c_lo, double c_hi,
                const Grid& grid, int i0, int i1, int j0, int j1, double* cost) {
   const size_t m_count = ws.gx.size();
-  double m = 0.0;  // the per-cell "m += 1.0", exact
-  for (size_t s = 0; s < m_count; s += sub) m += 1.0;
+  const auto m = static_cast<double>((m_count + sub - 1) / sub);  // samples used, exact
   constexpr int kLanes = 4;
   using Lanes = Eigen::Array<double, kLanes, 1>;
   const int width = j1 - j0;

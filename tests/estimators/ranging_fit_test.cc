@@ -330,9 +330,6 @@ TEST(FitApLocation, RecoversNoiseFreeApExactly) {
   EXPECT_EQ(fit.samples, 300);
 }
 
-// The covariance sigma^2 (J^T J)^-1 predicts the scatter: over 300 seeds the
-// true (x, y, c) falls inside the 95% ellipsoid (chi-square, 3 dof: 7.815) with
-// rate 0.95 +- 3.2 binomial standard errors (SE = sqrt(.95 * .05 / 300) = 0.0126).
 // From 2,048 samples FitApLocation refines each start on a ~512-sample subset
 // first and polishes the subset's optimum on all samples (ranging_fit.cc,
 // "Subset first"). The result must be the optimum of Eq. 6 on all samples, not
@@ -370,6 +367,9 @@ TEST(FitApLocation, SubsetFirstEndsAtTheOptimumOnAllSamples) {
   }
 }
 
+// The covariance sigma^2 (J^T J)^-1 predicts the scatter: over 300 seeds the
+// true (x, y, c) falls inside the 95% ellipsoid (chi-square, 3 dof: 7.815) with
+// rate 0.95 +- 3.2 binomial standard errors (SE = sqrt(.95 * .05 / 300) = 0.0126).
 TEST(FitApLocation, CovarianceEllipseCoversTheTruthAt95Percent) {
   const int seeds = 300;
   int inside = 0;
