@@ -12,6 +12,7 @@
 #include "commands.h"
 #include "peeploc/app/pipeline.h"
 #include "peeploc/io/dataset_io.h"
+#include "peeploc/sim/aps.h"
 #include "peeploc/sim/building.h"
 #include "peeploc/sim/firmware_loop.h"
 #include "peeploc/sim/geojson_building.h"
@@ -21,13 +22,6 @@
 
 namespace peeploc::app {
 namespace {
-
-int CountAps(const sim::Scenario& s) {
-  if (s.aps.placement == sim::ApPlacementKind::kExplicit) return static_cast<int>(s.aps.list.size());
-  int n = 0;
-  for (const auto& [model, count] : s.aps.counts) n += count;
-  return n * std::max(1, s.building.floors.count);  // aps.counts is per floor
-}
 
 // Whether the file is a sweep spec (docs/sweeps.md) rather than a scenario: it
 // has a top-level `base:`, `grid:` or `cases:` key, which no scenario has. An
@@ -107,7 +101,7 @@ int RunValidate(const ParsedArgs& args) {
     const auto& s = scenario.value();
     std::printf("%s: ok: scenario '%s', %.2f x %.2f m, %d APs, %d walks, %d test points\n",
                 args.positionals[0].c_str(), s.name.c_str(), s.building.length_m,
-                s.building.width_m, CountAps(s), s.crowd.walks, s.test_points.count);
+                s.building.width_m, sim::ScenarioApCount(s), s.crowd.walks, s.test_points.count);
   }
   return 0;
 }

@@ -98,6 +98,15 @@ bool DrawIn(const Rect& r, double clearance_m, RandomStream& rng, Vec2* p) {
 
 }  // namespace
 
+int ScenarioApCount(const Scenario& scenario) {
+  if (scenario.aps.placement == ApPlacementKind::kExplicit) {
+    return static_cast<int>(scenario.aps.list.size());
+  }
+  int per_floor = 0;
+  for (const auto& [model, count] : scenario.aps.counts) per_floor += std::max(count, 0);
+  return per_floor * std::max(1, scenario.building.floors.count);
+}
+
 Result<std::vector<SimAp>> PlaceAps(const Scenario& scenario, const Building& building,
                                     uint64_t seed) {
   const ApPlacementConfig& cfg = scenario.aps;

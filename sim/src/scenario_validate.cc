@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 
+#include "peeploc/sim/aps.h"
 #include "peeploc/sim/scenario_loader.h"
 #include "scenario_schema.h"
 
@@ -47,6 +48,14 @@ std::string PointText(Vec2 p) {
 
 // An explicit wall list (building.walls, building.floors.layouts[].walls):
 // both ends within the outline, a length, a known material.
+// `material` at `key` must be one of the scenario's materials.
+void CheckMaterial(const Scenario& s, const std::string& key, const std::string& material,
+                   ErrorSink& errors) {
+  if (!s.materials.contains(material)) {
+    errors.Key(key, "unknown material \"" + material + "\"; defined materials: " + JoinKeys(s.materials));
+  }
+}
+
 void CheckWalls(const Scenario& s, const std::vector<WallConfig>& walls, const std::string& prefix,
                 ErrorSink& errors) {
   const Rect outline = Rect{{0.0, 0.0}, {s.building.length_m, s.building.width_m}}.Expanded(1e-9);
@@ -59,10 +68,7 @@ void CheckWalls(const Scenario& s, const std::vector<WallConfig>& walls, const s
       if (!outline.Contains(end)) errors.Key(key + name, PointText(end) + " is outside the outline " + outline_text);
     }
     if (wall.from == wall.to) errors.Key(key, "wall has zero length");
-    if (!s.materials.contains(wall.material)) {
-      errors.Key(key + ".material", "unknown material \"" + wall.material +
-                                        "\"; defined materials: " + JoinKeys(s.materials));
-    }
+    CheckMaterial(s, key + ".material", wall.material, errors);
   }
 }
 
@@ -84,10 +90,7 @@ void ValidateFloorLayouts(const Scenario& s, ErrorSink& errors) {
     } else if (seen[static_cast<size_t>(layout.floor)]++ != 0) {
       errors.Key(key + ".floor", "floor " + std::to_string(layout.floor) + " has a layout already");
     }
-    if (!s.materials.contains(layout.interior_material)) {
-      errors.Key(key + ".interior_material", "unknown material \"" + layout.interior_material +
-                                                 "\"; defined materials: " + JoinKeys(s.materials));
-    }
+    CheckMaterial(s, key + ".interior_material", layout.interior_material, errors);
     if (layout.layout == LayoutKind::kCorridorRooms) {
       if (!layout.walls.empty()) errors.Key(key + ".walls", "only used by layout: explicit");
       if (layout.door_width_m >= layout.room_width_m) {
@@ -114,10 +117,7 @@ void ValidateFloors(const Scenario& s, ErrorSink& errors) {
   if (f.count <= 1) {
     if (!f.links.empty()) errors.Key("building.floors.links", "only used when building.floors.count > 1");
   } else {
-    if (!s.materials.contains(f.slab_material)) {
-      errors.Key("building.floors.slab_material", "unknown material \"" + f.slab_material +
-                                                      "\"; defined materials: " + JoinKeys(s.materials));
-    }
+    CheckMaterial(s, "building.floors.slab_material", f.slab_material, errors);
     if (f.links.empty()) {
       errors.Key("building.floors.links", "a building with " + std::to_string(f.count) +
                                               " floors needs at least one stair or elevator");
@@ -218,13 +218,8 @@ void Validate(const Scenario& s, ErrorSink& errors) {
   const Rect outline{{0.0, 0.0}, {b.length_m, b.width_m}};
   const std::string outline_text = "[0, " + FormatNumber(b.length_m) + "] x [0, " +
                                    FormatNumber(b.width_m) + "]";
-  auto check_material = [&](const std::string& key, const std::string& material) {
-    if (!s.materials.contains(material)) {
-      errors.Key(key, "unknown material \"" + material + "\"; defined materials: " + JoinKeys(s.materials));
-    }
-  };
-  check_material("building.interior_material", b.interior_material);
-  check_material("building.exterior_material", b.exterior_material);
+  CheckMaterial(s, "building.interior_material", b.interior_material, errors);
+  CheckMaterial(s, "building.exterior_material", b.exterior_material, errors);
   if (b.layout == LayoutKind::kCorridorRooms) {
     const double short_m = std::min(b.length_m, b.width_m);
     const double long_m = std::max(b.length_m, b.width_m);
@@ -279,8 +274,8 @@ void Validate(const Scenario& s, ErrorSink& errors) {
   }
 
   // APs.
-  int ap_total = 0;
   if (s.aps.placement == ApPlacementKind::kGenerated) {
+    int per_floor = 0;
     for (const auto& [model, count] : s.aps.counts) {
       const std::string key = "aps.counts." + model;
       if (!s.ap_models.contains(model)) {
@@ -289,16 +284,11 @@ void Validate(const Scenario& s, ErrorSink& errors) {
       }
       std::string message = RangeViolation(count, kApCountRange);
       if (!message.empty()) errors.Key(key, message);
-      ap_total += std::max(count, 0);
+      per_floor += std::max(count, 0);
     }
-    if (ap_total == 0) errors.Key("aps.counts", "generated placement needs at least one AP");
-    // On several floors aps.counts is per floor (sim/src/aps.cc), and a test
-    // point hears the other floors' APs through the slabs: the bounds below
-    // (min_aps, aps.changes[].ap) are over the building's APs.
-    ap_total *= std::max(1, s.building.floors.count);
+    if (per_floor == 0) errors.Key("aps.counts", "generated placement needs at least one AP");
     if (!s.aps.list.empty()) errors.Key("aps.list", "only used by placement: explicit");
   } else if (s.aps.placement == ApPlacementKind::kExplicit) {
-    ap_total = static_cast<int>(s.aps.list.size());
     if (s.aps.list.empty()) errors.Key("aps.list", "explicit placement needs at least one AP");
     for (size_t i = 0; i < s.aps.list.size(); ++i) {
       const ExplicitAp& ap = s.aps.list[i];
@@ -314,6 +304,10 @@ void Validate(const Scenario& s, ErrorSink& errors) {
     }
     if (!s.aps.counts.empty()) errors.Key("aps.counts", "only used by placement: generated");
   }
+  // On several floors aps.counts is per floor, and a test point hears the
+  // other floors' APs through the slabs: the bounds below (aps.changes[].ap,
+  // min_aps) are over the building's APs.
+  const int ap_total = ScenarioApCount(s);
   ValidateApChanges(s, ap_total, errors);
   ValidateFloors(s, errors);
   if (ap_total > 0 && s.test_points.min_aps > ap_total) {

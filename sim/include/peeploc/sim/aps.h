@@ -25,6 +25,11 @@ struct SimAp {
   int64_t beacon_phase_ns = 0;  // offset of the beacon schedule
 };
 
+// The building's AP count: aps.list's size, or the sum of aps.counts (negative
+// counts as 0) times building.floors.count, since on several floors
+// aps.counts is per floor (PlaceAps).
+int ScenarioApCount(const Scenario& scenario);
+
 // Streams: (seed, kAp, j, kApPlacement/kApDevice). Errors if the placement
 // cannot honour min_spacing_m after many tries (names key aps.min_spacing_m).
 Result<std::vector<SimAp>> PlaceAps(const Scenario& scenario, const Building& building,

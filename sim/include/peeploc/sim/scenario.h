@@ -138,11 +138,11 @@ struct ApPlacementConfig {
   ApPlacementKind placement = ApPlacementKind::kGenerated;
   std::map<std::string, int> counts;     // model name -> number (generated)
   double min_spacing_m = 8.0;
-  double height_m = 2.5;                 // mounting height
+  double height_m = kDefaultApHeightM;   // mounting height
   double wall_clearance_m = 0.5;         // generated APs keep this far from walls
   struct Explicit {
     Vec2 position;
-    double z_m = 2.5;          // above its own floor
+    double z_m = kDefaultApHeightM;  // above its own floor
     std::string model;
     int floor = 0;             // building.floors: 0 = ground
   };
@@ -164,7 +164,7 @@ struct ApPlacementConfig {
 };
 
 struct ClientConfig {
-  double height_m = 1.3;                 // phone held at this height
+  double height_m = kDefaultPhoneHeightM;  // phone held at this height
   std::vector<std::string> crowd_devices;  // default {"esp32s3_pair"}; >1 = mixed
   std::vector<std::string> test_devices;   // default {"esp32s3_pair"}
 };
