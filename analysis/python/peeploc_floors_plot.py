@@ -43,8 +43,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-# The file naming and saving of the other per-file figures (one place).
-from peeploc_tracking_plot import _safe, _save  # noqa: E402,F401
+# The file naming and saving, and the readers of /meta and /world/walls, of the
+# other per-file figures (one place).
+from peeploc_tracking_plot import _meta, _safe, _save, _walls  # noqa: E402,F401
 
 
 def _col(f, path):
@@ -75,14 +76,14 @@ def read_floors(path, wanted=None):
             what = "estimator %s has" % wanted if wanted else "no estimator has"
             return None, ("%s: %d floors but %s fix floors (/estimators/<label>/fixes/floor, "
                           "results.h5 schema 6): no per-floor figure" % (path, len(base_z), what))
-        meta = f["/meta"].attrs if "/meta" in f else {}
+        scenario, seed = _meta(path)
         g = "/estimators/" + label
         d = {
             "label": label,
-            "scenario": str(meta.get("scenario_name", "run")),
-            "seed": int(meta.get("seed", 0)),
+            "scenario": scenario,
+            "seed": seed,
             "base_z": np.asarray(base_z, float),
-            "walls": None,
+            "walls": _walls(path),
             "true_ap": None, "true_ap_floor": _col(f, "/truth/ap_floors/floor"),
             "true_pt": None,
             "true_pt_floor": _col(f, "/truth/test_point_floors/floor"),
@@ -103,9 +104,6 @@ def read_floors(path, wanted=None):
                 d["stats"] += ", EvAAL mean %.2f m" % float(f[ev].attrs["mean_m"])
         if d["true_pt_floor"] is None:  # recorded data: the recording's own labels
             d["true_pt_floor"] = _col(f, "/test_point_floors/floor")
-        if all("/world/walls/" + c in f for c in ("x0_m", "y0_m", "x1_m", "y1_m")):
-            d["walls"] = np.stack([_col(f, "/world/walls/" + c) for c in ("x0_m", "y0_m", "x1_m", "y1_m")],
-                                  axis=1)
         if "/truth/aps/x_m" in f:
             d["true_ap"] = (_col(f, "/truth/aps/x_m"), _col(f, "/truth/aps/y_m"))
         if "/truth/test_points/x_m" in f:
@@ -138,8 +136,6 @@ def _panel(ax, d, fl, colour):
             if true_floor is not None:
                 tf = np.asarray(true_floor)
                 wrong = here & (tf[np.asarray(index)] != fl)
-            else:
-                wrong = np.zeros_like(here)
             ax.scatter(x[here], y[here], marker="x" if kind == "ap" else "+", s=60, color=colour,
                        zorder=4, label="%s %s" % (d["label"], "AP" if kind == "ap" else "fix")).set_gid(
                            "%s:%d" % ("mapped_ap" if kind == "ap" else "fix", fl))

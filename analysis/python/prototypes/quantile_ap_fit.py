@@ -23,7 +23,6 @@ so no device offsets are handled; the AP error is the planar distance to /truth/
 """
 
 import argparse
-import glob
 import os
 import sys
 
@@ -189,19 +188,20 @@ def ap_fits(path, taus, fixed_taus=(), true_positions=False):
             (float(jx.mean()), float(jy.mean()))
         row = {"n": int(m.sum())}
         est = {}
-        est["eq6"] = fit_ls(jx, jy, jt, box, grid_starts(jx, jy, jt, box, "eq6") + [centroid], False)
+        eq6_grid = grid_starts(jx, jy, jt, box, "eq6")
+        est["eq6"] = fit_ls(jx, jy, jt, box, eq6_grid + [centroid], False)
         ls_starts = grid_starts(jx, jy, jt, box, "ls4") + [centroid]
         est["ls4"] = fit_ls(jx, jy, jt, box, ls_starts, True)
         for tau in taus:
             starts = [closed_form_start(jx, jy, jt, sx, sy, True, tau)
                       for sx, sy in grid_starts(jx, jy, jt, box, "q", tau) + [centroid]]
-            starts.append(est["ls4"])  # the ls4 optimum, c shifted below
-            starts[-1] = closed_form_start(jx, jy, jt, est["ls4"][0], est["ls4"][1], True, tau)
+            # The ls4 optimum, c shifted.
+            starts.append(closed_form_start(jx, jy, jt, est["ls4"][0], est["ls4"][1], True, tau))
             est[f"q{tau:g}"] = fit_quantile(jx, jy, jt, box, starts, tau)
         for tau in fixed_taus:
             # The one-sided loss alone, slope fixed at 2/c as in Eq. 6 (starts: Eq. 6's grid minima, c shifted).
             starts = []
-            for sx, sy in grid_starts(jx, jy, jt, box, "eq6") + [centroid] + [tuple(est["eq6"][:2])]:
+            for sx, sy in eq6_grid + [centroid] + [tuple(est["eq6"][:2])]:
                 p0 = closed_form_start(jx, jy, jt, sx, sy, False, tau)
                 starts.append(p0)
             est[f"q{tau:g}fixed"] = fit_quantile(jx, jy, jt, box, starts, tau,
